@@ -70,6 +70,12 @@ endforeach()
 # path (and the compiler's own choices) round identically.
 target_compile_options(niff2_engine PRIVATE -ffp-contract=off)
 
+# Helpers shared by tests, fuzz targets, benchmarks and the CLI (model builders, generators).
+file(GLOB NIFF2_TESTLIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/testlib/*.cpp)
+add_library(niff2_testlib STATIC ${NIFF2_TESTLIB_SOURCES})
+target_include_directories(niff2_testlib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/testlib)
+target_link_libraries(niff2_testlib PUBLIC niff2::engine PRIVATE niff2_warnings)
+
 if(NIFF2_BUILD_TOOLS)
   add_subdirectory(tools/niff2)
 endif()

@@ -1,0 +1,138 @@
+// The per-node rules of SEMANTICS.md as pure double-precision functions: sampling (§1),
+// channels to a local transform (§2, §2.1), aim frames (§4.2) and the two-bone IK solve (§6).
+// The reference evaluator (evaluate.cpp) walks the Scene's schedule and calls these; they know
+// nothing about graphs. Written to be read side by side with SEMANTICS.md.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <vector>
+
+#include "niff2/file.hpp"
+
+namespace niff2::reference {
+
+using Vec3 = std::array<double, 3>;
+// 3x3 matrix, column-major: m[col * 3 + row]. Columns are the images of x̂, ŷ, ẑ.
+struct Mat3 {
+  std::array<double, 9> m{1, 0, 0, 0, 1, 0, 0, 0, 1};
+  double operator()(int row, int col) const { return m[col * 3 + row]; }
+  double& operator()(int row, int col) { return m[col * 3 + row]; }
+  Vec3 column(int col) const { return {m[col * 3], m[col * 3 + 1], m[col * 3 + 2]}; }
+  static Mat3 from_columns(const Vec3& x, const Vec3& y, const Vec3& z);
+  static Mat3 identity() { return {}; }
+  static Mat3 diagonal(const Vec3& d);
+};
+
+Vec3 operator+(const Vec3& a, const Vec3& b);
+Vec3 operator-(const Vec3& a, const Vec3& b);
+Vec3 operator*(double s, const Vec3& a);
+Vec3 operator*(const Mat3& m, const Vec3& v);
+Mat3 operator*(const Mat3& a, const Mat3& b);
+double dot(const Vec3& a, const Vec3& b);
+Vec3 cross(const Vec3& a, const Vec3& b);
+double length(const Vec3& a);
+Vec3 hadamard(const Vec3& a, const Vec3& b);  // component-wise product ⊙
+
+inline constexpr double kEpsilon = 1e-6;  // ε of SEMANTICS.md
+
+// ---- §1 sampling ---------------------------------------------------------------------------
+
+// True when keys strictly increase (§1). An empty array counts as increasing.
+template <std::size_t N>
+bool keys_increasing(const std::vector<Key<N>>& keys);
+
+// Sample a key array at frame t per §1 and §8.1–8.3. Returns nullopt when the array is empty or
+// its keys do not strictly increase (the channel is then absent).
+template <std::size_t N>
+std::optional<std::array<double, N>> sample_keys(const std::vector<Key<N>>& keys, double t);
+
+// The index of the key whose value a clamped sample returns, or of the segment start (§8.4).
+template <std::size_t N>
+std::size_t segment_index(const std::vector<Key<N>>& keys, double t);
+
+// ---- §2 rotations --------------------------------------------------------------------------
+
+Mat3 rotation_x(double angle);
+Mat3 rotation_y(double angle);
+Mat3 rotation_z(double angle);
+// True when the word is one of the six orders of §4.5 / SEMANTICS §2.
+bool valid_rotation_order(u32 order);
+// R = R_rank3 · R_rank2 · R_rank1 for Euler angles (x, y, z); an invalid order means XYZ.
+Mat3 euler_rotation(const Vec3& angles, u32 order);
+// RotateAxis channel at t (§2, §8.4). Requires a non-empty, increasing array.
+Mat3 rotate_axis_rotation(const std::vector<RotateAxisKey>& keys, double t);
+// OrientationXY channel at t (§2). Requires a non-empty, increasing array.
+Mat3 orientation_xy_rotation(const std::vector<OrientationXYKey>& keys, double t);
+
+// ---- §2 / §2.1 channels → local transform -------------------------------------------------
+
+enum class LocalPath {
+  kIdentity,     // no AnimGroup
+  kChannels,     // NIFF2 keyed channels (some bit 0..7 set)
+  kNiff1,        // NIFF 1.0 STATIC / FULL / KEY records (or anim_num = 0: identity)
+  kBillboard,    // NIFF 1.0 BILLBOARD_OBJ: rotation is an aim frame the caller builds (§8.6)
+};
+
+struct LocalTransform {
+  Vec3 t{0, 0, 0};
+  Mat3 R;  // rotation from the node's own channels: R_loc of §4.2
+  Vec3 u{1, 1, 1};
+  Vec3 c{1, 1, 1};
+  LocalPath path = LocalPath::kIdentity;
+  // Which channels actually contributed (after §2 precedence, count-mismatch and
+  // non-increasing rules). Indexed by Channel.
+  std::array<bool, kChannelCount> channel_used{};
+  // Billboard links (kBillboard only).
+  u32 lookat_obj = kNone;
+  u32 upper_obj = kNone;
+};
+
+// The node's local transform at frame t from its AnimGroup (nullptr: identity).
+LocalTransform sample_local(const AnimGroup* group, double t);
+
+// ---- §4.2 aim frames -------------------------------------------------------------------------
+
+enum class Axis { kX = 0, kY = 1, kZ = 2 };
+
+struct AimSpec {
+  Axis primary = Axis::kX;
+  Vec3 primary_target{};              // p_T of the primary
+  std::optional<Axis> secondary;      // nullopt: no secondary (use Q_ref·e)
+  Vec3 secondary_target{};            // p_T of the secondary, when present
+  bool primary_target_valid = true;   // false: degenerate primary (billboard look-at missing)
+};
+
+// The frame R_cns of §4.2 (with the degenerate fallbacks of §4.2 and §8.15) for a node at world
+// position p with reference rotation q_ref = Q_p. Rows of the table: X|Y, X|Z, Y|Z, Z|Y, Z|none
+// (X|none and Y|none use the reference axes).
+Mat3 aim_frame(const AimSpec& spec, const Vec3& p, const Mat3& q_ref);
+
+// ---- §6 two-bone IK --------------------------------------------------------------------------
+
+enum class PlaneSource { kRootZ, kUpVector, kPreferredAxis };
+
+struct IkInput {
+  Vec3 root_position;       // p: the ChainRoot's world origin
+  Mat3 root_rotation;       // Q_C
+  Vec3 goal;                // g
+  double length0 = 0;       // a (already scaled and clamped at 0)
+  double length1 = 0;       // b
+  PlaneSource plane = PlaneSource::kRootZ;
+  Vec3 plane_target{};      // p_U or p_P
+  Vec3 resplane_axis{0, 0, 1};  // Joint0's (ax, ay, az)
+  bool bend_down = false;   // Joint0's joint_type & 0x00010000
+};
+
+struct IkSolution {
+  Vec3 joint0_position;  // p
+  Mat3 joint0_rotation;  // R0
+  Vec3 joint1_position;  // knee k
+  Mat3 joint1_rotation;  // R1
+  Vec3 tip;              // q
+};
+
+IkSolution solve_two_bone(const IkInput& in);
+
+}  // namespace niff2::reference

@@ -1,0 +1,21 @@
+# Each fuzz/fuzz_<name>.cpp defines LLVMFuzzerTestOneInput. Every tree builds a replay
+# executable per target that runs fuzz/corpus/<name>/* as a ctest; the clang 'fuzz' preset also
+# builds the libFuzzer executable.
+file(GLOB NIFF2_FUZZ_TARGETS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_*.cpp)
+foreach(src ${NIFF2_FUZZ_TARGETS})
+  get_filename_component(name ${src} NAME_WE)
+  string(REGEX REPLACE "^fuzz_" "" short ${name})
+  add_executable(${name}_replay ${src} ${CMAKE_CURRENT_SOURCE_DIR}/replay_main.cpp)
+  target_link_libraries(${name}_replay PRIVATE niff2::engine niff2_testlib niff2_warnings)
+  target_include_directories(${name}_replay PRIVATE ${PROJECT_SOURCE_DIR}/engine)
+  if(NIFF2_BUILD_TESTS)
+    add_test(NAME ${name}_corpus
+             COMMAND ${name}_replay ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${short})
+  endif()
+  if(NIFF2_BUILD_FUZZ)
+    add_executable(${name} ${src})
+    target_link_libraries(${name} PRIVATE niff2::engine niff2_testlib)
+    target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/engine)
+    target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+  endif()
+endforeach()

@@ -1,0 +1,79 @@
+// Reading and writing NIFF bytes.
+//
+//   auto result = niff2::read_file(bytes);
+//   if (!result) report(result.error());        // code, byte offset, path, message
+//   niff2::File& file = *result;
+//   std::vector<std::uint8_t> out = niff2::write_file(file);   // == bytes
+//
+// The reader never throws, never reads past the span, and never allocates more than a small
+// constant times the input size: a count is checked against the bytes left before anything is
+// reserved.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <variant>
+#include <vector>
+
+#include "niff2/file.hpp"
+
+namespace niff2 {
+
+enum class ReadErrorCode {
+  kTooLarge,         // input larger than ReadOptions::max_input_bytes
+  kTruncated,        // a structure runs past the end of the input or of its enclosing block
+  kFileSizeMismatch, // FileHeader.file_size differs from the input length
+  kBadSize,          // a size field is smaller than its structure or not a multiple of 4
+  kNotNiff,          // the input does not start with a NIFF FileHeader
+};
+std::string_view read_error_code_name(ReadErrorCode code);  // "truncated", ...
+
+struct ReadError {
+  ReadErrorCode code = ReadErrorCode::kTruncated;
+  std::size_t offset = 0;  // byte offset in the input where the problem was found
+  std::string path;        // e.g. "AnimList/AnimGroup[3]/RotateX[2]"
+  std::string message;
+};
+
+// Either a value or a ReadError.
+template <class T>
+class [[nodiscard]] Result {
+ public:
+  Result(T value) : v_(std::move(value)) {}        // NOLINT: implicit by design
+  Result(ReadError error) : v_(std::move(error)) {}  // NOLINT
+  bool ok() const { return v_.index() == 0; }
+  explicit operator bool() const { return ok(); }
+  T& value() { return std::get<0>(v_); }
+  const T& value() const { return std::get<0>(v_); }
+  T& operator*() { return value(); }
+  const T& operator*() const { return value(); }
+  T* operator->() { return &value(); }
+  const T* operator->() const { return &value(); }
+  const ReadError& error() const { return std::get<1>(v_); }
+
+ private:
+  std::variant<T, ReadError> v_;
+};
+
+struct ReadOptions {
+  std::size_t max_input_bytes = std::size_t{1} << 30;  // 1 GiB
+};
+
+Result<File> read_file(std::span<const std::uint8_t> bytes, const ReadOptions& options = {});
+
+// Serialise a model. For a model the reader produced, the output equals the input byte for byte.
+std::vector<std::uint8_t> write_file(const File& file);
+
+// Recompute every descriptive word that a model built in code leaves to the library: element
+// size words, header-size words (standard values), this_*_index = position, and the FileHeader's
+// *_num_byte fields (0 for a list the file does not contain).
+void finalize_sizes(File& file);
+
+// The size in bytes each list of the file will occupy when written.
+std::size_t written_size(const List& list);
+
+}  // namespace niff2

@@ -1,0 +1,25 @@
+find_package(GTest 1.12 REQUIRED)
+include(GoogleTest)
+
+# One test binary; every tests/*.cpp is a part of it.
+file(GLOB NIFF2_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_executable(niff2_tests ${NIFF2_TEST_SOURCES})
+target_link_libraries(niff2_tests PRIVATE niff2::engine niff2_testlib GTest::gtest_main niff2_warnings)
+target_include_directories(niff2_tests PRIVATE ${PROJECT_SOURCE_DIR}/engine)
+# Real sample files live outside the project (never copied in); tests skip when absent.
+get_filename_component(NIFF2_SHARED_DIR ${PROJECT_SOURCE_DIR}/../shared ABSOLUTE)
+target_compile_definitions(niff2_tests PRIVATE NIFF2_SHARED_DIR="${NIFF2_SHARED_DIR}")
+gtest_discover_tests(niff2_tests DISCOVERY_MODE PRE_TEST NO_PRETTY_VALUES
+                     PROPERTIES ENVIRONMENT "NIFF2_SHARED_DIR=${NIFF2_SHARED_DIR}")
+
+# The whole suite again on lower CPUs, so the SSE2 and AVX2 paths run on this AVX-512 host.
+find_program(NIFF2_QEMU_X86_64 qemu-x86_64)
+if(NIFF2_QEMU_X86_64 AND NOT NIFF2_SANITIZE AND NOT NIFF2_BUILD_FUZZ
+   AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  foreach(cpu Nehalem Haswell)
+    add_test(NAME niff2_tests_qemu_${cpu}
+             COMMAND ${NIFF2_QEMU_X86_64} -cpu ${cpu} $<TARGET_FILE:niff2_tests>)
+    set_tests_properties(niff2_tests_qemu_${cpu} PROPERTIES
+                         ENVIRONMENT "NIFF2_SHARED_DIR=${NIFF2_SHARED_DIR}" TIMEOUT 1800)
+  endforeach()
+endif()
