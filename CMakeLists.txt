@@ -75,6 +75,8 @@ file(GLOB NIFF2_TESTLIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/te
 add_library(niff2_testlib STATIC ${NIFF2_TESTLIB_SOURCES})
 target_include_directories(niff2_testlib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/testlib)
 target_link_libraries(niff2_testlib PUBLIC niff2::engine PRIVATE niff2_warnings)
+get_filename_component(NIFF2_SHARED_DIR ${CMAKE_CURRENT_SOURCE_DIR}/../shared ABSOLUTE)
+target_compile_definitions(niff2_testlib PRIVATE NIFF2_SHARED_DIR="${NIFF2_SHARED_DIR}")
 
 if(NIFF2_BUILD_TOOLS)
   add_subdirectory(tools/niff2)

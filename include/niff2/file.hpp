@@ -214,7 +214,6 @@ struct SceneNiff2 {
 };
 struct SceneList {
   u32 header_size = 44;
-  u32 size_word = 0;  // scene_size as read
   u32 cfg = 0;
   u32 name_index = kNone;
   std::vector<u32> obj_links, env_links, cam_links, light_links;

@@ -1,0 +1,74 @@
+#include "format/byte_io.hpp"
+
+#include <string>
+
+namespace niff2::format {
+
+std::string PathStack::str() const {
+  std::string s;
+  for (const auto& seg : segments_) {
+    if (!s.empty()) s += '/';
+    s += seg;
+  }
+  return s;
+}
+
+void Cursor::fail(ReadErrorCode code, std::size_t offset, std::string message) const {
+  throw ReadFailure{ReadError{code, offset, path_.str(), std::move(message)}};
+}
+
+void Cursor::need(std::uint64_t n, const char* what) const {
+  if (n > remaining()) {
+    fail(ReadErrorCode::kTruncated, pos_,
+         std::string(what) + " needs " + std::to_string(n) + " bytes, " +
+             std::to_string(remaining()) + " left");
+  }
+}
+
+void Cursor::need_records(std::uint64_t count, std::uint64_t record_size, const char* what) const {
+  // count < 2^32 and record_size is small, so the product fits in 64 bits.
+  if (count * record_size > remaining()) {
+    fail(ReadErrorCode::kTruncated, pos_,
+         std::string(what) + ": " + std::to_string(count) + " records of " +
+             std::to_string(record_size) + " bytes do not fit in the " +
+             std::to_string(remaining()) + " bytes left");
+  }
+}
+
+u32 Cursor::u32_word() {
+  need(4, "word");
+  const u32 v = load_be32(input_.data() + pos_);
+  pos_ += 4;
+  return v;
+}
+
+Bytes Cursor::bytes(std::size_t n) {
+  need(n, "bytes");
+  Bytes b(input_.begin() + static_cast<std::ptrdiff_t>(pos_),
+          input_.begin() + static_cast<std::ptrdiff_t>(pos_ + n));
+  pos_ += n;
+  return b;
+}
+
+Cursor Cursor::take(std::uint64_t n, const char* what) {
+  need(n, what);
+  Cursor sub(input_, pos_, pos_ + static_cast<std::size_t>(n), path_);
+  pos_ += static_cast<std::size_t>(n);
+  return sub;
+}
+
+u32 Cursor::peek_u32(std::size_t offset) const {
+  if (offset < pos_ || offset + 4 > end_) {
+    fail(ReadErrorCode::kTruncated, offset, "word outside its block");
+  }
+  return load_be32(input_.data() + offset);
+}
+
+void ByteWriter::patch(std::size_t at, u32 v) {
+  out_[at] = static_cast<std::uint8_t>(v >> 24);
+  out_[at + 1] = static_cast<std::uint8_t>(v >> 16);
+  out_[at + 2] = static_cast<std::uint8_t>(v >> 8);
+  out_[at + 3] = static_cast<std::uint8_t>(v);
+}
+
+}  // namespace niff2::format
