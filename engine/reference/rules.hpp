@@ -37,6 +37,15 @@ Vec3 hadamard(const Vec3& a, const Vec3& b);  // component-wise product ⊙
 
 inline constexpr double kEpsilon = 1e-6;  // ε of SEMANTICS.md
 
+// Helpers shared by the rules below (added with rules.cpp).
+// The unit axis x̂ (0), ŷ (1) or ẑ (2).
+Vec3 unit_axis(int i);
+// GS(v, a) = n(v − (v·a)a) for a unit a, or nullopt when the residual |v − (v·a)a| is shorter
+// than min_residual (strictly less; an exactly zero residual is always nullopt).
+std::optional<Vec3> gram_schmidt(const Vec3& v, const Vec3& a, double min_residual);
+// The world axis among x̂, ŷ, ẑ with the smallest |e·a|, the first of them on a tie.
+Vec3 least_aligned_axis(const Vec3& a);
+
 // ---- §1 sampling ---------------------------------------------------------------------------
 
 // True when keys strictly increase (§1). An empty array counts as increasing.
