@@ -1,0 +1,27 @@
+// niff2: read, check and evaluate NIFF 2.0 animation files. See shared/spec/CLI.md.
+
+#include <exception>
+#include <iostream>
+
+#include "commands.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"niff2: read, check and evaluate NIFF 2.0 (Nintendo 64) animation files"};
+  app.require_subcommand(1);
+  int exit_code = 0;
+  register_info_command(app, exit_code);
+  if (register_validate_command) register_validate_command(app, exit_code);
+  register_dump_command(app, exit_code);
+  register_roundtrip_command(app, exit_code);
+  if (register_sample_command) register_sample_command(app, exit_code);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // --help is a "success" parse error; every real usage error exits 2.
+    return app.exit(e) == 0 ? 0 : 2;
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << '\n';
+    return 2;
+  }
+  return exit_code;
+}
