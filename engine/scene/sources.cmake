@@ -1,0 +1,4 @@
+# Scene: nodes, parents, constraint targets, IK chains, the dependency schedule (SEMANTICS.md §3–§6).
+list(APPEND NIFF2_ENGINE_SOURCES
+  ${CMAKE_CURRENT_LIST_DIR}/graph.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/scene.cpp)
