@@ -1,0 +1,347 @@
+// The reference evaluator: walks the Scene's schedule (§5) and applies §3 (hierarchy), §4
+// (constraints), §8.6 (billboards) and §6 (IK) per node with the rules of rules.hpp.
+// §7: clip ranges and looping.
+#include <algorithm>
+#include <cmath>
+#include <optional>
+#include <variant>
+
+#include "niff2/reference.hpp"
+#include "reference/rules.hpp"
+
+namespace niff2 {
+
+// ---- §7 clips ---------------------------------------------------------------------------------
+
+ClipRange clip_range(const File& file) {
+  bool any = false;
+  double lo = 0, hi = 0;
+  auto add = [&](double k) {
+    if (!any || k < lo) lo = k;
+    if (!any || k > hi) hi = k;
+    any = true;
+  };
+  auto add_keys = [&](const auto& keys) {
+    for (const auto& k : keys) add(static_cast<double>(k.key));
+  };
+  if (const AnimList* anims = file.anims()) {
+    for (const AnimGroup& g : anims->elements) {
+      if (g.channels) {
+        const ChannelBlock& cb = *g.channels;
+        add_keys(cb.rotate_axis);
+        add_keys(cb.rotate_x);
+        add_keys(cb.rotate_y);
+        add_keys(cb.rotate_z);
+        add_keys(cb.orientation_xy);
+        add_keys(cb.translation);
+        add_keys(cb.unique_scale);
+        add_keys(cb.classical_scale);
+      }
+      for (const AnimRecord& r : g.records)
+        if (const auto* key = std::get_if<AnimKeyBody>(&r.body)) add(static_cast<double>(key->key));
+      if (g.anim_type == static_cast<u32>(AnimType::kFull) && !g.records.empty()) {
+        add(0);
+        add(static_cast<double>(g.records.size() - 1));
+      }
+    }
+  }
+  return any ? ClipRange{lo, hi} : ClipRange{0, 0};
+}
+
+double wrap_time(double t, ClipRange range) {
+  if (!(range.end > range.start)) return t;
+  const double length = range.end - range.start;
+  double m = std::fmod(t - range.start, length);
+  if (m < 0) m += length;
+  if (m >= length) m = 0;  // a tiny negative remainder rounded up to the period
+  return range.start + m;
+}
+
+namespace reference {
+
+namespace {
+
+// §3: what each node keeps.
+struct State {
+  Vec3 p{0, 0, 0};
+  Mat3 L;
+  Mat3 Q;
+  Vec3 sigma{1, 1, 1};
+  Vec3 kappa{1, 1, 1};
+};
+
+// W·x for W = [L·diag(σ) | p].
+Vec3 transform_point(const State& s, const Vec3& x) {
+  return s.L * hadamard(s.sigma, x) + s.p;
+}
+
+NodePose to_pose(const State& s) {
+  NodePose out;
+  for (int col = 0; col < 3; ++col) {
+    for (int row = 0; row < 3; ++row) {
+      const std::size_t c = static_cast<std::size_t>(col), r = static_cast<std::size_t>(row);
+      out.world[c * 4 + r] = s.L(row, col) * s.sigma[c];
+      out.rotation[c * 3 + r] = s.Q(row, col);
+      out.linear[c * 3 + r] = s.L(row, col);
+    }
+    out.world[static_cast<std::size_t>(col) * 4 + 3] = 0;
+  }
+  for (std::size_t r = 0; r < 3; ++r) {
+    out.world[12 + r] = s.p[r];
+    out.position[r] = s.p[r];
+    out.unique_scale[r] = s.sigma[r];
+    out.classical_scale[r] = s.kappa[r];
+  }
+  out.world[15] = 1;
+  return out;
+}
+
+Vec3 vec3(const Vec3f& v) {
+  return {static_cast<double>(static_cast<float>(v[0])),
+          static_cast<double>(static_cast<float>(v[1])),
+          static_cast<double>(static_cast<float>(v[2]))};
+}
+
+struct ChainSolution {
+  IkSolution ik;
+  Vec3 s0{1, 1, 1}, s1{1, 1, 1};
+  State root;  // the ChainRoot's state
+};
+
+class Evaluator {
+ public:
+  Evaluator(const Scene& scene, std::span<const double> frames)
+      : scene_(scene),
+        frames_(frames),
+        states_(scene.nodes().size()),
+        solutions_(scene.chains().size()) {}
+
+  std::vector<NodePose> run() {
+    for (NodeId v : scene_.order()) {
+      const SceneNode& n = scene_.node(v);
+      switch (n.ik) {
+        case IkMode::kOrdinary:
+          states_[v] = ordinary(n);
+          break;
+        case IkMode::kJoint0:
+          states_[v] = joint0(n);
+          break;
+        case IkMode::kJoint1:
+          states_[v] = joint1(n);
+          break;
+        case IkMode::kEffector:
+          states_[v] = effector(n);
+          break;
+        case IkMode::kParentFrame:
+          states_[v] = parent_state(n);
+          break;  // §8.21
+        case IkMode::kRootFrame:
+          states_[v] = State{};
+          break;  // §8.21
+      }
+    }
+    std::vector<NodePose> out;
+    out.reserve(states_.size());
+    for (const State& s : states_) out.push_back(to_pose(s));
+    return out;
+  }
+
+ private:
+  double frame_of(const SceneNode& n) const { return frames_[n.ref.file]; }
+
+  const State& parent_state(const SceneNode& n) const {
+    static const State kSceneRoot{};
+    return n.parent == kNoNode ? kSceneRoot : states_[n.parent];
+  }
+
+  const State* active_target(const SceneNode& n, Constraint c) const {
+    const ConstraintSlot& slot = n.constraints[static_cast<std::size_t>(c)];
+    return slot.active() ? &states_[slot.target] : nullptr;
+  }
+
+  // §3 composition with the §4 constraints in the order position, rotation, scale, and the §8.6
+  // billboard frame.
+  State ordinary(const SceneNode& n) const {
+    const State& parent = parent_state(n);
+    LocalTransform local = sample_local(n.group, frame_of(n));
+    if (n.billboard.enabled) {  // §2.1: t = 0, scale 1, the rotation is an aim frame
+      local.t = {0, 0, 0};
+      local.R = Mat3::identity();
+      local.u = {1, 1, 1};
+      local.c = {1, 1, 1};
+    }
+    State s;
+    // Position.
+    s.p = transform_point(parent, local.t);
+    if (const State* target = active_target(n, Constraint::kPosition)) s.p = target->p;
+
+    // Rotation (§4.2): a constraint frame R_cns gives Q = R_cns·R_loc, L = Q·diag(c).
+    std::optional<Mat3> r_cns;
+    if (const State* orient = active_target(n, Constraint::kOrientation)) {
+      r_cns = orient->Q;
+    } else {
+      struct Aim {
+        Axis axis;
+        Vec3 target;
+      };
+      std::vector<Aim> aims;  // in priority order Direction > UpVector > PreferredAxis
+      const std::pair<Constraint, Axis> kAims[3] = {{Constraint::kDirection, Axis::kX},
+                                                    {Constraint::kUpVector, Axis::kY},
+                                                    {Constraint::kPreferredAxis, Axis::kZ}};
+      for (const auto& [c, axis] : kAims)
+        if (const State* target = active_target(n, c)) aims.push_back({axis, target->p});
+      if (!aims.empty()) {
+        AimSpec spec;
+        spec.primary = aims[0].axis;
+        spec.primary_target = aims[0].target;
+        if (aims.size() > 1) {  // a third one is ignored (rotation-constraint-conflict)
+          spec.secondary = aims[1].axis;
+          spec.secondary_target = aims[1].target;
+        }
+        r_cns = aim_frame(spec, s.p, parent.Q);
+      } else if (n.billboard.enabled) {  // §8.6: row Z | Y, or Z | none without the upper Obj
+        AimSpec spec;
+        spec.primary = Axis::kZ;
+        spec.primary_target_valid = n.billboard.lookat != kNoNode;
+        if (spec.primary_target_valid) spec.primary_target = states_[n.billboard.lookat].p;
+        if (n.billboard.upper != kNoNode) {
+          spec.secondary = Axis::kY;
+          spec.secondary_target = states_[n.billboard.upper].p;
+        }
+        r_cns = aim_frame(spec, s.p, parent.Q);
+      }
+    }
+    Mat3 base;  // L before the node's own classical scale
+    if (r_cns) {
+      s.Q = *r_cns * local.R;
+      base = s.Q;  // classical shear from the ancestors is dropped
+    } else {
+      s.Q = parent.Q * local.R;
+      base = parent.L * local.R;
+    }
+    s.L = base * Mat3::diagonal(local.c);
+
+    // Scale.
+    s.sigma = hadamard(parent.sigma, local.u);
+    s.kappa = hadamard(parent.kappa, local.c);
+    if (const State* target = active_target(n, Constraint::kUniqueScale)) s.sigma = target->sigma;
+    if (const State* target = active_target(n, Constraint::kClassicalScale)) {
+      Vec3 c{};
+      for (std::size_t i = 0; i < 3; ++i)
+        c[i] = parent.kappa[i] == 0 ? 0 : target->kappa[i] / parent.kappa[i];
+      s.L = base * Mat3::diagonal(c);
+      s.kappa = target->kappa;  // §8.14, also where κ_p has a 0
+    }
+    return s;
+  }
+
+  // s_k of §6: the Joint's UniqueScale when that channel has more than one key, else (1,1,1).
+  Vec3 joint_scale(const SceneNode& joint) const {
+    const AnimGroup* g = joint.group;
+    if (!g || !g->channels || g->channels->unique_scale.size() <= 1) return {1, 1, 1};
+    const LocalTransform local = sample_local(g, frame_of(joint));
+    if (!local.channel_used[static_cast<std::size_t>(Channel::kUniqueScale)]) return {1, 1, 1};
+    return local.u;
+  }
+
+  const Joint& joint_element(const SceneNode& n) const {
+    return scene_.file(n.ref.file).joints()->elements[n.ref.index];
+  }
+
+  // §6: the whole chain is solved when its Joint0 comes up (after the ChainRoot, the goal's
+  // PositionConstraint target and the plane target).
+  State joint0(const SceneNode& n) {
+    const IkChain& chain = scene_.chains()[n.chain];
+    ChainSolution& sol = solutions_[n.chain];
+    sol.root = states_[chain.chain_root];
+    const Joint& j0 = joint_element(n);
+
+    IkInput in;
+    in.root_position = sol.root.p;
+    in.root_rotation = sol.root.Q;
+    sol.s0 = joint_scale(n);
+    in.length0 = std::max(0.0, static_cast<double>(static_cast<float>(j0.length)) * sol.s0[0]);
+    if (chain.joint1 != kNoNode) {
+      const SceneNode& n1 = scene_.node(chain.joint1);
+      sol.s1 = joint_scale(n1);
+      in.length1 = std::max(
+          0.0, static_cast<double>(static_cast<float>(joint_element(n1).length)) * sol.s1[0]);
+    } else {
+      sol.s1 = {1, 1, 1};  // one-joint chain: Joint1 has length 0
+      in.length1 = 0;
+    }
+    // Goal: the Effector's PositionConstraint target, else its own translation as a world
+    // position.
+    const SceneNode& e = scene_.node(chain.effector);
+    if (const State* target = active_target(e, Constraint::kPosition))
+      in.goal = target->p;
+    else
+      in.goal = sample_local(e.group, frame_of(e)).t;
+    // Plane: UpVector when active, else PreferredAxis when active, else root-Z (§8.22).
+    if (const State* up = active_target(n, Constraint::kUpVector)) {
+      in.plane = PlaneSource::kUpVector;
+      in.plane_target = up->p;
+    } else if (const State* pref = active_target(n, Constraint::kPreferredAxis)) {
+      in.plane = PlaneSource::kPreferredAxis;
+      in.plane_target = pref->p;
+    }
+    in.resplane_axis = vec3(j0.resplane_axis);
+    in.bend_down = (j0.joint_type & kJointDown) != 0;
+    sol.ik = solve_two_bone(in);
+
+    State s;
+    s.p = sol.ik.joint0_position;
+    s.Q = s.L = sol.ik.joint0_rotation;
+    s.sigma = hadamard(sol.root.sigma, sol.s0);
+    s.kappa = sol.root.kappa;
+    return s;
+  }
+
+  State joint1(const SceneNode& n) const {
+    const ChainSolution& sol = solutions_[n.chain];
+    State s;
+    s.p = sol.ik.joint1_position;
+    s.Q = s.L = sol.ik.joint1_rotation;
+    s.sigma = hadamard(hadamard(sol.root.sigma, sol.s0), sol.s1);
+    s.kappa = sol.root.kappa;
+    return s;
+  }
+
+  State effector(const SceneNode& n) const {
+    const ChainSolution& sol = solutions_[n.chain];
+    const Mat3 r_e = sample_local(n.group, frame_of(n)).R;
+    State s;
+    s.p = sol.ik.tip;
+    s.Q = s.L = sol.ik.joint1_rotation * r_e;
+    s.sigma = hadamard(hadamard(sol.root.sigma, sol.s0), sol.s1);
+    s.kappa = sol.root.kappa;
+    return s;
+  }
+
+  const Scene& scene_;
+  std::span<const double> frames_;
+  std::vector<State> states_;
+  std::vector<ChainSolution> solutions_;
+};
+
+}  // namespace
+
+std::vector<NodePose> evaluate(const Scene& scene, std::span<const double> file_frames) {
+  return Evaluator(scene, file_frames).run();
+}
+
+std::vector<NodePose> evaluate(const Scene& scene, double frame) {
+  const std::vector<double> frames(scene.file_count(), frame);
+  return evaluate(scene, frames);
+}
+
+std::vector<double> looped_frames(const Scene& scene, double frame) {
+  std::vector<double> frames;
+  frames.reserve(scene.file_count());
+  for (std::size_t i = 0; i < scene.file_count(); ++i)
+    frames.push_back(wrap_time(frame, clip_range(scene.file(i))));
+  return frames;
+}
+
+}  // namespace reference
+}  // namespace niff2
