@@ -1,0 +1,41 @@
+// The format validator: every rule about the bytes of one file (docs/validation.md lists them).
+//
+//   auto result = niff2::read_file(bytes);
+//   for (const niff2::Diagnostic& d : niff2::validate_file(*result, 0))
+//     std::cout << niff2::to_text(d, "walk.nif") << '\n';
+//
+// It judges what the reader keeps "as read" (tags, this_*_index, header-size and element size
+// words, the FileHeader's *_num_byte fields, list order) and what the bytes mean for the
+// evaluator (key order, interpolation types, rotation orders, channel bits, constraint slots,
+// links, NIFF 1.0 records, names). Codes and severities follow SEMANTICS.md §8.17; the codes of
+// a whole scene (hierarchy-cycle, constraint-cycle, external-unresolved, parent-conflict,
+// mixed-scale-modes, one-joint-chain, broken-chain, rotation-constraint-conflict) belong to
+// niff2::Scene and are not reported here.
+//
+// Offsets are absolute byte offsets of the field concerned, from the `offset` each model element
+// carries; for an element built in code (offset 0) they are 0. FileHeader fields always carry
+// their real offsets.
+#pragma once
+
+#include <cstddef>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "niff2/diagnostic.hpp"
+#include "niff2/file.hpp"
+
+namespace niff2 {
+
+// Every format-level diagnostic of `file`, sorted by offset (ties keep the order of the checks).
+// Each Diagnostic's `file` is `file_index`. Never throws on any model the reader produces.
+std::vector<Diagnostic> validate_file(const File& file, std::size_t file_index = 0);
+
+// "error" / "warning".
+std::string_view severity_name(Diagnostic::Severity severity);
+
+// The text form of shared/spec/CLI.md:
+// `<severity> <code> <file>:<0xoffset> <path>: <message>`.
+std::string to_text(const Diagnostic& d, std::string_view file_name);
+
+}  // namespace niff2
