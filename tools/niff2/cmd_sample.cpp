@@ -1,0 +1,111 @@
+// `niff2 sample FILE... --frame F [--frame F...] [--engine reference] [--loop]`: evaluate the
+// scene the files form at each frame and print the JSON of shared/spec/CLI.md. Nodes come in
+// Scene order (file, then obj, chain_root, joint, effector, then index); a file with a
+// hierarchy-cycle is listed with no nodes (SEMANTICS.md §8.11) and the exit code is 1.
+
+#include <iostream>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "commands.hpp"
+#include "load.hpp"
+#include "niff2/reference.hpp"
+#include "niff2/scene.hpp"
+
+namespace niff2 {
+namespace {
+
+using json = nlohmann::ordered_json;  // keys in the order of CLI.md
+
+struct SampleOptions {
+  std::vector<std::string> files;
+  std::vector<double> frames;
+  std::string engine = "reference";
+  bool loop = false;
+};
+
+const char* list_key(NodeList list) {
+  switch (list) {
+    case NodeList::kObj:
+      return "obj";
+    case NodeList::kChainRoot:
+      return "chain_root";
+    case NodeList::kJoint:
+      return "joint";
+    case NodeList::kEffector:
+      return "effector";
+  }
+  return "?";
+}
+
+void run_sample(const SampleOptions& options, int& exit_code) {
+  if (options.engine != "reference") {
+    std::cerr << "error usage: the " << options.engine
+              << " engine is not available yet; use --engine reference\n";
+    exit_code = 2;
+    return;
+  }
+  std::vector<cli::LoadedFile> loaded;
+  loaded.reserve(options.files.size());
+  for (const std::string& path : options.files) {
+    auto file = cli::load(path);
+    if (!file) {
+      exit_code = 2;
+      return;
+    }
+    loaded.push_back(std::move(*file));
+  }
+  std::vector<SceneFile> scene_files;
+  for (const cli::LoadedFile& l : loaded) scene_files.push_back({&l.file, l.path});
+  const Scene scene(std::move(scene_files));
+
+  json frames = json::array();
+  for (const double frame : options.frames) {
+    const std::vector<double> file_frames = options.loop
+                                                ? reference::looped_frames(scene, frame)
+                                                : std::vector<double>(scene.file_count(), frame);
+    const std::vector<reference::NodePose> pose = reference::evaluate(scene, file_frames);
+    json nodes = json::array();
+    for (NodeId id = 0; id < scene.nodes().size(); ++id) {
+      const SceneNode& n = scene.node(id);
+      nodes.push_back({{"file", n.ref.file},
+                       {"list", list_key(n.ref.list)},
+                       {"index", n.ref.index},
+                       {"name", n.name},
+                       {"world", pose[id].world}});
+    }
+    frames.push_back({{"frame", frame}, {"nodes", std::move(nodes)}});
+  }
+  const json out = {{"files", options.files}, {"frames", std::move(frames)}};
+  // Names are bytes from the file: replace anything that is not UTF-8 rather than fail.
+  std::cout << out.dump(-1, ' ', false, json::error_handler_t::replace) << '\n';
+
+  exit_code = 0;
+  for (const Diagnostic& d : scene.diagnostics()) {
+    if (d.code != "hierarchy-cycle") continue;
+    std::cerr << "error " << d.code << ' ' << options.files[d.file] << ':' << cli::hex(d.offset)
+              << ' ' << d.path << ": " << d.message << '\n';
+    exit_code = 1;  // the input was read but a file cannot be evaluated
+  }
+}
+
+}  // namespace
+}  // namespace niff2
+
+void register_sample_command(CLI::App& app, int& exit_code) {
+  auto* cmd = app.add_subcommand("sample", "Evaluate FILE... at each --frame and print JSON");
+  auto options = std::make_shared<niff2::SampleOptions>();
+  cmd->add_option("FILE", options->files, "NIFF files forming one scene")->required();
+  cmd->add_option("--frame", options->frames, "a frame to evaluate (repeatable)")
+      ->required()
+      ->expected(1)
+      ->allow_extra_args(false)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  cmd->add_option("--engine", options->engine, "evaluation engine")
+      ->check(CLI::IsMember({"reference", "fast"}));
+  cmd->add_flag("--loop", options->loop, "wrap each frame into the file's clip range");
+  cmd->callback([options, &exit_code] { niff2::run_sample(*options, exit_code); });
+}
