@@ -19,3 +19,8 @@ foreach(src ${NIFF2_FUZZ_TARGETS})
     target_link_options(${name} PRIVATE -fsanitize=fuzzer)
   endif()
 endforeach()
+
+# Seed corpus generator (no gtest): niff2_gen_corpus <out_dir> [count] [first_seed] writes the
+# generated files of testlib/generate.hpp and malformed variants. See fuzz/README.md.
+add_executable(niff2_gen_corpus ${CMAKE_CURRENT_SOURCE_DIR}/gen_corpus.cpp)
+target_link_libraries(niff2_gen_corpus PRIVATE niff2::engine niff2_testlib niff2_warnings)
