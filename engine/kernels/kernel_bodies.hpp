@@ -1,0 +1,402 @@
+// The kernels, written once for every ISA.
+//
+// Each kernel is a template on a lane policy L (scalar_lanes in kernels_scalar.cpp, SimdLanes<Arch>
+// in simd_lanes.hpp) that supplies the value type V (float or xsimd::batch<float, Arch>), its
+// mask type M and a handful of primitives (load, store, sqrt, abs, select, mask logic, the
+// sincos quadrant fix-up). The arithmetic is spelled out here, once, with explicit operation
+// order and no fused multiply-add, so every instantiation performs the same IEEE operations on
+// each lane and the results are bitwise identical across ISAs.
+//
+// ODR rule (docs/isa-dispatch.md): this header is included by TUs compiled with different -m
+// flags. Everything in it must be a template whose arguments name the lane policy (so every
+// instantiation is distinct per ISA); no non-template inline functions, no std:: function
+// templates instantiated on plain float.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <cstring>
+
+#include "kernels/kernels.hpp"
+
+namespace niff2::kernels::bodies {
+
+// ---- driver --------------------------------------------------------------------------------
+
+// Runs body(in_values, out_values) over n lanes: in[p][j] for p < NIN are loaded, out[p][j]
+// for p < NOUT stored. Full vectors are read and written in place; the last partial vector
+// goes through zero-filled staging buffers, so nothing outside [0, n) is touched. All loads of
+// a vector happen before its stores, which makes exact in-place aliasing safe.
+template <class L, std::size_t NIN, std::size_t NOUT, class Body>
+void run_planes(std::size_t n, const float* const (&in)[NIN], float* const (&out)[NOUT],
+                Body body) {
+  using V = typename L::V;
+  constexpr std::size_t W = L::width;
+  std::size_t i = 0;
+  for (; i + W <= n; i += W) {
+    V vin[NIN];
+    V vout[NOUT];
+    for (std::size_t p = 0; p < NIN; ++p) vin[p] = L::load(in[p] + i);
+    body(vin, vout);
+    for (std::size_t p = 0; p < NOUT; ++p) L::store(out[p] + i, vout[p]);
+  }
+  if constexpr (W > 1) {
+    if (i < n) {
+      const std::size_t rest = n - i;
+      alignas(64) float stage_in[NIN][W];
+      alignas(64) float stage_out[NOUT][W];
+      std::memset(stage_in, 0, sizeof(stage_in));
+      for (std::size_t p = 0; p < NIN; ++p)
+        std::memcpy(stage_in[p], in[p] + i, rest * sizeof(float));
+      V vin[NIN];
+      V vout[NOUT];
+      for (std::size_t p = 0; p < NIN; ++p) vin[p] = L::load(stage_in[p]);
+      body(vin, vout);
+      for (std::size_t p = 0; p < NOUT; ++p) L::store(stage_out[p], vout[p]);
+      for (std::size_t p = 0; p < NOUT; ++p)
+        std::memcpy(out[p] + i, stage_out[p], rest * sizeof(float));
+    }
+  }
+}
+
+// ---- shared math ---------------------------------------------------------------------------
+
+template <class L>
+typename L::V horner(typename L::V c0, typename L::V c1, typename L::V c2, typename L::V c3,
+                     typename L::V u) {
+  return c0 + u * (c1 + u * (c2 + u * c3));
+}
+
+// sin and cos of x (radians), float.
+//
+// Range reduction: x = q·π/2 + r with q = nearest integer to x·2/π (ties to even, by adding and
+// subtracting 1.5·2^23) and r = ((x − q·C1) − q·C2) − q·C3 (Cody–Waite). C1 and C2 carry 8
+// significant bits each, so q·C1 and q·C2 are exact for |q| < 2^16 (|x| < ~1.03e5); C3 is
+// π/2 − C1 − C2 rounded to float, leaving a 5.1e-14 representation error per unit of q.
+// Polynomials on |r| <= π/4: the Cephes sinf/cosf minimax fits (degree 7 odd, degree 8 even).
+// Quadrant: the low two bits of q select (sin r, cos r) or (cos r, −sin r) etc. by select and
+// sign-bit xor, no branches.
+//
+// Accuracy, measured against double sin/cos (tests/kernels_sincos_test.cpp): absolute error
+// <= 1.2e-7 for |x| < 1e5; relative error <= 2 ulp where |x| < 8 or the result is >= 0.25 in
+// magnitude (near a zero of sin or cos at large |x| the error is absolute, ~1e-11·|x|).
+// Documented range |x| < 1e5; beyond ~6.6e6 q no longer fits the rounding trick and the results
+// are meaningless (but finite and within [-1, 1] for finite x).
+template <class L>
+void sincos(typename L::V x, typename L::V& s, typename L::V& c) {
+  using V = typename L::V;
+  const V two_over_pi(0.636619772367581343f);
+  const V round_magic(12582912.0f);           // 1.5 * 2^23
+  const V pio2_1(1.5703125f);                 // 0x1.92p+0
+  const V pio2_2(4.825592041015625e-4f);      // 0x1.fap-12
+  const V pio2_3(1.2675908465098473e-6f);     // 0x1.54442ep-20
+  const V y = x * two_over_pi + round_magic;  // q in the low mantissa bits
+  const V q = y - round_magic;
+  const V r = ((x - q * pio2_1) - q * pio2_2) - q * pio2_3;
+  const V z = r * r;
+  const V sin_r =
+      r + (r * z) * ((V(-1.9515295891e-4f) * z + V(8.3321608736e-3f)) * z + V(-1.6666654611e-1f));
+  const V cos_r = ((z * z) * ((V(2.443315711809948e-5f) * z + V(-1.388731625493765e-3f)) * z +
+                              V(4.166664568298827e-2f)) -
+                   V(0.5f) * z) +
+                  V(1.0f);
+  L::quadrant(y, sin_r, cos_r, s, c);
+}
+
+// ---- kernels -------------------------------------------------------------------------------
+
+template <class L>
+void cubic(const CubicArgs& a) {
+  using V = typename L::V;
+  const float* const in[6] = {a.t, a.k, a.c[0], a.c[1], a.c[2], a.c[3]};
+  float* const out[1] = {a.out};
+  run_planes<L>(a.n, in, out,
+                [](const V* v, V* o) { o[0] = horner<L>(v[2], v[3], v[4], v[5], v[0] - v[1]); });
+}
+
+template <class L>
+void cubic_indexed(const CubicIndexedArgs& a) {
+  using V = typename L::V;
+  constexpr std::size_t W = L::width;
+  std::size_t i = 0;
+  const auto eval = [&a](const float* t, const std::int32_t* seg, float* out) {
+    const V u = L::load(t) - L::gather(a.table_k, seg);
+    const V r = horner<L>(L::gather(a.table_c[0], seg), L::gather(a.table_c[1], seg),
+                          L::gather(a.table_c[2], seg), L::gather(a.table_c[3], seg), u);
+    L::store(out, r);
+  };
+  for (; i + W <= a.n; i += W) eval(a.t + i, a.segment + i, a.out + i);
+  if constexpr (W > 1) {
+    if (i < a.n) {
+      const std::size_t rest = a.n - i;
+      alignas(64) float t[W];
+      alignas(64) std::int32_t seg[W];
+      alignas(64) float out[W];
+      std::memset(t, 0, sizeof(t));
+      std::memset(seg, 0, sizeof(seg));  // segment 0 exists whenever n > 0
+      std::memcpy(t, a.t + i, rest * sizeof(float));
+      std::memcpy(seg, a.segment + i, rest * sizeof(std::int32_t));
+      eval(t, seg, out);
+      std::memcpy(a.out + i, out, rest * sizeof(float));
+    }
+  }
+}
+
+template <class L>
+void cubic3(const Cubic3Args& a) {
+  using V = typename L::V;
+  const float* const in[14] = {a.t,       a.k,       a.c[0][0], a.c[1][0], a.c[2][0],
+                               a.c[3][0], a.c[0][1], a.c[1][1], a.c[2][1], a.c[3][1],
+                               a.c[0][2], a.c[1][2], a.c[2][2], a.c[3][2]};
+  float* const out[3] = {a.out[0], a.out[1], a.out[2]};
+  run_planes<L>(a.n, in, out, [](const V* v, V* o) {
+    const V u = v[0] - v[1];
+    o[0] = horner<L>(v[2], v[3], v[4], v[5], u);
+    o[1] = horner<L>(v[6], v[7], v[8], v[9], u);
+    o[2] = horner<L>(v[10], v[11], v[12], v[13], u);
+  });
+}
+
+template <class L>
+void orthonormalize_xy(const OrthonormalizeArgs& a) {
+  using V = typename L::V;
+  using M = typename L::M;
+  const float* const in[6] = {a.x[0], a.x[1], a.x[2], a.y[0], a.y[1], a.y[2]};
+  float* const out[9] = {a.r[0], a.r[1], a.r[2], a.r[3], a.r[4], a.r[5], a.r[6], a.r[7], a.r[8]};
+  run_planes<L>(a.n, in, out, [](const V* v, V* o) {
+    const V one(1.0f);
+    const V zero(0.0f);
+    const V eps(1e-6f);
+    // x = n(X), or x̂ when |X| < ε.
+    const V len_x = L::sqrt((v[0] * v[0] + v[1] * v[1]) + v[2] * v[2]);
+    const M x_degenerate = len_x < eps;
+    const V inv_x = one / len_x;
+    const V x0 = L::select(x_degenerate, one, v[0] * inv_x);
+    const V x1 = L::select(x_degenerate, zero, v[1] * inv_x);
+    const V x2 = L::select(x_degenerate, zero, v[2] * inv_x);
+    // Residual of Y against x; |r| < ε is tested as |r|² < ε² to save a square root (the two
+    // differ only within an ulp of the threshold).
+    const V d = (v[3] * x0 + v[4] * x1) + v[5] * x2;
+    const V r0 = v[3] - d * x0;
+    const V r1 = v[4] - d * x1;
+    const V r2 = v[5] - d * x2;
+    const V len2_r = (r0 * r0 + r1 * r1) + r2 * r2;
+    const M y_degenerate = len2_r < V(1e-12f);
+    // Fallback e: the axis with the smallest |e·x| = |x_i|, first on ties; residual e − x_i·x
+    // (never short: |x_i|² <= 1/3).
+    const V a0 = L::abs(x0);
+    const V a1 = L::abs(x1);
+    const V a2 = L::abs(x2);
+    const M pick_x = L::mask_and(a0 <= a1, a0 <= a2);
+    const M pick_y = L::mask_andnot(a1 <= a2, pick_x);  // (a1 <= a2) and not pick_x
+    const V xi = L::select(pick_x, x0, L::select(pick_y, x1, x2));
+    const V e0 = L::select(pick_x, one, zero);
+    const V e1 = L::select(pick_y, one, zero);
+    const V e2 = L::select(L::mask_or(pick_x, pick_y), zero, one);
+    const V f0 = e0 - xi * x0;
+    const V f1 = e1 - xi * x1;
+    const V f2 = e2 - xi * x2;
+    const V len2_f = (f0 * f0 + f1 * f1) + f2 * f2;
+    const V inv_r = one / L::sqrt(L::select(y_degenerate, len2_f, len2_r));
+    const V y0 = L::select(y_degenerate, f0, r0) * inv_r;
+    const V y1 = L::select(y_degenerate, f1, r1) * inv_r;
+    const V y2 = L::select(y_degenerate, f2, r2) * inv_r;
+    o[0] = x0;
+    o[1] = x1;
+    o[2] = x2;
+    o[3] = y0;
+    o[4] = y1;
+    o[5] = y2;
+    o[6] = x1 * y2 - x2 * y1;
+    o[7] = x2 * y0 - x0 * y2;
+    o[8] = x0 * y1 - x1 * y0;
+  });
+}
+
+template <class L>
+void sincos_kernel(const SincosArgs& a) {
+  using V = typename L::V;
+  const float* const in[1] = {a.x};
+  float* const out[2] = {a.sin, a.cos};
+  run_planes<L>(a.n, in, out, [](const V* v, V* o) { sincos<L>(v[0], o[0], o[1]); });
+}
+
+// m = R_axis (column-major, m[col * 3 + row]).
+template <class L, int Axis>
+void set_axis_rotation(typename L::V* m, typename L::V s, typename L::V c) {
+  using V = typename L::V;
+  constexpr int i = (Axis + 1) % 3;
+  constexpr int j = (Axis + 2) % 3;
+  for (int e = 0; e < 9; ++e) m[e] = V(0.0f);
+  m[Axis * 3 + Axis] = V(1.0f);
+  m[i * 3 + i] = c;
+  m[j * 3 + i] = -s;  // row i, column j
+  m[i * 3 + j] = s;   // row j, column i
+  m[j * 3 + j] = c;
+}
+
+// m = R_axis · m: rows i and j (the axes after Axis, cyclically) rotate.
+template <class L, int Axis>
+void rotate_rows(typename L::V* m, typename L::V s, typename L::V c) {
+  using V = typename L::V;
+  constexpr int i = (Axis + 1) % 3;
+  constexpr int j = (Axis + 2) % 3;
+  for (int col = 0; col < 3; ++col) {
+    const V mi = m[col * 3 + i];
+    const V mj = m[col * 3 + j];
+    m[col * 3 + i] = c * mi - s * mj;
+    m[col * 3 + j] = s * mi + c * mj;
+  }
+}
+
+// R = R_A3 · R_A2 · R_A1 (A1 applied first).
+template <class L, int A1, int A2, int A3>
+void euler_order(const EulerArgs& a) {
+  using V = typename L::V;
+  const float* const in[3] = {a.angle[0], a.angle[1], a.angle[2]};
+  float* const out[9] = {a.r[0], a.r[1], a.r[2], a.r[3], a.r[4], a.r[5], a.r[6], a.r[7], a.r[8]};
+  run_planes<L>(a.n, in, out, [](const V* v, V* o) {
+    V s[3];
+    V c[3];
+    sincos<L>(v[0], s[0], c[0]);
+    sincos<L>(v[1], s[1], c[1]);
+    sincos<L>(v[2], s[2], c[2]);
+    set_axis_rotation<L, A1>(o, s[A1], c[A1]);
+    rotate_rows<L, A2>(o, s[A2], c[A2]);
+    rotate_rows<L, A3>(o, s[A3], c[A3]);
+  });
+}
+
+template <class L>
+void euler(const EulerArgs& a) {
+  switch (a.order) {
+    case EulerOrder::kXYZ:
+      return euler_order<L, 0, 1, 2>(a);
+    case EulerOrder::kXZY:
+      return euler_order<L, 0, 2, 1>(a);
+    case EulerOrder::kYXZ:
+      return euler_order<L, 1, 0, 2>(a);
+    case EulerOrder::kYZX:
+      return euler_order<L, 1, 2, 0>(a);
+    case EulerOrder::kZXY:
+      return euler_order<L, 2, 0, 1>(a);
+    case EulerOrder::kZYX:
+      return euler_order<L, 2, 1, 0>(a);
+  }
+  euler_order<L, 0, 1, 2>(a);  // an out-of-range enum value evaluates as XYZ, like §2
+}
+
+// Rodrigues' formula for a unit axis (a0, a1, a2); identity where `identity` is set.
+template <class L>
+void rodrigues(typename L::V a0, typename L::V a1, typename L::V a2, typename L::V angle,
+               typename L::M identity, typename L::V* o) {
+  using V = typename L::V;
+  V s;
+  V c;
+  sincos<L>(angle, s, c);
+  const V one(1.0f);
+  const V zero(0.0f);
+  const V k = one - c;
+  const V k01 = (k * a0) * a1;
+  const V k02 = (k * a0) * a2;
+  const V k12 = (k * a1) * a2;
+  const V s0 = s * a0;
+  const V s1 = s * a1;
+  const V s2 = s * a2;
+  o[0] = L::select(identity, one, c + (k * a0) * a0);  // row 0, col 0
+  o[1] = L::select(identity, zero, k01 + s2);          // row 1, col 0
+  o[2] = L::select(identity, zero, k02 - s1);          // row 2, col 0
+  o[3] = L::select(identity, zero, k01 - s2);          // row 0, col 1
+  o[4] = L::select(identity, one, c + (k * a1) * a1);  // row 1, col 1
+  o[5] = L::select(identity, zero, k12 + s0);          // row 2, col 1
+  o[6] = L::select(identity, zero, k02 + s1);          // row 0, col 2
+  o[7] = L::select(identity, zero, k12 - s0);          // row 1, col 2
+  o[8] = L::select(identity, one, c + (k * a2) * a2);  // row 2, col 2
+}
+
+template <class L>
+void rotate_axis(const RotateAxisArgs& a) {
+  using V = typename L::V;
+  using M = typename L::M;
+  float* const out[9] = {a.r[0], a.r[1], a.r[2], a.r[3], a.r[4], a.r[5], a.r[6], a.r[7], a.r[8]};
+  if (a.fallback_axis[0] == nullptr) {
+    const float* const in[4] = {a.axis[0], a.axis[1], a.axis[2], a.angle};
+    run_planes<L>(a.n, in, out, [](const V* v, V* o) {
+      const V len = L::sqrt((v[0] * v[0] + v[1] * v[1]) + v[2] * v[2]);
+      const M degenerate = len < V(1e-6f);
+      const V inv = V(1.0f) / len;
+      rodrigues<L>(v[0] * inv, v[1] * inv, v[2] * inv, v[3], degenerate, o);
+    });
+    return;
+  }
+  const float* const in[7] = {a.axis[0],          a.axis[1],          a.axis[2],         a.angle,
+                              a.fallback_axis[0], a.fallback_axis[1], a.fallback_axis[2]};
+  run_planes<L>(a.n, in, out, [](const V* v, V* o) {
+    const V len = L::sqrt((v[0] * v[0] + v[1] * v[1]) + v[2] * v[2]);
+    const V len_fallback = L::sqrt((v[4] * v[4] + v[5] * v[5]) + v[6] * v[6]);
+    const M use_fallback = len < V(1e-6f);
+    const M degenerate = L::mask_and(use_fallback, len_fallback < V(1e-6f));
+    const V inv = V(1.0f) / L::select(use_fallback, len_fallback, len);
+    const V a0 = L::select(use_fallback, v[4], v[0]) * inv;
+    const V a1 = L::select(use_fallback, v[5], v[1]) * inv;
+    const V a2 = L::select(use_fallback, v[6], v[2]) * inv;
+    rodrigues<L>(a0, a1, a2, v[3], degenerate, o);
+  });
+}
+
+template <class L>
+void compose_trs(const ComposeTrsArgs& a) {
+  using V = typename L::V;
+  const float* const in[15] = {a.r[0], a.r[1], a.r[2], a.r[3], a.r[4], a.r[5], a.r[6], a.r[7],
+                               a.r[8], a.s[0], a.s[1], a.s[2], a.t[0], a.t[1], a.t[2]};
+  float* const out[12] = {a.m[0], a.m[1], a.m[2], a.m[3], a.m[4],  a.m[5],
+                          a.m[6], a.m[7], a.m[8], a.m[9], a.m[10], a.m[11]};
+  run_planes<L>(a.n, in, out, [](const V* v, V* o) {
+    for (int col = 0; col < 3; ++col) {
+      for (int row = 0; row < 3; ++row) o[col * 3 + row] = v[col * 3 + row] * v[9 + col];
+    }
+    o[9] = v[12];
+    o[10] = v[13];
+    o[11] = v[14];
+  });
+}
+
+template <class L>
+void compose_affine(const ComposeAffineArgs& a) {
+  using V = typename L::V;
+  const float* const in[24] = {a.parent[0],  a.parent[1],  a.parent[2], a.parent[3], a.parent[4],
+                               a.parent[5],  a.parent[6],  a.parent[7], a.parent[8], a.parent[9],
+                               a.parent[10], a.parent[11], a.local[0],  a.local[1],  a.local[2],
+                               a.local[3],   a.local[4],   a.local[5],  a.local[6],  a.local[7],
+                               a.local[8],   a.local[9],   a.local[10], a.local[11]};
+  float* const out[12] = {a.out[0], a.out[1], a.out[2], a.out[3], a.out[4],  a.out[5],
+                          a.out[6], a.out[7], a.out[8], a.out[9], a.out[10], a.out[11]};
+  run_planes<L>(a.n, in, out, [](const V* v, V* o) {
+    const V* p = v;
+    const V* l = v + 12;
+    for (int col = 0; col < 4; ++col) {
+      for (int row = 0; row < 3; ++row) {
+        V sum = (p[row] * l[col * 3] + p[3 + row] * l[col * 3 + 1]) + p[6 + row] * l[col * 3 + 2];
+        if (col == 3) sum = sum + p[9 + row];
+        o[col * 3 + row] = sum;
+      }
+    }
+  });
+}
+
+// The table of every kernel for lane policy L.
+template <class L>
+constexpr KernelTable make_table(Isa isa) {
+  return KernelTable{isa,
+                     &cubic<L>,
+                     &cubic_indexed<L>,
+                     &cubic3<L>,
+                     &orthonormalize_xy<L>,
+                     &sincos_kernel<L>,
+                     &euler<L>,
+                     &rotate_axis<L>,
+                     &compose_trs<L>,
+                     &compose_affine<L>};
+}
+
+}  // namespace niff2::kernels::bodies

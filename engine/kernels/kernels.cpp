@@ -1,0 +1,91 @@
+// Dispatch (one KernelTable per process) and the scalar helpers of kernels.hpp. Baseline TU.
+#include "kernels/kernels.hpp"
+
+#include "kernels/kernels_isa.hpp"
+
+namespace niff2::kernels {
+
+const KernelTable* kernels_for(Isa isa) {
+  if (!cpu_supports(isa)) return nullptr;
+  switch (isa) {
+    case Isa::kScalar:
+      return &kScalarKernels;
+#if defined(NIFF2_KERNELS_X86)
+    case Isa::kSse2:
+      return &kSse2Kernels;
+    case Isa::kAvx2:
+      return &kAvx2Kernels;
+    case Isa::kAvx512:
+      return &kAvx512Kernels;
+#else
+    default:
+      return nullptr;
+#endif
+  }
+  return nullptr;
+}
+
+const KernelTable& kernels() {
+  static const KernelTable* const table = [] {
+    const KernelTable* t = kernels_for(active_isa());
+    return t != nullptr ? t : &kScalarKernels;
+  }();
+  return *table;
+}
+
+SegmentCubic make_segment_cubic(std::uint32_t type, double k0, double k1, double p0, double p1,
+                                double v0, double v1) {
+  SegmentCubic s;
+  s.k0 = static_cast<float>(k0);
+  s.c = {static_cast<float>(p0), 0.0f, 0.0f, 0.0f};
+  const double d = k1 - k0;
+  if (!(d > 0)) return s;
+  if (type == static_cast<std::uint32_t>(Interpolation::kLinear)) {
+    s.c[1] = static_cast<float>((p1 - p0) / d);
+  } else if (type == static_cast<std::uint32_t>(Interpolation::kHermite)) {
+    // h00·p0 + h01·p1 + d·(h10·v0 + h11·v1) expanded in u = τ·d.
+    s.c[1] = static_cast<float>(v0);
+    s.c[2] = static_cast<float>((3.0 * (p1 - p0) / d - 2.0 * v0 - v1) / d);
+    s.c[3] = static_cast<float>((2.0 * (p0 - p1) / d + v0 + v1) / (d * d));
+  }
+  return s;
+}
+
+namespace {
+
+constexpr std::array<std::array<int, 3>, kEulerOrderCount> kEulerAxes = {{
+    {0, 1, 2},  // XYZ
+    {0, 2, 1},  // XZY
+    {1, 0, 2},  // YXZ
+    {1, 2, 0},  // YZX
+    {2, 0, 1},  // ZXY
+    {2, 1, 0},  // ZYX
+}};
+
+}  // namespace
+
+std::array<int, 3> euler_axes(EulerOrder order) {
+  const int i = static_cast<int>(order);
+  return i >= 0 && i < kEulerOrderCount ? kEulerAxes[i] : kEulerAxes[0];
+}
+
+std::uint32_t euler_order_word(EulerOrder order) {
+  const std::array<int, 3> axes = euler_axes(order);
+  std::uint32_t rank[3] = {0, 0, 0};
+  for (std::uint32_t r = 0; r < 3; ++r) rank[axes[r]] = r + 1;
+  return rank[0] << 16 | rank[1] << 8 | rank[2];
+}
+
+EulerOrder euler_order_from_word(std::uint32_t word, bool* valid) {
+  for (int i = 0; i < kEulerOrderCount; ++i) {
+    const auto order = static_cast<EulerOrder>(i);
+    if (euler_order_word(order) == word) {
+      if (valid) *valid = true;
+      return order;
+    }
+  }
+  if (valid) *valid = false;
+  return EulerOrder::kXYZ;
+}
+
+}  // namespace niff2::kernels

@@ -1,0 +1,211 @@
+// The SIMD kernel layer: batched evaluation of thousands of animation streams per call.
+//
+// Every kernel works on structure-of-arrays "planes": one float array per scalar quantity,
+// element j belonging to stream j (docs/data-layout.md). Allocate planes with PlaneSet (64-byte
+// aligned, padded to 16 floats, plane_stride apart); the kernels accept any alignment, any
+// stride and any n (tails are handled), but unaligned or power-of-two-strided planes are slower.
+//
+// A matrix output is 9 (3x3) or 12 (3x4 affine) planes, column-major like reference::Mat3:
+// plane[col * 3 + row]; planes 9..11 of an affine matrix are the translation column.
+//
+// An output plane may be the same array as an input plane of the same call (in-place);
+// partially overlapping planes are not allowed.
+//
+// Each implementation (scalar, SSE2, AVX2, AVX-512) performs the same IEEE operations in the
+// same order, without fused multiply-add or approximate reciprocals, so all of them return
+// bitwise identical results (docs/isa-dispatch.md).
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include <xsimd/memory/xsimd_aligned_allocator.hpp>
+
+#include "kernels/isa.hpp"
+
+namespace niff2::kernels {
+
+// ---- layout helpers ------------------------------------------------------------------------
+
+inline constexpr std::size_t kPlaneAlignment = 64;  // bytes
+inline constexpr std::size_t kPlanePadding = 16;    // floats (one AVX-512 register)
+
+// Always spell the alignment: the default of aligned_allocator depends on the TU's -m flags.
+using FloatBuffer = std::vector<float, xsimd::aligned_allocator<float, kPlaneAlignment>>;
+using IndexBuffer = std::vector<std::int32_t, xsimd::aligned_allocator<std::int32_t, 64>>;
+
+// n rounded up to a multiple of kPlanePadding.
+constexpr std::size_t padded_size(std::size_t n) {
+  return (n + kPlanePadding - 1) / kPlanePadding * kPlanePadding;
+}
+
+// Distance in floats between consecutive planes allocated in one buffer: padded_size(n), then
+// rounded up to an odd number of 64-byte lines (at least one). With a power-of-two stride every
+// plane's element j maps to the same L1/L2 cache set and a 17-plane kernel thrashes (measured
+// 3x slower for the scalar path, 2x for AVX-512 at n = 4096); an odd line count spreads them.
+constexpr std::size_t plane_stride(std::size_t n) {
+  const std::size_t s = padded_size(n);
+  return (s / kPlanePadding) % 2 == 0 ? s + kPlanePadding : s;
+}
+
+// `count` planes of n floats in one 64-byte aligned allocation, plane_stride(n) apart and
+// zero-initialised (the padding too).
+class PlaneSet {
+ public:
+  PlaneSet() = default;
+  PlaneSet(std::size_t count, std::size_t n)
+      : n_(n), count_(count), stride_(plane_stride(n)), data_(count * stride_, 0.0f) {}
+  float* operator[](std::size_t p) { return data_.data() + p * stride_; }
+  const float* operator[](std::size_t p) const { return data_.data() + p * stride_; }
+  std::size_t size() const { return n_; }  // floats in use per plane
+  std::size_t count() const { return count_; }
+  std::size_t stride() const { return stride_; }
+
+ private:
+  std::size_t n_ = 0;
+  std::size_t count_ = 0;
+  std::size_t stride_ = 0;
+  FloatBuffer data_;
+};
+
+// ---- segment cubics (SEMANTICS §1) ---------------------------------------------------------
+
+// interpolation_type of a key (SEMANTICS §1); other values hold like CONST (§8.2).
+enum class Interpolation : std::uint32_t { kConst = 0, kFull = 1, kLinear = 2, kHermite = 3 };
+
+// One component of one key segment [k0, k1) as a cubic in local time u = t - k0:
+// value(u) = c[0] + u*(c[1] + u*(c[2] + u*c[3])).
+struct SegmentCubic {
+  float k0 = 0;
+  std::array<float, 4> c{};
+};
+
+// The cubic of segment i for `type` (the type of key i), keys k0 < k1, values p0, p1 and
+// per-frame differentials v0 (key i's) and v1 (key i+1's). Computed in double precision and
+// rounded once per coefficient. An unknown type, or k1 <= k0, gives the constant p0.
+SegmentCubic make_segment_cubic(std::uint32_t type, double k0, double k1, double p0, double p1,
+                                double v0, double v1);
+
+// ---- Euler orders (SEMANTICS §2) -----------------------------------------------------------
+
+// Named by application order: kXYZ applies X first, R = Rz·Ry·Rx.
+enum class EulerOrder : std::uint8_t { kXYZ, kXZY, kYXZ, kYZX, kZXY, kZYX };
+inline constexpr int kEulerOrderCount = 6;
+
+// The order of an anim_rot_mtx_order word (byte 2 = rank of X, byte 1 = rank of Y, byte 0 =
+// rank of Z), or false in `valid` (and kXYZ) when the word is not one of the six orders.
+EulerOrder euler_order_from_word(std::uint32_t word, bool* valid = nullptr);
+// The word for an order (inverse of the above), e.g. kXYZ -> 0x00010203.
+std::uint32_t euler_order_word(EulerOrder order);
+// The axes in application order: 0 = X, 1 = Y, 2 = Z; kZXY -> {2, 0, 1}.
+std::array<int, 3> euler_axes(EulerOrder order);
+
+// ---- kernel arguments ----------------------------------------------------------------------
+
+// out[j] = horner(c[.][j], t[j] - k[j]): each stream's current segment, cached per stream.
+struct CubicArgs {
+  std::size_t n = 0;
+  const float* t = nullptr;  // sample time, frames
+  const float* k = nullptr;  // start key of the stream's current segment
+  const float* c[4] = {};    // the segment's coefficients
+  float* out = nullptr;
+};
+
+// out[j] = horner(table[s], t[j] - table_k[s]) with s = segment[j]: segments looked up in a
+// shared table (SoA over segments). Every segment[j] must index the table.
+struct CubicIndexedArgs {
+  std::size_t n = 0;
+  const float* t = nullptr;
+  const std::int32_t* segment = nullptr;
+  const float* table_k = nullptr;  // [segments]
+  const float* table_c[4] = {};    // [segments] each
+  float* out = nullptr;
+};
+
+// Vector (3-component) version of CubicArgs: out[i][j] = horner(c[.][i][j], t[j] - k[j]).
+// The Translation / scale / axis channels after compile; the kernel_hermite benchmark.
+struct Cubic3Args {
+  std::size_t n = 0;
+  const float* t = nullptr;
+  const float* k = nullptr;
+  const float* c[4][3] = {};  // c[power][component]
+  float* out[3] = {};
+};
+
+// OrientationXY (SEMANTICS §2): x = n(X) (x̂ if |X| < 1e-6); y = GS(Y, x), or GS(e, x) with e the
+// axis of smallest |e·x| (first on ties) if |Y - (Y·x)x| < 1e-6; z = x × y; R = [x y z].
+struct OrthonormalizeArgs {
+  std::size_t n = 0;
+  const float* x[3] = {};
+  const float* y[3] = {};
+  float* r[9] = {};  // r[col * 3 + row]
+};
+
+// sin and cos of n angles (radians); see bodies::sincos for the accuracy and range.
+struct SincosArgs {
+  std::size_t n = 0;
+  const float* x = nullptr;
+  float* sin = nullptr;
+  float* cos = nullptr;
+};
+
+// Euler rotation (SEMANTICS §2) R = R_rank3·R_rank2·R_rank1 of angles (radians) about X, Y, Z.
+// Angles are accurate for |angle| < 1e5 (see SincosArgs).
+struct EulerArgs {
+  std::size_t n = 0;
+  EulerOrder order = EulerOrder::kXYZ;
+  const float* angle[3] = {};  // about X, Y, Z
+  float* r[9] = {};
+};
+
+// RotateAxis (SEMANTICS §2): a = n(axis); R = cos θ I + sin θ [a]x + (1 - cos θ) a aᵀ. If
+// |axis| < 1e-6 the fallback axis is used (key i's axis, §8.4), when given; if that is also
+// shorter than 1e-6 (or not given), R = I.
+struct RotateAxisArgs {
+  std::size_t n = 0;
+  const float* axis[3] = {};
+  const float* angle = nullptr;
+  const float* fallback_axis[3] = {};  // all three or none (nullptr)
+  float* r[9] = {};
+};
+
+// Local affine matrix M = T·R·diag(s) = [R·diag(s) | t].
+struct ComposeTrsArgs {
+  std::size_t n = 0;
+  const float* t[3] = {};
+  const float* r[9] = {};
+  const float* s[3] = {};
+  float* m[12] = {};
+};
+
+// out = parent · local for 3x4 affine matrices (the implied bottom row is 0 0 0 1).
+struct ComposeAffineArgs {
+  std::size_t n = 0;
+  const float* parent[12] = {};
+  const float* local[12] = {};
+  float* out[12] = {};
+};
+
+// One implementation of every kernel. Chosen once per process (kernels()), or per ISA for
+// tests and benchmarks (kernels_for()).
+struct KernelTable {
+  Isa isa;
+  void (*cubic)(const CubicArgs&);
+  void (*cubic_indexed)(const CubicIndexedArgs&);
+  void (*cubic3)(const Cubic3Args&);
+  void (*orthonormalize_xy)(const OrthonormalizeArgs&);
+  void (*sincos)(const SincosArgs&);
+  void (*euler)(const EulerArgs&);
+  void (*rotate_axis)(const RotateAxisArgs&);
+  void (*compose_trs)(const ComposeTrsArgs&);
+  void (*compose_affine)(const ComposeAffineArgs&);
+};
+
+// The table of active_isa().
+const KernelTable& kernels();
+// The table of one ISA, or nullptr when this CPU cannot run it (see supported_isas()).
+const KernelTable* kernels_for(Isa isa);
+
+}  // namespace niff2::kernels
