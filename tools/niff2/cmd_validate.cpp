@@ -1,0 +1,124 @@
+// `niff2 validate FILE... [--json] [--strict]` (shared/spec/CLI.md): every format-level
+// diagnostic of each file (niff2::validate_file) and the scene-level diagnostics of all the files
+// read together as one scene (niff2::Scene), one line each on stdout, or one JSON document.
+//
+// Exit: 2 when a file cannot be read (its ReadError is printed as a diagnostic and the other
+// files are still checked), else 1 when there is an error (or, with --strict, a warning), else 0.
+
+#include <algorithm>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "commands.hpp"
+#include "niff2/io.hpp"
+#include "niff2/scene.hpp"
+#include "niff2/validate.hpp"
+#include "samples.hpp"
+
+namespace {
+
+using niff2::Diagnostic;
+
+// The codes the Scene owns (SEMANTICS.md §3–§6). Its other diagnostics (link-out-of-range and
+// the constraint-target codes it meets while resolving) repeat what validate_file reports for
+// the same fields, so only these are taken from it.
+bool is_scene_code(std::string_view code) {
+  for (std::string_view c :
+       {"hierarchy-cycle", "constraint-cycle", "external-unresolved", "parent-conflict",
+        "mixed-scale-modes", "one-joint-chain", "broken-chain", "rotation-constraint-conflict"})
+    if (code == c) return true;
+  return false;
+}
+
+struct Options {
+  std::vector<std::string> files;
+  bool json = false;
+  bool strict = false;
+};
+
+void run_validate(const Options& options, int& exit_code) {
+  const std::size_t n = options.files.size();
+  std::vector<niff2::File> models(n);
+  std::vector<char> read_ok(n, 0);
+  std::vector<Diagnostic> all;
+  bool unreadable = false;
+
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::string& path = options.files[i];
+    const auto bytes = niff2::testlib::read_bytes(path);
+    if (!bytes) {
+      all.push_back({Diagnostic::Severity::kError, "unreadable", i, 0, "", "cannot open the file"});
+      unreadable = true;
+      continue;
+    }
+    auto result = niff2::read_file(*bytes);
+    if (!result) {
+      const niff2::ReadError& e = result.error();
+      all.push_back({Diagnostic::Severity::kError, std::string(niff2::read_error_code_name(e.code)),
+                     i, e.offset, e.path, e.message});
+      unreadable = true;
+      continue;
+    }
+    models[i] = std::move(*result);
+    read_ok[i] = 1;
+    auto diagnostics = niff2::validate_file(models[i], i);
+    all.insert(all.end(), std::make_move_iterator(diagnostics.begin()),
+               std::make_move_iterator(diagnostics.end()));
+  }
+
+  // Several files form one scene (external constraint targets resolve across them).
+  std::vector<niff2::SceneFile> scene_files;
+  std::vector<std::size_t> scene_to_arg;
+  for (std::size_t i = 0; i < n; ++i)
+    if (read_ok[i]) {
+      scene_files.push_back({&models[i], options.files[i]});
+      scene_to_arg.push_back(i);
+    }
+  if (!scene_files.empty()) {
+    const niff2::Scene scene(std::move(scene_files));
+    for (const Diagnostic& d : scene.diagnostics()) {
+      if (!is_scene_code(d.code) || d.file >= scene_to_arg.size()) continue;
+      Diagnostic copy = d;
+      copy.file = scene_to_arg[d.file];
+      all.push_back(std::move(copy));
+    }
+  }
+  std::stable_sort(all.begin(), all.end(), [](const Diagnostic& a, const Diagnostic& b) {
+    return a.file != b.file ? a.file < b.file : a.offset < b.offset;
+  });
+
+  bool failed = false;
+  for (const Diagnostic& d : all)
+    if (d.severity == Diagnostic::Severity::kError || options.strict) failed = true;
+
+  if (options.json) {
+    nlohmann::json list = nlohmann::json::array();
+    for (const Diagnostic& d : all)
+      list.push_back({{"severity", std::string(niff2::severity_name(d.severity))},
+                      {"code", d.code},
+                      {"file", options.files[d.file]},
+                      {"offset", d.offset},
+                      {"path", d.path},
+                      {"message", d.message}});
+    std::cout << nlohmann::json{{"diagnostics", std::move(list)}}.dump(1) << '\n';
+  } else {
+    for (const Diagnostic& d : all) std::cout << niff2::to_text(d, options.files[d.file]) << '\n';
+  }
+  exit_code = unreadable ? 2 : failed ? 1 : 0;
+}
+
+}  // namespace
+
+void register_validate_command(CLI::App& app, int& exit_code) {
+  auto options = std::make_shared<Options>();
+  auto* cmd = app.add_subcommand(
+      "validate", "Check files against the format and SEMANTICS.md; several files form one scene");
+  cmd->add_option("FILE", options->files, "NIFF files")->required();
+  cmd->add_flag("--json", options->json, "print {\"diagnostics\":[...]} instead of text lines");
+  cmd->add_flag("--strict", options->strict, "count warnings as errors for the exit code");
+  cmd->callback([options, &exit_code] { run_validate(*options, exit_code); });
+}
