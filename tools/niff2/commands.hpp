@@ -8,6 +8,6 @@
 void register_info_command(CLI::App& app, int& exit_code);
 void register_dump_command(CLI::App& app, int& exit_code);
 void register_roundtrip_command(CLI::App& app, int& exit_code);
-// Weak while their authors land them; main() skips a command that is not linked in.
-[[gnu::weak]] void register_validate_command(CLI::App& app, int& exit_code);
-[[gnu::weak]] void register_sample_command(CLI::App& app, int& exit_code);
+void register_make_sample_command(CLI::App& app, int& exit_code);
+void register_validate_command(CLI::App& app, int& exit_code);
+void register_sample_command(CLI::App& app, int& exit_code);

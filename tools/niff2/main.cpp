@@ -10,10 +10,11 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   int exit_code = 0;
   register_info_command(app, exit_code);
-  if (register_validate_command) register_validate_command(app, exit_code);
+  register_validate_command(app, exit_code);
   register_dump_command(app, exit_code);
   register_roundtrip_command(app, exit_code);
-  if (register_sample_command) register_sample_command(app, exit_code);
+  register_make_sample_command(app, exit_code);
+  register_sample_command(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
