@@ -151,8 +151,9 @@ TEST(KernelBitwise, OrthonormalizeDegenerate) {
 
 TEST(KernelBitwise, SincosLargeAngles) {
   std::mt19937 rng(56);
-  for (float range : {3.2f, 100.0f, 1e4f, 1e5f, 1e7f}) {  // 1e7: outside the accurate range,
-    for (std::size_t n : bitwise_counts) {                // still deterministic
+  // 1e7 and 1e30: outside the accurate range, still deterministic.
+  for (float range : {3.2f, 100.0f, 1e4f, 1e5f, 1e7f, 1e30f}) {
+    for (std::size_t n : bitwise_counts) {
       Planes in(1, n);
       in.fill_uniform(rng, -range, range);
       for (std::size_t j = 0; j < n; j += 7) {  // multiples of π/4 and exact ties of the rounding

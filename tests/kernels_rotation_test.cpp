@@ -337,6 +337,24 @@ TEST_P(KernelRotationTest, SincosExactPoints) {
   }
 }
 
+TEST_P(KernelRotationTest, SincosOutOfRangeStaysBounded) {
+  // Outside the documented |x| < 1e5 the values are not accurate, but they stay in [-1, 1]
+  // (no inf or NaN leaking into rotation matrices) for every finite x.
+  const float xs[] = {2e5f, -1e6f, 4.2e6f, -1e7f, 3e9f, 1e20f, -3e38f, 3.4e38f};
+  const std::size_t n = std::size(xs);
+  Planes x(1, n);
+  for (std::size_t j = 0; j < n; ++j) x[0][j] = xs[j];
+  Planes out(2, n);
+  k().sincos({n, x[0], out[0], out[1]});
+  for (std::size_t j = 0; j < n; ++j) {
+    EXPECT_LE(std::fabs(out[0][j]), 1.0f) << xs[j];
+    EXPECT_LE(std::fabs(out[1][j]), 1.0f) << xs[j];
+  }
+  // Up to 2e5 it is still close to the true value.
+  EXPECT_NEAR(out[0][0], std::sin(2e5), 1e-6);
+  EXPECT_NEAR(out[1][0], std::cos(2e5), 1e-6);
+}
+
 INSTANTIATE_TEST_SUITE_P(Kernels, KernelRotationTest, ::testing::ValuesIn(kAllIsas),
                          isa_param_name);
 

@@ -77,11 +77,15 @@ typename L::V horner(typename L::V c0, typename L::V c1, typename L::V c2, typen
 // Quadrant: the low two bits of q select (sin r, cos r) or (cos r, −sin r) etc. by select and
 // sign-bit xor, no branches.
 //
-// Accuracy, measured against double sin/cos (tests/kernels_sincos_test.cpp): absolute error
-// <= 1.2e-7 for |x| < 1e5; relative error <= 2 ulp where |x| < 8 or the result is >= 0.25 in
-// magnitude (near a zero of sin or cos at large |x| the error is absolute, ~1e-11·|x|).
-// Documented range |x| < 1e5; beyond ~6.6e6 q no longer fits the rounding trick and the results
-// are meaningless (but finite and within [-1, 1] for finite x).
+// Accuracy against double sin/cos (tests/kernels_rotation_test.cpp checks the first two bounds):
+//   * absolute error <= 1.2e-7 on |x| < 1e5 (measured maximum 7.9e-8);
+//   * <= 2 ulp where the result is at least 0.25 in magnitude (measured maximum 1.7 ulp);
+//   * near a zero of sin or cos the error is absolute, about 8e-14·|x| (3.7e-13 for |x| < 10,
+//     7e-9 at |x| = 1e5), from the 3-part constant; so in ulps of a tiny result it can be large.
+// Documented range |x| < 1e5. Beyond 2^16·π/2 the products q·C1, q·C2 start to round and accuracy
+// degrades (error 0.03 at 1e6); beyond ~4e6 the rounding trick no longer yields q and the results
+// are meaningless, but r is clamped to ±1 so they stay within [-1, 1] for every finite x (NaN
+// and ±inf give NaN), and they are bitwise identical across ISAs everywhere.
 template <class L>
 void sincos(typename L::V x, typename L::V& s, typename L::V& c) {
   using V = typename L::V;
@@ -92,7 +96,11 @@ void sincos(typename L::V x, typename L::V& s, typename L::V& c) {
   const V pio2_3(1.2675908465098473e-6f);     // 0x1.54442ep-20
   const V y = x * two_over_pi + round_magic;  // q in the low mantissa bits
   const V q = y - round_magic;
-  const V r = ((x - q * pio2_1) - q * pio2_2) - q * pio2_3;
+  const V r_raw = ((x - q * pio2_1) - q * pio2_2) - q * pio2_3;
+  // For |x| < 1e5, |r_raw| <= π/4 + 0.0075 (x·2/π rounds, so q can be off by one within 0.0045
+  // of a half-integer); the clamp at 1 never triggers there and only bounds huge |x|.
+  const V r_max(1.0f);
+  const V r = L::select(r_raw > r_max, r_max, L::select(r_raw < -r_max, -r_max, r_raw));
   const V z = r * r;
   const V sin_r =
       r + (r * z) * ((V(-1.9515295891e-4f) * z + V(8.3321608736e-3f)) * z + V(-1.6666654611e-1f));
