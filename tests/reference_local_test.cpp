@@ -407,10 +407,33 @@ TEST(ReferenceLocal, Niff1KeyThreeRecordsSegmentSearch) {
 }
 
 TEST(ReferenceLocal, Niff1KeyNonIncreasingIsIdentity) {
-  AnimGroup g = key_group(interp1::kLinear, 10, 10);
-  const LocalTransform lt = sample_local(&g, 10.0);
-  EXPECT_EQ(lt.path, LocalPath::kNiff1);
-  expect_identity(lt);
+  // Records that are not identity themselves, with keys 0, 10, 10: the group is identity (§8.1).
+  const AnimTransform tr = transform({1, 2, 3}, {kQuarter, 0, 0}, {2, 2, 2});
+  AnimGroup g;
+  g.anim_type = static_cast<u32>(AnimType::kKey);
+  g.records = {key_record(0, 0, interp1::kLinear, tr), key_record(1, 10, interp1::kLinear, tr),
+               key_record(2, 10, interp1::kLinear, tr)};
+  for (double t : {-1.0, 0.0, 5.0, 10.0, 20.0}) {
+    const LocalTransform lt = sample_local(&g, t);
+    EXPECT_EQ(lt.path, LocalPath::kNiff1);
+    expect_identity(lt);
+  }
+  // Decreasing keys (10, 0) likewise.
+  g.records = {key_record(0, 10, interp1::kLinear, tr), key_record(1, 0, interp1::kLinear, tr)};
+  expect_identity(sample_local(&g, 5.0));
+}
+
+TEST(ReferenceLocal, Niff1KeyUsesTheOrderWord) {
+  // Both records rotate (π/2, 0, π/2). ZXY: R = Ry·Rx·Rz = Rx·Rz: x̂→ẑ, ŷ→−x̂, ẑ→−ŷ.
+  const AnimTransform tr = transform({0, 0, 0}, {kQuarter, 0, kQuarter}, {1, 1, 1});
+  AnimGroup g;
+  g.anim_type = static_cast<u32>(AnimType::kKey);
+  g.rot_order = rot_order::kZXY;
+  g.records = {key_record(0, 0, interp1::kLinear, tr), key_record(1, 10, interp1::kLinear, tr)};
+  EXPECT_TRUE(Columns(sample_local(&g, 5.0).R, Z, neg(X), neg(Y)));
+  // XYZ: R = Rz·Rx: x̂→ŷ, ŷ→ẑ, ẑ→x̂.
+  g.rot_order = rot_order::kXYZ;
+  EXPECT_TRUE(Columns(sample_local(&g, 5.0).R, Y, Z, X));
 }
 
 TEST(ReferenceLocal, Niff1RecordTagMismatchIsIdentity) {
