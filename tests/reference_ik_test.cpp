@@ -247,5 +247,43 @@ TEST(ReferenceIk, ResplaneTilt) {
   EXPECT_TRUE(Near(solve_two_bone(in).joint1_position, add(P, {1.8, -2.4, 0})));
 }
 
+// ---- evidence: OyajiGirl.niff frame 0 (niff2-ik-research.md §4.2)
+// --------------------------------
+
+TEST(ReferenceIk, OyajiGirlKneeAnglesMatchTheExporter) {
+  // Root p and goal g (world, rounded to the digits the research table prints), bone lengths from
+  // the JointList, and the knee angle β that the research's solver found and the exporter stored
+  // as Joint1 RotZ. The rounding of p and g moves β by up to 4.3e-4, hence the tolerance.
+  struct Chain {
+    Vec3 p, g;
+    double a, b, beta_ik, stored_rot_z;
+  };
+  const Chain chains[] = {
+      {{2.175, 14.148, -4.5}, {3.635, 2.8615, -3.78}, 6.1098, 6.08533, 0.72476, 0.72482},
+      {{-2.175, 14.148, -4.5}, {-3.135, 2.8617, -3.78}, 6.1098, 6.08533, 0.74904, 0.74899},
+      {{3.648, 22.341, -2.712}, {0.000, 17.234, 1.020}, 5.22033, 3.38281, 1.14438, 1.1444},
+      {{-3.820, 22.966, -5.335}, {-0.000, 20.432, 1.019}, 5.22034, 3.38281, 0.87276, 0.87278},
+  };
+  for (const Chain& c : chains) {
+    IkInput in;
+    in.root_position = c.p;
+    in.goal = c.g;
+    in.length0 = c.a;
+    in.length1 = c.b;
+    const IkSolution s = solve_two_bone(in);
+    // R0ᵀ·R1 = Rz(β): X1 = cos β·X0 + sin β·Y0 (UP), Z1 = Z0.
+    const Mat3& r0 = s.joint0_rotation;
+    const Mat3& r1 = s.joint1_rotation;
+    const double beta =
+        std::atan2(dot(r1.column(0), r0.column(1)), dot(r1.column(0), r0.column(0)));
+    EXPECT_NEAR(beta, c.beta_ik, 5e-4);
+    EXPECT_NEAR(beta, c.stored_rot_z, 5e-4);
+    EXPECT_TRUE(Near(r1.column(2), r0.column(2)));
+    // Reachable: the knee is a from the root and the tip lands on the goal.
+    EXPECT_NEAR(length(s.joint1_position - c.p), c.a, 1e-9);
+    EXPECT_TRUE(Near(s.tip, c.g, 1e-9));
+  }
+}
+
 }  // namespace
 }  // namespace niff2::reference
