@@ -4,15 +4,18 @@
 //   kernel_orthonormalize/<isa>/<n> OrientationXY, OrthonormalizeArgs
 //   kernel_euler/<isa>/<n>          Euler XYZ rotation incl. 3 sincos, EulerArgs
 //
-// <isa> is every ISA this CPU runs, "scalar" being the plain C++ loop. Counters:
-//   ns_per_node    nanoseconds per stream per call (CPU time)
-//   bytes_per_node bytes read + written per stream
+// <isa> is every ISA this CPU runs, "scalar" being the plain C++ loop; <n> is 256, 4096, 65536.
+// Counters:
+//   ns_per_node    nanoseconds of thread CPU time per stream per call
+//   bytes_per_node bytes read + written per stream (the kernel's planes)
 //
 //   niff2_bench --benchmark_filter=kernel_ --benchmark_repetitions=5
 //               --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
 #include <cstddef>
+#include <cstdint>
+#include <ctime>
 #include <random>
 #include <string>
 
@@ -23,13 +26,28 @@ namespace {
 
 using namespace niff2::kernels;
 
-void set_counters(benchmark::State& state, std::size_t n, std::size_t planes) {
-  // Rate counter scaled by 1e-9 and inverted: CPU seconds / (iterations · n · 1e-9) = ns/stream.
-  state.counters["ns_per_node"] = benchmark::Counter(
-      static_cast<double>(n) * 1e-9,
-      benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+// Thread CPU time in nanoseconds (the machine is shared: wall time includes other processes).
+double thread_cpu_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e9 + static_cast<double>(ts.tv_nsec);
+}
+
+// Runs `call` for the benchmark's iterations and sets the counters; `planes` is the number of
+// float planes the kernel reads or writes.
+template <class Call>
+void run(benchmark::State& state, std::size_t n, std::size_t planes, Call call) {
+  const double start = thread_cpu_ns();
+  for (auto _ : state) {
+    call();
+    benchmark::ClobberMemory();
+  }
+  const double elapsed = thread_cpu_ns() - start;
+  const double streams = static_cast<double>(state.iterations()) * static_cast<double>(n);
+  state.counters["ns_per_node"] = benchmark::Counter(elapsed / streams);
   state.counters["bytes_per_node"] = benchmark::Counter(static_cast<double>(planes * 4));
-  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * n));
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()) *
+                          static_cast<std::int64_t>(n));
 }
 
 void bm_hermite(benchmark::State& state, const KernelTable* k, std::size_t n) {
@@ -61,12 +79,7 @@ void bm_hermite(benchmark::State& state, const KernelTable* k, std::size_t n) {
     for (int p = 0; p < 4; ++p) a.c[p][comp] = in[2 + 4 * comp + p];
     a.out[comp] = out[comp];
   }
-  for (auto _ : state) {
-    k->cubic3(a);
-    benchmark::DoNotOptimize(out[0]);
-    benchmark::ClobberMemory();
-  }
-  set_counters(state, n, 14 + 3);
+  run(state, n, 14 + 3, [&] { k->cubic3(a); });
 }
 
 void bm_orthonormalize(benchmark::State& state, const KernelTable* k, std::size_t n) {
@@ -82,12 +95,7 @@ void bm_orthonormalize(benchmark::State& state, const KernelTable* k, std::size_
       {in[0], in[1], in[2]},
       {in[3], in[4], in[5]},
       {out[0], out[1], out[2], out[3], out[4], out[5], out[6], out[7], out[8]}};
-  for (auto _ : state) {
-    k->orthonormalize_xy(a);
-    benchmark::DoNotOptimize(out[0]);
-    benchmark::ClobberMemory();
-  }
-  set_counters(state, n, 6 + 9);
+  run(state, n, 6 + 9, [&] { k->orthonormalize_xy(a); });
 }
 
 void bm_euler(benchmark::State& state, const KernelTable* k, std::size_t n) {
@@ -102,12 +110,7 @@ void bm_euler(benchmark::State& state, const KernelTable* k, std::size_t n) {
                     EulerOrder::kXYZ,
                     {in[0], in[1], in[2]},
                     {out[0], out[1], out[2], out[3], out[4], out[5], out[6], out[7], out[8]}};
-  for (auto _ : state) {
-    k->euler(a);
-    benchmark::DoNotOptimize(out[0]);
-    benchmark::ClobberMemory();
-  }
-  set_counters(state, n, 3 + 9);
+  run(state, n, 3 + 9, [&] { k->euler(a); });
 }
 
 using BenchFn = void (*)(benchmark::State&, const KernelTable*, std::size_t);
@@ -120,7 +123,8 @@ const bool registered = [] {
                {"kernel_orthonormalize", bm_orthonormalize},
                {"kernel_euler", bm_euler}};
   for (const auto& kind : kinds) {
-    for (std::size_t n : {std::size_t{4096}, std::size_t{65536}}) {
+    // 256 streams fit in L1 with all their planes; 4096 in L2; 65536 in L3.
+    for (std::size_t n : {std::size_t{256}, std::size_t{4096}, std::size_t{65536}}) {
       for (Isa isa : supported_isas()) {
         const KernelTable* table = kernels_for(isa);
         const std::string name =
