@@ -23,3 +23,9 @@ if(NIFF2_QEMU_X86_64 AND NOT NIFF2_SANITIZE AND NOT NIFF2_BUILD_FUZZ
                          ENVIRONMENT "NIFF2_SHARED_DIR=${NIFF2_SHARED_DIR}" TIMEOUT 1800)
   endforeach()
 endif()
+
+# The command line, end to end (exit codes and output forms of shared/spec/CLI.md).
+if(TARGET niff2)
+  add_test(NAME niff2_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh
+                                  $<TARGET_FILE:niff2> ${NIFF2_SHARED_DIR})
+endif()

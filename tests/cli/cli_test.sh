@@ -1,0 +1,97 @@
+#!/usr/bin/env bash
+# End-to-end checks of the `niff2` command: the fixed forms and exit codes of shared/spec/CLI.md.
+# Usage: cli_test.sh NIFF2_BINARY SHARED_DIR
+set -uo pipefail
+niff2=$1
+shared=$2
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+failures=0
+
+check() {  # check NAME EXPECTED_RC COMMAND...
+  local name=$1 want=$2
+  shift 2
+  "$@" >"$tmp/out" 2>"$tmp/err"
+  local rc=$?
+  if [[ $rc -ne $want ]]; then
+    echo "FAIL $name: exit $rc, expected $want"; sed 's/^/  | /' "$tmp/err" | head -5
+    failures=$((failures + 1))
+  else
+    echo "ok   $name"
+  fi
+}
+expect_out() {  # expect_out NAME GREP_PATTERN (on the last command's stdout)
+  if grep -qE "$2" "$tmp/out"; then echo "ok   $1"; else
+    echo "FAIL $1: stdout lacks /$2/"; head -5 "$tmp/out" | sed 's/^/  | /'
+    failures=$((failures + 1))
+  fi
+}
+
+# The generated sample: written, read, valid, round-trips, samples.
+check "make-sample" 0 "$niff2" make-sample "$tmp/demo.niff"
+check "info generated" 0 "$niff2" info "$tmp/demo.niff"
+expect_out "info lists AnimGroups" '^anim groups 8$'
+check "validate generated" 0 "$niff2" validate --strict "$tmp/demo.niff"
+check "roundtrip generated" 0 "$niff2" roundtrip "$tmp/demo.niff" "$tmp/demo2.niff"
+check "roundtrip identical" 0 cmp "$tmp/demo.niff" "$tmp/demo2.niff"
+check "dump generated" 0 "$niff2" dump "$tmp/demo.niff"
+expect_out "dump has channels" '"use_animation_channel"'
+check "sample generated" 0 "$niff2" sample "$tmp/demo.niff" --frame 0 --frame 12.5 --engine reference
+expect_out "sample JSON form" '^\{"files":\["[^"]*demo.niff"\],"frames":\[\{"frame":0\.0,"nodes":\[\{"file":0,"list":"obj","index":0,"name":"obj0","world":\['
+
+# Unreadable and invalid inputs, usage errors.
+check "missing file" 2 "$niff2" info "$tmp/nope.niff"
+head -c 200 "$tmp/demo.niff" >"$tmp/truncated.niff"
+check "truncated file: validate" 2 "$niff2" validate "$tmp/truncated.niff"
+check "truncated file: sample" 2 "$niff2" sample "$tmp/truncated.niff" --frame 0
+printf 'not a niff file at all, no sir, not one bit of it; padding padding padding padding padding padding padding padding padding.' >"$tmp/text.niff"
+check "not a NIFF file" 2 "$niff2" dump "$tmp/text.niff"
+check "no subcommand" 2 "$niff2"
+check "unknown subcommand" 2 "$niff2" frobnicate
+check "sample without --frame" 2 "$niff2" sample "$tmp/demo.niff"
+check "help" 0 "$niff2" --help
+
+# A key order error, made by flipping the second key of the first channel of the sample to 0.
+# The first AnimGroup's RotateX keys start 148 bytes into its NEB; find it through dump.
+python3 - "$tmp/demo.niff" "$tmp/badkeys.niff" <<'PY'
+import struct, sys
+d = bytearray(open(sys.argv[1], 'rb').read())
+# walk to AnimList (tag 0x000c0000), then AnimGroup[0]
+o = struct.unpack('>I', d[12:16])[0]
+while struct.unpack('>I', d[o:o+4])[0] != 0x000c0000:
+    o += struct.unpack('>I', d[o+8:o+12])[0]
+n = struct.unpack('>I', d[o+12:o+16])[0]
+g = o + 24 + 4 * n
+anim_num = struct.unpack('>I', d[g+28:g+32])[0]
+assert anim_num == 0
+neb = g + 48
+key1 = neb + 148 + 16 + 4          # RotateX[1].key
+struct.pack_into('>I', d, key1, 0)
+open(sys.argv[2], 'wb').write(d)
+PY
+check "validate finds keys-not-increasing" 1 "$niff2" validate "$tmp/badkeys.niff"
+expect_out "diagnostic line form" '^error keys-not-increasing .*badkeys\.niff:0x[0-9a-f]+ AnimList/AnimGroup\[0\]/RotateX\[1\]: '
+check "validate --json" 1 "$niff2" validate --json "$tmp/badkeys.niff"
+expect_out "JSON diagnostics" '"code": ?"keys-not-increasing"'
+
+# Every real sample: reads, validates clean (docs/validation.md), round-trips byte-exact.
+if [[ -d $shared/samples ]]; then
+  for f in "$shared"/samples/*.nif*; do
+    b=$(basename "$f")
+    check "validate $b" 0 "$niff2" validate "$f"
+    [[ -s $tmp/out ]] && { echo "FAIL validate $b printed diagnostics"; failures=$((failures + 1)); }
+    check "roundtrip $b" 0 "$niff2" roundtrip "$f" "$tmp/rt"
+    check "roundtrip $b identical" 0 cmp "$f" "$tmp/rt"
+  done
+  check "sample OyajiGirl" 0 "$niff2" sample "$shared/samples/OyajiGirl.niff" --frame 0 --frame 240 --loop
+else
+  echo "skip: $shared/samples absent, real-sample CLI checks not run"
+fi
+if [[ -d $shared/thirdparty/blend2niff ]]; then
+  check "validate blend2niff (warnings only)" 0 "$niff2" validate "$shared"/thirdparty/blend2niff/*.nif
+  expect_out "blend2niff header-size warning" '^warning anim-group-header-size '
+  check "validate --strict blend2niff" 1 "$niff2" validate --strict "$shared"/thirdparty/blend2niff/2_static_object.nif
+fi
+
+echo "$failures failure(s)"
+[[ $failures -eq 0 ]]
