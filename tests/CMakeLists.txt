@@ -29,3 +29,10 @@ if(TARGET niff2)
   add_test(NAME niff2_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh
                                   $<TARGET_FILE:niff2> ${NIFF2_SHARED_DIR})
 endif()
+
+# No AVX code may leak out of a per-ISA translation unit into shared weak symbols (ODR,
+# docs/isa-dispatch.md): a leak turns into SIGILL on older CPUs.
+add_test(NAME niff2_isa_symbols
+         COMMAND sh ${PROJECT_SOURCE_DIR}/engine/kernels/check_isa_symbols.sh
+                 $<TARGET_OBJECTS:niff2_engine>
+         COMMAND_EXPAND_LISTS)
