@@ -1,4 +1,5 @@
-// read → write → read, on arbitrary bytes. For every input the reader accepts:
+// read → validate → write → read, on arbitrary bytes. For every input the reader accepts:
+//   0. validate_file() runs to the end (no crash, no exception, no sanitizer report);
 //   1. write(read(b)) == b, byte for byte;
 //   2. read(write(read(b))) == read(b) (File::operator==, floats by bit pattern);
 //   3. after finalize_sizes(), the written model reads back equal to itself (offsets aside).
@@ -15,6 +16,7 @@
 
 #include "generate.hpp"
 #include "niff2/io.hpp"
+#include "niff2/validate.hpp"
 
 namespace {
 
@@ -29,6 +31,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::span<const std::uint8_t> input(data, size);
   auto first = niff2::read_file(input);
   if (!first) return 0;
+  (void)niff2::validate_file(*first);
 
   const std::vector<std::uint8_t> written = niff2::write_file(*first);
   if (!std::equal(written.begin(), written.end(), input.begin(), input.end())) {

@@ -14,6 +14,8 @@
 
 #include "generate.hpp"
 #include "niff2/io.hpp"
+#include "niff2/scene.hpp"
+#include "niff2/validate.hpp"
 
 namespace niff2 {
 namespace {
@@ -387,6 +389,30 @@ TEST(FormatGenerate, RandomFilesAreValidAndCoverTheFormat) {
   EXPECT_TRUE(external_lod);
   EXPECT_TRUE(negative_zero);
   EXPECT_TRUE(name_without_nul);
+}
+
+// The validator and the Scene (other rooms' code) agree that the generated files are valid: no
+// diagnostic at all, except that external constraint targets name files that are not loaded.
+TEST(FormatGenerate, GeneratedFilesHaveNoValidatorOrSceneDiagnostics) {
+  std::vector<std::pair<std::string, File>> files = {{"minimal_niff2", make_minimal_niff2()},
+                                                     {"minimal_niff1", make_minimal_niff1()},
+                                                     {"demo", make_demo_file()},
+                                                     {"demo 1x1", make_demo_file(1, 1)}};
+  for (std::uint64_t seed = 0; seed < 200; ++seed)
+    files.emplace_back("random " + std::to_string(seed), make_random_file(seed));
+  std::size_t unresolved = 0;
+  for (const auto& [what, f] : files) {
+    for (const Diagnostic& d : validate_file(f)) ADD_FAILURE() << what << ": " << to_text(d, what);
+    const Scene scene(f, what);
+    for (const Diagnostic& d : scene.diagnostics()) {
+      if (d.severity == Diagnostic::Severity::kWarning && d.code == "external-unresolved") {
+        ++unresolved;
+        continue;
+      }
+      ADD_FAILURE() << what << ": " << to_text(d, what);
+    }
+  }
+  EXPECT_GT(unresolved, 0u) << "the Scene sees the external targets";
 }
 
 }  // namespace
