@@ -1,0 +1,727 @@
+// Scene → CompiledClip (docs/fast-engine.md, docs/data-layout.md "Compiled clips").
+//
+// Every node's local-transform inputs become tracks of segment records (one cubic per key
+// segment in local time, SEMANTICS §1 and §2.1), laid out so that each run of slots with the same
+// inputs is fed by one section of consecutive tracks. Which channels count follows
+// reference::sample_local exactly: presence (§2, §8.1), precedence (RotateAxis > OrientationXY >
+// RotateX/Y/Z, UniqueScale > ClassicalScale), the NIFF 1.0 path (§2.1, §8.7) and the IK rules of
+// §6 (Joint channels ignored but UniqueScale with more than one key).
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <stdexcept>
+#include <tuple>
+#include <utility>
+#include <variant>
+
+#include "compile/clip_data.hpp"
+#include "kernels/kernels.hpp"
+#include "niff2/engine.hpp"
+
+namespace niff2 {
+
+namespace engine {
+
+std::size_t Layout::bytes() const {
+  return sizeof(Layout) + sections.size() * sizeof(Section) +
+         rotations.size() * sizeof(RotationRun) + batched.size() * sizeof(BatchedNode) +
+         special.size() * sizeof(SpecialNode) + chains.size() * sizeof(ChainLayout) +
+         levels.size() * sizeof(Level);
+}
+
+namespace {
+
+// ---- what a node's local transform is made of (reference::sample_local) -------------------------
+
+enum class Source : std::uint8_t { kNone, kChannels, kNiff1Key, kNiff1Hold };
+
+// One channel's key array as the compiler sees it.
+struct KeyArray {
+  const void* id = nullptr;  // the std::vector (dedup key)
+  TrackClass cls = TrackClass::kVec3;
+};
+
+struct LocalSpec {
+  Source source = Source::kNone;
+  RotationKind rot = RotationKind::kNone;
+  std::uint8_t euler_order = 0;
+  std::uint8_t flags = 0;
+  // Channel path.
+  const std::vector<Vec3Key>* translation = nullptr;
+  const std::vector<Vec3Key>* unique_scale = nullptr;
+  const std::vector<Vec3Key>* classical_scale = nullptr;
+  const std::vector<AngleKey>* angle[3] = {nullptr, nullptr, nullptr};  // absent: angle 0
+  const std::vector<RotateAxisKey>* axis = nullptr;
+  const std::vector<OrientationXYKey>* oxy = nullptr;
+  // NIFF 1.0 path.
+  const AnimGroup* niff1 = nullptr;
+};
+
+template <std::size_t N>
+bool increasing(const std::vector<Key<N>>& keys) {
+  for (std::size_t i = 1; i < keys.size(); ++i)
+    if (!(keys[i - 1].key < keys[i].key)) return false;
+  return true;
+}
+
+template <std::size_t N>
+bool present(const ChannelBlock& cb, Channel c, const std::vector<Key<N>>& keys) {
+  return (cb.use_animation_channel & channel_bit(c)) != 0 && !keys.empty() && increasing(keys);
+}
+
+bool record_matches(const AnimRecord& r, u32 anim_type) {
+  switch (anim_type) {
+    case static_cast<u32>(AnimType::kStatic):
+      return r.tag == tag::kAnimStatic && std::holds_alternative<AnimTransform>(r.body);
+    case static_cast<u32>(AnimType::kFull):
+      return r.tag == tag::kAnimFull && std::holds_alternative<AnimTransform>(r.body);
+    case static_cast<u32>(AnimType::kKey):
+      return r.tag == tag::kAnimKey && std::holds_alternative<AnimKeyBody>(r.body);
+    case static_cast<u32>(AnimType::kBillboardObj):
+      return r.tag == tag::kAnimBillboardObj && std::holds_alternative<AnimBillboardBody>(r.body);
+    default:
+      return false;
+  }
+}
+
+std::uint8_t euler_order_of(u32 word) {
+  return static_cast<std::uint8_t>(kernels::euler_order_from_word(word));  // invalid: XYZ (§2)
+}
+
+LocalSpec channel_spec(const AnimGroup& g) {
+  const ChannelBlock& cb = *g.channels;
+  LocalSpec s;
+  s.source = Source::kChannels;
+  if (present(cb, Channel::kTranslation, cb.translation)) {
+    s.translation = &cb.translation;
+    s.flags |= kHasT;
+  }
+  if (present(cb, Channel::kRotateAxis, cb.rotate_axis)) {
+    s.rot = RotationKind::kAxis;
+    s.axis = &cb.rotate_axis;
+  } else if (present(cb, Channel::kOrientationXY, cb.orientation_xy)) {
+    s.rot = RotationKind::kOxy;
+    s.oxy = &cb.orientation_xy;
+  } else {
+    const Channel axes[3] = {Channel::kRotateX, Channel::kRotateY, Channel::kRotateZ};
+    const std::vector<AngleKey>* keys[3] = {&cb.rotate_x, &cb.rotate_y, &cb.rotate_z};
+    for (int k = 0; k < 3; ++k) {
+      if (present(cb, axes[k], *keys[k])) {
+        s.angle[k] = keys[k];
+        s.rot = RotationKind::kEuler;
+      }
+    }
+    if (s.rot == RotationKind::kEuler) s.euler_order = euler_order_of(g.rot_order);
+  }
+  if (s.rot != RotationKind::kNone) s.flags |= kHasR;
+  if (present(cb, Channel::kUniqueScale, cb.unique_scale)) {
+    s.unique_scale = &cb.unique_scale;
+    s.flags |= kHasU;
+  } else if (present(cb, Channel::kClassicalScale, cb.classical_scale)) {
+    s.classical_scale = &cb.classical_scale;
+    s.flags |= kHasC;
+  }
+  if (s.flags == 0) s.source = Source::kNone;
+  return s;
+}
+
+LocalSpec niff1_spec(const AnimGroup& g) {
+  LocalSpec s;                      // identity unless a record list below applies
+  if (g.records.empty()) return s;  // anim_num = 0
+  for (const AnimRecord& r : g.records)
+    if (!record_matches(r, g.anim_type)) return s;  // bad-anim-record (§2.1, §8.7)
+  switch (g.anim_type) {
+    case static_cast<u32>(AnimType::kStatic):
+    case static_cast<u32>(AnimType::kFull):
+      s.source = Source::kNiff1Hold;
+      break;
+    case static_cast<u32>(AnimType::kKey): {
+      for (std::size_t i = 1; i < g.records.size(); ++i)
+        if (!(std::get<AnimKeyBody>(g.records[i - 1].body).key <
+              std::get<AnimKeyBody>(g.records[i].body).key))
+          return s;  // §8.1: non-increasing KEY records evaluate to identity
+      s.source = Source::kNiff1Key;
+      break;
+    }
+    default:  // BILLBOARD_OBJ: t = 0, R = I, scale 1 (the aim frame is the node's special step)
+      return s;
+  }
+  s.niff1 = &g;
+  s.rot = RotationKind::kEuler;
+  s.euler_order = euler_order_of(g.rot_order);
+  s.flags = kHasT | kHasR | kHasC;
+  return s;
+}
+
+// reference::sample_local's path choice.
+LocalSpec local_spec(const AnimGroup* g) {
+  if (g == nullptr) return {};
+  if (g->channels && (g->channels->use_animation_channel & 0xffu) != 0) return channel_spec(*g);
+  return niff1_spec(*g);
+}
+
+// SEMANTICS §6: s_k is the Joint's UniqueScale when that channel has more than one key (and
+// contributes, i.e. the group is on the channel path and the channel is present).
+bool joint_scaled(const AnimGroup* g) {
+  if (!g || !g->channels || g->channels->unique_scale.size() <= 1) return false;
+  if ((g->channels->use_animation_channel & 0xffu) == 0) return false;
+  return present(*g->channels, Channel::kUniqueScale, g->channels->unique_scale);
+}
+
+LocalSpec joint_spec(const AnimGroup* g) {
+  LocalSpec s;
+  if (!joint_scaled(g)) return s;
+  s.source = Source::kChannels;
+  s.unique_scale = &g->channels->unique_scale;
+  s.flags = kHasU;
+  return s;
+}
+
+// ---- segment records ----------------------------------------------------------------------------
+
+// NIFF 1.0 record values: translate xyz, rotate xyz, scale xyz.
+std::array<double, 9> niff1_values(const AnimTransform& tr) {
+  std::array<double, 9> v{};
+  for (std::size_t j = 0; j < 3; ++j) {
+    v[j] = static_cast<double>(static_cast<float>(tr.translate[j]));
+    v[3 + j] = static_cast<double>(static_cast<float>(tr.rotate[j]));
+    v[6 + j] = static_cast<double>(static_cast<float>(tr.scale[j]));
+  }
+  return v;
+}
+
+class RecordWriter {
+ public:
+  explicit RecordWriter(TrackClass cls) : cls_(cls) {}
+
+  // Appends a track's records; returns [first, last].
+  template <std::size_t N>
+  std::pair<std::int32_t, std::int32_t> add_keys(const std::vector<Key<N>>& keys,
+                                                 std::vector<float>& out) {
+    const std::size_t n = keys.size();
+    const auto first = static_cast<std::int32_t>(out.size() / stride());
+    for (std::size_t i = 0; i < n; ++i) {
+      const Key<N>& k = keys[i];
+      std::array<kernels::SegmentCubic, N> cubic;
+      for (std::size_t c = 0; c < N; ++c) {
+        const double p0 = static_cast<float>(k.value[c]);
+        if (i + 1 == n) {
+          cubic[c] = kernels::make_segment_cubic(interp::kConst, k.key, k.key, p0, p0, 0, 0);
+        } else {
+          const Key<N>& kn = keys[i + 1];
+          cubic[c] = kernels::make_segment_cubic(
+              k.interpolation, k.key, kn.key, p0, static_cast<float>(kn.value[c]),
+              static_cast<float>(k.differential[c]), static_cast<float>(kn.differential[c]));
+        }
+      }
+      push(out, static_cast<float>(k.key), cubic.data(), N);
+    }
+    return {first, static_cast<std::int32_t>(out.size() / stride() - 1)};
+  }
+
+  std::pair<std::int32_t, std::int32_t> add_niff1(const AnimGroup& g, std::vector<float>& out) {
+    const auto first = static_cast<std::int32_t>(out.size() / stride());
+    const std::size_t n = g.records.size();
+    std::array<kernels::SegmentCubic, 9> cubic;
+    if (cls_ == TrackClass::kNiff1Hold) {
+      // STATIC: record 0. FULL: record clamp(floor(t), 0, n − 1), i.e. segment i = [i, i + 1).
+      const std::size_t count = g.anim_type == static_cast<u32>(AnimType::kStatic) ? 1 : n;
+      for (std::size_t i = 0; i < count; ++i) {
+        const auto v = niff1_values(std::get<AnimTransform>(g.records[i].body));
+        for (std::size_t c = 0; c < 9; ++c) cubic[c].c = {static_cast<float>(v[c]), 0, 0, 0};
+        push(out, static_cast<float>(i), cubic.data(), 9);
+      }
+    } else {
+      auto body = [&](std::size_t i) -> const AnimKeyBody& {
+        return std::get<AnimKeyBody>(g.records[i].body);
+      };
+      for (std::size_t i = 0; i < n; ++i) {
+        const auto p = niff1_values(body(i).transform);
+        if (i + 1 == n) {
+          for (std::size_t c = 0; c < 9; ++c) cubic[c].c = {static_cast<float>(p[c]), 0, 0, 0};
+        } else {
+          const auto q = niff1_values(body(i + 1).transform);
+          const double k0 = body(i).key, k1 = body(i + 1).key, d = k1 - k0;
+          for (std::size_t c = 0; c < 9; ++c) {
+            const double m = (q[c] - p[c]) / d;
+            u32 type = interp::kConst;  // STATIC 0 and unknown types hold (§8.2)
+            double v0 = 0, v1 = 0;
+            switch (body(i).interpolation) {
+              case interp1::kLinear:
+                type = interp::kLinear;
+                break;
+              case interp1::kSlowIn:  // Hermite, v_i = m, v_{i+1} = 0
+                type = interp::kHermite;
+                v0 = m;
+                break;
+              case interp1::kSlowOut:  // v_i = 0, v_{i+1} = m
+                type = interp::kHermite;
+                v1 = m;
+                break;
+              case interp1::kSlow:  // both 0
+                type = interp::kHermite;
+                break;
+              default:
+                break;
+            }
+            cubic[c] = kernels::make_segment_cubic(type, k0, k1, p[c], q[c], v0, v1);
+          }
+        }
+        push(out, static_cast<float>(body(i).key), cubic.data(), 9);
+      }
+    }
+    return {first, static_cast<std::int32_t>(out.size() / stride() - 1)};
+  }
+
+  std::pair<std::int32_t, std::int32_t> add_zero(std::vector<float>& out) {
+    const auto first = static_cast<std::int32_t>(out.size() / stride());
+    std::array<kernels::SegmentCubic, 9> zero{};
+    push(out, 0.0f, zero.data(), static_cast<std::size_t>(class_components(cls_)));
+    return {first, first};
+  }
+
+ private:
+  std::size_t stride() const { return static_cast<std::size_t>(class_stride(cls_)); }
+  void push(std::vector<float>& out, float k, const kernels::SegmentCubic* cubic, std::size_t m) {
+    out.push_back(k);
+    const std::size_t powers = class_cubic(cls_) ? 4 : 1;
+    for (std::size_t p = 0; p < powers; ++p)
+      for (std::size_t c = 0; c < m; ++c) out.push_back(cubic[c].c[p]);
+  }
+  TrackClass cls_;
+};
+
+std::size_t group_key_bytes(const AnimGroup& g) {
+  std::size_t bytes = 0;
+  if (g.channels) {
+    const ChannelBlock& cb = *g.channels;
+    for (int c = 0; c < kChannelCount; ++c)
+      bytes += cb.key_count(static_cast<Channel>(c)) * channel_record_size(static_cast<Channel>(c));
+  }
+  for (const AnimRecord& r : g.records) {
+    if (std::holds_alternative<AnimTransform>(r.body))
+      bytes += 52;
+    else if (std::holds_alternative<AnimKeyBody>(r.body))
+      bytes += 64;
+    else if (std::holds_alternative<AnimBillboardBody>(r.body))
+      bytes += 20;
+    else
+      bytes += 12 + std::get<AnimRawBody>(r.body).bytes.size();
+  }
+  return bytes;
+}
+
+// ---- roles: which tracks a slot needs -----------------------------------------------------------
+
+enum Role : int {
+  kRoleT,
+  kRoleU,
+  kRoleC,
+  kRoleRX,
+  kRoleRY,
+  kRoleRZ,
+  kRoleAxis,
+  kRoleOxy,
+  kRoleNiff1Key,
+  kRoleNiff1Hold,
+  kRoleCount
+};
+
+constexpr TrackClass kRoleClass[kRoleCount] = {
+    TrackClass::kVec3,     TrackClass::kVec3,     TrackClass::kVec3, TrackClass::kAngle,
+    TrackClass::kAngle,    TrackClass::kAngle,    TrackClass::kAxis, TrackClass::kOxy,
+    TrackClass::kNiff1Key, TrackClass::kNiff1Hold};
+
+std::array<std::uint8_t, 9> role_planes(Role r) {
+  switch (r) {
+    case kRoleT:
+      return {kPlaneT, kPlaneT + 1, kPlaneT + 2};
+    case kRoleU:
+      return {kPlaneU, kPlaneU + 1, kPlaneU + 2};
+    case kRoleC:
+      return {kPlaneC, kPlaneC + 1, kPlaneC + 2};
+    case kRoleRX:
+      return {kPlaneRot};
+    case kRoleRY:
+      return {kPlaneRot + 1};
+    case kRoleRZ:
+      return {kPlaneRot + 2};
+    case kRoleAxis:  // axis xyz, angle; the key-i axis (c0) goes to kPlaneRot + 4..6
+      return {kPlaneRot, kPlaneRot + 1, kPlaneRot + 2, kPlaneRot + 3};
+    case kRoleOxy:
+      return {kPlaneRot, kPlaneRot + 1, kPlaneRot + 2, kPlaneRot + 3, kPlaneRot + 4, kPlaneRot + 5};
+    case kRoleNiff1Key:
+    case kRoleNiff1Hold:
+    default:
+      return {kPlaneT,       kPlaneT + 1, kPlaneT + 2, kPlaneRot,  kPlaneRot + 1,
+              kPlaneRot + 2, kPlaneC,     kPlaneC + 1, kPlaneC + 2};
+  }
+}
+
+bool has_role(const LocalSpec& s, Role r) {
+  switch (r) {
+    case kRoleT:
+      return s.source == Source::kChannels && (s.flags & kHasT);
+    case kRoleU:
+      return s.source == Source::kChannels && (s.flags & kHasU);
+    case kRoleC:
+      return s.source == Source::kChannels && (s.flags & kHasC);
+    case kRoleRX:
+    case kRoleRY:
+    case kRoleRZ:
+      return s.source == Source::kChannels && s.rot == RotationKind::kEuler;
+    case kRoleAxis:
+      return s.source == Source::kChannels && s.rot == RotationKind::kAxis;
+    case kRoleOxy:
+      return s.source == Source::kChannels && s.rot == RotationKind::kOxy;
+    case kRoleNiff1Key:
+      return s.source == Source::kNiff1Key;
+    case kRoleNiff1Hold:
+      return s.source == Source::kNiff1Hold;
+    default:
+      return false;
+  }
+}
+
+struct Compiler {
+  const Scene& scene;
+  std::vector<LocalSpec> spec;       // per node
+  std::vector<std::uint32_t> slot;   // per node
+  std::vector<NodeId> node_of_slot;  // per slot
+  Layout layout;
+  std::unique_ptr<ClipData> data = std::make_unique<ClipData>();
+  std::array<std::vector<float>, kTrackClassCount> records;
+  std::map<std::pair<const void*, int>, std::pair<std::int32_t, std::int32_t>> dedup;
+  std::pair<std::int32_t, std::int32_t> zero_angle{-1, -1};
+
+  explicit Compiler(const Scene& s) : scene(s) {}
+
+  bool is_special(const SceneNode& n) const {
+    if (n.ik != IkMode::kOrdinary) return true;
+    if (n.billboard.enabled) return true;
+    for (const ConstraintSlot& c : n.constraints)
+      if (c.active()) return true;
+    return false;
+  }
+
+  LocalSpec spec_of(const SceneNode& n) const {
+    switch (n.ik) {
+      case IkMode::kOrdinary:
+        return n.billboard.enabled ? LocalSpec{} : local_spec(n.group);
+      case IkMode::kJoint0:
+      case IkMode::kJoint1:
+        return joint_spec(n.group);
+      case IkMode::kEffector: {  // the goal (own translation) and R_E; scale unused
+        LocalSpec s = local_spec(n.group);
+        s.flags &= static_cast<std::uint8_t>(~(kHasU | kHasC));
+        s.unique_scale = s.classical_scale = nullptr;
+        return s;
+      }
+      case IkMode::kParentFrame:
+      case IkMode::kRootFrame:
+      default:
+        return {};
+    }
+  }
+
+  std::pair<std::int32_t, std::int32_t> track_for(const LocalSpec& s, Role r) {
+    const TrackClass cls = kRoleClass[r];
+    auto& out = records[static_cast<int>(cls)];
+    RecordWriter w(cls);
+    auto cached = [&](const void* id, auto make) {
+      const auto key = std::make_pair(id, static_cast<int>(cls));
+      auto it = dedup.find(key);
+      if (it != dedup.end()) return it->second;
+      const auto range = make();
+      dedup.emplace(key, range);
+      return range;
+    };
+    switch (r) {
+      case kRoleT:
+        return cached(s.translation, [&] { return w.add_keys(*s.translation, out); });
+      case kRoleU:
+        return cached(s.unique_scale, [&] { return w.add_keys(*s.unique_scale, out); });
+      case kRoleC:
+        return cached(s.classical_scale, [&] { return w.add_keys(*s.classical_scale, out); });
+      case kRoleRX:
+      case kRoleRY:
+      case kRoleRZ: {
+        const auto* keys = s.angle[r - kRoleRX];
+        if (keys == nullptr) {
+          if (zero_angle.first < 0) zero_angle = w.add_zero(out);
+          return zero_angle;
+        }
+        return cached(keys, [&] { return w.add_keys(*keys, out); });
+      }
+      case kRoleAxis:
+        return cached(s.axis, [&] { return w.add_keys(*s.axis, out); });
+      case kRoleOxy:
+        return cached(s.oxy, [&] { return w.add_keys(*s.oxy, out); });
+      case kRoleNiff1Key:
+      case kRoleNiff1Hold:
+      default:
+        return cached(s.niff1, [&] { return w.add_niff1(*s.niff1, out); });
+    }
+  }
+
+  void assign_slots() {
+    const std::size_t n = scene.nodes().size();
+    spec.resize(n);
+    for (NodeId v = 0; v < n; ++v) spec[v] = spec_of(scene.node(v));
+    node_of_slot.resize(n);
+    for (NodeId v = 0; v < n; ++v) node_of_slot[v] = v;
+    // Slots sorted so that nodes with the same inputs are neighbours (one section, one rotation
+    // kernel call per run); the hierarchy pass does not care where a slot is.
+    auto key = [&](NodeId v) {
+      const LocalSpec& s = spec[v];
+      return std::make_tuple(scene.node(v).ref.file, static_cast<int>(s.source),
+                             static_cast<int>(s.rot), s.euler_order, (s.flags & kHasT) ? 0 : 1,
+                             (s.flags & kHasU) ? 0 : 1, (s.flags & kHasC) ? 0 : 1, v);
+    };
+    std::sort(node_of_slot.begin(), node_of_slot.end(),
+              [&](NodeId a, NodeId b) { return key(a) < key(b); });
+    slot.resize(n);
+    for (std::uint32_t s = 0; s < n; ++s) slot[node_of_slot[s]] = s;
+    layout.node_count = static_cast<std::uint32_t>(n);
+    layout.slot_count = static_cast<std::uint32_t>(n);
+    layout.padded_slots = static_cast<std::uint32_t>(
+        std::max<std::size_t>(kSlotPadding, (n + kSlotPadding - 1) / kSlotPadding * kSlotPadding));
+    layout.file_count = static_cast<std::uint32_t>(scene.file_count());
+  }
+
+  void build_sections() {
+    std::array<std::vector<std::int32_t>, kTrackClassCount> first, last;
+    for (int r = 0; r < kRoleCount; ++r) {
+      const Role role = static_cast<Role>(r);
+      const TrackClass cls = kRoleClass[r];
+      const int ci = static_cast<int>(cls);
+      std::uint32_t s = 0;
+      while (s < layout.slot_count) {
+        const NodeId v = node_of_slot[s];
+        if (!has_role(spec[v], role)) {
+          ++s;
+          continue;
+        }
+        Section sec;
+        sec.cls = cls;
+        sec.file = static_cast<std::uint16_t>(scene.node(v).ref.file);
+        sec.track_begin = static_cast<std::uint32_t>(first[ci].size());
+        sec.slot_begin = s;
+        sec.plane = role_planes(role);
+        while (s < layout.slot_count && has_role(spec[node_of_slot[s]], role) &&
+               scene.node(node_of_slot[s]).ref.file == sec.file) {
+          const auto [f, l] = track_for(spec[node_of_slot[s]], role);
+          const std::int32_t stride = class_stride(cls);
+          first[ci].push_back(f * stride);
+          last[ci].push_back(l * stride);
+          ++s;
+        }
+        sec.count = static_cast<std::uint32_t>(s - sec.slot_begin);
+        const int m = class_components(cls);
+        for (int c = 0; c < m; ++c)
+          layout.used_input_planes |= static_cast<std::uint16_t>(1u << sec.plane[c]);
+        if (cls == TrackClass::kAxis)
+          for (int c = 4; c < 7; ++c)
+            layout.used_input_planes |= static_cast<std::uint16_t>(1u << (kPlaneRot + c));
+        layout.sections.push_back(sec);
+      }
+    }
+    for (int ci = 0; ci < kTrackClassCount; ++ci) {
+      layout.track_count[ci] = static_cast<std::uint32_t>(first[ci].size());
+      TrackTable& t = data->tracks[ci];
+      const std::size_t stride =
+          static_cast<std::size_t>(class_stride(static_cast<TrackClass>(ci)));
+      // One pad record: the kernel reads record s + 1 of a track's last record.
+      t.records.assign(records[ci].size() + stride, 0.0f);
+      std::copy(records[ci].begin(), records[ci].end(), t.records.begin());
+      t.first = std::move(first[ci]);
+      t.last = std::move(last[ci]);
+    }
+  }
+
+  void build_rotations() {
+    std::uint32_t s = 0;
+    while (s < layout.slot_count) {
+      const LocalSpec& a = spec[node_of_slot[s]];
+      if (a.rot == RotationKind::kNone) {
+        ++s;
+        continue;
+      }
+      RotationRun run;
+      run.kind = a.rot;
+      run.euler_order = a.euler_order;
+      run.slot_begin = s;
+      while (s < layout.slot_count && spec[node_of_slot[s]].rot == a.rot &&
+             spec[node_of_slot[s]].euler_order == a.euler_order)
+        ++s;
+      run.count = s - run.slot_begin;
+      layout.rotations.push_back(run);
+    }
+  }
+
+  std::uint32_t parent_slot(const SceneNode& n) const {
+    return n.parent == kNoNode ? layout.root_slot() : slot[n.parent];
+  }
+  std::int32_t slot_or_none(NodeId v) const {
+    return v == kNoNode ? kNoSlot : static_cast<std::int32_t>(slot[v]);
+  }
+  std::int32_t active_target(const SceneNode& n, Constraint c) const {
+    const ConstraintSlot& cs = n.constraints[static_cast<std::size_t>(c)];
+    return cs.active() ? slot_or_none(cs.target) : kNoSlot;
+  }
+
+  void build_schedule() {
+    std::vector<BatchedNode> level_batched;
+    for (const std::vector<NodeId>& level : scene.levels()) {
+      Level lv;
+      lv.batched_begin = static_cast<std::uint32_t>(layout.batched.size());
+      lv.special_begin = static_cast<std::uint32_t>(layout.special.size());
+      for (NodeId v : level) {
+        const SceneNode& n = scene.node(v);
+        if (!is_special(n)) {
+          layout.batched.push_back({v, slot[v], parent_slot(n), spec[v].flags});
+          continue;
+        }
+        SpecialNode sp;
+        sp.node = v;
+        sp.slot = slot[v];
+        sp.parent_slot = parent_slot(n);
+        sp.flags = spec[v].flags;
+        sp.target.fill(kNoSlot);
+        switch (n.ik) {
+          case IkMode::kOrdinary:
+            sp.kind = SpecialKind::kOrdinary;
+            for (int c = 0; c < kConstraintCount; ++c)
+              sp.target[static_cast<std::size_t>(c)] = active_target(n, static_cast<Constraint>(c));
+            sp.billboard = n.billboard.enabled;
+            sp.lookat_slot = slot_or_none(n.billboard.lookat);
+            sp.upper_slot = slot_or_none(n.billboard.upper);
+            break;
+          case IkMode::kJoint0:
+            sp.kind = SpecialKind::kJoint0;
+            sp.chain = n.chain;
+            break;
+          case IkMode::kJoint1:
+            sp.kind = SpecialKind::kJoint1;
+            sp.chain = n.chain;
+            break;
+          case IkMode::kEffector:
+            sp.kind = SpecialKind::kEffector;
+            sp.chain = n.chain;
+            break;
+          case IkMode::kParentFrame:
+            sp.kind = SpecialKind::kParentFrame;
+            break;
+          case IkMode::kRootFrame:
+            sp.kind = SpecialKind::kRootFrame;
+            break;
+        }
+        layout.special.push_back(sp);
+      }
+      lv.batched_end = static_cast<std::uint32_t>(layout.batched.size());
+      lv.special_end = static_cast<std::uint32_t>(layout.special.size());
+      layout.levels.push_back(lv);
+    }
+  }
+
+  void build_chains() {
+    for (const IkChain& c : scene.chains()) {
+      ChainLayout cl;
+      ChainParams cp;
+      if (!c.broken && c.joint0 != kNoNode && c.effector != kNoNode) {
+        const SceneNode& j0 = scene.node(c.joint0);
+        const SceneNode& e = scene.node(c.effector);
+        cl.root_slot = slot[c.chain_root];
+        cl.joint0_slot = slot_or_none(c.joint0);
+        cl.joint1_slot = slot_or_none(c.joint1);
+        cl.effector_slot = slot_or_none(c.effector);
+        cl.effector_flags = spec[c.effector].flags;
+        cl.goal_slot = active_target(e, Constraint::kPosition);
+        if (const std::int32_t up = active_target(j0, Constraint::kUpVector); up != kNoSlot) {
+          cl.plane = PlaneSource::kUpVector;
+          cl.plane_slot = up;
+        } else if (const std::int32_t pref = active_target(j0, Constraint::kPreferredAxis);
+                   pref != kNoSlot) {
+          cl.plane = PlaneSource::kPreferredAxis;
+          cl.plane_slot = pref;
+        }
+        cl.joint0_scaled = (spec[c.joint0].flags & kHasU) != 0;
+        const Joint& joint0 = scene.file(j0.ref.file).joints()->elements[j0.ref.index];
+        cp.length0 = joint0.length;
+        for (std::size_t k = 0; k < 3; ++k) cp.resplane[k] = joint0.resplane_axis[k];
+        cp.bend_down = (joint0.joint_type & kJointDown) != 0;
+        if (c.joint1 != kNoNode) {
+          const SceneNode& j1 = scene.node(c.joint1);
+          cl.joint1_scaled = (spec[c.joint1].flags & kHasU) != 0;
+          cp.length1 = scene.file(j1.ref.file).joints()->elements[j1.ref.index].length;
+        }
+      }
+      layout.chains.push_back(cl);
+      data->chains.push_back(cp);
+    }
+  }
+
+  void build_stats() {
+    ClipStats& st = data->stats;
+    st.nodes = layout.node_count;
+    st.batched_nodes = layout.batched.size();
+    st.special_nodes = layout.special.size();
+    std::vector<const AnimGroup*> groups;
+    for (const SceneNode& n : scene.nodes())
+      if (n.group) groups.push_back(n.group);
+    std::sort(groups.begin(), groups.end());
+    groups.erase(std::unique(groups.begin(), groups.end()), groups.end());
+    for (const AnimGroup* g : groups) st.key_record_bytes += group_key_bytes(*g);
+    for (int ci = 0; ci < kTrackClassCount; ++ci) {
+      const TrackTable& t = data->tracks[ci];
+      st.tracks += t.first.size();
+      st.segments +=
+          records[ci].size() / static_cast<std::size_t>(class_stride(static_cast<TrackClass>(ci)));
+      st.segment_bytes += t.records.size() * sizeof(float);
+      st.track_bytes += (t.first.size() + t.last.size()) * sizeof(std::int32_t);
+    }
+    st.layout_bytes = layout.bytes() + data->chains.size() * sizeof(ChainParams) +
+                      data->ranges.size() * sizeof(ClipRange);
+    st.instance_state_bytes = st.tracks * sizeof(std::int32_t);
+  }
+
+  std::unique_ptr<ClipData> run() {
+    assign_slots();
+    build_sections();
+    build_rotations();
+    build_schedule();
+    build_chains();
+    for (std::size_t f = 0; f < scene.file_count(); ++f)
+      data->ranges.push_back(clip_range(scene.file(f)));
+    build_stats();
+    data->layout = std::make_shared<const Layout>(std::move(layout));
+    return std::move(data);
+  }
+};
+
+}  // namespace
+}  // namespace engine
+
+CompiledClip::CompiledClip(std::unique_ptr<engine::ClipData> data) : data_(std::move(data)) {}
+CompiledClip::~CompiledClip() = default;
+
+std::size_t CompiledClip::node_count() const {
+  return data_->layout->node_count;
+}
+std::size_t CompiledClip::file_count() const {
+  return data_->layout->file_count;
+}
+ClipRange CompiledClip::range(std::size_t file) const {
+  return data_->ranges.at(file);
+}
+const ClipStats& CompiledClip::stats() const {
+  return data_->stats;
+}
+
+std::shared_ptr<const CompiledClip> compile(const Scene& scene) {
+  engine::Compiler c(scene);
+  return std::shared_ptr<const CompiledClip>(new CompiledClip(c.run()));
+}
+
+}  // namespace niff2

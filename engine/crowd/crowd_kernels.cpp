@@ -1,0 +1,63 @@
+// Dispatch of the crowd kernels and the scalar segment search they share. Baseline TU.
+#include "crowd/crowd_kernels.hpp"
+
+namespace niff2::engine {
+
+namespace {
+
+// Largest record offset o in [lo, hi] (stepping by stride) whose start key is <= t; lo if none.
+std::int32_t last_not_after(const float* records, std::int32_t stride, std::int32_t lo,
+                            std::int32_t hi, float t) {
+  std::int32_t a = 0;                   // record indices relative to lo
+  std::int32_t b = (hi - lo) / stride;  // invariant: answer in [a, b]
+  while (a < b) {
+    const std::int32_t mid = a + (b - a + 1) / 2;
+    if (records[lo + mid * stride] <= t)
+      a = mid;
+    else
+      b = mid - 1;
+  }
+  return lo + a * stride;
+}
+
+}  // namespace
+
+std::int32_t seek_segment(const float* records, std::int32_t stride, std::int32_t first,
+                          std::int32_t last, std::int32_t cur, float t) {
+  auto key = [&](std::int32_t o) { return records[o]; };
+  if (cur < first || cur > last) cur = first;  // a cursor of another clip: start over
+  if (cur != last && !(t < key(cur + stride))) {
+    // Forward. The next record first (playback moves a frame or less per step), then a binary
+    // search over the rest.
+    const std::int32_t next = cur + stride;
+    if (next == last || t < key(next + stride)) return next;
+    return last_not_after(records, stride, next, last, t);
+  }
+  if (cur != first && !(t >= key(cur))) {
+    // Backward: binary search over the records before the cursor.
+    return last_not_after(records, stride, first, cur - stride, t);
+  }
+  return cur;
+}
+
+const CrowdKernelTable* crowd_kernels_for(kernels::Isa isa) {
+  if (!kernels::cpu_supports(isa)) return nullptr;
+  switch (isa) {
+    case kernels::Isa::kScalar:
+      return &kScalarCrowdKernels;
+#if defined(NIFF2_KERNELS_X86)
+    case kernels::Isa::kSse2:
+      return &kSse2CrowdKernels;
+    case kernels::Isa::kAvx2:
+      return &kAvx2CrowdKernels;
+    case kernels::Isa::kAvx512:
+      return &kAvx512CrowdKernels;
+#else
+    default:
+      return nullptr;
+#endif
+  }
+  return nullptr;
+}
+
+}  // namespace niff2::engine

@@ -1,0 +1,70 @@
+// The crowd layer's own SIMD kernels (docs/fast-engine.md): track sections with segment cursors,
+// the per-lane → block transpose and the batched hierarchy step. One table per ISA, like
+// kernels::KernelTable, and the same rules: the same IEEE operations in the same order on every
+// ISA, no fused multiply-add, so every table returns bitwise identical results.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "compile/clip_data.hpp"
+#include "kernels/isa.hpp"
+
+namespace niff2::engine {
+
+// The segment record (as a float offset) of a track valid at time t: the last record whose start
+// key is <= t, or the first one (SEMANTICS §1 clamping). `cur` is the cursor from the previous
+// call: if it is still valid it is returned; the next record is tried before a binary search,
+// so forward playback costs O(1) amortised and a jump O(log keys). Baseline code, called by
+// every ISA's section kernel for the lanes whose cursor is stale.
+std::int32_t seek_segment(const float* records, std::int32_t stride, std::int32_t first,
+                          std::int32_t last, std::int32_t cur, float t);
+
+// One section (Section in clip_data.hpp) of one instance.
+struct SectionArgs {
+  std::uint32_t count = 0;
+  float t = 0;                          // the section's file time (finite)
+  const float* records = nullptr;       // the class's record table
+  const std::int32_t* first = nullptr;  // per track (offset by the section's track_begin)
+  const std::int32_t* last = nullptr;
+  std::int32_t* cursor = nullptr;  // per track, updated in place
+  float* out[9] = {};              // per component: the section's first slot in that plane
+  float* key_axis[3] = {};         // kAxis only: c0 of the axis components (key i's axis)
+};
+
+// Per-lane input planes (lane l: lanes[l][q * padded_slots + slot]) → the block's input planes
+// block[(q * padded_slots + slot) * kBlockLanes + l], for every plane q in used_planes.
+struct TransposeArgs {
+  const float* const* lanes = nullptr;  // kBlockLanes pointers
+  float* block = nullptr;
+  std::uint32_t padded_slots = 0;
+  std::uint16_t used_planes = 0;
+};
+
+// A run of batched hierarchy steps (§3) over every lane of the block.
+struct HierarchyArgs {
+  const BatchedNode* nodes = nullptr;
+  std::size_t count = 0;
+  std::uint32_t padded_slots = 0;
+  const float* in = nullptr;      // input planes [q][slot][lane]
+  const float* rot = nullptr;     // rotation planes [r][slot][lane]
+  float* state = nullptr;         // [slot][kStateFloats][lane]
+  float* const* world = nullptr;  // kBlockLanes pointers: each lane's first world matrix
+};
+
+struct CrowdKernelTable {
+  kernels::Isa isa;
+  void (*section[kTrackClassCount])(const SectionArgs&);
+  void (*transpose)(const TransposeArgs&);
+  void (*hierarchy)(const HierarchyArgs&);
+};
+
+// The table of one ISA, or nullptr when this CPU cannot run it.
+const CrowdKernelTable* crowd_kernels_for(kernels::Isa isa);
+
+extern const CrowdKernelTable kScalarCrowdKernels;
+extern const CrowdKernelTable kSse2CrowdKernels;
+extern const CrowdKernelTable kAvx2CrowdKernels;
+extern const CrowdKernelTable kAvx512CrowdKernels;
+
+}  // namespace niff2::engine

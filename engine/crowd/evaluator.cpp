@@ -1,0 +1,71 @@
+// Evaluator: one instance, random access (niff2/engine.hpp). Baseline TU.
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "crowd/playback.hpp"
+#include "niff2/engine.hpp"
+
+namespace niff2 {
+
+namespace engine {
+
+struct EvaluatorData {
+  std::shared_ptr<const CompiledClip> clip;
+  Kernels kernels;
+  std::vector<std::int32_t> cursors;
+  std::vector<double> frames;
+  ScratchData scratch;
+};
+
+}  // namespace engine
+
+Evaluator::Evaluator(std::shared_ptr<const CompiledClip> clip, EngineOptions options)
+    : data_(std::make_unique<engine::EvaluatorData>()) {
+  if (!clip) throw std::invalid_argument("Evaluator: no clip");
+  engine::EvaluatorData& d = *data_;
+  d.kernels = engine::select_kernels(options.isa);
+  d.clip = std::move(clip);
+  const engine::ClipData& c = d.clip->data();
+  d.cursors.resize(c.layout->total_tracks());
+  engine::reset_cursors(c, d.cursors.data());
+  d.frames.resize(c.layout->file_count);
+  d.scratch.ensure(*c.layout);
+}
+
+Evaluator::~Evaluator() = default;
+Evaluator::Evaluator(Evaluator&&) noexcept = default;
+Evaluator& Evaluator::operator=(Evaluator&&) noexcept = default;
+
+std::size_t Evaluator::world_floats() const {
+  return data_->clip->node_count() * 16;
+}
+
+void Evaluator::evaluate(double frame, std::span<float> world) {
+  for (double& f : data_->frames) f = frame;
+  evaluate(std::span<const double>(data_->frames), world);
+}
+
+void Evaluator::evaluate_looped(double frame, std::span<float> world) {
+  for (std::size_t f = 0; f < data_->frames.size(); ++f)
+    data_->frames[f] = wrap_time(frame, data_->clip->range(f));
+  evaluate(std::span<const double>(data_->frames), world);
+}
+
+void Evaluator::evaluate(std::span<const double> file_frames, std::span<float> world) {
+  engine::EvaluatorData& d = *data_;
+  const engine::ClipData& c = d.clip->data();
+  if (file_frames.size() != c.layout->file_count)
+    throw std::invalid_argument("Evaluator::evaluate: one frame per file expected");
+  if (world.size() < world_floats())
+    throw std::invalid_argument("Evaluator::evaluate: world span too small");
+  if (c.layout->node_count == 0) return;
+  engine::LaneJob job;
+  job.clip = &c;
+  job.cursors = d.cursors.data();
+  job.file_times = file_frames.data();
+  job.world = world.data();
+  engine::evaluate_block(*c.layout, &job, 1, d.scratch, d.kernels);
+}
+
+}  // namespace niff2

@@ -1,0 +1,74 @@
+// Block evaluation: up to kBlockLanes instances whose clips share one Layout, evaluated together
+// (docs/fast-engine.md). Used by Evaluator (one lane) and Crowd (16 lanes a block).
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "compile/clip_data.hpp"
+#include "crowd/crowd_kernels.hpp"
+#include "kernels/kernels.hpp"
+#include "reference/rules.hpp"
+
+namespace niff2::engine {
+
+// An IK chain solved for one lane (evaluate.cpp's ChainSolution).
+struct LaneChain {
+  reference::IkSolution ik;
+  reference::Vec3 s0{1, 1, 1}, s1{1, 1, 1};
+  reference::Vec3 root_sigma{1, 1, 1}, root_kappa{1, 1, 1};
+};
+
+// What a block needs besides the layout, per lane.
+struct LaneJob {
+  const ClipData* clip = nullptr;
+  std::int32_t* cursors = nullptr;     // Layout::total_tracks() cursors, class by class
+  const double* file_times = nullptr;  // the lane's sample time of each file (already wrapped)
+  float* world = nullptr;              // node_count() matrices
+};
+
+// Per-thread buffers of one block, sized for the largest layout they have served.
+struct ScratchData {
+  std::uint32_t padded_slots = 0;
+  std::uint32_t nodes = 0;
+  std::uint32_t chains = 0;
+  std::uint32_t files = 0;
+  FloatBuffer lane_in;                // kBlockLanes × kInputPlanes × padded_slots
+  FloatBuffer block_in;               // kInputPlanes × padded_slots × kBlockLanes
+  FloatBuffer rot;                    // kRotationPlanes × padded_slots × kBlockLanes
+  FloatBuffer state;                  // (padded_slots + 1) × kStateFloats × kBlockLanes
+  FloatBuffer dummy_world;            // where padding lanes write
+  std::vector<LaneChain> chains_buf;  // chains × kBlockLanes
+  std::vector<double> file_times;     // kBlockLanes × files (Crowd's per-lane times)
+
+  // Grows the buffers for a layout (allocates only when they are too small).
+  void ensure(const Layout& layout);
+  bool fits(const Layout& layout) const;
+  std::size_t bytes() const;
+};
+
+// The ISA tables an evaluation uses.
+struct Kernels {
+  const CrowdKernelTable* crowd = nullptr;
+  const kernels::KernelTable* math = nullptr;
+};
+// EngineOptions::isa → tables ("" = the process's active ISA). Throws std::invalid_argument
+// for an unknown name or an ISA this CPU cannot run.
+Kernels select_kernels(const std::string& isa);
+
+// Sets a clip's cursors to each track's first record.
+void reset_cursors(const ClipData& clip, std::int32_t* cursors);
+
+// Evaluates lanes [0, n) (1 <= n <= kBlockLanes) of one block. Every lane's clip has `layout`.
+// Allocation-free when scratch.fits(layout).
+void evaluate_block(const Layout& layout, const LaneJob* lanes, std::uint32_t n,
+                    ScratchData& scratch, const Kernels& k);
+
+// The float a track is sampled at for time t: the largest float <= t (so the segment chosen is
+// the one the double-precision rules choose for t, §1), with NaN and -inf to -1e30 and +inf to
+// 1e30 (every key lies between).
+float sample_time(double t);
+
+}  // namespace niff2::engine

@@ -1,0 +1,184 @@
+// The fast engine: compiled clips, a random-access Evaluator and batched Crowd playback.
+//
+//   niff2::Scene scene(file, "walk.niff");
+//   std::shared_ptr<const niff2::CompiledClip> clip = niff2::compile(scene);
+//
+//   niff2::Evaluator ev(clip);                       // one instance, any frame, any order
+//   std::vector<float> world(ev.world_floats());
+//   ev.evaluate(12.5, world);                        // world[node * 16 + col * 4 + row]
+//
+//   niff2::Crowd crowd;                              // many instances, one call per step
+//   for (int i = 0; i < 1000; ++i) crowd.add({clip, /*start=*/i * 0.1, /*speed=*/1,
+//   niff2::LoopMode::kLoop}); std::vector<float> worlds(crowd.world_floats()); crowd.advance(0.5,
+//   worlds);                      // TBB, every instance niff2::CrowdScratch scratch =
+//   crowd.make_scratch(); crowd.advance_range(0.5, 0, 500, worlds, scratch); // or on the caller's
+//   own threads
+//
+// A CompiledClip is immutable and self-contained (it keeps no pointer to the Scene or Files) and
+// may be shared by any number of instances, crowds and threads. World matrices are floats,
+// column-major like reference::NodePose::world, one 16-float matrix per node in Scene::nodes()
+// order. Results agree with reference::evaluate to 1e-4·max(1, |value|) (SEMANTICS.md §7) and are
+// bitwise identical whichever ISA runs them. docs/fast-engine.md describes the engine,
+// docs/data-layout.md its memory layout.
+//
+// No xsimd or TBB type appears here: users need neither, nor any -m flag.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "niff2/reference.hpp"
+#include "niff2/scene.hpp"
+
+namespace niff2 {
+
+namespace engine {
+struct ClipData;
+struct ScratchData;
+struct CrowdData;
+struct EvaluatorData;
+}  // namespace engine
+
+// Sizes of a compiled clip (docs/data-layout.md, "Compiled clips").
+struct ClipStats {
+  std::size_t nodes = 0;
+  std::size_t batched_nodes = 0;  // evaluated by the SIMD hierarchy pass
+  std::size_t special_nodes = 0;  // constraints, IK, billboards, root/parent frames: per node
+  std::size_t tracks = 0;         // scalar-time streams (one per channel and node)
+  std::size_t segments = 0;       // compiled segment records
+  // Bytes of the key records the clip came from: NIFF 2.0 key arrays (40/16/16/16/56/32/32/32
+  // bytes a key) and NIFF 1.0 Anim records (52 STATIC/FULL, 64 KEY) of every AnimGroup a node
+  // uses, each group counted once.
+  std::size_t key_record_bytes = 0;
+  std::size_t segment_bytes = 0;  // compiled segment records (incl. one pad record a class)
+  std::size_t track_bytes = 0;    // per-track tables (first/last segment)
+  std::size_t layout_bytes = 0;   // node tables, sections, schedule
+  std::size_t compiled_bytes() const { return segment_bytes + track_bytes + layout_bytes; }
+  // Per-instance playback state a Crowd keeps for this clip: one segment cursor per track.
+  std::size_t instance_state_bytes = 0;
+};
+
+class CompiledClip {
+ public:
+  ~CompiledClip();
+  CompiledClip(const CompiledClip&) = delete;
+  CompiledClip& operator=(const CompiledClip&) = delete;
+
+  std::size_t node_count() const;
+  std::size_t file_count() const;
+  ClipRange range(std::size_t file) const;  // SEMANTICS §7 clip range of file `file`
+  const ClipStats& stats() const;
+
+  const engine::ClipData& data() const { return *data_; }  // engine internals
+
+ private:
+  friend std::shared_ptr<const CompiledClip> compile(const Scene& scene);
+  explicit CompiledClip(std::unique_ptr<engine::ClipData> data);
+  std::unique_ptr<engine::ClipData> data_;
+};
+
+// Builds the compiled clip of every node of the scene (all files).
+std::shared_ptr<const CompiledClip> compile(const Scene& scene);
+
+// Options shared by Evaluator and Crowd.
+struct EngineOptions {
+  // "scalar", "sse2", "avx2" or "avx512" to run one implementation (tests, benchmarks); empty:
+  // the process-wide choice (niff2::active_isa_name(), NIFF2_FORCE_ISA). An ISA this CPU cannot
+  // run throws std::invalid_argument.
+  std::string isa;
+  // Crowd::advance only: the most TBB worker threads to use (0: TBB's default).
+  int max_threads = 0;
+};
+
+// Per-thread scratch memory for one evaluation call (block buffers). Make one per thread with
+// Crowd::make_scratch(); reuse it for every call on that thread. Movable, not copyable.
+class CrowdScratch {
+ public:
+  CrowdScratch();
+  ~CrowdScratch();
+  CrowdScratch(CrowdScratch&&) noexcept;
+  CrowdScratch& operator=(CrowdScratch&&) noexcept;
+  std::size_t bytes() const;
+  engine::ScratchData& data() { return *data_; }
+
+ private:
+  std::unique_ptr<engine::ScratchData> data_;
+};
+
+// One instance, random access: evaluate the clip at any frame, in any order. Keeps segment
+// cursors between calls, so nearby frames are cheap and far jumps cost a binary search per track.
+class Evaluator {
+ public:
+  explicit Evaluator(std::shared_ptr<const CompiledClip> clip, EngineOptions options = {});
+  ~Evaluator();
+  Evaluator(Evaluator&&) noexcept;
+  Evaluator& operator=(Evaluator&&) noexcept;
+
+  std::size_t world_floats() const;  // node_count() * 16
+  // The same frame for every file (clamped per channel, §1). world.size() >= world_floats().
+  void evaluate(double frame, std::span<float> world);
+  // One frame per file (file_frames.size() == file_count()).
+  void evaluate(std::span<const double> file_frames, std::span<float> world);
+  // Looped playback: each file's frame wrapped into its clip range (§7 wrap_time).
+  void evaluate_looped(double frame, std::span<float> world);
+
+ private:
+  std::unique_ptr<engine::EvaluatorData> data_;
+};
+
+enum class LoopMode : std::uint8_t {
+  kClamp,  // sample the raw time (each channel clamps to its first/last key, §1)
+  kLoop,   // wrap into each file's clip range (§7)
+};
+
+struct CrowdInstance {
+  std::shared_ptr<const CompiledClip> clip;
+  double start = 0;  // playback time at creation, frames
+  double speed = 1;  // frames of clip time per frame of dt (negative plays backwards)
+  LoopMode loop = LoopMode::kClamp;
+};
+
+// Many instances. Each advance step moves every instance's time by dt·speed and writes every
+// node's world matrix into caller memory at world_offset(instance). Instances whose clips have
+// the same structure (the same rig with different keys counts as the same) are evaluated
+// together, 16 at a time, whatever clip each of them plays.
+class Crowd {
+ public:
+  explicit Crowd(EngineOptions options = {});
+  ~Crowd();
+  Crowd(Crowd&&) noexcept;
+  Crowd& operator=(Crowd&&) noexcept;
+
+  // Appends an instance; returns its index (0, 1, ...). Not thread-safe; allocates.
+  std::size_t add(CrowdInstance instance);
+  std::size_t size() const;
+  std::size_t world_floats() const;                      // floats of all instances' matrices
+  std::size_t world_offset(std::size_t instance) const;  // first float of its matrices
+  std::size_t node_count(std::size_t instance) const;
+  double time(std::size_t instance) const;  // current (unwrapped) playback time
+  void seek(std::size_t instance, double time);
+  void set_speed(std::size_t instance, double speed);
+
+  // Every instance, in parallel with TBB. world.size() >= world_floats(). Scratch comes from
+  // per-thread storage created on a thread's first call.
+  void advance(double dt, std::span<float> world);
+  // Instances [begin, end) on the calling thread, with the caller's scratch: no heap allocation
+  // when the scratch was made after the last add(). Calls on disjoint ranges may run
+  // concurrently (each with its own scratch).
+  void advance_range(double dt, std::size_t begin, std::size_t end, std::span<float> world,
+                     CrowdScratch& scratch);
+  CrowdScratch make_scratch() const;
+
+  // Bytes the crowd holds per instance state (cursors, times) and in total.
+  std::size_t state_bytes() const;
+
+ private:
+  std::unique_ptr<engine::CrowdData> data_;
+};
+
+}  // namespace niff2

@@ -1,0 +1,94 @@
+// Shared helpers of the tests/engine_*_test.cpp suites: loading samples, the SEMANTICS §7
+// comparison of fast world matrices against reference::evaluate, and the ISA list.
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "niff2/engine.hpp"
+#include "niff2/io.hpp"
+#include "niff2/isa.hpp"
+#include "niff2/reference.hpp"
+#include "niff2/scene.hpp"
+#include "samples.hpp"
+
+namespace niff2::engine_test {
+
+inline std::optional<File> load_file(const std::filesystem::path& path) {
+  const auto bytes = testlib::read_bytes(path);
+  if (!bytes) return std::nullopt;
+  auto result = read_file(*bytes);
+  if (!result) return std::nullopt;
+  return std::move(*result);
+}
+
+// The ISAs this CPU runs, by name ("scalar", "sse2", ...).
+inline std::vector<std::string> isas() {
+  std::vector<std::string> out;
+  for (std::string_view s : supported_isa_names()) out.emplace_back(s);
+  return out;
+}
+
+// The worst entry of a comparison, as a readable message.
+struct Worst {
+  double excess = 0;  // |fast − ref| / (1e-4·max(1, |ref|)); <= 1 passes
+  std::string where;
+};
+
+// Compares fast world matrices (node_count·16 floats) with the reference poses.
+inline void compare(const std::vector<reference::NodePose>& ref, const std::vector<float>& fast,
+                    const std::string& what, Worst& worst) {
+  for (std::size_t n = 0; n < ref.size(); ++n) {
+    for (std::size_t k = 0; k < 16; ++k) {
+      const double r = ref[n].world[k];
+      const double f = fast[n * 16 + k];
+      const double tol = 1e-4 * std::max(1.0, std::abs(r));
+      const double e = std::isfinite(f) ? std::abs(f - r) / tol : 1e30;
+      if (e > worst.excess) {
+        std::ostringstream m;
+        m << what << " node " << n << " entry " << k << ": fast " << f << " reference " << r;
+        worst = {e, m.str()};
+      }
+    }
+  }
+}
+
+// Fast vs reference for a scene at each frame (the same frame for every file, and looped).
+inline Worst differential(const Scene& scene, const std::vector<double>& frames,
+                          const std::string& isa = {}) {
+  const auto clip = compile(scene);
+  Evaluator ev(clip, EngineOptions{isa, 0});
+  std::vector<float> world(ev.world_floats());
+  Worst worst;
+  for (double t : frames) {
+    ev.evaluate(t, world);
+    compare(reference::evaluate(scene, t), world, "frame " + std::to_string(t), worst);
+    ev.evaluate_looped(t, world);
+    compare(reference::evaluate(scene, reference::looped_frames(scene, t)), world,
+            "looped frame " + std::to_string(t), worst);
+  }
+  return worst;
+}
+
+// Frames that probe a clip: before the first key, keys, fractions, after the last key.
+inline std::vector<double> probe_frames(const Scene& scene) {
+  std::vector<double> out = {-7.5, -1, 0, 0.25, 0.5, 1, 1.5, 2.999, 3, 7.75, 10, 10.5, 12.125};
+  for (std::size_t f = 0; f < scene.file_count(); ++f) {
+    const ClipRange r = clip_range(scene.file(f));
+    const double len = r.end - r.start;
+    for (double x : {0.0, 0.1, 0.33, 0.5, 0.77, 0.999, 1.0}) out.push_back(r.start + x * len);
+    out.push_back(r.end + 0.5);
+    out.push_back(r.end + 100);
+  }
+  return out;
+}
+
+}  // namespace niff2::engine_test
