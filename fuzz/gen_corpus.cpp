@@ -24,20 +24,15 @@ namespace fs = std::filesystem;
 using niff2::u32;
 using Bytes = std::vector<std::uint8_t>;
 
-void put_be32(Bytes& b, std::size_t at, u32 v) {
-  for (int i = 0; i < 4; ++i)
-    b[at + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(v >> (24 - 8 * i));
-}
-
 Bytes patched(Bytes b, std::size_t at, u32 v) {
-  put_be32(b, at, v);
+  niff2::testlib::store_be32(b, at, v);
   return b;
 }
 
 // The first n bytes, with file_size saying n (so the reader walks into the cut).
 Bytes cut(const Bytes& b, std::size_t n) {
   Bytes c(b.begin(), b.begin() + static_cast<std::ptrdiff_t>(n));
-  put_be32(c, 4, static_cast<u32>(n));
+  niff2::testlib::store_be32(c, 4, static_cast<u32>(n));
   return c;
 }
 

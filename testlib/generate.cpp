@@ -36,17 +36,10 @@ L& need_list(File& f) {
   return *f.find<L>();  // the generators always start from a file that has every list
 }
 
-// splitmix64: small, seedable, the same sequence on every platform.
-class Rng {
+// The generators' random source, with the helpers they need.
+class Rng : public SplitMix64 {
  public:
-  explicit Rng(std::uint64_t seed) : s_(seed) {}
-  std::uint64_t next() {
-    std::uint64_t z = (s_ += 0x9e3779b97f4a7c15ull);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-    return z ^ (z >> 31);
-  }
-  u32 below(std::size_t n) { return static_cast<u32>(next() % n); }  // n > 0
+  using SplitMix64::SplitMix64;
   bool chance(u32 num, u32 den) { return below(den) < num; }
   float uniform(float lo, float hi) {
     return lo + (hi - lo) * static_cast<float>(next() >> 40) / 16777216.0f;
@@ -55,9 +48,6 @@ class Rng {
   T pick(std::initializer_list<T> choices) {
     return *(choices.begin() + below(choices.size()));
   }
-
- private:
-  std::uint64_t s_;
 };
 
 // ---- the demo scene ---------------------------------------------------------------------------
@@ -642,6 +632,17 @@ void clear_offsets(File& file) {
   }
 }
 
+// ---- big-endian bytes ---------------------------------------------------------------------
+
+std::uint32_t load_be32(const std::vector<std::uint8_t>& b, std::size_t at) {
+  return (std::uint32_t{b[at]} << 24) | (std::uint32_t{b[at + 1]} << 16) |
+         (std::uint32_t{b[at + 2]} << 8) | std::uint32_t{b[at + 3]};
+}
+
+void store_be32(std::vector<std::uint8_t>& b, std::size_t at, std::uint32_t v) {
+  for (std::size_t i = 0; i < 4; ++i) b[at + i] = static_cast<std::uint8_t>(v >> (24 - 8 * i));
+}
+
 // ---- BeBytes ----------------------------------------------------------------------------------
 
 BeBytes& BeBytes::u32_word(std::uint32_t v) {
@@ -670,8 +671,7 @@ BeBytes& BeBytes::text(const char* s) {
 }
 
 void BeBytes::patch(std::size_t at, std::uint32_t v) {
-  for (int i = 0; i < 4; ++i)
-    data_[at + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(v >> (24 - 8 * i));
+  store_be32(data_, at, v);
 }
 
 BeBytes be_niff2_header(std::uint32_t version) {

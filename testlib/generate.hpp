@@ -49,6 +49,27 @@ File make_random_file(std::uint64_t seed);
 // Sets every `offset` field to 0 (the reader fills them in; built models leave them 0).
 void clear_offsets(File& file);
 
+// splitmix64: small, seedable, the same sequence on every platform (the generators, seeded
+// corruption in tests).
+class SplitMix64 {
+ public:
+  explicit SplitMix64(std::uint64_t seed) : s_(seed) {}
+  std::uint64_t next() {
+    std::uint64_t z = (s_ += 0x9e3779b97f4a7c15ull);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    return z ^ (z >> 31);
+  }
+  std::uint32_t below(std::size_t n) { return static_cast<std::uint32_t>(next() % n); }  // n > 0
+
+ private:
+  std::uint64_t s_;
+};
+
+// A big-endian word at `at` of a byte buffer (the caller keeps at + 4 <= size).
+std::uint32_t load_be32(const std::vector<std::uint8_t>& b, std::size_t at);
+void store_be32(std::vector<std::uint8_t>& b, std::size_t at, std::uint32_t v);
+
 // Builds big-endian byte buffers by hand (for malformed inputs and decoding tests).
 class BeBytes {
  public:

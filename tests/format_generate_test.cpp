@@ -27,7 +27,7 @@ using testlib::make_minimal_niff2;
 using testlib::make_random_file;
 
 u32 be32(const std::vector<std::uint8_t>& b, std::size_t at) {
-  return (u32{b[at]} << 24) | (u32{b[at + 1]} << 16) | (u32{b[at + 2]} << 8) | u32{b[at + 3]};
+  return testlib::load_be32(b, at);
 }
 
 // §2.2, written out again here rather than taken from kListTagPhysicalOrder.

@@ -129,10 +129,6 @@ AllocStats count_allocations(F&& f) {
   return {t_total, t_largest};
 }
 
-u32 be32(const ByteVec& b, std::size_t at) {
-  return (u32{b[at]} << 24) | (u32{b[at + 1]} << 16) | (u32{b[at + 2]} << 8) | u32{b[at + 3]};
-}
-
 ByteVec prefix(const ByteVec& b, std::size_t n) {
   return ByteVec(b.begin(), b.begin() + static_cast<std::ptrdiff_t>(n));
 }
@@ -140,10 +136,10 @@ ByteVec prefix(const ByteVec& b, std::size_t n) {
 // The offsets where a list starts or the file ends, walked with our own loads (§2.2).
 std::vector<std::size_t> list_boundaries(const ByteVec& b) {
   std::vector<std::size_t> out;
-  std::size_t pos = be32(b, 12);
+  std::size_t pos = testlib::load_be32(b, 12);
   out.push_back(pos);
   while (pos < b.size()) {
-    pos += be32(b, pos + 8);
+    pos += testlib::load_be32(b, pos + 8);
     out.push_back(pos);
   }
   return out;
@@ -189,10 +185,7 @@ TEST(FormatRobustness, TruncationWithFileSizePatchedFailsInsideAStructure) {
     const auto boundaries = list_boundaries(in.bytes);
     for (std::size_t n = 8; n < in.bytes.size(); ++n) {
       ByteVec cut = prefix(in.bytes, n);
-      cut[4] = static_cast<std::uint8_t>(n >> 24);
-      cut[5] = static_cast<std::uint8_t>(n >> 16);
-      cut[6] = static_cast<std::uint8_t>(n >> 8);
-      cut[7] = static_cast<std::uint8_t>(n);
+      testlib::store_be32(cut, 4, static_cast<u32>(n));
       const auto r = read_file(cut);
       const auto at = std::find(boundaries.begin(), boundaries.end(), n);
       if (at == boundaries.end()) {
@@ -210,20 +203,7 @@ TEST(FormatRobustness, TruncationWithFileSizePatchedFailsInsideAStructure) {
 
 // ---- random corruption -------------------------------------------------------------------
 
-class Rng {
- public:
-  explicit Rng(std::uint64_t seed) : s_(seed) {}
-  std::uint64_t next() {
-    std::uint64_t z = (s_ += 0x9e3779b97f4a7c15ull);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-    return z ^ (z >> 31);
-  }
-  std::size_t below(std::size_t n) { return static_cast<std::size_t>(next() % n); }
-
- private:
-  std::uint64_t s_;
-};
+using Rng = testlib::SplitMix64;
 
 void corrupt(ByteVec& b, Rng& rng) {
   const std::size_t mutations = 1 + rng.below(4);
@@ -235,8 +215,7 @@ void corrupt(ByteVec& b, Rng& rng) {
     }
     const std::size_t at = 4 * rng.below(b.size() / 4);
     const u32 words[4] = {0, 0xffffffffu, 0x7fffffffu, static_cast<u32>(rng.next())};
-    const u32 w = words[kind - 1];
-    for (int i = 0; i < 4; ++i) b[at + i] = static_cast<std::uint8_t>(w >> (24 - 8 * i));
+    testlib::store_be32(b, at, words[kind - 1]);
   }
 }
 
