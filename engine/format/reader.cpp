@@ -6,6 +6,7 @@
 // *_num_byte fields) are kept as read and judged by the validator, not here. The reader fails
 // only when a structure cannot be placed: a size or count that runs past its enclosing block.
 
+#include <algorithm>
 #include <string>
 #include <utility>
 
@@ -182,7 +183,7 @@ AnimRecord read_anim_record(Cursor& group, std::size_t i) {
 }
 
 template <std::size_t N>
-std::vector<Key<N>> read_keys(Cursor& c, u32 count, Channel channel) {
+std::vector<Key<N>> read_keys(Cursor& c, u32 count) {
   c.need_records(count, 8 + 8 * N, "key array");
   std::vector<Key<N>> keys(count);
   for (auto& k : keys) {
@@ -191,7 +192,6 @@ std::vector<Key<N>> read_keys(Cursor& c, u32 count, Channel channel) {
     for (auto& v : k.value) v = c.f32();
     for (auto& d : k.differential) d = c.f32();
   }
-  (void)channel;
   return keys;
 }
 
@@ -218,14 +218,14 @@ ChannelBlock read_channel_block(Cursor& nb) {
                 std::to_string(nb.remaining()) + " after its 148-byte fixed part");
   }
   auto at = [&counts](Channel c) { return counts[static_cast<int>(c)]; };
-  b.rotate_axis = read_keys<4>(nb, at(Channel::kRotateAxis), Channel::kRotateAxis);
-  b.rotate_x = read_keys<1>(nb, at(Channel::kRotateX), Channel::kRotateX);
-  b.rotate_y = read_keys<1>(nb, at(Channel::kRotateY), Channel::kRotateY);
-  b.rotate_z = read_keys<1>(nb, at(Channel::kRotateZ), Channel::kRotateZ);
-  b.orientation_xy = read_keys<6>(nb, at(Channel::kOrientationXY), Channel::kOrientationXY);
-  b.translation = read_keys<3>(nb, at(Channel::kTranslation), Channel::kTranslation);
-  b.unique_scale = read_keys<3>(nb, at(Channel::kUniqueScale), Channel::kUniqueScale);
-  b.classical_scale = read_keys<3>(nb, at(Channel::kClassicalScale), Channel::kClassicalScale);
+  b.rotate_axis = read_keys<4>(nb, at(Channel::kRotateAxis));
+  b.rotate_x = read_keys<1>(nb, at(Channel::kRotateX));
+  b.rotate_y = read_keys<1>(nb, at(Channel::kRotateY));
+  b.rotate_z = read_keys<1>(nb, at(Channel::kRotateZ));
+  b.orientation_xy = read_keys<6>(nb, at(Channel::kOrientationXY));
+  b.translation = read_keys<3>(nb, at(Channel::kTranslation));
+  b.unique_scale = read_keys<3>(nb, at(Channel::kUniqueScale));
+  b.classical_scale = read_keys<3>(nb, at(Channel::kClassicalScale));
   return b;
 }
 
@@ -445,8 +445,9 @@ File read_file_or_throw(std::span<const std::uint8_t> in, const ReadOptions& opt
     file.header.tail = h.rest();
   }
 
-  bool decoded_seen[64] = {};
-  auto seen_slot = [](u32 t) { return static_cast<std::size_t>((t >> 16) & 0x3f); };
+  // Only the first list of each decoded kind is decoded; a repeat stays opaque (the validator
+  // reports it as duplicate-list).
+  std::vector<u32> decoded_tags;
   while (all.remaining() > 0) {
     const std::size_t at = all.pos();
     all.need(12, "list head (tag, header size, list size)");
@@ -458,8 +459,9 @@ File read_file_or_throw(std::span<const std::uint8_t> in, const ReadOptions& opt
                "list size " + std::to_string(size) + " is not a multiple of 4 of at least 12");
     }
     all.need(size, "list");
-    const bool decode = is_decoded_tag(t) && !decoded_seen[seen_slot(t)];
-    if (decode) decoded_seen[seen_slot(t)] = true;
+    const bool decode = is_decoded_tag(t) && std::find(decoded_tags.begin(), decoded_tags.end(),
+                                                       t) == decoded_tags.end();
+    if (decode) decoded_tags.push_back(t);
     file.lists.push_back(read_list(in, at, at + size, t, decode, path));
     all.take(size, "list");
   }
