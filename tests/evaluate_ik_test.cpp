@@ -158,6 +158,23 @@ TEST(EvaluateIk, GoalFromTheEffectorsPositionConstraint) {
   expect_near(pose[n.e].position, {0, 5, 0});
 }
 
+TEST(EvaluateIk, AGoalTargetRemovedByACycleLeavesTheEffectorsTranslation) {
+  // The goal Obj hangs on Joint0 (a cycle through the goal edge): the Effector's position slot
+  // is broken, and its own translation (5,0,0) is the goal: the plain 3-4-5 UP solution.
+  Chain c = make_chain({0, 0, 0}, {5, 0, 0}, false);
+  const u32 goal = c.b.obj("goal").anim(c.b.group().translation(0, 3, 0));
+  c.b.joint_at(c.j0).hang(goal);
+  c.b.group_at(c.e_group).constraint(Constraint::kPosition, NodeList::kObj, goal);
+  const File f = c.b.build();
+  const Scene s(f, "f.niff");
+  const auto pose = reference::evaluate(s, 0);
+  const Ids n = ids(s);
+  expect_near(pose[n.j1].position, {1.8, -2.4, 0});
+  expect_near(pose[n.e].position, {5, 0, 0});
+  // The goal Obj itself hangs on Joint0: p = R0·(0,3,0) = 3·Y0 = (2.4, 1.8, 0).
+  expect_near(pose[goal].position, {2.4, 1.8, 0});
+}
+
 TEST(EvaluateIk, UpVectorPlane) {
   // UpVector target (0,0,7): Ŷb = GS((0,0,7), x̂) = ẑ, Ẑb = x̂ × ẑ = (0,−1,0), Ŷ = (0,0,1).
   // UP: k = (1.8, 0, −2.4) (the knee away from the up object).

@@ -147,6 +147,82 @@ TEST(SceneSchedule, GoalEdgeCycleBreaksTheEffectorsPositionSlot) {
       << find_code(s, "constraint-cycle")->message;
 }
 
+TEST(SceneSchedule, GoalEdgeCycleWithoutTheEffectorBreaksTheEffectorsPositionSlot) {
+  // The goal hangs on Joint0: Joint0 → goal (hierarchy) → Joint0 (goal edge). The component is
+  // {goal, Joint0}; the edge inside it belongs to the Effector's position slot.
+  ModelBuilder b;
+  b.obj("goal");
+  b.chain_root().first_joint(0);
+  b.joint(3.f).next(1).hang(0);
+  b.joint(4.f).effector(0);
+  b.effector().anim(b.group().constraint(Constraint::kPosition, NodeList::kObj, 0));
+  b.scene_chain_root(0);
+  const File f = b.build();
+  const Scene s(f, "f.niff");
+  ASSERT_EQ(count_code(s, "constraint-cycle"), 1);
+  EXPECT_EQ(find_code(s, "constraint-cycle")->message.rfind("Obj[0],Joint[0];", 0), 0u)
+      << find_code(s, "constraint-cycle")->message;
+  EXPECT_EQ(state(s, s.find({0, NodeList::kEffector, 0}), Constraint::kPosition),
+            SlotState::kCycleBroken);
+}
+
+TEST(SceneSchedule, BrokenUpVectorPlaneFallsToPreferredAxis) {
+  // Joint0's UpVector target hangs on Joint1 (a cycle); its PreferredAxis target is free. After
+  // the break the plane edge comes from PreferredAxis.
+  ModelBuilder b;
+  b.obj("up");
+  b.obj("pref");
+  b.chain_root().first_joint(0);
+  b.joint(3.f).next(1).anim(b.group()
+                                .constraint(Constraint::kUpVector, NodeList::kObj, 0)
+                                .constraint(Constraint::kPreferredAxis, NodeList::kObj, 1));
+  b.joint(4.f).effector(0).hang(0);
+  b.effector();
+  b.scene_chain_root(0);
+  const File f = b.build();
+  const Scene s(f, "f.niff");
+  ASSERT_EQ(count_code(s, "constraint-cycle"), 1);
+  const NodeId j0 = s.find({0, NodeList::kJoint, 0});
+  EXPECT_EQ(state(s, j0, Constraint::kUpVector), SlotState::kCycleBroken);
+  EXPECT_EQ(state(s, j0, Constraint::kPreferredAxis), SlotState::kActive);
+  int plane = 0;
+  for (const Dependency& d : s.dependencies())
+    if (d.kind == EdgeKind::kPlane) {
+      ++plane;
+      EXPECT_EQ(d.from, 1u);
+      EXPECT_EQ(d.slot, static_cast<int>(Constraint::kPreferredAxis));
+    }
+  EXPECT_EQ(plane, 1);
+}
+
+TEST(SceneSchedule, EveryEdgeGoesToALaterLevelAndALaterPlaceInTheOrder) {
+  ModelBuilder b;
+  b.obj("root").chain_root(0);
+  b.obj("kid").parent(0).anim(b.group().constraint(Constraint::kDirection, NodeList::kObj, 3));
+  b.obj("up").anim(b.group().translation(0, 0, 5));
+  b.obj("goal").anim(b.group().constraint(Constraint::kPosition, NodeList::kChainRoot, 0));
+  b.obj("bb").anim(b.group().billboard(1, 4 /* itself: a one-member cycle */));
+  b.chain_root().first_joint(0);
+  b.joint(3.f).next(1).anim(b.group().constraint(Constraint::kUpVector, NodeList::kObj, 2));
+  b.joint(4.f).effector(0);
+  b.effector().hang(5).anim(b.group().constraint(Constraint::kPosition, NodeList::kObj, 3));
+  b.obj("hand");
+  const File f = b.build();
+  const Scene s(f, "f.niff");
+  std::vector<std::uint32_t> level(s.nodes().size()), place(s.nodes().size());
+  for (std::uint32_t l = 0; l < s.levels().size(); ++l)
+    for (NodeId v : s.levels()[l]) level[v] = l;
+  for (std::uint32_t i = 0; i < s.order().size(); ++i) place[s.order()[i]] = i;
+  ASSERT_EQ(s.order().size(), s.nodes().size());
+  for (const Dependency& d : s.dependencies()) {
+    EXPECT_LT(level[d.from], level[d.to]);
+    EXPECT_LT(place[d.from], place[d.to]);
+  }
+  EXPECT_EQ(count_code(s, "constraint-cycle"), 1);  // the billboard's upper link to itself
+  EXPECT_EQ(s.node(4).billboard.upper, kNoNode);
+  EXPECT_EQ(s.node(4).billboard.lookat, 1u);
+}
+
 TEST(SceneSchedule, HierarchyAndBillboardCycleRemovesTheLookAtLinkThenTheUpperLink) {
   ModelBuilder b;
   b.obj("bb").anim(b.group().billboard(1, 1));  // looks at and up to its own child
