@@ -40,7 +40,9 @@ std::vector<ExternalRef> read_external_refs(Cursor& c, u32 count, const char* wh
   return refs;
 }
 
-Vec3f read_vec3(Cursor& c) { return {c.f32(), c.f32(), c.f32()}; }
+Vec3f read_vec3(Cursor& c) {
+  return {c.f32(), c.f32(), c.f32()};
+}
 
 // ---- SceneList --------------------------------------------------------------------------------
 
@@ -337,8 +339,12 @@ Effector read_effector(Cursor c) {
 // ---- Lists ----------------------------------------------------------------------------------
 
 // A list with the common header of §2.3: count, size array, elements back to back, trailer.
+// min_element_bytes: the fixed part of one element. A count is only trusted as far as the bytes
+// after the size array could hold that many elements, so a count that fits the size array alone
+// reserves no more than the input justifies.
 template <class ListT, class ReadElement>
-ListT read_element_list(Cursor c, std::string_view element_name, ReadElement read_element) {
+ListT read_element_list(Cursor c, std::string_view element_name, std::size_t min_element_bytes,
+                        ReadElement read_element) {
   ListT list;
   list.frame.offset = c.pos();
   c.need(24, "list header");
@@ -349,7 +355,7 @@ ListT read_element_list(Cursor c, std::string_view element_name, ReadElement rea
   list.frame.neb_size = c.u32_word();
   list.frame.ueb_size = c.u32_word();
   const std::vector<u32> sizes = read_words(c, count, "element size array");
-  list.elements.reserve(count);
+  list.elements.reserve(std::min<std::size_t>(count, c.remaining() / min_element_bytes));
   for (u32 i = 0; i < count; ++i) {
     PathScope scope(c.path(), indexed(element_name, i));
     if (sizes[i] % 4 != 0) {
@@ -367,18 +373,24 @@ List read_list(std::span<const std::uint8_t> in, std::size_t begin, std::size_t 
   Cursor c(in, begin, end, path);
   if (decode) {
     switch (tag) {
-      case tag::kSceneList: return read_scene(c);
-      case tag::kObjList: return read_element_list<ObjList>(c, "Obj", read_obj);
-      case tag::kAnimList: return read_element_list<AnimList>(c, "AnimGroup", read_anim_group);
-      case tag::kNameList: return read_element_list<NameList>(c, "Name", read_name);
+      case tag::kSceneList:
+        return read_scene(c);
+      case tag::kObjList:
+        return read_element_list<ObjList>(c, "Obj", 0x58, read_obj);
+      case tag::kAnimList:
+        return read_element_list<AnimList>(c, "AnimGroup", 48, read_anim_group);
+      case tag::kNameList:
+        return read_element_list<NameList>(c, "Name", 16, read_name);
       case tag::kChainRootList:
-        return read_element_list<ChainRootList>(c, "ChainRoot", read_chain_root);
-      case tag::kJointList: return read_element_list<JointList>(c, "Joint", read_joint);
+        return read_element_list<ChainRootList>(c, "ChainRoot", 44, read_chain_root);
+      case tag::kJointList:
+        return read_element_list<JointList>(c, "Joint", 64, read_joint);
       case tag::kEffectorList:
-        return read_element_list<EffectorList>(c, "Effector", read_effector);
+        return read_element_list<EffectorList>(c, "Effector", 40, read_effector);
       case tag::kExternalNameList:
-        return read_element_list<ExternalNameList>(c, "ExternalName", read_name);
-      default: break;
+        return read_element_list<ExternalNameList>(c, "ExternalName", 16, read_name);
+      default:
+        break;
     }
   }
   return OpaqueList{tag, c.rest(), begin};
@@ -393,8 +405,10 @@ bool is_decoded_tag(u32 t) {
     case tag::kChainRootList:
     case tag::kJointList:
     case tag::kEffectorList:
-    case tag::kExternalNameList: return true;
-    default: return false;
+    case tag::kExternalNameList:
+      return true;
+    default:
+      return false;
   }
 }
 
@@ -482,11 +496,16 @@ Result<File> read_file(std::span<const std::uint8_t> bytes, const ReadOptions& o
 
 std::string_view read_error_code_name(ReadErrorCode code) {
   switch (code) {
-    case ReadErrorCode::kTooLarge: return "too-large";
-    case ReadErrorCode::kTruncated: return "truncated";
-    case ReadErrorCode::kFileSizeMismatch: return "file-size-mismatch";
-    case ReadErrorCode::kBadSize: return "bad-size";
-    case ReadErrorCode::kNotNiff: return "not-niff";
+    case ReadErrorCode::kTooLarge:
+      return "too-large";
+    case ReadErrorCode::kTruncated:
+      return "truncated";
+    case ReadErrorCode::kFileSizeMismatch:
+      return "file-size-mismatch";
+    case ReadErrorCode::kBadSize:
+      return "bad-size";
+    case ReadErrorCode::kNotNiff:
+      return "not-niff";
   }
   return "unknown";
 }
