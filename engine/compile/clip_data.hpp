@@ -35,39 +35,59 @@ inline constexpr std::uint32_t kSlotPadding = 16;
 
 // ---- tracks ------------------------------------------------------------------------------------
 
-// A track is one stream of key segments over one time axis with `components` values per key.
-// Records are AoS: cubic classes [k, c0[m], c1[m], c2[m], c3[m]], hold classes [k, c0[m]], where
-// k is the segment's start key and value = c0 + u(c1 + u(c2 + u c3)), u = max(t - k, 0).
+// A track is one stream of key segments over one time axis with m values per key: one channel,
+// or several channels whose keys fall on the same frames merged into one (RotateX/Y/Z into an
+// Euler triple; Translation, rotation and scale into one 6- or 9-component track), so that one
+// cursor and one segment check serve them all.
+//
+// Records are AoS, one per key, class_stride floats, 64-byte aligned tables:
+//   cubic classes [lo, hi, k, c0[m], c1[m], c2[m], c3[m]]   hold class [lo, hi, k, c0[m]]
+// The record is the segment valid for lo <= t < hi (lo = -kBigTime on a track's first record,
+// hi = +kBigTime on its last), k is its start key and value = c0 + u(c1 + u(c2 + u c3)) with
+// u = max(t - k, 0): t before the first key gives the first key's value (§1), and the last
+// record is the constant last value. The strides of the small classes are padded so that a
+// record never straddles a cache line (scalar 32 bytes, vec3 64 bytes).
 enum class TrackClass : std::uint8_t {
-  kAngle = 0,      // RotateX / RotateY / RotateZ                       m = 1
-  kVec3 = 1,       // Translation, UniqueScale, ClassicalScale          m = 3
-  kAxis = 2,       // RotateAxis axis xyz + angle (+ key-i axis = c0)   m = 4
-  kOxy = 3,        // OrientationXY X xyz, Y xyz                        m = 6
-  kNiff1Key = 4,   // NIFF 1.0 KEY: translate, rotate, scale            m = 9
-  kNiff1Hold = 5,  // NIFF 1.0 STATIC / FULL (constant segments)        m = 9
+  kScalar = 0,  // RotateX / RotateY / RotateZ                                   m = 1
+  kVec3 = 1,    // Translation, UniqueScale, ClassicalScale, merged Euler angles  m = 3
+  kAxis = 2,    // RotateAxis axis xyz + angle (+ key i's axis = c0 of 0..2)     m = 4
+  kVec6 = 3,    // OrientationXY X, Y; merged Translation + Euler                m = 6
+  kVec9 = 4,    // merged Translation + Euler + scale; NIFF 1.0 KEY              m = 9
+  kHold9 = 5,   // NIFF 1.0 STATIC / FULL (constant segments)                    m = 9
 };
 inline constexpr int kTrackClassCount = 6;
+inline constexpr float kBigTime = 3e38f;  // beyond every sample time (sample_time clamps to 1e30)
+inline constexpr int kRecordLo = 0, kRecordHi = 1, kRecordKey = 2, kRecordCoef = 3;
 
 constexpr int class_components(TrackClass c) {
   constexpr int m[kTrackClassCount] = {1, 3, 4, 6, 9, 9};
   return m[static_cast<int>(c)];
 }
 constexpr bool class_cubic(TrackClass c) {
-  return c != TrackClass::kNiff1Hold;
+  return c != TrackClass::kHold9;
 }
 constexpr int class_stride(TrackClass c) {  // floats per record
-  return class_cubic(c) ? 1 + 4 * class_components(c) : 1 + class_components(c);
+  constexpr int stride[kTrackClassCount] = {8, 16, 20, 28, 39, 12};
+  return stride[static_cast<int>(c)];
 }
+static_assert(class_stride(TrackClass::kScalar) >= kRecordCoef + 4 * 1);
+static_assert(class_stride(TrackClass::kVec3) >= kRecordCoef + 4 * 3);
+static_assert(class_stride(TrackClass::kAxis) >= kRecordCoef + 4 * 4);
+static_assert(class_stride(TrackClass::kVec6) >= kRecordCoef + 4 * 6);
+static_assert(class_stride(TrackClass::kVec9) >= kRecordCoef + 4 * 9);
+static_assert(class_stride(TrackClass::kHold9) >= kRecordCoef + 9);
 
 // ---- planes ------------------------------------------------------------------------------------
 
-// Input planes of a slot (what the tracks produce).
+// Input planes of a slot (what the tracks produce). A lane's inputs of one slot are one 16-float
+// row in this order, so that every track writes one contiguous run of it (a merged
+// Translation + Euler + scale track writes 0..8 in one store).
 enum InputPlane : std::uint8_t {
-  kPlaneT = 0,    // translation x y z
-  kPlaneU = 3,    // unique scale
-  kPlaneC = 6,    // classical scale
-  kPlaneRot = 9,  // rotation inputs: Euler angles (3) | axis xyz, angle, key-i axis xyz (7) |
-                  // OrientationXY X xyz, Y xyz (6)
+  kPlaneT = 0,      // translation x y z
+  kPlaneEuler = 3,  // Euler angles about X, Y, Z
+  kPlaneScale = 6,  // UniqueScale (kHasU) or ClassicalScale (kHasC): never both
+  kPlaneAux = 9,    // RotateAxis: axis xyz, angle, key i's axis xyz (9..15) |
+                    // OrientationXY: X xyz, Y xyz (9..14)
 };
 inline constexpr int kInputPlanes = 16;
 inline constexpr int kRotationPlanes = 9;  // R, column-major
@@ -86,19 +106,20 @@ inline constexpr int kStateFloats = 27;
 enum LocalFlags : std::uint8_t {
   kHasT = 1,  // translation planes written (else t = 0)
   kHasR = 2,  // rotation planes written (else R = I)
-  kHasU = 4,  // unique scale (else 1)
-  kHasC = 8,  // classical scale (else 1)
+  kHasU = 4,  // unique scale in the scale planes (else 1)
+  kHasC = 8,  // classical scale in the scale planes (else 1)
 };
 
 // A run of consecutive tracks of one class feeding consecutive slots: track track_begin + i
-// writes component j to input plane plane[j] of slot slot_begin + i.
+// writes its component j to input plane plane + j of slot slot_begin + i (and a RotateAxis track
+// its key-i axis to kPlaneAux + 4..6).
 struct Section {
   TrackClass cls = TrackClass::kVec3;
+  std::uint8_t plane = 0;
   std::uint16_t file = 0;  // time axis
   std::uint32_t track_begin = 0;
   std::uint32_t count = 0;
   std::uint32_t slot_begin = 0;
-  std::array<std::uint8_t, 9> plane{};
   friend bool operator==(const Section&, const Section&) = default;
 };
 
@@ -176,7 +197,6 @@ struct Layout {
   std::uint32_t padded_slots = 0;  // slot_count rounded up to kSlotPadding (at least one tile)
   std::uint32_t file_count = 0;
   std::array<std::uint32_t, kTrackClassCount> track_count{};
-  std::uint16_t used_input_planes = 0;  // bit q: some section writes input plane q
   std::vector<Section> sections;
   std::vector<RotationRun> rotations;
   std::vector<BatchedNode> batched;
@@ -204,8 +224,12 @@ struct ChainParams {
 
 // Tracks and cursors address records by float offset (record index · class_stride), so the
 // kernels gather field f of a lane's record at offset + f without a multiply.
+// Record tables end with kRecordPadding zero floats: the kernels load whole vectors of
+// coefficients and may read past a table's last record.
+inline constexpr std::size_t kRecordPadding = 16;
+
 struct TrackTable {
-  FloatBuffer records;              // AoS, class_stride floats a record, plus one pad record
+  FloatBuffer records;              // AoS, class_stride floats a record, then the padding
   std::vector<std::int32_t> first;  // per track: offset of its first record
   std::vector<std::int32_t> last;   // per track: offset of its last record
 };

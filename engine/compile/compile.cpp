@@ -5,7 +5,8 @@
 // inputs is fed by one section of consecutive tracks. Which channels count follows
 // reference::sample_local exactly: presence (§2, §8.1), precedence (RotateAxis > OrientationXY >
 // RotateX/Y/Z, UniqueScale > ClassicalScale), the NIFF 1.0 path (§2.1, §8.7) and the IK rules of
-// §6 (Joint channels ignored but UniqueScale with more than one key).
+// §6 (Joint channels ignored but UniqueScale with more than one key). Channels of one node whose
+// keys fall on the same frames are merged into one track.
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -36,14 +37,18 @@ namespace {
 
 enum class Source : std::uint8_t { kNone, kChannels, kNiff1Key, kNiff1Hold };
 
-// One channel's key array as the compiler sees it.
-struct KeyArray {
-  const void* id = nullptr;  // the std::vector (dedup key)
-  TrackClass cls = TrackClass::kVec3;
+// Channels whose keys fall on the same frames share one track (clip_data.hpp).
+enum class Merge : std::uint8_t {
+  kNone,   // one track per channel
+  kEuler,  // RotateX/Y/Z in one 3-component track (absent axes: 0)
+  kTR,     // Translation + Euler angles (6)
+  kTRS,    // Translation + Euler angles + UniqueScale or ClassicalScale (9)
 };
 
 struct LocalSpec {
   Source source = Source::kNone;
+  Merge merge = Merge::kNone;
+  const AnimGroup* group = nullptr;  // dedup key of the tracks
   RotationKind rot = RotationKind::kNone;
   std::uint8_t euler_order = 0;
   std::uint8_t flags = 0;
@@ -54,8 +59,6 @@ struct LocalSpec {
   const std::vector<AngleKey>* angle[3] = {nullptr, nullptr, nullptr};  // absent: angle 0
   const std::vector<RotateAxisKey>* axis = nullptr;
   const std::vector<OrientationXYKey>* oxy = nullptr;
-  // NIFF 1.0 path.
-  const AnimGroup* niff1 = nullptr;
 };
 
 template <std::size_t N>
@@ -68,6 +71,14 @@ bool increasing(const std::vector<Key<N>>& keys) {
 template <std::size_t N>
 bool present(const ChannelBlock& cb, Channel c, const std::vector<Key<N>>& keys) {
   return (cb.use_animation_channel & channel_bit(c)) != 0 && !keys.empty() && increasing(keys);
+}
+
+template <std::size_t A, std::size_t B>
+bool same_frames(const std::vector<Key<A>>& a, const std::vector<Key<B>>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    if (a[i].key != b[i].key) return false;
+  return true;
 }
 
 bool record_matches(const AnimRecord& r, u32 anim_type) {
@@ -89,10 +100,30 @@ std::uint8_t euler_order_of(u32 word) {
   return static_cast<std::uint8_t>(kernels::euler_order_from_word(word));  // invalid: XYZ (§2)
 }
 
+// Decides which channels share a track.
+void choose_merge(LocalSpec& s) {
+  if (s.rot != RotationKind::kEuler) return;
+  const std::vector<AngleKey>* ref = nullptr;
+  for (const auto* a : s.angle) {
+    if (!a) continue;
+    if (ref && !same_frames(*ref, *a)) return;
+    ref = a;
+  }
+  s.merge = Merge::kEuler;
+  if (!s.translation || !same_frames(*s.translation, *ref)) return;
+  const std::vector<Vec3Key>* scale = s.unique_scale ? s.unique_scale : s.classical_scale;
+  if (!scale) {
+    s.merge = Merge::kTR;
+  } else if (same_frames(*scale, *ref)) {
+    s.merge = Merge::kTRS;
+  }
+}
+
 LocalSpec channel_spec(const AnimGroup& g) {
   const ChannelBlock& cb = *g.channels;
   LocalSpec s;
   s.source = Source::kChannels;
+  s.group = &g;
   if (present(cb, Channel::kTranslation, cb.translation)) {
     s.translation = &cb.translation;
     s.flags |= kHasT;
@@ -122,7 +153,8 @@ LocalSpec channel_spec(const AnimGroup& g) {
     s.classical_scale = &cb.classical_scale;
     s.flags |= kHasC;
   }
-  if (s.flags == 0) s.source = Source::kNone;
+  if (s.flags == 0) return LocalSpec{};
+  choose_merge(s);
   return s;
 }
 
@@ -147,7 +179,7 @@ LocalSpec niff1_spec(const AnimGroup& g) {
     default:  // BILLBOARD_OBJ: t = 0, R = I, scale 1 (the aim frame is the node's special step)
       return s;
   }
-  s.niff1 = &g;
+  s.group = &g;
   s.rot = RotationKind::kEuler;
   s.euler_order = euler_order_of(g.rot_order);
   s.flags = kHasT | kHasR | kHasC;
@@ -173,12 +205,53 @@ LocalSpec joint_spec(const AnimGroup* g) {
   LocalSpec s;
   if (!joint_scaled(g)) return s;
   s.source = Source::kChannels;
+  s.group = g;
   s.unique_scale = &g->channels->unique_scale;
   s.flags = kHasU;
   return s;
 }
 
+// The effector's goal (own translation) and R_E; its scale is unused.
+LocalSpec effector_spec(const AnimGroup* g) {
+  LocalSpec s = local_spec(g);
+  if (s.source != Source::kChannels) return s;
+  s.flags &= static_cast<std::uint8_t>(~(kHasU | kHasC));
+  s.unique_scale = s.classical_scale = nullptr;
+  if (s.flags == 0) return LocalSpec{};
+  s.merge = Merge::kNone;
+  choose_merge(s);
+  return s;
+}
+
 // ---- segment records ----------------------------------------------------------------------------
+
+// One component of a track: its keys' frames, interpolation types, values and differentials.
+struct Component {
+  const u32* frames = nullptr;  // shared by every component of a track
+  std::vector<u32> type;
+  std::vector<double> value, diff;
+};
+
+template <std::size_t N>
+void append_components(const std::vector<Key<N>>& keys, std::vector<Component>& out) {
+  for (std::size_t c = 0; c < N; ++c) {
+    Component comp;
+    for (const Key<N>& k : keys) {
+      comp.type.push_back(k.interpolation);
+      comp.value.push_back(static_cast<float>(k.value[c]));
+      comp.diff.push_back(static_cast<float>(k.differential[c]));
+    }
+    out.push_back(std::move(comp));
+  }
+}
+
+void append_zero(std::size_t n, std::vector<Component>& out) {
+  Component comp;
+  comp.type.assign(n, interp::kConst);
+  comp.value.assign(n, 0.0);
+  comp.diff.assign(n, 0.0);
+  out.push_back(std::move(comp));
+}
 
 // NIFF 1.0 record values: translate xyz, rotate xyz, scale xyz.
 std::array<double, 9> niff1_values(const AnimTransform& tr) {
@@ -193,103 +266,120 @@ std::array<double, 9> niff1_values(const AnimTransform& tr) {
 
 class RecordWriter {
  public:
-  explicit RecordWriter(TrackClass cls) : cls_(cls) {}
+  RecordWriter(TrackClass cls, std::vector<float>& out) : cls_(cls), out_(out) {}
 
-  // Appends a track's records; returns [first, last].
-  template <std::size_t N>
-  std::pair<std::int32_t, std::int32_t> add_keys(const std::vector<Key<N>>& keys,
-                                                 std::vector<float>& out) {
-    const std::size_t n = keys.size();
-    const auto first = static_cast<std::int32_t>(out.size() / stride());
+  // A cubic track over `frames` (strictly increasing) from per-component NIFF 2.0 keys.
+  std::pair<std::int32_t, std::int32_t> add(const std::vector<u32>& frames,
+                                            const std::vector<Component>& comps) {
+    const std::size_t n = frames.size();
+    const std::int32_t first = next();
+    std::vector<kernels::SegmentCubic> cubic(comps.size());
     for (std::size_t i = 0; i < n; ++i) {
-      const Key<N>& k = keys[i];
-      std::array<kernels::SegmentCubic, N> cubic;
-      for (std::size_t c = 0; c < N; ++c) {
-        const double p0 = static_cast<float>(k.value[c]);
-        if (i + 1 == n) {
-          cubic[c] = kernels::make_segment_cubic(interp::kConst, k.key, k.key, p0, p0, 0, 0);
+      for (std::size_t c = 0; c < comps.size(); ++c) {
+        const Component& m = comps[c];
+        if (i + 1 == n) {  // the last key's type is never used: its value from then on
+          cubic[c] = kernels::make_segment_cubic(interp::kConst, frames[i], frames[i], m.value[i],
+                                                 m.value[i], 0, 0);
         } else {
-          const Key<N>& kn = keys[i + 1];
-          cubic[c] = kernels::make_segment_cubic(
-              k.interpolation, k.key, kn.key, p0, static_cast<float>(kn.value[c]),
-              static_cast<float>(k.differential[c]), static_cast<float>(kn.differential[c]));
+          cubic[c] = kernels::make_segment_cubic(m.type[i], frames[i], frames[i + 1], m.value[i],
+                                                 m.value[i + 1], m.diff[i], m.diff[i + 1]);
         }
       }
-      push(out, static_cast<float>(k.key), cubic.data(), N);
+      push(i == 0 ? -kBigTime : static_cast<float>(frames[i]),
+           i + 1 == n ? kBigTime : static_cast<float>(frames[i + 1]), static_cast<float>(frames[i]),
+           cubic);
     }
-    return {first, static_cast<std::int32_t>(out.size() / stride() - 1)};
+    return {first, next() - class_stride(cls_)};
   }
 
-  std::pair<std::int32_t, std::int32_t> add_niff1(const AnimGroup& g, std::vector<float>& out) {
-    const auto first = static_cast<std::int32_t>(out.size() / stride());
+  // NIFF 1.0 KEY records (increasing keys), §2.1.
+  std::pair<std::int32_t, std::int32_t> add_niff1_key(const AnimGroup& g) {
     const std::size_t n = g.records.size();
-    std::array<kernels::SegmentCubic, 9> cubic;
-    if (cls_ == TrackClass::kNiff1Hold) {
-      // STATIC: record 0. FULL: record clamp(floor(t), 0, n − 1), i.e. segment i = [i, i + 1).
-      const std::size_t count = g.anim_type == static_cast<u32>(AnimType::kStatic) ? 1 : n;
-      for (std::size_t i = 0; i < count; ++i) {
-        const auto v = niff1_values(std::get<AnimTransform>(g.records[i].body));
-        for (std::size_t c = 0; c < 9; ++c) cubic[c].c = {static_cast<float>(v[c]), 0, 0, 0};
-        push(out, static_cast<float>(i), cubic.data(), 9);
-      }
-    } else {
-      auto body = [&](std::size_t i) -> const AnimKeyBody& {
-        return std::get<AnimKeyBody>(g.records[i].body);
-      };
-      for (std::size_t i = 0; i < n; ++i) {
-        const auto p = niff1_values(body(i).transform);
-        if (i + 1 == n) {
-          for (std::size_t c = 0; c < 9; ++c) cubic[c].c = {static_cast<float>(p[c]), 0, 0, 0};
-        } else {
-          const auto q = niff1_values(body(i + 1).transform);
-          const double k0 = body(i).key, k1 = body(i + 1).key, d = k1 - k0;
-          for (std::size_t c = 0; c < 9; ++c) {
-            const double m = (q[c] - p[c]) / d;
-            u32 type = interp::kConst;  // STATIC 0 and unknown types hold (§8.2)
-            double v0 = 0, v1 = 0;
-            switch (body(i).interpolation) {
-              case interp1::kLinear:
-                type = interp::kLinear;
-                break;
-              case interp1::kSlowIn:  // Hermite, v_i = m, v_{i+1} = 0
-                type = interp::kHermite;
-                v0 = m;
-                break;
-              case interp1::kSlowOut:  // v_i = 0, v_{i+1} = m
-                type = interp::kHermite;
-                v1 = m;
-                break;
-              case interp1::kSlow:  // both 0
-                type = interp::kHermite;
-                break;
-              default:
-                break;
-            }
-            cubic[c] = kernels::make_segment_cubic(type, k0, k1, p[c], q[c], v0, v1);
-          }
+    auto body = [&](std::size_t i) -> const AnimKeyBody& {
+      return std::get<AnimKeyBody>(g.records[i].body);
+    };
+    std::vector<u32> frames(n);
+    std::vector<Component> comps(9);
+    std::array<std::vector<double>, 9> end_tangent;
+    for (std::size_t i = 0; i < n; ++i) frames[i] = body(i).key;
+    for (std::size_t i = 0; i < n; ++i) {
+      const auto p = niff1_values(body(i).transform);
+      const auto q = i + 1 < n ? niff1_values(body(i + 1).transform) : p;
+      const double d = i + 1 < n ? double(frames[i + 1]) - double(frames[i]) : 1;
+      for (std::size_t c = 0; c < 9; ++c) {
+        const double m = (q[c] - p[c]) / d;
+        u32 type = interp::kConst;  // STATIC 0 and unknown types hold (§8.2)
+        double v0 = 0, v1 = 0;
+        switch (body(i).interpolation) {
+          case interp1::kLinear:
+            type = interp::kLinear;
+            break;
+          case interp1::kSlowIn:  // Hermite, v_i = m, v_{i+1} = 0
+            type = interp::kHermite;
+            v0 = m;
+            break;
+          case interp1::kSlowOut:  // v_i = 0, v_{i+1} = m
+            type = interp::kHermite;
+            v1 = m;
+            break;
+          case interp1::kSlow:  // both 0
+            type = interp::kHermite;
+            break;
+          default:
+            break;
         }
-        push(out, static_cast<float>(body(i).key), cubic.data(), 9);
+        comps[c].type.push_back(type);
+        comps[c].value.push_back(p[c]);
+        comps[c].diff.push_back(v0);  // both tangents of segment i come from record i's type
+        end_tangent[c].push_back(v1);
       }
     }
-    return {first, static_cast<std::int32_t>(out.size() / stride() - 1)};
+    const std::int32_t first = next();
+    std::vector<kernels::SegmentCubic> cubic(9);
+    for (std::size_t i = 0; i < n; ++i) {
+      for (std::size_t c = 0; c < 9; ++c) {
+        const Component& m = comps[c];
+        cubic[c] = i + 1 == n ? kernels::make_segment_cubic(interp::kConst, frames[i], frames[i],
+                                                            m.value[i], m.value[i], 0, 0)
+                              : kernels::make_segment_cubic(m.type[i], frames[i], frames[i + 1],
+                                                            m.value[i], m.value[i + 1], m.diff[i],
+                                                            end_tangent[c][i]);
+      }
+      push(i == 0 ? -kBigTime : static_cast<float>(frames[i]),
+           i + 1 == n ? kBigTime : static_cast<float>(frames[i + 1]), static_cast<float>(frames[i]),
+           cubic);
+    }
+    return {first, next() - class_stride(cls_)};
   }
 
-  std::pair<std::int32_t, std::int32_t> add_zero(std::vector<float>& out) {
-    const auto first = static_cast<std::int32_t>(out.size() / stride());
-    std::array<kernels::SegmentCubic, 9> zero{};
-    push(out, 0.0f, zero.data(), static_cast<std::size_t>(class_components(cls_)));
-    return {first, first};
+  // NIFF 1.0 STATIC (record 0) and FULL (record clamp(floor(t), 0, n − 1): [i, i + 1)).
+  std::pair<std::int32_t, std::int32_t> add_niff1_hold(const AnimGroup& g) {
+    const std::size_t n = g.anim_type == static_cast<u32>(AnimType::kStatic) ? 1 : g.records.size();
+    const std::int32_t first = next();
+    std::vector<kernels::SegmentCubic> cubic(9);
+    for (std::size_t i = 0; i < n; ++i) {
+      const auto v = niff1_values(std::get<AnimTransform>(g.records[i].body));
+      for (std::size_t c = 0; c < 9; ++c) cubic[c].c = {static_cast<float>(v[c]), 0, 0, 0};
+      push(i == 0 ? -kBigTime : static_cast<float>(i),
+           i + 1 == n ? kBigTime : static_cast<float>(i + 1), static_cast<float>(i), cubic);
+    }
+    return {first, next() - class_stride(cls_)};
   }
 
  private:
-  std::size_t stride() const { return static_cast<std::size_t>(class_stride(cls_)); }
-  void push(std::vector<float>& out, float k, const kernels::SegmentCubic* cubic, std::size_t m) {
-    out.push_back(k);
+  std::int32_t next() const { return static_cast<std::int32_t>(out_.size()); }
+  void push(float lo, float hi, float k, const std::vector<kernels::SegmentCubic>& cubic) {
+    const std::size_t start = out_.size();
+    out_.push_back(lo);
+    out_.push_back(hi);
+    out_.push_back(k);
     const std::size_t powers = class_cubic(cls_) ? 4 : 1;
     for (std::size_t p = 0; p < powers; ++p)
-      for (std::size_t c = 0; c < m; ++c) out.push_back(cubic[c].c[p]);
+      for (const kernels::SegmentCubic& c : cubic) out_.push_back(c.c[p]);
+    out_.resize(start + static_cast<std::size_t>(class_stride(cls_)), 0.0f);
   }
   TrackClass cls_;
+  std::vector<float>& out_;
 };
 
 std::size_t group_key_bytes(const AnimGroup& g) {
@@ -321,6 +411,10 @@ enum Role : int {
   kRoleRX,
   kRoleRY,
   kRoleRZ,
+  kRoleEuler,
+  kRoleTR,
+  kRoleTRU,
+  kRoleTRC,
   kRoleAxis,
   kRoleOxy,
   kRoleNiff1Key,
@@ -329,58 +423,91 @@ enum Role : int {
 };
 
 constexpr TrackClass kRoleClass[kRoleCount] = {
-    TrackClass::kVec3,     TrackClass::kVec3,     TrackClass::kVec3, TrackClass::kAngle,
-    TrackClass::kAngle,    TrackClass::kAngle,    TrackClass::kAxis, TrackClass::kOxy,
-    TrackClass::kNiff1Key, TrackClass::kNiff1Hold};
+    TrackClass::kVec3,   TrackClass::kVec3,   TrackClass::kVec3, TrackClass::kScalar,
+    TrackClass::kScalar, TrackClass::kScalar, TrackClass::kVec3, TrackClass::kVec6,
+    TrackClass::kVec9,   TrackClass::kVec9,   TrackClass::kAxis, TrackClass::kVec6,
+    TrackClass::kVec9,   TrackClass::kHold9};
 
-std::array<std::uint8_t, 9> role_planes(Role r) {
+// The first input plane a role's track writes (clip_data.hpp, InputPlane).
+std::uint8_t role_plane(Role r) {
   switch (r) {
     case kRoleT:
-      return {kPlaneT, kPlaneT + 1, kPlaneT + 2};
-    case kRoleU:
-      return {kPlaneU, kPlaneU + 1, kPlaneU + 2};
-    case kRoleC:
-      return {kPlaneC, kPlaneC + 1, kPlaneC + 2};
-    case kRoleRX:
-      return {kPlaneRot};
-    case kRoleRY:
-      return {kPlaneRot + 1};
-    case kRoleRZ:
-      return {kPlaneRot + 2};
-    case kRoleAxis:  // axis xyz, angle; the key-i axis (c0) goes to kPlaneRot + 4..6
-      return {kPlaneRot, kPlaneRot + 1, kPlaneRot + 2, kPlaneRot + 3};
-    case kRoleOxy:
-      return {kPlaneRot, kPlaneRot + 1, kPlaneRot + 2, kPlaneRot + 3, kPlaneRot + 4, kPlaneRot + 5};
+    case kRoleTR:
+    case kRoleTRU:
+    case kRoleTRC:
     case kRoleNiff1Key:
     case kRoleNiff1Hold:
+      return kPlaneT;
+    case kRoleU:
+    case kRoleC:
+      return kPlaneScale;
+    case kRoleRX:
+    case kRoleEuler:
+      return kPlaneEuler;
+    case kRoleRY:
+      return kPlaneEuler + 1;
+    case kRoleRZ:
+      return kPlaneEuler + 2;
+    case kRoleAxis:
+    case kRoleOxy:
     default:
-      return {kPlaneT,       kPlaneT + 1, kPlaneT + 2, kPlaneRot,  kPlaneRot + 1,
-              kPlaneRot + 2, kPlaneC,     kPlaneC + 1, kPlaneC + 2};
+      return kPlaneAux;
   }
 }
 
 bool has_role(const LocalSpec& s, Role r) {
+  if (s.source == Source::kNiff1Key) return r == kRoleNiff1Key;
+  if (s.source == Source::kNiff1Hold) return r == kRoleNiff1Hold;
+  if (s.source != Source::kChannels) return false;
+  const bool full = s.merge == Merge::kTR || s.merge == Merge::kTRS;
   switch (r) {
     case kRoleT:
-      return s.source == Source::kChannels && (s.flags & kHasT);
+      return !full && (s.flags & kHasT);
     case kRoleU:
-      return s.source == Source::kChannels && (s.flags & kHasU);
+      return s.merge != Merge::kTRS && (s.flags & kHasU);
     case kRoleC:
-      return s.source == Source::kChannels && (s.flags & kHasC);
+      return s.merge != Merge::kTRS && (s.flags & kHasC);
     case kRoleRX:
     case kRoleRY:
     case kRoleRZ:
-      return s.source == Source::kChannels && s.rot == RotationKind::kEuler;
+      return s.rot == RotationKind::kEuler && s.merge == Merge::kNone;
+    case kRoleEuler:
+      return s.merge == Merge::kEuler;
+    case kRoleTR:
+      return s.merge == Merge::kTR;
+    case kRoleTRU:
+      return s.merge == Merge::kTRS && (s.flags & kHasU);
+    case kRoleTRC:
+      return s.merge == Merge::kTRS && (s.flags & kHasC);
     case kRoleAxis:
-      return s.source == Source::kChannels && s.rot == RotationKind::kAxis;
+      return s.rot == RotationKind::kAxis;
     case kRoleOxy:
-      return s.source == Source::kChannels && s.rot == RotationKind::kOxy;
-    case kRoleNiff1Key:
-      return s.source == Source::kNiff1Key;
-    case kRoleNiff1Hold:
-      return s.source == Source::kNiff1Hold;
+      return s.rot == RotationKind::kOxy;
     default:
       return false;
+  }
+}
+
+// The key frames of a track of role r.
+template <std::size_t N>
+std::vector<u32> frames_of(const std::vector<Key<N>>& keys) {
+  std::vector<u32> f;
+  for (const auto& k : keys) f.push_back(k.key);
+  return f;
+}
+
+const std::vector<AngleKey>* first_angle(const LocalSpec& s) {
+  for (const auto* a : s.angle)
+    if (a) return a;
+  return nullptr;
+}
+
+void append_angles(const LocalSpec& s, std::size_t n, std::vector<Component>& comps) {
+  for (const auto* a : s.angle) {
+    if (a)
+      append_components(*a, comps);
+    else
+      append_zero(n, comps);
   }
 }
 
@@ -412,12 +539,8 @@ struct Compiler {
       case IkMode::kJoint0:
       case IkMode::kJoint1:
         return joint_spec(n.group);
-      case IkMode::kEffector: {  // the goal (own translation) and R_E; scale unused
-        LocalSpec s = local_spec(n.group);
-        s.flags &= static_cast<std::uint8_t>(~(kHasU | kHasC));
-        s.unique_scale = s.classical_scale = nullptr;
-        return s;
-      }
+      case IkMode::kEffector:
+        return effector_spec(n.group);
       case IkMode::kParentFrame:
       case IkMode::kRootFrame:
       default:
@@ -425,44 +548,77 @@ struct Compiler {
     }
   }
 
+  // Records of the track of role r for a node with spec s: [first, last] offsets.
   std::pair<std::int32_t, std::int32_t> track_for(const LocalSpec& s, Role r) {
     const TrackClass cls = kRoleClass[r];
-    auto& out = records[static_cast<int>(cls)];
-    RecordWriter w(cls);
-    auto cached = [&](const void* id, auto make) {
-      const auto key = std::make_pair(id, static_cast<int>(cls));
-      auto it = dedup.find(key);
-      if (it != dedup.end()) return it->second;
-      const auto range = make();
-      dedup.emplace(key, range);
-      return range;
-    };
+    RecordWriter w(cls, records[static_cast<int>(cls)]);
+    if (r >= kRoleRX && r <= kRoleRZ && s.angle[r - kRoleRX] == nullptr) {
+      if (zero_angle.first < 0) {
+        std::vector<Component> zero;
+        append_zero(1, zero);
+        zero_angle = w.add({0}, zero);
+      }
+      return zero_angle;
+    }
+    const auto key = std::make_pair(static_cast<const void*>(s.group), static_cast<int>(r));
+    if (auto it = dedup.find(key); it != dedup.end()) return it->second;
+    std::vector<Component> comps;
+    std::vector<u32> frames;
+    std::pair<std::int32_t, std::int32_t> range;
     switch (r) {
       case kRoleT:
-        return cached(s.translation, [&] { return w.add_keys(*s.translation, out); });
+        append_components(*s.translation, comps);
+        range = w.add(frames_of(*s.translation), comps);
+        break;
       case kRoleU:
-        return cached(s.unique_scale, [&] { return w.add_keys(*s.unique_scale, out); });
+        append_components(*s.unique_scale, comps);
+        range = w.add(frames_of(*s.unique_scale), comps);
+        break;
       case kRoleC:
-        return cached(s.classical_scale, [&] { return w.add_keys(*s.classical_scale, out); });
+        append_components(*s.classical_scale, comps);
+        range = w.add(frames_of(*s.classical_scale), comps);
+        break;
       case kRoleRX:
       case kRoleRY:
       case kRoleRZ: {
-        const auto* keys = s.angle[r - kRoleRX];
-        if (keys == nullptr) {
-          if (zero_angle.first < 0) zero_angle = w.add_zero(out);
-          return zero_angle;
-        }
-        return cached(keys, [&] { return w.add_keys(*keys, out); });
+        const auto& keys = *s.angle[r - kRoleRX];
+        append_components(keys, comps);
+        range = w.add(frames_of(keys), comps);
+        break;
       }
+      case kRoleEuler:
+        frames = frames_of(*first_angle(s));
+        append_angles(s, frames.size(), comps);
+        range = w.add(frames, comps);
+        break;
+      case kRoleTR:
+      case kRoleTRU:
+      case kRoleTRC:
+        frames = frames_of(*s.translation);
+        append_components(*s.translation, comps);
+        append_angles(s, frames.size(), comps);
+        if (r == kRoleTRU) append_components(*s.unique_scale, comps);
+        if (r == kRoleTRC) append_components(*s.classical_scale, comps);
+        range = w.add(frames, comps);
+        break;
       case kRoleAxis:
-        return cached(s.axis, [&] { return w.add_keys(*s.axis, out); });
+        append_components(*s.axis, comps);
+        range = w.add(frames_of(*s.axis), comps);
+        break;
       case kRoleOxy:
-        return cached(s.oxy, [&] { return w.add_keys(*s.oxy, out); });
+        append_components(*s.oxy, comps);
+        range = w.add(frames_of(*s.oxy), comps);
+        break;
       case kRoleNiff1Key:
+        range = w.add_niff1_key(*s.group);
+        break;
       case kRoleNiff1Hold:
       default:
-        return cached(s.niff1, [&] { return w.add_niff1(*s.niff1, out); });
+        range = w.add_niff1_hold(*s.group);
+        break;
     }
+    dedup.emplace(key, range);
+    return range;
   }
 
   void assign_slots() {
@@ -476,8 +632,9 @@ struct Compiler {
     auto key = [&](NodeId v) {
       const LocalSpec& s = spec[v];
       return std::make_tuple(scene.node(v).ref.file, static_cast<int>(s.source),
-                             static_cast<int>(s.rot), s.euler_order, (s.flags & kHasT) ? 0 : 1,
-                             (s.flags & kHasU) ? 0 : 1, (s.flags & kHasC) ? 0 : 1, v);
+                             static_cast<int>(s.merge), static_cast<int>(s.rot), s.euler_order,
+                             (s.flags & kHasT) ? 0 : 1, (s.flags & kHasU) ? 0 : 1,
+                             (s.flags & kHasC) ? 0 : 1, v);
     };
     std::sort(node_of_slot.begin(), node_of_slot.end(),
               [&](NodeId a, NodeId b) { return key(a) < key(b); });
@@ -508,32 +665,22 @@ struct Compiler {
         sec.file = static_cast<std::uint16_t>(scene.node(v).ref.file);
         sec.track_begin = static_cast<std::uint32_t>(first[ci].size());
         sec.slot_begin = s;
-        sec.plane = role_planes(role);
+        sec.plane = role_plane(role);
         while (s < layout.slot_count && has_role(spec[node_of_slot[s]], role) &&
                scene.node(node_of_slot[s]).ref.file == sec.file) {
           const auto [f, l] = track_for(spec[node_of_slot[s]], role);
-          const std::int32_t stride = class_stride(cls);
-          first[ci].push_back(f * stride);
-          last[ci].push_back(l * stride);
+          first[ci].push_back(f);
+          last[ci].push_back(l);
           ++s;
         }
         sec.count = static_cast<std::uint32_t>(s - sec.slot_begin);
-        const int m = class_components(cls);
-        for (int c = 0; c < m; ++c)
-          layout.used_input_planes |= static_cast<std::uint16_t>(1u << sec.plane[c]);
-        if (cls == TrackClass::kAxis)
-          for (int c = 4; c < 7; ++c)
-            layout.used_input_planes |= static_cast<std::uint16_t>(1u << (kPlaneRot + c));
         layout.sections.push_back(sec);
       }
     }
     for (int ci = 0; ci < kTrackClassCount; ++ci) {
       layout.track_count[ci] = static_cast<std::uint32_t>(first[ci].size());
       TrackTable& t = data->tracks[ci];
-      const std::size_t stride =
-          static_cast<std::size_t>(class_stride(static_cast<TrackClass>(ci)));
-      // One pad record: the kernel reads record s + 1 of a track's last record.
-      t.records.assign(records[ci].size() + stride, 0.0f);
+      t.records.assign(records[ci].size() + kRecordPadding, 0.0f);
       std::copy(records[ci].begin(), records[ci].end(), t.records.begin());
       t.first = std::move(first[ci]);
       t.last = std::move(last[ci]);

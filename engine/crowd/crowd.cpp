@@ -6,6 +6,7 @@
 #include <tbb/task_arena.h>
 
 #include <algorithm>
+#include <cstdint>
 #include <stdexcept>
 #include <vector>
 
@@ -39,18 +40,54 @@ struct CrowdData {
     std::vector<std::uint32_t> members;
   };
   std::vector<Group> groups;
-  // The blocks advance() runs: kBlockLanes (or fewer) consecutive members of one group.
+  // The blocks advance() runs: up to kBlockLanes instances of one group, grouped by clip so that
+  // consecutive blocks read the same clip's records (they then stay in L2). Rebuilt by the
+  // first advance() after an add().
   struct BlockRef {
     std::uint32_t group = 0;
-    std::uint32_t begin = 0;
+    std::uint32_t begin = 0;  // into block_members
     std::uint32_t count = 0;
   };
   std::vector<BlockRef> blocks;
+  std::vector<std::uint32_t> block_members;
+  bool blocks_dirty = false;
+
+  void rebuild_blocks() {
+    blocks.clear();
+    block_members.clear();
+    for (std::uint32_t g = 0; g < groups.size(); ++g) {
+      std::vector<std::uint32_t> m = groups[g].members;
+      std::stable_sort(m.begin(), m.end(), [&](std::uint32_t a, std::uint32_t b) {
+        return instances[a].clip.get() < instances[b].clip.get();
+      });
+      for (std::size_t i = 0; i < m.size(); i += kBlockLanes) {
+        const auto n = static_cast<std::uint32_t>(std::min<std::size_t>(kBlockLanes, m.size() - i));
+        blocks.push_back({g, static_cast<std::uint32_t>(block_members.size() + i), n});
+      }
+      block_members.insert(block_members.end(), m.begin(), m.end());
+    }
+    blocks_dirty = false;
+  }
 
   tbb::enumerable_thread_specific<ScratchData> scratch;
   std::unique_ptr<tbb::task_arena> arena;
 
   // Advances and evaluates `n` members of group g starting at members[begin].
+  // Streaming stores for this call's world span (EngineOptions::world_stores).
+  bool stream(const float* world) const {
+    if (kernels.crowd->isa == kernels::Isa::kScalar) return false;
+    if ((reinterpret_cast<std::uintptr_t>(world) & 63u) != 0) return false;
+    switch (options.world_stores) {
+      case EngineOptions::WorldStores::kCached:
+        return false;
+      case EngineOptions::WorldStores::kStreaming:
+        return true;
+      case EngineOptions::WorldStores::kAuto:
+      default:
+        return world_floats * sizeof(float) > (4u << 20);
+    }
+  }
+
   void run_block(const Group& g, const std::uint32_t* members, std::uint32_t n, double dt,
                  float* world, ScratchData& s) {
     s.ensure(*g.layout);
@@ -66,7 +103,7 @@ struct CrowdData {
       jobs[l].file_times = ft;
       jobs[l].world = world + in.world_at;
     }
-    evaluate_block(*g.layout, jobs, n, s, kernels);
+    evaluate_block(*g.layout, jobs, n, s, kernels, stream(world));
   }
 };
 
@@ -100,16 +137,8 @@ std::size_t Crowd::add(CrowdInstance instance) {
     ++group;
   if (group == d.groups.size()) d.groups.push_back({c.layout, {}});
   const auto index = static_cast<std::uint32_t>(d.instances.size());
-  engine::CrowdData::Group& g = d.groups[group];
-  if (g.members.size() % engine::kBlockLanes == 0)
-    d.blocks.push_back({group, static_cast<std::uint32_t>(g.members.size()), 0});
-  for (auto it = d.blocks.rbegin(); it != d.blocks.rend(); ++it) {
-    if (it->group == group) {
-      ++it->count;
-      break;
-    }
-  }
-  g.members.push_back(index);
+  d.groups[group].members.push_back(index);
+  d.blocks_dirty = true;
 
   engine::CrowdData::Instance in;
   in.time = instance.start;
@@ -181,12 +210,13 @@ void Crowd::advance(double dt, std::span<float> world) {
   engine::CrowdData& d = *data_;
   if (world.size() < d.world_floats)
     throw std::invalid_argument("Crowd::advance: world span too small");
+  if (d.blocks_dirty) d.rebuild_blocks();
   auto body = [&d, dt, &world](const tbb::blocked_range<std::size_t>& r) {
     engine::ScratchData& s = d.scratch.local();
     for (std::size_t b = r.begin(); b != r.end(); ++b) {
       const auto& blk = d.blocks[b];
-      const auto& g = d.groups[blk.group];
-      d.run_block(g, g.members.data() + blk.begin, blk.count, dt, world.data(), s);
+      d.run_block(d.groups[blk.group], d.block_members.data() + blk.begin, blk.count, dt,
+                  world.data(), s);
     }
   };
   const tbb::blocked_range<std::size_t> range(0, d.blocks.size(), 1);

@@ -20,94 +20,38 @@ namespace niff2::engine::bodies {
 
 // ---- track sections ----------------------------------------------------------------------------
 
+// Track by track: a scalar check of the cursor's record (lo <= t < hi), a search only when it
+// is stale, then the record's m components as vectors: value = c0 + u(c1 + u(c2 + u c3)).
 template <class L, TrackClass C>
 void section(const SectionArgs& a) {
-  using V = typename L::V;
-  using I = typename L::I;
-  constexpr std::size_t W = L::width;
   constexpr int M = class_components(C);
   constexpr bool kCubic = class_cubic(C);
   constexpr int kStride = class_stride(C);
-  const float* rec = a.records;
-  const V t(a.t);
-  const V zero(0.0f);
-  for (std::uint32_t j = 0; j < a.count; j += static_cast<std::uint32_t>(W)) {
-    const std::uint32_t n =
-        a.count - j < static_cast<std::uint32_t>(W) ? a.count - j : static_cast<std::uint32_t>(W);
-    alignas(64) std::int32_t cur[W];
-    alignas(64) std::int32_t fst[W];
-    alignas(64) std::int32_t lst[W];
-    for (std::uint32_t l = 0; l < W; ++l) {  // a tail repeats its last track (valid reads)
-      const std::uint32_t k = j + (l < n ? l : n - 1);
-      cur[l] = a.cursor[k];
-      fst[l] = a.first[k];
-      lst[l] = a.last[k];
+  const float t = a.t;
+  for (std::uint32_t j = 0; j < a.count; ++j) {
+    std::int32_t off = a.cursor[j];
+    const float* r = a.records + off;
+    if (!(t >= r[kRecordLo] && t < r[kRecordHi])) {  // crossed a key, or jumped
+      off = seek_segment(a.records, kStride, a.first[j], a.last[j], off, t);
+      a.cursor[j] = off;
+      r = a.records + off;
     }
-    I off = L::loadi(cur);
-    V k0 = L::gather(rec, off);
-    {
-      const I vf = L::loadi(fst);
-      const I vl = L::loadi(lst);
-      const V k1 = L::gather(rec, off + I(kStride));
-      const auto lo_ok = L::mask_or(t >= k0, L::fmask(off == vf));
-      const auto hi_ok = L::mask_or(t < k1, L::fmask(off == vl));
-      if (!L::all(L::mask_and(lo_ok, hi_ok))) {
-        for (std::uint32_t l = 0; l < n; ++l) {
-          cur[l] = seek_segment(rec, kStride, fst[l], lst[l], cur[l], a.t);
-          a.cursor[j + l] = cur[l];
-        }
-        for (std::uint32_t l = n; l < W; ++l) cur[l] = cur[n - 1];
-        off = L::loadi(cur);
-        k0 = L::gather(rec, off);
-      }
-    }
-    V u = t - k0;
-    u = L::select(u > zero, u, zero);  // t before the first key: the first key's value
-    alignas(64) float stage[M + 3][W];
-    for (int c = 0; c < M; ++c) {
-      const V c0 = L::gather(rec, off + I(1 + c));
-      V v = c0;
-      if constexpr (kCubic) {
-        const V c1 = L::gather(rec, off + I(1 + M + c));
-        const V c2 = L::gather(rec, off + I(1 + 2 * M + c));
-        const V c3 = L::gather(rec, off + I(1 + 3 * M + c));
-        v = c0 + u * (c1 + u * (c2 + u * c3));
-      }
-      if (n == W)
-        L::store(a.out[c] + j, v);
-      else
-        L::store(stage[c], v);
-      if constexpr (C == TrackClass::kAxis) {
-        if (c < 3) {
-          if (n == W)
-            L::store(a.key_axis[c] + j, c0);
-          else
-            L::store(stage[M + c], c0);
-        }
-      }
-    }
-    if (n != W) {
-      for (int c = 0; c < M; ++c) std::memcpy(a.out[c] + j, stage[c], n * sizeof(float));
-      if constexpr (C == TrackClass::kAxis)
-        for (int c = 0; c < 3; ++c) std::memcpy(a.key_axis[c] + j, stage[M + c], n * sizeof(float));
-    }
+    float u = t - r[kRecordKey];
+    u = u > 0.0f ? u : 0.0f;  // t before the first key: the first key's value
+    float* row = a.rows + static_cast<std::size_t>(j) * kInputPlanes;
+    L::template horner<M, kCubic>(r + kRecordCoef, u, row + a.plane);
+    if constexpr (C == TrackClass::kAxis)  // key i's axis: c0 of the axis components
+      L::template copy<3>(r + kRecordCoef, row + kPlaneAux + 4);
   }
 }
 
 // ---- lanes → block -----------------------------------------------------------------------------
 
-// Plain element copy; the SIMD policies provide faster tile transposes (L::transpose_tile).
 template <class L>
 void transpose(const TransposeArgs& a) {
-  const std::uint32_t sp = a.padded_slots;
-  for (int q = 0; q < kInputPlanes; ++q) {
-    if ((a.used_planes & (1u << q)) == 0) continue;
-    for (std::uint32_t s = 0; s < sp; s += kSlotPadding) {
-      const std::size_t src = static_cast<std::size_t>(q) * sp + s;
-      float* dst = a.block + src * kBlockLanes;
-      L::transpose_tile(a.lanes, src, dst);
-    }
-  }
+  const std::size_t sp = a.padded_slots;
+  for (std::size_t s = 0; s < sp; ++s)
+    L::transpose_tile(a.lanes, s * kInputPlanes, a.block + s * kBlockLanes, sp * kBlockLanes);
 }
 
 // ---- hierarchy (SEMANTICS §3) ------------------------------------------------------------------
@@ -171,7 +115,7 @@ void hierarchy(const HierarchyArgs& a) {
       V lm[9], kappa[3];
       if (b.flags & kHasC) {
         for (int c = 0; c < 3; ++c) {
-          const V cc = L::load(in(kPlaneC + c, lane));
+          const V cc = L::load(in(kPlaneScale + c, lane));
           for (int r = 0; r < 3; ++r) lm[c * 3 + r] = base[c * 3 + r] * cc;
           kappa[c] = k_p[c] * cc;
         }
@@ -182,7 +126,7 @@ void hierarchy(const HierarchyArgs& a) {
       // σ = σ_p ⊙ u
       V sigma[3];
       for (int k = 0; k < 3; ++k)
-        sigma[k] = (b.flags & kHasU) ? s_p[k] * L::load(in(kPlaneU + k, lane)) : s_p[k];
+        sigma[k] = (b.flags & kHasU) ? s_p[k] * L::load(in(kPlaneScale + k, lane)) : s_p[k];
 
       auto put = [&](int k, const V& v) {
         L::store(own + static_cast<std::size_t>(k) * kLanes + lane, v);
@@ -201,9 +145,10 @@ void hierarchy(const HierarchyArgs& a) {
       }
       for (int r = 0; r < 3; ++r) w[12 + r] = p[r];
       w[15] = one;
-      L::write_matrices(w, a.world + lane, static_cast<std::size_t>(b.node) * 16);
+      L::write_matrices(w, a.world + lane, static_cast<std::size_t>(b.node) * 16, a.stream);
     }
   }
+  if (a.stream) L::store_fence();
 }
 
 // ---- table ------------------------------------------------------------------------------------
@@ -211,9 +156,9 @@ void hierarchy(const HierarchyArgs& a) {
 template <class L>
 constexpr CrowdKernelTable make_table(kernels::Isa isa) {
   return CrowdKernelTable{isa,
-                          {&section<L, TrackClass::kAngle>, &section<L, TrackClass::kVec3>,
-                           &section<L, TrackClass::kAxis>, &section<L, TrackClass::kOxy>,
-                           &section<L, TrackClass::kNiff1Key>, &section<L, TrackClass::kNiff1Hold>},
+                          {&section<L, TrackClass::kScalar>, &section<L, TrackClass::kVec3>,
+                           &section<L, TrackClass::kAxis>, &section<L, TrackClass::kVec6>,
+                           &section<L, TrackClass::kVec9>, &section<L, TrackClass::kHold9>},
                           &transpose<L>,
                           &hierarchy<L>};
 }

@@ -5,14 +5,15 @@ namespace niff2::engine {
 
 namespace {
 
-// Largest record offset o in [lo, hi] (stepping by stride) whose start key is <= t; lo if none.
+// The record in [lo, hi] (offsets, stepping by stride) valid at t: the last whose lo <= t. The
+// first record of a track has lo = -kBigTime, so there always is one for a finite t.
 std::int32_t last_not_after(const float* records, std::int32_t stride, std::int32_t lo,
                             std::int32_t hi, float t) {
   std::int32_t a = 0;                   // record indices relative to lo
-  std::int32_t b = (hi - lo) / stride;  // invariant: answer in [a, b]
+  std::int32_t b = (hi - lo) / stride;  // invariant: the answer is in [a, b]
   while (a < b) {
     const std::int32_t mid = a + (b - a + 1) / 2;
-    if (records[lo + mid * stride] <= t)
+    if (records[lo + mid * stride + kRecordLo] <= t)
       a = mid;
     else
       b = mid - 1;
@@ -24,20 +25,18 @@ std::int32_t last_not_after(const float* records, std::int32_t stride, std::int3
 
 std::int32_t seek_segment(const float* records, std::int32_t stride, std::int32_t first,
                           std::int32_t last, std::int32_t cur, float t) {
-  auto key = [&](std::int32_t o) { return records[o]; };
-  if (cur < first || cur > last) cur = first;  // a cursor of another clip: start over
-  if (cur != last && !(t < key(cur + stride))) {
-    // Forward. The next record first (playback moves a frame or less per step), then a binary
+  if (cur < first || cur > last) cur = first;  // a cursor from another clip: start over
+  const float* r = records + cur;
+  if (t >= r[kRecordLo] && t < r[kRecordHi]) return cur;
+  if (t >= r[kRecordHi]) {
+    // Forward. The next record first (playback moves a frame or less a step), then a binary
     // search over the rest.
     const std::int32_t next = cur + stride;
-    if (next == last || t < key(next + stride)) return next;
-    return last_not_after(records, stride, next, last, t);
+    if (t < records[next + kRecordHi]) return next;
+    return last_not_after(records, stride, next + stride, last, t);
   }
-  if (cur != first && !(t >= key(cur))) {
-    // Backward: binary search over the records before the cursor.
-    return last_not_after(records, stride, first, cur - stride, t);
-  }
-  return cur;
+  // Backward: binary search over the records before the cursor.
+  return last_not_after(records, stride, first, cur - stride, t);
 }
 
 const CrowdKernelTable* crowd_kernels_for(kernels::Isa isa) {

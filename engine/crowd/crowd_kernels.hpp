@@ -12,33 +12,32 @@
 
 namespace niff2::engine {
 
-// The segment record (as a float offset) of a track valid at time t: the last record whose start
-// key is <= t, or the first one (SEMANTICS §1 clamping). `cur` is the cursor from the previous
-// call: if it is still valid it is returned; the next record is tried before a binary search,
-// so forward playback costs O(1) amortised and a jump O(log keys). Baseline code, called by
-// every ISA's section kernel for the lanes whose cursor is stale.
+// The segment record (as a float offset) of a track valid at time t (lo <= t < hi; t finite and
+// within ±1e30). `cur` is the cursor from the previous call: if it is still valid it is returned;
+// the next record is tried before a binary search, so forward playback costs O(1) amortised and a
+// jump O(log keys). Baseline code, called by every ISA's section kernel for the lanes whose cursor
+// is stale.
 std::int32_t seek_segment(const float* records, std::int32_t stride, std::int32_t first,
                           std::int32_t last, std::int32_t cur, float t);
 
 // One section (Section in clip_data.hpp) of one instance.
 struct SectionArgs {
   std::uint32_t count = 0;
-  float t = 0;                          // the section's file time (finite)
+  float t = 0;                          // the section's file time (finite, within ±1e30)
   const float* records = nullptr;       // the class's record table
-  const std::int32_t* first = nullptr;  // per track (offset by the section's track_begin)
-  const std::int32_t* last = nullptr;
-  std::int32_t* cursor = nullptr;  // per track, updated in place
-  float* out[9] = {};              // per component: the section's first slot in that plane
-  float* key_axis[3] = {};         // kAxis only: c0 of the axis components (key i's axis)
+  const std::int32_t* first = nullptr;  // per track (offset by the section's track_begin),
+  const std::int32_t* last = nullptr;   // read only for stale cursors
+  std::int32_t* cursor = nullptr;       // per track, updated in place
+  float* rows = nullptr;                // the lane's input row of the section's first slot
+  std::uint8_t plane = 0;               // Section::plane
 };
 
-// Per-lane input planes (lane l: lanes[l][q * padded_slots + slot]) → the block's input planes
-// block[(q * padded_slots + slot) * kBlockLanes + l], for every plane q in used_planes.
+// Per-lane input rows (lane l: lanes[l][slot * kInputPlanes + q]) → the block's input planes
+// block[(q * padded_slots + slot) * kBlockLanes + l], every plane of every slot.
 struct TransposeArgs {
   const float* const* lanes = nullptr;  // kBlockLanes pointers
   float* block = nullptr;
   std::uint32_t padded_slots = 0;
-  std::uint16_t used_planes = 0;
 };
 
 // A run of batched hierarchy steps (§3) over every lane of the block.
@@ -50,6 +49,7 @@ struct HierarchyArgs {
   const float* rot = nullptr;     // rotation planes [r][slot][lane]
   float* state = nullptr;         // [slot][kStateFloats][lane]
   float* const* world = nullptr;  // kBlockLanes pointers: each lane's first world matrix
+  bool stream = false;            // non-temporal stores (every world pointer 64-byte aligned)
 };
 
 struct CrowdKernelTable {

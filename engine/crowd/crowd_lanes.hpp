@@ -3,12 +3,16 @@
 // template on Arch, so the copies compiled with different -m flags never collide.
 //
 // Only exact primitives: loads, stores, gathers, compares, selects, shuffles. No xsimd::fma, no
-// rsqrt or reciprocal, no xsimd math functions.
+// rsqrt or reciprocal, no xsimd math functions. Gathers, mask bits and transposes use the
+// intrinsics directly: xsimd 8.1 resolves batch::gather to an element-by-element loop on
+// avx512f (measured 11% of crowd_distinct's time) and has no movemask or transpose.
 #pragma once
+
+#include <immintrin.h>
 
 #include <cstddef>
 #include <cstdint>
-#include <cstring>
+#include <type_traits>
 
 #include <xsimd/xsimd.hpp>
 
@@ -23,33 +27,169 @@ struct CrowdLanes {
   using MF = xsimd::batch_bool<float, Arch>;
   using MI = xsimd::batch_bool<std::int32_t, Arch>;
   static constexpr std::size_t width = V::size;
+  static constexpr bool kAvx512 = std::is_same_v<Arch, xsimd::avx512f>;
+  static constexpr bool kAvx2 = std::is_same_v<Arch, xsimd::avx2>;
+  static constexpr bool kSse2 = std::is_same_v<Arch, xsimd::sse2>;
+  static_assert(kAvx512 || kAvx2 || kSse2, "CrowdLanes: sse2, avx2 or avx512f");
 
   static V load(const float* p) { return V::load_unaligned(p); }
   static void store(float* p, const V& v) { v.store_unaligned(p); }
   static I loadi(const std::int32_t* p) { return I::load_unaligned(p); }
-  static V gather(const float* base, const I& index) { return V::gather(base, index); }
+
+  static V gather(const float* base, const I& index) {
+    if constexpr (kAvx512) {
+      return V(_mm512_i32gather_ps(index, base, 4));
+    } else if constexpr (kAvx2) {
+      return V(_mm256_i32gather_ps(base, index, 4));
+    } else {
+      alignas(16) std::int32_t i[4];
+      index.store_aligned(i);
+      return V(_mm_setr_ps(base[i[0]], base[i[1]], base[i[2]], base[i[3]]));
+    }
+  }
+
   static MF fmask(const MI& m) { return xsimd::bool_cast(m); }
   static MF mask_or(const MF& a, const MF& b) { return a | b; }
   static MF mask_and(const MF& a, const MF& b) { return a & b; }
-  static bool all(const MF& m) { return xsimd::all(m); }
   static V select(const MF& m, const V& a, const V& b) { return xsimd::select(m, a, b); }
-
-  // dst[i * kBlockLanes + l] = lanes[l][src + i] for a 16 x 16 tile.
-  static void transpose_tile(const float* const* lanes, std::size_t src, float* dst) {
-    constexpr std::size_t L = kBlockLanes;
-    for (std::size_t i = 0; i < L; ++i)
-      for (std::size_t l = 0; l < L; ++l) dst[i * L + l] = lanes[l][src + i];
-  }
-
-  // Each lane l of w[0..15] is a column-major 4x4 matrix for lane l: stored at world[l] + offset.
-  static void write_matrices(const V* w, float* const* world, std::size_t offset) {
-    alignas(64) float stage[16][width];
-    for (std::size_t k = 0; k < 16; ++k) w[k].store_aligned(stage[k]);
-    for (std::size_t l = 0; l < width; ++l) {
-      float* out = world[l] + offset;
-      for (std::size_t k = 0; k < 16; ++k) out[k] = stage[k][l];
+  // Bit l set when lane l of m is set.
+  static std::uint32_t bits(const MF& m) {
+    if constexpr (kAvx512) {
+      return static_cast<std::uint32_t>(static_cast<__mmask16>(m));
+    } else if constexpr (kAvx2) {
+      return static_cast<std::uint32_t>(_mm256_movemask_ps(static_cast<__m256>(m)));
+    } else {
+      return static_cast<std::uint32_t>(_mm_movemask_ps(static_cast<__m128>(m)));
     }
   }
+
+  // ---- transposes ----
+
+  // In place: r[i] lane j becomes r[j] lane i, for a width × width block.
+  static void transpose(V* r) {
+    if constexpr (kAvx512) {
+      __m512 a[16];
+      __m512 t[16];
+      for (int i = 0; i < 16; ++i) a[i] = r[i];
+      for (int i = 0; i < 8; ++i) {
+        t[2 * i] = _mm512_unpacklo_ps(a[2 * i], a[2 * i + 1]);
+        t[2 * i + 1] = _mm512_unpackhi_ps(a[2 * i], a[2 * i + 1]);
+      }
+      for (int g = 0; g < 4; ++g) {
+        a[4 * g] = _mm512_shuffle_ps(t[4 * g], t[4 * g + 2], 0x44);
+        a[4 * g + 1] = _mm512_shuffle_ps(t[4 * g], t[4 * g + 2], 0xEE);
+        a[4 * g + 2] = _mm512_shuffle_ps(t[4 * g + 1], t[4 * g + 3], 0x44);
+        a[4 * g + 3] = _mm512_shuffle_ps(t[4 * g + 1], t[4 * g + 3], 0xEE);
+      }
+      // a[4g + k], 128-bit block j: column 4j + k of rows 4g .. 4g + 3.
+      for (int k = 0; k < 4; ++k) {
+        t[k] = _mm512_shuffle_f32x4(a[k], a[4 + k], 0x88);
+        t[4 + k] = _mm512_shuffle_f32x4(a[k], a[4 + k], 0xDD);
+        t[8 + k] = _mm512_shuffle_f32x4(a[8 + k], a[12 + k], 0x88);
+        t[12 + k] = _mm512_shuffle_f32x4(a[8 + k], a[12 + k], 0xDD);
+      }
+      for (int k = 0; k < 4; ++k) {
+        r[k] = V(_mm512_shuffle_f32x4(t[k], t[8 + k], 0x88));
+        r[8 + k] = V(_mm512_shuffle_f32x4(t[k], t[8 + k], 0xDD));
+        r[4 + k] = V(_mm512_shuffle_f32x4(t[4 + k], t[12 + k], 0x88));
+        r[12 + k] = V(_mm512_shuffle_f32x4(t[4 + k], t[12 + k], 0xDD));
+      }
+    } else if constexpr (kAvx2) {
+      __m256 t[8];
+      __m256 s[8];
+      for (int i = 0; i < 4; ++i) {
+        t[2 * i] = _mm256_unpacklo_ps(r[2 * i], r[2 * i + 1]);
+        t[2 * i + 1] = _mm256_unpackhi_ps(r[2 * i], r[2 * i + 1]);
+      }
+      for (int g = 0; g < 2; ++g) {
+        s[4 * g] = _mm256_shuffle_ps(t[4 * g], t[4 * g + 2], 0x44);
+        s[4 * g + 1] = _mm256_shuffle_ps(t[4 * g], t[4 * g + 2], 0xEE);
+        s[4 * g + 2] = _mm256_shuffle_ps(t[4 * g + 1], t[4 * g + 3], 0x44);
+        s[4 * g + 3] = _mm256_shuffle_ps(t[4 * g + 1], t[4 * g + 3], 0xEE);
+      }
+      for (int k = 0; k < 4; ++k) {
+        r[k] = V(_mm256_permute2f128_ps(s[k], s[4 + k], 0x20));
+        r[4 + k] = V(_mm256_permute2f128_ps(s[k], s[4 + k], 0x31));
+      }
+    } else {
+      __m128 a0 = r[0], a1 = r[1], a2 = r[2], a3 = r[3];
+      _MM_TRANSPOSE4_PS(a0, a1, a2, a3);
+      r[0] = V(a0);
+      r[1] = V(a1);
+      r[2] = V(a2);
+      r[3] = V(a3);
+    }
+  }
+
+  // dst[i * dst_stride + l] = lanes[l][src + i] for a kBlockLanes × kBlockLanes tile, in
+  // width × width sub-tiles.
+  static void transpose_tile(const float* const* lanes, std::size_t src, float* dst,
+                             std::size_t dst_stride) {
+    constexpr std::size_t L = kBlockLanes;
+    for (std::size_t l0 = 0; l0 < L; l0 += width) {
+      for (std::size_t i0 = 0; i0 < L; i0 += width) {
+        V r[width];
+        for (std::size_t l = 0; l < width; ++l) r[l] = load(lanes[l0 + l] + src + i0);
+        transpose(r);
+        for (std::size_t i = 0; i < width; ++i) store(dst + (i0 + i) * dst_stride + l0, r[i]);
+      }
+    }
+  }
+
+  // The first k lanes of v to p[0..k), leaving p[k..width) as it is.
+  static void store_first(float* p, const V& v, int k) {
+    if (k >= static_cast<int>(width)) {
+      store(p, v);
+    } else if constexpr (kAvx512) {
+      _mm512_mask_storeu_ps(p, static_cast<__mmask16>((1u << k) - 1u), v);
+    } else {
+      alignas(64) static constexpr float kLane[16] = {0, 1, 2,  3,  4,  5,  6,  7,
+                                                      8, 9, 10, 11, 12, 13, 14, 15};
+      store(p, xsimd::select(V::load_aligned(kLane) < V(static_cast<float>(k)), v, load(p)));
+    }
+  }
+
+  // dst[i] = c0[i] + u(c1[i] + u(c2[i] + u c3[i])) for i < M, with cp = c + p·M (or c0 only).
+  // Reads whole vectors: up to width − 1 floats past c + 4M (record tables are padded).
+  template <int M, bool Cubic>
+  static void horner(const float* c, float u, float* dst) {
+    const V uu(u);
+    for (int i = 0; i < M; i += static_cast<int>(width)) {
+      V v = load(c + i);
+      if constexpr (Cubic)
+        v = v + uu * (load(c + M + i) + uu * (load(c + 2 * M + i) + uu * load(c + 3 * M + i)));
+      store_first(dst + i, v, M - i);
+    }
+  }
+
+  template <int N>
+  static void copy(const float* src, float* dst) {
+    for (int i = 0; i < N; ++i) dst[i] = src[i];
+  }
+
+  // Each lane l of w[0..15] is a column-major 4x4 matrix for lane l: stored at world[l] + offset
+  // (with non-temporal stores when `stream`: then every world[l] + offset is 64-byte aligned).
+  static void write_matrices(const V* w, float* const* world, std::size_t offset, bool stream) {
+    for (std::size_t k0 = 0; k0 < 16; k0 += width) {
+      V r[width];
+      for (std::size_t k = 0; k < width; ++k) r[k] = w[k0 + k];
+      transpose(r);
+      if (stream) {
+        for (std::size_t l = 0; l < width; ++l) stream_store(world[l] + offset + k0, r[l]);
+      } else {
+        for (std::size_t l = 0; l < width; ++l) store(world[l] + offset + k0, r[l]);
+      }
+    }
+  }
+  static void stream_store(float* p, const V& v) {
+    if constexpr (kAvx512)
+      _mm512_stream_ps(p, v);
+    else if constexpr (kAvx2)
+      _mm256_stream_ps(p, v);
+    else
+      _mm_stream_ps(p, v);
+  }
+  static void store_fence() { _mm_sfence(); }
 };
 
 }  // namespace niff2::engine

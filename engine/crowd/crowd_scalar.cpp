@@ -22,15 +22,29 @@ struct ScalarLanes {
   static bool fmask(bool m) { return m; }
   static bool mask_or(bool a, bool b) { return a || b; }
   static bool mask_and(bool a, bool b) { return a && b; }
-  static bool all(bool m) { return m; }
+  static std::uint32_t bits(bool m) { return m ? 1u : 0u; }
   static float select(bool m, float a, float b) { return m ? a : b; }
 
-  static void transpose_tile(const float* const* lanes, std::size_t src, float* dst) {
+  static void transpose_tile(const float* const* lanes, std::size_t src, float* dst,
+                             std::size_t dst_stride) {
     constexpr std::size_t L = kBlockLanes;
     for (std::size_t i = 0; i < L; ++i)
-      for (std::size_t l = 0; l < L; ++l) dst[i * L + l] = lanes[l][src + i];
+      for (std::size_t l = 0; l < L; ++l) dst[i * dst_stride + l] = lanes[l][src + i];
   }
-  static void write_matrices(const float* w, float* const* world, std::size_t offset) {
+  template <int M, bool Cubic>
+  static void horner(const float* c, float u, float* dst) {
+    for (int i = 0; i < M; ++i) {
+      float v = c[i];
+      if constexpr (Cubic) v = v + u * (c[M + i] + u * (c[2 * M + i] + u * c[3 * M + i]));
+      dst[i] = v;
+    }
+  }
+  template <int N>
+  static void copy(const float* src, float* dst) {
+    for (int i = 0; i < N; ++i) dst[i] = src[i];
+  }
+  static void store_fence() {}
+  static void write_matrices(const float* w, float* const* world, std::size_t offset, bool) {
     float* out = world[0] + offset;
     for (std::size_t k = 0; k < 16; ++k) out[k] = w[k];
   }

@@ -35,7 +35,7 @@ void ScratchData::ensure(const Layout& layout) {
   chains = std::max(chains, static_cast<std::uint32_t>(layout.chains.size()));
   files = std::max(files, layout.file_count);
   const std::size_t sp = padded_slots;
-  lane_in.assign(kBlockLanes * kInputPlanes * sp, 0.0f);
+  lane_in.assign(kBlockLanes * kInputPlanes * sp + kBlockLanes, 0.0f);  // + vector overrun
   block_in.assign(kInputPlanes * sp * kBlockLanes, 0.0f);
   rot.assign(kRotationPlanes * sp * kBlockLanes, 0.0f);
   state.assign((sp + 1) * kStateFloats * kBlockLanes, 0.0f);
@@ -100,8 +100,14 @@ Vec3 transform_point(const State& s, const Vec3& x) {
 class Block {
  public:
   Block(const Layout& layout, const LaneJob* lanes, std::uint32_t n, ScratchData& s,
-        const Kernels& k)
-      : layout_(layout), lanes_(lanes), n_(n), s_(s), k_(k), sp_(layout.padded_slots) {}
+        const Kernels& k, bool stream)
+      : layout_(layout),
+        lanes_(lanes),
+        n_(n),
+        s_(s),
+        k_(k),
+        sp_(layout.padded_slots),
+        stream_(stream) {}
 
   void run() {
     tracks();
@@ -121,6 +127,7 @@ class Block {
         a.rot = s_.rot.data();
         a.state = s_.state.data();
         a.world = world;
+        a.stream = stream_;
         k_.crowd->hierarchy(a);
       }
       for (std::uint32_t i = lv.special_begin; i < lv.special_end; ++i) {
@@ -138,7 +145,10 @@ class Block {
   void tracks() {
     std::array<std::uint32_t, kTrackClassCount> base{};
     for (int c = 1; c < kTrackClassCount; ++c) base[c] = base[c - 1] + layout_.track_count[c - 1];
+    const std::uint32_t tracks = layout_.total_tracks();
     for (std::uint32_t l = 0; l < n_; ++l) {
+      if (l + 2 < n_) prefetch_lines(lanes_[l + 2].cursors, tracks * sizeof(std::int32_t));
+      if (l + 1 < n_) prefetch(lanes_[l + 1], base);
       const LaneJob& job = lanes_[l];
       float* in = lane_in(l);
       for (const Section& sec : layout_.sections) {
@@ -151,13 +161,30 @@ class Block {
         a.first = table.first.data() + sec.track_begin;
         a.last = table.last.data() + sec.track_begin;
         a.cursor = job.cursors + base[ci] + sec.track_begin;
-        const int m = class_components(sec.cls);
-        for (int c = 0; c < m; ++c)
-          a.out[c] = in + static_cast<std::size_t>(sec.plane[c]) * sp_ + sec.slot_begin;
-        if (sec.cls == TrackClass::kAxis)
-          for (int c = 0; c < 3; ++c)
-            a.key_axis[c] = in + static_cast<std::size_t>(kPlaneRot + 4 + c) * sp_ + sec.slot_begin;
+        a.rows = in + static_cast<std::size_t>(sec.slot_begin) * kInputPlanes;
+        a.plane = sec.plane;
         k_.crowd->section[ci](a);
+      }
+    }
+  }
+
+  static void prefetch_lines(const void* p, std::size_t bytes) {
+    const char* c = static_cast<const char*>(p);
+    for (std::size_t b = 0; b < bytes; b += 64) __builtin_prefetch(c + b);
+  }
+
+  // The records the next lane's cursors point at (its cursors were prefetched a lane earlier):
+  // fetching them while this lane computes hides most of the miss latency.
+  void prefetch(const LaneJob& job, const std::array<std::uint32_t, kTrackClassCount>& base) const {
+    for (int ci = 0; ci < kTrackClassCount; ++ci) {
+      const std::uint32_t count = layout_.track_count[ci];
+      if (count == 0) continue;
+      const float* rec = job.clip->tracks[ci].records.data();
+      const std::int32_t* cur = job.cursors + base[ci];
+      const int bytes = class_stride(static_cast<TrackClass>(ci)) * 4;
+      for (std::uint32_t j = 0; j < count; ++j) {
+        const char* p = reinterpret_cast<const char*>(rec + cur[j]);
+        for (int b = 0; b < bytes; b += 64) __builtin_prefetch(p + b);
       }
     }
   }
@@ -169,7 +196,6 @@ class Block {
     a.lanes = lanes;
     a.block = s_.block_in.data();
     a.padded_slots = sp_;
-    a.used_planes = layout_.used_input_planes;
     k_.crowd->transpose(a);
   }
 
@@ -185,13 +211,14 @@ class Block {
       const std::size_t n = static_cast<std::size_t>(run.count) * kBlockLanes;
       float* r[9];
       for (int i = 0; i < 9; ++i) r[i] = rot_plane(i, run.slot_begin);
-      const auto rot_in = [&](int i) { return in_plane(kPlaneRot + i, run.slot_begin); };
+      const auto euler_in = [&](int i) { return in_plane(kPlaneEuler + i, run.slot_begin); };
+      const auto aux_in = [&](int i) { return in_plane(kPlaneAux + i, run.slot_begin); };
       switch (run.kind) {
         case RotationKind::kEuler: {
           kernels::EulerArgs a;
           a.n = n;
           a.order = static_cast<kernels::EulerOrder>(run.euler_order);
-          for (int i = 0; i < 3; ++i) a.angle[i] = rot_in(i);
+          for (int i = 0; i < 3; ++i) a.angle[i] = euler_in(i);
           std::copy(r, r + 9, a.r);
           k_.math->euler(a);
           break;
@@ -199,9 +226,9 @@ class Block {
         case RotationKind::kAxis: {
           kernels::RotateAxisArgs a;
           a.n = n;
-          for (int i = 0; i < 3; ++i) a.axis[i] = rot_in(i);
-          a.angle = rot_in(3);
-          for (int i = 0; i < 3; ++i) a.fallback_axis[i] = rot_in(4 + i);
+          for (int i = 0; i < 3; ++i) a.axis[i] = aux_in(i);
+          a.angle = aux_in(3);
+          for (int i = 0; i < 3; ++i) a.fallback_axis[i] = aux_in(4 + i);
           std::copy(r, r + 9, a.r);
           k_.math->rotate_axis(a);
           break;
@@ -209,8 +236,8 @@ class Block {
         case RotationKind::kOxy: {
           kernels::OrthonormalizeArgs a;
           a.n = n;
-          for (int i = 0; i < 3; ++i) a.x[i] = rot_in(i);
-          for (int i = 0; i < 3; ++i) a.y[i] = rot_in(3 + i);
+          for (int i = 0; i < 3; ++i) a.x[i] = aux_in(i);
+          for (int i = 0; i < 3; ++i) a.y[i] = aux_in(3 + i);
           std::copy(r, r + 9, a.r);
           k_.math->orthonormalize_xy(a);
           break;
@@ -315,8 +342,8 @@ class Block {
     const State parent = read(sn.parent_slot, l);
     const Vec3 t = input3(sn.flags, kHasT, kPlaneT, sn.slot, l, 0);
     const Mat3 r_loc = local_rotation(sn.flags, sn.slot, l);
-    const Vec3 u = input3(sn.flags, kHasU, kPlaneU, sn.slot, l, 1);
-    const Vec3 c = input3(sn.flags, kHasC, kPlaneC, sn.slot, l, 1);
+    const Vec3 u = input3(sn.flags, kHasU, kPlaneScale, sn.slot, l, 1);
+    const Vec3 c = input3(sn.flags, kHasC, kPlaneScale, sn.slot, l, 1);
     State s;
     s.p = transform_point(parent, t);
     if (const std::int32_t pos = target(sn, Constraint::kPosition); pos != kNoSlot)
@@ -387,7 +414,7 @@ class Block {
 
   Vec3 joint_scale(bool scaled, std::int32_t slot, std::uint32_t l) const {
     if (!scaled) return {1, 1, 1};
-    return input3(kHasU, kHasU, kPlaneU, static_cast<std::uint32_t>(slot), l, 1);
+    return input3(kHasU, kHasU, kPlaneScale, static_cast<std::uint32_t>(slot), l, 1);
   }
 
   // §6, evaluate.cpp joint0(): the whole chain is solved here.
@@ -468,14 +495,15 @@ class Block {
   ScratchData& s_;
   const Kernels& k_;
   std::uint32_t sp_;
+  bool stream_;
 };
 
 }  // namespace
 
 void evaluate_block(const Layout& layout, const LaneJob* lanes, std::uint32_t n,
-                    ScratchData& scratch, const Kernels& k) {
+                    ScratchData& scratch, const Kernels& k, bool stream) {
   scratch.ensure(layout);
-  Block(layout, lanes, n, scratch, k).run();
+  Block(layout, lanes, n, scratch, k, stream).run();
 }
 
 }  // namespace niff2::engine

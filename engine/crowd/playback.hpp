@@ -63,8 +63,10 @@ void reset_cursors(const ClipData& clip, std::int32_t* cursors);
 
 // Evaluates lanes [0, n) (1 <= n <= kBlockLanes) of one block. Every lane's clip has `layout`.
 // Allocation-free when scratch.fits(layout).
+// `stream`: write the batched nodes' matrices with non-temporal stores (every lane's world
+// pointer must be 64-byte aligned).
 void evaluate_block(const Layout& layout, const LaneJob* lanes, std::uint32_t n,
-                    ScratchData& scratch, const Kernels& k);
+                    ScratchData& scratch, const Kernels& k, bool stream = false);
 
 // The float a track is sampled at for time t: the largest float <= t (so the segment chosen is
 // the one the double-precision rules choose for t, §1), with NaN and -inf to -1e30 and +inf to

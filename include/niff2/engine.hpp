@@ -35,6 +35,8 @@
 #include "niff2/reference.hpp"
 #include "niff2/scene.hpp"
 
+#include "niff2/export.hpp"  // NIFF2_API: exported from a shared niff2 (docs/packaging.md)
+
 namespace niff2 {
 
 namespace engine {
@@ -45,7 +47,7 @@ struct EvaluatorData;
 }  // namespace engine
 
 // Sizes of a compiled clip (docs/data-layout.md, "Compiled clips").
-struct ClipStats {
+struct NIFF2_API ClipStats {
   std::size_t nodes = 0;
   std::size_t batched_nodes = 0;  // evaluated by the SIMD hierarchy pass
   std::size_t special_nodes = 0;  // constraints, IK, billboards, root/parent frames: per node
@@ -63,7 +65,7 @@ struct ClipStats {
   std::size_t instance_state_bytes = 0;
 };
 
-class CompiledClip {
+class NIFF2_API CompiledClip {
  public:
   ~CompiledClip();
   CompiledClip(const CompiledClip&) = delete;
@@ -77,27 +79,34 @@ class CompiledClip {
   const engine::ClipData& data() const { return *data_; }  // engine internals
 
  private:
-  friend std::shared_ptr<const CompiledClip> compile(const Scene& scene);
+  friend NIFF2_API std::shared_ptr<const CompiledClip> compile(const Scene& scene);
   explicit CompiledClip(std::unique_ptr<engine::ClipData> data);
   std::unique_ptr<engine::ClipData> data_;
 };
 
 // Builds the compiled clip of every node of the scene (all files).
-std::shared_ptr<const CompiledClip> compile(const Scene& scene);
+NIFF2_API std::shared_ptr<const CompiledClip> compile(const Scene& scene);
 
 // Options shared by Evaluator and Crowd.
-struct EngineOptions {
+struct NIFF2_API EngineOptions {
   // "scalar", "sse2", "avx2" or "avx512" to run one implementation (tests, benchmarks); empty:
   // the process-wide choice (niff2::active_isa_name(), NIFF2_FORCE_ISA). An ISA this CPU cannot
   // run throws std::invalid_argument.
   std::string isa;
   // Crowd::advance only: the most TBB worker threads to use (0: TBB's default).
   int max_threads = 0;
+  // Crowd only: how world matrices are written. Streaming (non-temporal) stores bypass the
+  // caches: a big crowd's matrices then do not evict the clip data the next instances need, and
+  // the memory bus carries each matrix once instead of twice (no read for ownership). They
+  // need a 64-byte aligned world span (otherwise ordinary stores are used). kAuto streams
+  // when the crowd's matrices exceed 4 MiB.
+  enum class WorldStores : std::uint8_t { kAuto, kCached, kStreaming };
+  WorldStores world_stores = WorldStores::kAuto;
 };
 
 // Per-thread scratch memory for one evaluation call (block buffers). Make one per thread with
 // Crowd::make_scratch(); reuse it for every call on that thread. Movable, not copyable.
-class CrowdScratch {
+class NIFF2_API CrowdScratch {
  public:
   CrowdScratch();
   ~CrowdScratch();
@@ -112,7 +121,7 @@ class CrowdScratch {
 
 // One instance, random access: evaluate the clip at any frame, in any order. Keeps segment
 // cursors between calls, so nearby frames are cheap and far jumps cost a binary search per track.
-class Evaluator {
+class NIFF2_API Evaluator {
  public:
   explicit Evaluator(std::shared_ptr<const CompiledClip> clip, EngineOptions options = {});
   ~Evaluator();
@@ -136,7 +145,7 @@ enum class LoopMode : std::uint8_t {
   kLoop,   // wrap into each file's clip range (§7)
 };
 
-struct CrowdInstance {
+struct NIFF2_API CrowdInstance {
   std::shared_ptr<const CompiledClip> clip;
   double start = 0;  // playback time at creation, frames
   double speed = 1;  // frames of clip time per frame of dt (negative plays backwards)
@@ -147,7 +156,7 @@ struct CrowdInstance {
 // node's world matrix into caller memory at world_offset(instance). Instances whose clips have
 // the same structure (the same rig with different keys counts as the same) are evaluated
 // together, 16 at a time, whatever clip each of them plays.
-class Crowd {
+class NIFF2_API Crowd {
  public:
   explicit Crowd(EngineOptions options = {});
   ~Crowd();

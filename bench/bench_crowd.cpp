@@ -1,0 +1,273 @@
+// Crowd playback benchmarks (docs/performance.md has the table and the exact commands):
+//
+//   crowd_distinct/<threads>/<isa>  2,048 instances × 64 nodes, each its own clip (Translation,
+//                                   RotateX/Y/Z, UniqueScale, HERMITE, 32 keys a channel over 240
+//                                   frames), forward 0.5 frame a step, world matrices out
+//   crowd_shared/<threads>/<isa>    10,000 instances × 64 nodes playing 16 shared clips at
+//                                   distinct phases
+//   random_access/<threads>/<isa>   crowd_distinct with every instance jumping to a random frame
+//                                   every step
+//   crowd_rig/<isa>                 1,000 instances of the rig with IK legs and constraints
+//   crowd_rig_reference             the same work through reference::evaluate
+//   oyaji/<isa>, oyaji_reference    1,000 instances of OyajiGirl.niff ($NIFF2_SHARED_DIR/samples)
+//
+// Counters: ns_per_node    wall-clock nanoseconds per node per step (all threads together)
+//           bytes_per_node resident bytes per node: the compiled clips (each distinct clip once)
+//                          plus the crowd's playback state, over instances × nodes
+// Threads are the Crowd's TBB arena size (EngineOptions::max_threads).
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstddef>
+#include <cstdlib>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <random>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "crowd_rigs.hpp"
+#include "niff2/engine.hpp"
+#include "niff2/io.hpp"
+#include "niff2/isa.hpp"
+#include "niff2/reference.hpp"
+#include "niff2/scene.hpp"
+#include "samples.hpp"
+
+namespace {
+
+using namespace niff2;
+using Clock = std::chrono::steady_clock;
+
+struct ClipSet {
+  std::vector<std::shared_ptr<const CompiledClip>> clips;
+  std::size_t compiled_bytes = 0;
+  std::size_t key_bytes = 0;
+};
+
+ClipSet make_clips(std::size_t count, std::uint64_t seed0) {
+  ClipSet set;
+  for (std::size_t i = 0; i < count; ++i) {
+    const File file = crowd_rigs::make_plain_rig(seed0 + i);
+    const Scene scene(file, "rig.niff");
+    set.clips.push_back(compile(scene));
+    set.compiled_bytes += set.clips.back()->stats().compiled_bytes();
+    set.key_bytes += set.clips.back()->stats().key_record_bytes;
+  }
+  return set;
+}
+
+const ClipSet& distinct_clips() {
+  static const ClipSet set = make_clips(2048, 1);
+  return set;
+}
+const ClipSet& shared_clips() {
+  static const ClipSet set = make_clips(16, 100000);
+  return set;
+}
+
+// World matrices, 64-byte aligned (so the crowd may stream them, EngineOptions::world_stores).
+class WorldBuffer {
+ public:
+  explicit WorldBuffer(std::size_t n)
+      : n_(n), p_(static_cast<float*>(std::aligned_alloc(64, (n * sizeof(float) + 63) / 64 * 64))) {
+    std::fill_n(p_.get(), n_, 0.0f);
+  }
+  std::span<float> span() { return {p_.get(), n_}; }
+  float* data() { return p_.get(); }
+
+ private:
+  struct Free {
+    void operator()(float* p) const { std::free(p); }
+  };
+  std::size_t n_;
+  std::unique_ptr<float, Free> p_;
+};
+
+void set_counters(benchmark::State& state, double ns, std::size_t nodes, double resident) {
+  const double steps = static_cast<double>(state.iterations());
+  state.counters["ns_per_node"] = ns / (steps * static_cast<double>(nodes));
+  state.counters["bytes_per_node"] = resident / static_cast<double>(nodes);
+}
+
+// Instances of `set` (instance i plays clip i % size), phases spread over the clip.
+void bm_crowd(benchmark::State& state, const ClipSet* set, std::size_t instances, int threads,
+              std::string isa, bool jump) {
+  Crowd crowd(EngineOptions{isa, threads});
+  std::size_t nodes = 0;
+  for (std::size_t i = 0; i < instances; ++i) {
+    const auto& clip = set->clips[i % set->clips.size()];
+    crowd.add({clip, static_cast<double>((i * 7919) % 2400) * 0.1, 1.0, LoopMode::kLoop});
+    nodes += clip->node_count();
+  }
+  WorldBuffer world(crowd.world_floats());
+  // Random jump targets, a fresh set for each of 64 steps (cycled).
+  std::vector<double> jumps;
+  if (jump) {
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> frame(0, 240);
+    jumps.resize(64 * instances);
+    for (double& j : jumps) j = frame(rng);
+  }
+  crowd.advance(0, world.span());  // warm: per-thread scratch, cursors
+  double ns = 0;
+  std::size_t step = 0;
+  for (auto _ : state) {
+    const auto t0 = Clock::now();
+    if (jump) {
+      const double* j = jumps.data() + (step % 64) * instances;
+      for (std::size_t i = 0; i < instances; ++i) crowd.seek(i, j[i]);
+      crowd.advance(0, world.span());
+    } else {
+      crowd.advance(0.5, world.span());
+    }
+    benchmark::DoNotOptimize(world.data());
+    benchmark::ClobberMemory();
+    ns += std::chrono::duration<double, std::nano>(Clock::now() - t0).count();
+    ++step;
+  }
+  set_counters(state, ns, nodes, static_cast<double>(set->compiled_bytes + crowd.state_bytes()));
+}
+
+// ---- rigs with constraints and IK: fast vs reference --------------------------------------------
+
+struct RigScene {
+  std::unique_ptr<File> file;
+  std::unique_ptr<Scene> scene;
+  std::shared_ptr<const CompiledClip> clip;
+  double end = 0;
+};
+
+RigScene make_rig_scene(File file, const std::string& name) {
+  RigScene r;
+  r.file = std::make_unique<File>(std::move(file));
+  r.scene = std::make_unique<Scene>(*r.file, name);
+  r.clip = compile(*r.scene);
+  r.end = clip_range(*r.file).end;
+  return r;
+}
+
+const RigScene& constrained_rig() {
+  static const RigScene r = make_rig_scene(crowd_rigs::make_constrained_rig(3), "rig.niff");
+  return r;
+}
+
+const RigScene* oyaji() {
+  static const std::optional<RigScene> r = []() -> std::optional<RigScene> {
+    for (const auto& p : testlib::shared_files("samples")) {
+      if (p.filename() != "OyajiGirl.niff") continue;
+      const auto bytes = testlib::read_bytes(p);
+      if (!bytes) return std::nullopt;
+      auto file = read_file(*bytes);
+      if (!file) return std::nullopt;
+      return make_rig_scene(std::move(*file), p.string());
+    }
+    return std::nullopt;
+  }();
+  return r ? &*r : nullptr;
+}
+
+constexpr std::size_t kRigInstances = 1000;
+
+double rig_phase(std::size_t i, double end) {
+  return end > 0 ? static_cast<double>((i * 7919) % 10000) * 1e-4 * end : 0;
+}
+
+void bm_rig_fast(benchmark::State& state, const RigScene* rig, std::string isa) {
+  if (rig == nullptr) {
+    state.SkipWithError("no shared/samples/OyajiGirl.niff (set NIFF2_SHARED_DIR)");
+    return;
+  }
+  Crowd crowd(EngineOptions{isa, 1});
+  for (std::size_t i = 0; i < kRigInstances; ++i)
+    crowd.add({rig->clip, rig_phase(i, rig->end), 1.0, LoopMode::kLoop});
+  WorldBuffer world(crowd.world_floats());
+  crowd.advance(0, world.span());
+  double ns = 0;
+  for (auto _ : state) {
+    const auto t0 = Clock::now();
+    crowd.advance(0.5, world.span());
+    benchmark::DoNotOptimize(world.data());
+    benchmark::ClobberMemory();
+    ns += std::chrono::duration<double, std::nano>(Clock::now() - t0).count();
+  }
+  const std::size_t nodes = kRigInstances * rig->clip->node_count();
+  set_counters(state, ns, nodes,
+               static_cast<double>(rig->clip->stats().compiled_bytes() + crowd.state_bytes()));
+}
+
+// The same work through the oracle: every instance's poses at its own looped time each step.
+void bm_rig_reference(benchmark::State& state, const RigScene* rig) {
+  if (rig == nullptr) {
+    state.SkipWithError("no shared/samples/OyajiGirl.niff (set NIFF2_SHARED_DIR)");
+    return;
+  }
+  std::vector<double> time(kRigInstances);
+  for (std::size_t i = 0; i < kRigInstances; ++i) time[i] = rig_phase(i, rig->end);
+  double ns = 0;
+  for (auto _ : state) {
+    const auto t0 = Clock::now();
+    for (std::size_t i = 0; i < kRigInstances; ++i) {
+      time[i] += 0.5;
+      auto pose = reference::evaluate(*rig->scene, reference::looped_frames(*rig->scene, time[i]));
+      benchmark::DoNotOptimize(pose.data());
+    }
+    ns += std::chrono::duration<double, std::nano>(Clock::now() - t0).count();
+  }
+  const std::size_t nodes = kRigInstances * rig->scene->nodes().size();
+  set_counters(state, ns, nodes, static_cast<double>(rig->clip->stats().key_record_bytes));
+}
+
+int register_all() {
+  std::vector<std::string> isas;
+  for (std::string_view s : supported_isa_names()) isas.emplace_back(s);
+  for (int threads : {1, 2}) {
+    for (const std::string& isa : isas) {
+      const std::string suffix = "/" + std::to_string(threads) + "/" + isa;
+      benchmark::RegisterBenchmark(
+          ("crowd_distinct" + suffix).c_str(),
+          [=](benchmark::State& s) { bm_crowd(s, &distinct_clips(), 2048, threads, isa, false); })
+          ->UseRealTime()
+          ->Unit(benchmark::kMillisecond);
+      benchmark::RegisterBenchmark(
+          ("crowd_shared" + suffix).c_str(),
+          [=](benchmark::State& s) { bm_crowd(s, &shared_clips(), 10000, threads, isa, false); })
+          ->UseRealTime()
+          ->Unit(benchmark::kMillisecond);
+      benchmark::RegisterBenchmark(
+          ("random_access" + suffix).c_str(),
+          [=](benchmark::State& s) { bm_crowd(s, &distinct_clips(), 2048, threads, isa, true); })
+          ->UseRealTime()
+          ->Unit(benchmark::kMillisecond);
+    }
+  }
+  for (const std::string& isa : isas) {
+    benchmark::RegisterBenchmark(
+        ("crowd_rig/" + isa).c_str(),
+        [=](benchmark::State& s) { bm_rig_fast(s, &constrained_rig(), isa); })
+        ->UseRealTime()
+        ->Unit(benchmark::kMillisecond);
+  }
+  benchmark::RegisterBenchmark("crowd_rig_reference",
+                               [](benchmark::State& s) { bm_rig_reference(s, &constrained_rig()); })
+      ->UseRealTime()
+      ->Unit(benchmark::kMillisecond);
+  for (const std::string& isa : isas) {
+    benchmark::RegisterBenchmark(("oyaji/" + isa).c_str(),
+                                 [=](benchmark::State& s) { bm_rig_fast(s, oyaji(), isa); })
+        ->UseRealTime()
+        ->Unit(benchmark::kMillisecond);
+  }
+  benchmark::RegisterBenchmark("oyaji_reference",
+                               [](benchmark::State& s) { bm_rig_reference(s, oyaji()); })
+      ->UseRealTime()
+      ->Unit(benchmark::kMillisecond);
+  return 0;
+}
+
+[[maybe_unused]] const int kRegistered = register_all();
+
+}  // namespace
