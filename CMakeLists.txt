@@ -14,6 +14,14 @@ option(NIFF2_BUILD_TOOLS "Build the niff2 command-line tool" ${PROJECT_IS_TOP_LE
 option(NIFF2_BUILD_FUZZ "Build libFuzzer targets (Clang only; separate build tree)" OFF)
 option(NIFF2_SANITIZE "ASan+UBSan on everything in this tree" OFF)
 option(NIFF2_WERROR "Treat compiler warnings as errors" OFF)
+# Packaging (docs/packaging.md). NIFF2_SHARED follows BUILD_SHARED_LIBS on the first configure.
+option(NIFF2_SHARED "Build niff2::engine as a shared library (hidden visibility, NIFF2_API exports)"
+       ${BUILD_SHARED_LIBS})
+option(NIFF2_INSTALL "Generate install rules: headers, library, CMake package niff2::engine"
+       ${PROJECT_IS_TOP_LEVEL})
+
+include(GNUInstallDirs)
+include(GenerateExportHeader)
 
 find_package(xsimd 8.1 REQUIRED)
 if(TARGET xsimd AND NOT TARGET xtl) # Debian xsimd 8.1 links a non-existent -lxtl
@@ -43,21 +51,63 @@ target_compile_options(niff2_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshado
 # see docs/isa-dispatch.md for why the order matters).
 set(NIFF2_ENGINE_SOURCES "")
 set(NIFF2_ENGINE_ISA_SOURCES "")
-foreach(room format scene reference compile kernels crowd)
+foreach(room format scene reference compile kernels crowd import)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/engine/${room}/sources.cmake)
     include(${CMAKE_CURRENT_SOURCE_DIR}/engine/${room}/sources.cmake)
   endif()
 endforeach()
 
-add_library(niff2_engine STATIC ${NIFF2_ENGINE_SOURCES} ${NIFF2_ENGINE_ISA_SOURCES})
-add_library(niff2::engine ALIAS niff2_engine)
-set_target_properties(niff2_engine PROPERTIES EXPORT_NAME engine POSITION_INDEPENDENT_CODE ON)
-target_compile_features(niff2_engine PUBLIC cxx_std_20)
-target_include_directories(niff2_engine
-  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>
-  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/engine)
-target_link_libraries(niff2_engine PRIVATE $<BUILD_INTERFACE:xsimd> $<BUILD_INTERFACE:niff2_warnings>
-                                           TBB::tbb)
+# Static (default): niff2_engine is the library, niff2::engine its alias. Shared (NIFF2_SHARED):
+# niff2_engine is an OBJECT library (the sources compile once) whose objects make both
+# niff2_engine_shared (libniff2_engine.so, exported as niff2::engine) and niff2_engine_internal
+# (a static archive of the same objects, never installed) for the in-tree white-box targets
+# (anything with engine/ on its include path: tests, benchmarks, fuzz replays), which call engine
+# internals the .so hides. niff2::engine is then niff2_engine_api, an INTERFACE target choosing
+# between the two by the linking target's NIFF2_WHITE_BOX property (set at the end of this file).
+set(_niff2_sources ${NIFF2_ENGINE_SOURCES} ${NIFF2_ENGINE_ISA_SOURCES})
+if(NIFF2_SHARED)
+  add_library(niff2_engine OBJECT ${_niff2_sources})
+  add_library(niff2_engine_shared SHARED $<TARGET_OBJECTS:niff2_engine>)
+  add_library(niff2_engine_internal STATIC $<TARGET_OBJECTS:niff2_engine>)
+  set_target_properties(niff2_engine_shared PROPERTIES
+    EXPORT_NAME engine OUTPUT_NAME niff2_engine
+    VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
+  add_library(niff2_engine_api INTERFACE)
+  target_link_libraries(niff2_engine_api INTERFACE
+    "$<IF:$<BOOL:$<TARGET_PROPERTY:NIFF2_WHITE_BOX>>,niff2_engine_internal,niff2_engine_shared>")
+  add_library(niff2::engine ALIAS niff2_engine_api)
+  set(_niff2_linked niff2_engine niff2_engine_shared niff2_engine_internal)
+  set(_niff2_installed niff2_engine_shared)
+else()
+  add_library(niff2_engine STATIC ${_niff2_sources})
+  add_library(niff2::engine ALIAS niff2_engine)
+  set_target_properties(niff2_engine PROPERTIES EXPORT_NAME engine)
+  set(_niff2_linked niff2_engine)
+  set(_niff2_installed niff2_engine)
+endif()
+
+# The public interface: include/ and the generated include/niff2/export.hpp (NIFF2_API), C++20.
+# Nothing else: no xsimd, no -m flag, no warning flag reaches a consumer.
+foreach(t IN LISTS _niff2_linked)
+  target_compile_features(${t} PUBLIC cxx_std_20)
+  target_include_directories(${t} PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  # TBB is private: a static library carries it as $<LINK_ONLY:TBB::tbb> (niff2Config.cmake
+  # finds it again); xsimd is header-only and stays $<BUILD_INTERFACE:...> (toolchain.md §2.1).
+  target_link_libraries(${t} PRIVATE TBB::tbb)
+endforeach()
+set_target_properties(niff2_engine PROPERTIES
+  POSITION_INDEPENDENT_CODE ON          # a static niff2 can go into a host's .so plugin
+  CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON
+  DEFINE_SYMBOL NIFF2_ENGINE_EXPORTS)
+target_compile_definitions(niff2_engine PRIVATE NIFF2_ENGINE_EXPORTS)
+generate_export_header(niff2_engine BASE_NAME niff2 EXPORT_MACRO_NAME NIFF2_API
+  EXPORT_FILE_NAME ${CMAKE_CURRENT_BINARY_DIR}/include/niff2/export.hpp)
+target_include_directories(niff2_engine PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/engine)
+target_link_libraries(niff2_engine PRIVATE $<BUILD_INTERFACE:xsimd>
+                                                 $<BUILD_INTERFACE:niff2_warnings>)
 # Per-ISA compile flags: set here because set_source_files_properties is directory-scoped.
 foreach(src ${NIFF2_ENGINE_ISA_SOURCES})
   if(src MATCHES "_avx512\\.cpp$")
@@ -71,12 +121,15 @@ endforeach()
 target_compile_options(niff2_engine PRIVATE -ffp-contract=off)
 
 # Helpers shared by tests, fuzz targets, benchmarks and the CLI (model builders, generators).
-file(GLOB NIFF2_TESTLIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/testlib/*.cpp)
-add_library(niff2_testlib STATIC ${NIFF2_TESTLIB_SOURCES})
-target_include_directories(niff2_testlib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/testlib)
-target_link_libraries(niff2_testlib PUBLIC niff2::engine PRIVATE niff2_warnings)
-get_filename_component(NIFF2_SHARED_DIR ${CMAKE_CURRENT_SOURCE_DIR}/../shared ABSOLUTE)
-target_compile_definitions(niff2_testlib PRIVATE NIFF2_SHARED_DIR="${NIFF2_SHARED_DIR}")
+# Only built for them: a project that embeds niff2 gets niff2::engine alone.
+if(NIFF2_BUILD_TESTS OR NIFF2_BUILD_TOOLS OR NIFF2_BUILD_BENCH OR NIFF2_BUILD_FUZZ)
+  file(GLOB NIFF2_TESTLIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/testlib/*.cpp)
+  add_library(niff2_testlib STATIC ${NIFF2_TESTLIB_SOURCES})
+  target_include_directories(niff2_testlib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/testlib)
+  target_link_libraries(niff2_testlib PUBLIC niff2::engine PRIVATE niff2_warnings)
+  get_filename_component(NIFF2_SHARED_DIR ${CMAKE_CURRENT_SOURCE_DIR}/../shared ABSOLUTE)
+  target_compile_definitions(niff2_testlib PRIVATE NIFF2_SHARED_DIR="${NIFF2_SHARED_DIR}")
+endif()
 
 if(NIFF2_BUILD_TOOLS)
   add_subdirectory(tools/niff2)
@@ -90,4 +143,53 @@ if(NIFF2_BUILD_BENCH)
 endif()
 if(NIFF2_BUILD_FUZZ OR NIFF2_BUILD_TESTS)
   add_subdirectory(fuzz)
+endif()
+
+# --- shared builds: which in-tree targets are white-box -------------------------------------
+# A target with engine/ on its include path may call engine internals, which the .so hides: it
+# links niff2_engine_internal (the same objects, as a static archive). Everything else (the CLI,
+# niff2_gen_corpus, consumers) links the .so, so a public declaration without NIFF2_API fails to
+# link there (docs/packaging.md).
+if(NIFF2_SHARED)
+  foreach(dir tests bench fuzz tools/niff2)
+    if(NOT EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+      continue()
+    endif()
+    get_property(_added DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR} PROPERTY SUBDIRECTORIES)
+    if(NOT "${CMAKE_CURRENT_SOURCE_DIR}/${dir}" IN_LIST _added)
+      continue()
+    endif()
+    get_property(_targets DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${dir} PROPERTY BUILDSYSTEM_TARGETS)
+    foreach(t IN LISTS _targets)
+      get_target_property(_dirs ${t} INCLUDE_DIRECTORIES)
+      if(_dirs AND "${CMAKE_CURRENT_SOURCE_DIR}/engine" IN_LIST _dirs)
+        set_property(TARGET ${t} PROPERTY NIFF2_WHITE_BOX ON)
+      endif()
+    endforeach()
+  endforeach()
+endif()
+
+# --- install: headers, the library, the CMake package (docs/packaging.md) --------------------
+if(NIFF2_INSTALL)
+  include(CMakePackageConfigHelpers)
+  set(NIFF2_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/niff2)
+  install(TARGETS ${_niff2_installed} EXPORT niff2Targets
+          ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+          RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  install(DIRECTORY include/niff2 DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.hpp")
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/include/niff2/export.hpp
+          DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/niff2)
+  install(EXPORT niff2Targets NAMESPACE niff2:: DESTINATION ${NIFF2_CMAKE_DIR})
+  configure_package_config_file(cmake/niff2Config.cmake.in
+    ${CMAKE_CURRENT_BINARY_DIR}/niff2Config.cmake INSTALL_DESTINATION ${NIFF2_CMAKE_DIR})
+  write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/niff2ConfigVersion.cmake
+    VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/niff2Config.cmake
+                ${CMAKE_CURRENT_BINARY_DIR}/niff2ConfigVersion.cmake
+          DESTINATION ${NIFF2_CMAKE_DIR})
+  if(TARGET niff2)  # the command-line tool
+    set_target_properties(niff2 PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+    install(TARGETS niff2 RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  endif()
 endif()
