@@ -9,9 +9,11 @@
 #include <cstddef>
 #include <string>
 
+#include "niff2/export.hpp"  // NIFF2_API: exported from a shared niff2 (docs/packaging.md)
+
 namespace niff2 {
 
-struct Diagnostic {
+struct NIFF2_API Diagnostic {
   enum class Severity { kWarning, kError } severity;
   std::string code;     // e.g. "constraint-cycle", "parent-conflict"
   std::size_t file;     // index of the file in the scene (or in the validate command line)
