@@ -23,6 +23,8 @@
 #include <variant>
 #include <vector>
 
+#include "niff2/export.hpp"  // NIFF2_API: exported from a shared niff2 (docs/packaging.md)
+
 namespace niff2 {
 
 using u32 = std::uint32_t;
@@ -33,7 +35,7 @@ inline constexpr u32 kNone = 0xffffffffu;
 
 // An IEEE single stored by its bit pattern, so -0.0 and NaN payloads survive a round trip and
 // models compare bit for bit. Converts implicitly to and from float.
-struct Float32 {
+struct NIFF2_API Float32 {
   u32 bits = 0;
   constexpr Float32() = default;
   constexpr Float32(float f) : bits(std::bit_cast<u32>(f)) {}  // NOLINT: implicit by design
@@ -99,13 +101,13 @@ inline constexpr std::size_t kNiff1ListCount = 19;
 inline constexpr std::size_t kNiff2ListCount = 9;
 inline constexpr std::size_t kListCount = kNiff1ListCount + kNiff2ListCount;
 // List tags indexed like FileHeader::list_num_byte (NIFF1 part then NIFF2 part).
-extern const std::array<u32, kListCount> kListTagByHeaderField;
+NIFF2_API extern const std::array<u32, kListCount> kListTagByHeaderField;
 // Tags in physical file order (§2.2); TriList comes after VtxList.
-extern const std::array<u32, kListCount> kListTagPhysicalOrder;
+NIFF2_API extern const std::array<u32, kListCount> kListTagPhysicalOrder;
 // "SceneList", "ObjList", ... for a list tag; "List(0x........)" for an unknown one.
-std::string list_name(u32 list_tag);
+NIFF2_API std::string list_name(u32 list_tag);
 // Index into FileHeader::list_num_byte for a list tag, or -1.
-int header_field_of_list(u32 list_tag);
+NIFF2_API int header_field_of_list(u32 list_tag);
 
 enum class AnimType : u32 { kStatic = 0, kFull = 2, kKey = 3, kBillboardObj = 4 };
 
@@ -141,8 +143,8 @@ enum class Channel : int {
 };
 inline constexpr int kChannelCount = 8;
 inline constexpr u32 channel_bit(Channel c) { return 1u << static_cast<int>(c); }
-std::string_view channel_name(Channel c);    // "RotateAxis", "RotateX", ...
-std::size_t channel_record_size(Channel c);  // 40, 16, 16, 16, 56, 32, 32, 32
+NIFF2_API std::string_view channel_name(Channel c);    // "RotateAxis", "RotateX", ...
+NIFF2_API std::size_t channel_record_size(Channel c);  // 40, 16, 16, 16, 56, 32, 32, 32
 
 // Constraint slots, in slot order (§6.1); bit 8 + slot of use_animation_channel.
 enum class Constraint : int {
@@ -156,13 +158,13 @@ enum class Constraint : int {
 };
 inline constexpr int kConstraintCount = 7;
 inline constexpr u32 constraint_bit(Constraint c) { return 1u << (8 + static_cast<int>(c)); }
-std::string_view constraint_name(Constraint c);  // "OrientationConstraint", ...
+NIFF2_API std::string_view constraint_name(Constraint c);  // "OrientationConstraint", ...
 
 // ---------------------------------------------------------------------------------------------
 // Small shared pieces.
 
 // A (file name, Obj name) pair of ExternalNameList indices.
-struct ExternalRef {
+struct NIFF2_API ExternalRef {
   u32 file_name_index = kNone;
   u32 name_index = kNone;
   friend bool operator==(const ExternalRef&, const ExternalRef&) = default;
@@ -170,7 +172,7 @@ struct ExternalRef {
 
 // ---------------------------------------------------------------------------------------------
 // FileHeader (§2.1).
-struct FileHeader {
+struct NIFF2_API FileHeader {
   u32 version = 0x02000200;  // maker 0x02, tool 0x00, NIFF 2.00
   u32 header_tag = tag::kFileHeader;
   // *_list_num_byte as written; kept, not trusted: the reader walks the lists by their own sizes.
@@ -187,7 +189,7 @@ struct FileHeader {
 
 // ---------------------------------------------------------------------------------------------
 // A list whose contents the reader does not decode: the whole list, header included.
-struct OpaqueList {
+struct NIFF2_API OpaqueList {
   u32 tag = 0;
   Bytes bytes;
   std::size_t offset = 0;  // where it was read (not written)
@@ -196,7 +198,7 @@ struct OpaqueList {
 
 // The part every element list (§2.3) shares. Count, list size and the element size array are
 // derived from the elements; the header size and the list-level block size words are kept.
-struct ListFrame {
+struct NIFF2_API ListFrame {
   u32 header_size = 0;  // as read (24 + 4·count in every sample)
   u32 neb_size = 0;     // list-level NintendoExtensionBlock size word
   u32 ueb_size = 0;     // list-level UserExtensionBlock size word
@@ -207,12 +209,12 @@ struct ListFrame {
 
 // ---------------------------------------------------------------------------------------------
 // SceneList (§9.2).
-struct SceneNiff2 {
+struct NIFF2_API SceneNiff2 {
   std::vector<u32> chain_root_links;
   std::vector<ExternalRef> external_objs, external_envs, external_cams, external_lights;
   friend bool operator==(const SceneNiff2&, const SceneNiff2&) = default;
 };
-struct SceneList {
+struct NIFF2_API SceneList {
   u32 header_size = 44;
   u32 cfg = 0;
   u32 name_index = kNone;
@@ -225,17 +227,17 @@ struct SceneList {
 
 // ---------------------------------------------------------------------------------------------
 // ObjList / Obj (§9.1).
-struct ObjLod {
+struct NIFF2_API ObjLod {
   Float32 distance;
   u32 link = kNone;
   friend bool operator==(const ObjLod&, const ObjLod&) = default;
 };
-struct ExternalLod {
+struct NIFF2_API ExternalLod {
   Float32 distance;
   ExternalRef ref;
   friend bool operator==(const ExternalLod&, const ExternalLod&) = default;
 };
-struct ObjNiff2 {
+struct NIFF2_API ObjNiff2 {
   u32 render_cycle_type_for_fog = 0, render_pri_for_fog = 0;
   u32 render_type0_for_fog = 0, render_type1_for_fog = 0;
   std::vector<u32> chain_root_links;
@@ -243,7 +245,7 @@ struct ObjNiff2 {
   std::vector<ExternalRef> external_objs;
   friend bool operator==(const ObjNiff2&, const ObjNiff2&) = default;
 };
-struct Obj {
+struct NIFF2_API Obj {
   u32 tag = tag::kObj;
   u32 index = 0;      // this_obj_index
   u32 size_word = 0;  // obj_size as read
@@ -265,31 +267,31 @@ struct Obj {
 // AnimList / AnimGroup / Anim (§3–§7).
 
 // STATIC and FULL records (52 bytes) and the transform part of KEY records.
-struct AnimTransform {
+struct NIFF2_API AnimTransform {
   Vec3f translate{};
   Vec3f rotate{};  // Euler angles, radians
   u32 expand_flag = 0;
   Vec3f scale{Float32(1.f), Float32(1.f), Float32(1.f)};
   friend bool operator==(const AnimTransform&, const AnimTransform&) = default;
 };
-struct AnimKeyBody {
+struct NIFF2_API AnimKeyBody {
   u32 key = 0;
   u32 next_key = kNone;
   u32 interpolation = interp1::kLinear;
   AnimTransform transform;
   friend bool operator==(const AnimKeyBody&, const AnimKeyBody&) = default;
 };
-struct AnimBillboardBody {
+struct NIFF2_API AnimBillboardBody {
   u32 lookat_obj = kNone;
   u32 upper_obj = kNone;
   friend bool operator==(const AnimBillboardBody&, const AnimBillboardBody&) = default;
 };
 // The bytes after the 12-byte head of a record whose tag has no layout (or is too short for it).
-struct AnimRawBody {
+struct NIFF2_API AnimRawBody {
   Bytes bytes;
   friend bool operator==(const AnimRawBody&, const AnimRawBody&) = default;
 };
-struct AnimRecord {
+struct NIFF2_API AnimRecord {
   u32 tag = tag::kAnimStatic;
   u32 index = 0;  // this_anim_index
   std::variant<AnimTransform, AnimKeyBody, AnimBillboardBody, AnimRawBody> body;
@@ -312,14 +314,14 @@ using AngleKey = Key<1>;          // RotateX / RotateY / RotateZ
 using OrientationXYKey = Key<6>;  // X axis x, y, z, Y axis x, y, z
 using Vec3Key = Key<3>;           // Translation, UniqueScale, ClassicalScale
 
-struct ConstraintTarget {
+struct NIFF2_API ConstraintTarget {
   u32 kind = kNone;  // TAG_OBJ_LIST, TAG_CHAIN_ROOT_LIST, TAG_JOINT_LIST, TAG_EFFECTOR_LIST
   u32 index = kNone;
   friend bool operator==(const ConstraintTarget&, const ConstraintTarget&) = default;
 };
 
 // The NIFF2 channel block in an AnimGroup's NintendoExtensionBlock (§6).
-struct ChannelBlock {
+struct NIFF2_API ChannelBlock {
   u32 use_animation_channel = 0;
   std::vector<RotateAxisKey> rotate_axis;
   std::vector<AngleKey> rotate_x, rotate_y, rotate_z;
@@ -333,7 +335,7 @@ struct ChannelBlock {
   friend bool operator==(const ChannelBlock&, const ChannelBlock&) = default;
 };
 
-struct AnimGroup {
+struct NIFF2_API AnimGroup {
   u32 tag = tag::kAnimGroup;
   u32 index = 0;             // this_anim_group_index
   u32 header_size = 48;      // as read: 48, or 196 from one Blender exporter (§8.25)
@@ -353,7 +355,7 @@ struct AnimGroup {
 
 // ---------------------------------------------------------------------------------------------
 // NameList and ExternalNameList elements (§10).
-struct Name {
+struct NIFF2_API Name {
   u32 tag = tag::kName;
   u32 index = 0;
   u32 header_size = 16;
@@ -370,7 +372,7 @@ struct Name {
 
 // ---------------------------------------------------------------------------------------------
 // IK nodes (§9.3–9.5).
-struct ChainRoot {
+struct NIFF2_API ChainRoot {
   u32 tag = tag::kChainRoot;
   u32 index = 0;
   u32 size_word = 0;
@@ -388,7 +390,7 @@ struct ChainRoot {
 inline constexpr u32 kJointSecond = 0x00000001;
 inline constexpr u32 kJointDown = 0x00010000;
 
-struct Joint {
+struct NIFF2_API Joint {
   u32 tag = tag::kJoint;
   u32 index = 0;
   u32 size_word = 0;
@@ -406,7 +408,7 @@ struct Joint {
   friend bool operator==(const Joint&, const Joint&) = default;
 };
 
-struct Effector {
+struct NIFF2_API Effector {
   u32 tag = tag::kEffector;
   u32 index = 0;
   u32 size_word = 0;
@@ -434,16 +436,16 @@ using NameList = ElementList<Name>;
 using ChainRootList = ElementList<ChainRoot>;
 using JointList = ElementList<Joint>;
 using EffectorList = ElementList<Effector>;
-struct ExternalNameList : ElementList<Name> {
+struct NIFF2_API ExternalNameList : ElementList<Name> {
   friend bool operator==(const ExternalNameList&, const ExternalNameList&) = default;
 };
 
 // One list of the file. The first list with a decoded tag is decoded; a repeated one is opaque.
 using List = std::variant<OpaqueList, SceneList, ObjList, AnimList, NameList, ChainRootList,
                           JointList, EffectorList, ExternalNameList>;
-u32 list_tag(const List& list);
+NIFF2_API u32 list_tag(const List& list);
 
-struct File {
+struct NIFF2_API File {
   FileHeader header;
   std::vector<List> lists;  // in physical order, as read (or as built)
 
