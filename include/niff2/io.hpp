@@ -21,6 +21,8 @@
 
 #include "niff2/file.hpp"
 
+#include "niff2/export.hpp"  // NIFF2_API: exported from a shared niff2 (docs/packaging.md)
+
 namespace niff2 {
 
 enum class ReadErrorCode {
@@ -30,9 +32,9 @@ enum class ReadErrorCode {
   kBadSize,          // a size field is smaller than its structure or not a multiple of 4
   kNotNiff,          // the input does not start with a NIFF FileHeader
 };
-std::string_view read_error_code_name(ReadErrorCode code);  // "truncated", ...
+NIFF2_API std::string_view read_error_code_name(ReadErrorCode code);  // "truncated", ...
 
-struct ReadError {
+struct NIFF2_API ReadError {
   ReadErrorCode code = ReadErrorCode::kTruncated;
   std::size_t offset = 0;  // byte offset in the input where the problem was found
   std::string path;        // e.g. "AnimList/AnimGroup[3]/RotateX[2]"
@@ -59,21 +61,22 @@ class [[nodiscard]] Result {
   std::variant<T, ReadError> v_;
 };
 
-struct ReadOptions {
+struct NIFF2_API ReadOptions {
   std::size_t max_input_bytes = std::size_t{1} << 30;  // 1 GiB
 };
 
-Result<File> read_file(std::span<const std::uint8_t> bytes, const ReadOptions& options = {});
+NIFF2_API Result<File> read_file(std::span<const std::uint8_t> bytes,
+                                 const ReadOptions& options = {});
 
 // Serialise a model. For a model the reader produced, the output equals the input byte for byte.
-std::vector<std::uint8_t> write_file(const File& file);
+NIFF2_API std::vector<std::uint8_t> write_file(const File& file);
 
 // Recompute every descriptive word that a model built in code leaves to the library: element
 // size words, header-size words (standard values), this_*_index = position, and the FileHeader's
 // *_num_byte fields (0 for a list the file does not contain).
-void finalize_sizes(File& file);
+NIFF2_API void finalize_sizes(File& file);
 
 // The size in bytes each list of the file will occupy when written.
-std::size_t written_size(const List& list);
+NIFF2_API std::size_t written_size(const List& list);
 
 }  // namespace niff2
