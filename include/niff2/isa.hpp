@@ -14,13 +14,15 @@
 #include <string_view>
 #include <vector>
 
+#include "niff2/export.hpp"  // NIFF2_API: exported from a shared niff2 (docs/packaging.md)
+
 namespace niff2 {
 
 // Name of the implementation the kernels use in this process ("avx512", "avx2", "sse2" or
 // "scalar"). The first call fixes the choice.
-std::string_view active_isa_name();
+NIFF2_API std::string_view active_isa_name();
 
 // Names of every implementation this CPU can run, from the plainest ("scalar") to the widest.
-std::vector<std::string_view> supported_isa_names();
+NIFF2_API std::vector<std::string_view> supported_isa_names();
 
 }  // namespace niff2
