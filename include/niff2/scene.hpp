@@ -26,23 +26,26 @@
 #include "niff2/diagnostic.hpp"
 #include "niff2/file.hpp"
 
+#include "niff2/export.hpp"  // NIFF2_API: exported from a shared niff2 (docs/packaging.md)
+
 namespace niff2 {
 
 // The four node lists, in tie-break order.
 enum class NodeList : std::uint8_t { kObj = 0, kChainRoot = 1, kJoint = 2, kEffector = 3 };
 inline constexpr int kNodeListCount = 4;
-std::string_view node_list_name(NodeList list);  // "Obj", "ChainRoot", "Joint", "Effector"
-u32 node_list_tag(NodeList list);                // TAG_OBJ_LIST, TAG_CHAIN_ROOT_LIST, ...
+// "Obj", "ChainRoot", "Joint", "Effector"; TAG_OBJ_LIST, TAG_CHAIN_ROOT_LIST, ...
+NIFF2_API std::string_view node_list_name(NodeList list);
+NIFF2_API u32 node_list_tag(NodeList list);
 
 // A node by where it lives. Compares in the tie-break order of §5.
-struct NodeRef {
+struct NIFF2_API NodeRef {
   std::size_t file = 0;
   NodeList list = NodeList::kObj;
   u32 index = 0;
   friend auto operator<=>(const NodeRef&, const NodeRef&) = default;
 };
-std::string to_string(const NodeRef& ref);     // "Obj[2]" (without the file)
-std::string element_path(const NodeRef& ref);  // "ObjList/Obj[2]"
+NIFF2_API std::string to_string(const NodeRef& ref);     // "Obj[2]" (without the file)
+NIFF2_API std::string element_path(const NodeRef& ref);  // "ObjList/Obj[2]"
 
 using NodeId = std::uint32_t;  // position in Scene::nodes()
 inline constexpr NodeId kNoNode = 0xffffffffu;
@@ -58,7 +61,7 @@ enum class SlotState : std::uint8_t {
   kIgnored,      // a Joint or Effector slot that is not an IK input (§8.22)
 };
 
-struct ConstraintSlot {
+struct NIFF2_API ConstraintSlot {
   SlotState state = SlotState::kUnused;
   NodeId target = kNoNode;  // the resolved target (kept when kCycleBroken or kIgnored)
   bool external = false;    // named through ExternalNameList
@@ -76,13 +79,13 @@ enum class IkMode : std::uint8_t {
 };
 
 // A NIFF 1.0 BILLBOARD_OBJ group evaluated on the NIFF 1.0 path (§2.1, §8.6).
-struct BillboardLinks {
+struct NIFF2_API BillboardLinks {
   bool enabled = false;
   NodeId lookat = kNoNode;  // kNoNode: out of range, or removed to break a cycle
   NodeId upper = kNoNode;
 };
 
-struct SceneNode {
+struct NIFF2_API SceneNode {
   NodeRef ref;
   std::string name;                  // from the NameList; empty when none
   const AnimGroup* group = nullptr;  // nullptr: no AnimGroup (identity local transform)
@@ -94,7 +97,7 @@ struct SceneNode {
 };
 
 // One ChainRoot and what its links reached (§6, §8.21).
-struct IkChain {
+struct NIFF2_API IkChain {
   NodeId chain_root = kNoNode;
   NodeId joint0 = kNoNode;
   NodeId joint1 = kNoNode;  // kNoNode in a one-joint chain
@@ -113,7 +116,7 @@ enum class EdgeKind : std::uint8_t {
   kBillboardLookat,  // look-at Obj → billboard node
   kBillboardUpper,   // upper Obj → billboard node
 };
-struct Dependency {
+struct NIFF2_API Dependency {
   NodeId from = kNoNode;
   NodeId to = kNoNode;
   EdgeKind kind = EdgeKind::kHierarchy;
@@ -123,12 +126,12 @@ struct Dependency {
 
 // One input file: the decoded model and its name (a path; its basename names it for external
 // references, §4.3).
-struct SceneFile {
+struct NIFF2_API SceneFile {
   const File* file = nullptr;
   std::string name;
 };
 
-class Scene {
+class NIFF2_API Scene {
  public:
   explicit Scene(std::vector<SceneFile> files);
   Scene(const File& file, std::string name);
