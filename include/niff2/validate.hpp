@@ -25,17 +25,19 @@
 #include "niff2/diagnostic.hpp"
 #include "niff2/file.hpp"
 
+#include "niff2/export.hpp"  // NIFF2_API: exported from a shared niff2 (docs/packaging.md)
+
 namespace niff2 {
 
 // Every format-level diagnostic of `file`, sorted by offset (ties keep the order of the checks).
 // Each Diagnostic's `file` is `file_index`. Never throws on any model the reader produces.
-std::vector<Diagnostic> validate_file(const File& file, std::size_t file_index = 0);
+NIFF2_API std::vector<Diagnostic> validate_file(const File& file, std::size_t file_index = 0);
 
 // "error" / "warning".
-std::string_view severity_name(Diagnostic::Severity severity);
+NIFF2_API std::string_view severity_name(Diagnostic::Severity severity);
 
 // The text form of shared/spec/CLI.md:
 // `<severity> <code> <file>:<0xoffset> <path>: <message>`.
-std::string to_text(const Diagnostic& d, std::string_view file_name);
+NIFF2_API std::string to_text(const Diagnostic& d, std::string_view file_name);
 
 }  // namespace niff2
