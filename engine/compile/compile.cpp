@@ -680,8 +680,10 @@ struct Compiler {
     for (int ci = 0; ci < kTrackClassCount; ++ci) {
       layout.track_count[ci] = static_cast<std::uint32_t>(first[ci].size());
       TrackTable& t = data->tracks[ci];
-      t.records.assign(records[ci].size() + kRecordPadding, 0.0f);
-      std::copy(records[ci].begin(), records[ci].end(), t.records.begin());
+      if (!records[ci].empty()) {
+        t.records.assign(records[ci].size() + kRecordPadding, 0.0f);
+        std::copy(records[ci].begin(), records[ci].end(), t.records.begin());
+      }
       t.first = std::move(first[ci]);
       t.last = std::move(last[ci]);
     }

@@ -95,8 +95,10 @@ void hierarchy(const HierarchyArgs& a) {
       // Q = Q_p R, base = L_p R
       V q[9], base[9];
       if (b.flags & kHasR) {
+        // + 0 turns -0 into +0: the Euler kernel's -sin(0) is -0 on sse2/avx2 but +0 on avx512
+        // (xsimd 8.1 negates as 0 - x there), and a zero's sign would reach the matrices.
         V rm[9];
-        for (int k = 0; k < 9; ++k) rm[k] = L::load(rot(k, lane));
+        for (int k = 0; k < 9; ++k) rm[k] = L::load(rot(k, lane)) + V(0.0f);
         for (int c = 0; c < 3; ++c) {
           for (int r = 0; r < 3; ++r) {
             q[c * 3 + r] =

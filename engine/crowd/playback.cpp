@@ -312,7 +312,8 @@ class Block {
   Mat3 local_rotation(std::uint8_t flags, std::uint32_t slot, std::uint32_t l) {
     Mat3 r;
     if ((flags & kHasR) == 0) return r;
-    for (int i = 0; i < 9; ++i) r.m[static_cast<std::size_t>(i)] = rot_plane(i, slot)[l];
+    for (int i = 0; i < 9; ++i)  // + 0: one sign of zero on every ISA (see bodies::hierarchy)
+      r.m[static_cast<std::size_t>(i)] = rot_plane(i, slot)[l] + 0.0f;
     return r;
   }
 

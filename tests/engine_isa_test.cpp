@@ -1,0 +1,105 @@
+// Every ISA the CPU runs returns bitwise identical world matrices (docs/fast-engine.md,
+// "Determinism"): the Evaluator and the Crowd on generated files, hand-built rigs and the samples,
+// compared byte for byte with the scalar implementation.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "../bench/crowd_rigs.hpp"
+#include "engine_test_util.hpp"
+#include "generate.hpp"
+
+namespace niff2 {
+namespace {
+
+std::vector<float> evaluate_all(const std::shared_ptr<const CompiledClip>& clip,
+                                const std::string& isa, const std::vector<double>& frames) {
+  Evaluator ev(clip, EngineOptions{isa, 0});
+  std::vector<float> out;
+  std::vector<float> world(ev.world_floats());
+  for (double t : frames) {
+    ev.evaluate(t, world);
+    out.insert(out.end(), world.begin(), world.end());
+    ev.evaluate_looped(t, world);
+    out.insert(out.end(), world.begin(), world.end());
+  }
+  return out;
+}
+
+// Index of the first float whose bits differ, or -1.
+long first_difference(const std::vector<float>& a, const std::vector<float>& b) {
+  if (a.size() != b.size()) return 0;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    if (std::memcmp(&a[i], &b[i], sizeof(float)) != 0) return static_cast<long>(i);
+  return -1;
+}
+
+void expect_isas_identical(const Scene& scene, const std::string& what) {
+  const auto clip = compile(scene);
+  const auto frames = engine_test::probe_frames(scene);
+  const std::vector<float> scalar = evaluate_all(clip, "scalar", frames);
+  for (const std::string& isa : engine_test::isas()) {
+    if (isa == "scalar") continue;
+    const std::vector<float> other = evaluate_all(clip, isa, frames);
+    const long at = first_difference(scalar, other);
+    EXPECT_EQ(at, -1) << what << ": " << isa << " differs from scalar at float " << at << " ("
+                      << (at >= 0 ? other[static_cast<std::size_t>(at)] : 0) << " vs "
+                      << (at >= 0 ? scalar[static_cast<std::size_t>(at)] : 0) << ")";
+  }
+}
+
+TEST(EngineIsa, GeneratedFilesBitwiseIdenticalAcrossIsas) {
+  if (engine_test::isas().size() < 2) GTEST_SKIP() << "this CPU runs only the scalar ISA";
+  for (std::uint64_t seed = 0; seed < 60; ++seed) {
+    const File file = testlib::make_random_file(seed);
+    const Scene scene(file, "random.niff");
+    expect_isas_identical(scene, "seed " + std::to_string(seed));
+  }
+  const File demo = testlib::make_demo_file(33, 6);
+  expect_isas_identical(Scene(demo, "demo.niff"), "demo");
+  const File rig = crowd_rigs::make_constrained_rig(9);
+  expect_isas_identical(Scene(rig, "rig.niff"), "constrained rig");
+}
+
+TEST(EngineIsa, SamplesBitwiseIdenticalAcrossIsas) {
+  if (engine_test::isas().size() < 2) GTEST_SKIP() << "this CPU runs only the scalar ISA";
+  const auto files = testlib::shared_files("samples");
+  if (files.empty()) GTEST_SKIP() << "no shared/samples folder (set NIFF2_SHARED_DIR)";
+  for (const auto& path : files) {
+    const auto file = engine_test::load_file(path);
+    ASSERT_TRUE(file.has_value());
+    expect_isas_identical(Scene(*file, path.string()), path.filename().string());
+  }
+}
+
+// A crowd of mixed rigs with partial blocks, stepped forward under each ISA.
+TEST(EngineIsa, CrowdBitwiseIdenticalAcrossIsas) {
+  if (engine_test::isas().size() < 2) GTEST_SKIP() << "this CPU runs only the scalar ISA";
+  const File plain = crowd_rigs::make_plain_rig(4, 9, 60);
+  const File constrained = crowd_rigs::make_constrained_rig(5, 9, 60);
+  const auto a = compile(Scene(plain, "a.niff"));
+  const auto b = compile(Scene(constrained, "b.niff"));
+  auto run = [&](const std::string& isa) {
+    Crowd crowd(EngineOptions{isa, 1});
+    for (int i = 0; i < 37; ++i)
+      crowd.add({i % 3 == 0 ? b : a, 1.7 * i, 0.5 + 0.1 * (i % 5),
+                 i % 2 ? LoopMode::kLoop : LoopMode::kClamp});
+    std::vector<float> world(crowd.world_floats()), all;
+    for (int step = 0; step < 12; ++step) {
+      crowd.advance(step == 0 ? 0.0 : 3.25, world);
+      all.insert(all.end(), world.begin(), world.end());
+    }
+    return all;
+  };
+  const std::vector<float> scalar = run("scalar");
+  for (const std::string& isa : engine_test::isas()) {
+    if (isa == "scalar") continue;
+    EXPECT_EQ(first_difference(scalar, run(isa)), -1) << isa;
+  }
+}
+
+}  // namespace
+}  // namespace niff2

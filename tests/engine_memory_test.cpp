@@ -1,0 +1,128 @@
+// Memory budgets of the fast engine (docs/data-layout.md): a compiled clip's key data is at most
+// 2.5× the bytes of the key records it came from, and a crowd keeps at most 64 bytes of playback
+// state per node. The byte counts are recomputed here from the File model (record sizes of
+// niff2-anim-format.md), not taken from the engine's own statistics alone.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "../bench/crowd_rigs.hpp"
+#include "engine_test_util.hpp"
+#include "generate.hpp"
+
+namespace niff2 {
+namespace {
+
+// Key record bytes of every AnimGroup a node of the scene uses (each group once).
+std::size_t key_bytes(const Scene& scene) {
+  std::vector<const AnimGroup*> groups;
+  for (const SceneNode& n : scene.nodes())
+    if (n.group) groups.push_back(n.group);
+  std::sort(groups.begin(), groups.end());
+  groups.erase(std::unique(groups.begin(), groups.end()), groups.end());
+  std::size_t bytes = 0;
+  for (const AnimGroup* g : groups) {
+    if (g->channels) {
+      const ChannelBlock& cb = *g->channels;
+      bytes += cb.rotate_axis.size() * 40 + cb.rotate_x.size() * 16 + cb.rotate_y.size() * 16 +
+               cb.rotate_z.size() * 16 + cb.orientation_xy.size() * 56 +
+               cb.translation.size() * 32 + cb.unique_scale.size() * 32 +
+               cb.classical_scale.size() * 32;
+    }
+    for (const AnimRecord& r : g->records) {
+      if (std::holds_alternative<AnimTransform>(r.body)) bytes += 52;
+      if (std::holds_alternative<AnimKeyBody>(r.body)) bytes += 64;
+      if (std::holds_alternative<AnimBillboardBody>(r.body)) bytes += 20;
+    }
+  }
+  return bytes;
+}
+
+struct Budget {
+  std::string name;
+  std::size_t keys = 0, data = 0, total = 0, state = 0, nodes = 0;
+};
+
+Budget measure(const Scene& scene, const std::string& name) {
+  const auto clip = compile(scene);
+  const ClipStats& st = clip->stats();
+  Budget b;
+  b.name = name;
+  b.keys = key_bytes(scene);
+  b.data = st.segment_bytes + st.track_bytes;
+  b.total = st.compiled_bytes();
+  b.nodes = st.nodes;
+  // The crowd's own accounting of one instance's state, minus the per-instance header.
+  Crowd one, two;
+  one.add({clip});
+  two.add({clip});
+  two.add({clip});
+  b.state = two.state_bytes() - one.state_bytes();
+  EXPECT_EQ(st.key_record_bytes, b.keys) << name;
+  return b;
+}
+
+double ratio(std::size_t a, std::size_t b) {
+  return b ? static_cast<double>(a) / static_cast<double>(b) : 0.0;
+}
+
+void report(const Budget& b) {
+  std::printf(
+      "%-28s nodes %5zu  keys %9zu B  data %9zu B (%.2fx)  total %9zu B (%.2fx)  state %6.1f "
+      "B/node\n",
+      b.name.c_str(), b.nodes, b.keys, b.data, ratio(b.data, b.keys), b.total,
+      ratio(b.total, b.keys), ratio(b.state, b.nodes));
+}
+
+TEST(EngineMemory, BenchmarkRigsWithinBudget) {
+  for (const auto& [name, file] :
+       {std::pair{std::string("plain_rig_32keys"), crowd_rigs::make_plain_rig(1)},
+        std::pair{std::string("constrained_rig"), crowd_rigs::make_constrained_rig(3)},
+        std::pair{std::string("plain_rig_2keys"), crowd_rigs::make_plain_rig(2, 2)}}) {
+    const Scene scene(file, name);
+    const Budget b = measure(scene, name);
+    report(b);
+    EXPECT_LE(b.total, 2.5 * static_cast<double>(b.keys)) << name;
+    EXPECT_LE(b.state, 64 * b.nodes) << name;
+  }
+}
+
+TEST(EngineMemory, SamplesWithinBudget) {
+  const auto files = testlib::shared_files("samples");
+  if (files.empty()) GTEST_SKIP() << "no shared/samples folder (set NIFF2_SHARED_DIR)";
+  for (const auto& path : files) {
+    const auto file = engine_test::load_file(path);
+    ASSERT_TRUE(file.has_value());
+    const Scene scene(*file, path.string());
+    const Budget b = measure(scene, path.filename().string());
+    report(b);
+    // The key data; node tables (Budget::total) add a few hundred bytes, which dominate files
+    // with almost no keys (LMS-lod.niff: 156 bytes of STATIC records for 18 nodes).
+    EXPECT_LE(b.data, 2.5 * static_cast<double>(b.keys)) << b.name;
+    EXPECT_LE(b.state, 64 * b.nodes) << b.name;
+  }
+}
+
+TEST(EngineMemory, GeneratedFilesWithinBudget) {
+  Budget sum;
+  sum.name = "random files 0..99";
+  for (std::uint64_t seed = 0; seed < 100; ++seed) {
+    const File file = testlib::make_random_file(seed);
+    const Scene scene(file, "random.niff");
+    const Budget b = measure(scene, "seed " + std::to_string(seed));
+    EXPECT_LE(b.state, 64 * b.nodes) << b.name;
+    sum.keys += b.keys;
+    sum.data += b.data;
+    sum.total += b.total;
+    sum.state += b.state;
+    sum.nodes += b.nodes;
+  }
+  report(sum);
+  EXPECT_LE(sum.data, 2.5 * static_cast<double>(sum.keys));
+}
+
+}  // namespace
+}  // namespace niff2
