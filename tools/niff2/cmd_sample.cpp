@@ -1,10 +1,13 @@
-// `niff2 sample FILE... --frame F [--frame F...] [--engine reference] [--loop]`: evaluate the
-// scene the files form at each frame and print the JSON of shared/spec/CLI.md. Nodes come in
-// Scene order (file, then obj, chain_root, joint, effector, then index); a file with a
-// hierarchy-cycle is listed with no nodes (SEMANTICS.md §8.11) and the exit code is 1.
+// `niff2 sample FILE... --frame F [--frame F...] [--engine fast|reference] [--loop]`: evaluate
+// the scene the files form at each frame and print the JSON of shared/spec/CLI.md. The default
+// engine is `fast` (niff2/engine.hpp: float, SIMD); `reference` is the double-precision oracle.
+// Nodes come in Scene order (file, then obj, chain_root, joint, effector, then index); a file with
+// a hierarchy-cycle is listed with no nodes (SEMANTICS.md §8.11) and the exit code is 1.
 
+#include <array>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -12,6 +15,7 @@
 
 #include "commands.hpp"
 #include "load.hpp"
+#include "niff2/engine.hpp"
 #include "niff2/reference.hpp"
 #include "niff2/scene.hpp"
 
@@ -23,7 +27,7 @@ using json = nlohmann::ordered_json;  // keys in the order of CLI.md
 struct SampleOptions {
   std::vector<std::string> files;
   std::vector<double> frames;
-  std::string engine = "reference";
+  std::string engine = "fast";
   bool loop = false;
 };
 
@@ -42,12 +46,6 @@ const char* list_key(NodeList list) {
 }
 
 void run_sample(const SampleOptions& options, int& exit_code) {
-  if (options.engine != "reference") {
-    std::cerr << "error usage: the " << options.engine
-              << " engine is not available yet; use --engine reference\n";
-    exit_code = 2;
-    return;
-  }
   std::vector<cli::LoadedFile> loaded;
   loaded.reserve(options.files.size());
   for (const std::string& path : options.files) {
@@ -62,20 +60,34 @@ void run_sample(const SampleOptions& options, int& exit_code) {
   for (const cli::LoadedFile& l : loaded) scene_files.push_back({&l.file, l.path});
   const Scene scene(std::move(scene_files));
 
+  const bool fast = options.engine == "fast";
+  std::optional<Evaluator> evaluator;
+  std::vector<float> fast_world;
+  if (fast) {
+    evaluator.emplace(compile(scene));
+    fast_world.resize(evaluator->world_floats());
+  }
   json frames = json::array();
   for (const double frame : options.frames) {
     const std::vector<double> file_frames = options.loop
                                                 ? reference::looped_frames(scene, frame)
                                                 : std::vector<double>(scene.file_count(), frame);
-    const std::vector<reference::NodePose> pose = reference::evaluate(scene, file_frames);
+    std::vector<reference::NodePose> pose;
+    if (fast)
+      evaluator->evaluate(file_frames, fast_world);
+    else
+      pose = reference::evaluate(scene, file_frames);
     json nodes = json::array();
     for (NodeId id = 0; id < scene.nodes().size(); ++id) {
       const SceneNode& n = scene.node(id);
+      std::array<double, 16> world{};
+      for (std::size_t k = 0; k < 16; ++k)
+        world[k] = fast ? static_cast<double>(fast_world[id * 16 + k]) : pose[id].world[k];
       nodes.push_back({{"file", n.ref.file},
                        {"list", list_key(n.ref.list)},
                        {"index", n.ref.index},
                        {"name", n.name},
-                       {"world", pose[id].world}});
+                       {"world", world}});
     }
     frames.push_back({{"frame", frame}, {"nodes", std::move(nodes)}});
   }
@@ -104,7 +116,7 @@ void register_sample_command(CLI::App& app, int& exit_code) {
       ->expected(1)
       ->allow_extra_args(false)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
-  cmd->add_option("--engine", options->engine, "evaluation engine")
+  cmd->add_option("--engine", options->engine, "evaluation engine (default: fast)")
       ->check(CLI::IsMember({"reference", "fast"}));
   cmd->add_flag("--loop", options->loop, "wrap each frame into the file's clip range");
   cmd->callback([options, &exit_code] { niff2::run_sample(*options, exit_code); });
