@@ -324,7 +324,8 @@ std::vector<Case> cases() {
       {Constraint::kDirection, Constraint::kUpVector},
       {Constraint::kDirection, Constraint::kPreferredAxis},
       {Constraint::kUpVector, Constraint::kPreferredAxis}};
-  for (const auto& [first, second] : kPairs) {
+  for (const auto& pair : kPairs) {
+    const Constraint first = pair.first, second = pair.second;  // clang 14 cannot capture bindings
     add("aim_pair_" + std::string(constraint_name(first)) + "_" +
             std::string(constraint_name(second)),
         [first, second](ModelBuilder& b) {
