@@ -280,11 +280,11 @@ File make_biped() {
                return v1(0.04 * std::sin(kOmega * (ph - 0.06)));
              }));
 
-  auto [spine, spine_g] = bone("Spine", pelvis, v3(0, 0.10, 0));
+  auto [spine, spine_g] = bone("Spine", pelvis, v3(0, 0.12, 0));
   set_rotate(spine_g, Channel::kRotateX, sampled<1>(8, interp::kLinear, [](double ph) {
                return v1(0.05 + 0.02 * std::cos(2 * kOmega * (ph - 0.31)));
              }));
-  auto [chest, chest_g] = bone("Chest", spine, v3(0, 0.20, 0));
+  auto [chest, chest_g] = bone("Chest", spine, v3(0, 0.26, 0));
   set_rotate(chest_g, Channel::kRotateY, sampled<1>(4, interp::kHermite, [](double ph) {
                return v1(0.11 * std::cos(kOmega * ph));
              }));
@@ -292,7 +292,7 @@ File make_biped() {
                      const double s = std::sin(2 * kOmega * ph);
                      return v3(1 + 0.01 * s, 1, 1 + 0.015 * s);
                    }));
-  auto [neck, neck_g] = bone("Neck", chest, v3(0, 0.24, 0));
+  auto [neck, neck_g] = bone("Neck", chest, v3(0, 0.13, 0));
   set_rotate(neck_g, Channel::kRotateX, constant(v1(-0.06)));
   auto [head, head_g] = bone("Head", neck, v3(0, 0.09, 0));
   bone("HeadTop", head, v3(0, 0.17, 0));  // the head's Y axis is up (UpVector)
@@ -303,8 +303,8 @@ File make_biped() {
     const std::string p = side == 0 ? "L_" : "R_";
     const double sx = side == 0 ? 1.0 : -1.0;
     const double lag = side == 0 ? 0.0 : 0.5;
-    auto [clavicle, clavicle_g] = bone(p + "Clavicle", chest, v3(sx * 0.04, 0.19, 0));
-    auto [shoulder, shoulder_g] = bone(p + "Shoulder", clavicle, v3(sx * 0.14, 0, 0));
+    auto [clavicle, clavicle_g] = bone(p + "Clavicle", chest, v3(sx * 0.03, 0.09, 0));
+    auto [shoulder, shoulder_g] = bone(p + "Shoulder", clavicle, v3(sx * 0.15, -0.02, 0));
     set_rotate(shoulder_g, Channel::kRotateX, sampled<1>(4, interp::kHermite, [lag](double ph) {
                  return v1(0.38 * std::cos(kOmega * (ph - lag)));
                }));

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <set>
+#include <vector>
 
 #include "../tools/niff2/demo_image.hpp"
 
@@ -85,6 +86,26 @@ TEST(DemoCanvas, EveryCallClipsToTheCanvas) {
   EXPECT_EQ(d.at(-1, 0), Rgb{});  // outside reads as black, never out of bounds
 }
 
+TEST(DemoCanvas, ClipRectLimitsEveryWrite) {
+  Canvas c(10, 10, kWhite);
+  c.set_clip(2, 3, 6, 5);  // 4 × 2 pixels
+  c.fill_rect(-100, -100, 100, 100, kBlack);
+  c.line(-5, 4, 50, 4, kBlack, 9);
+  c.disc(0, 0, 50, kBlack);
+  c.text(0, 0, "XXXXXXXX", kBlack, 4);
+  EXPECT_EQ(changed(c), 8);
+  EXPECT_EQ(c.at(2, 3), kBlack);
+  EXPECT_EQ(c.at(5, 4), kBlack);
+  EXPECT_EQ(c.at(6, 4), kWhite);
+  EXPECT_EQ(c.at(2, 5), kWhite);
+  c.set_clip(-50, -50, 500, 500);  // clamped to the canvas
+  c.fill_rect(0, 0, 10, 10, kBlack);
+  EXPECT_EQ(changed(c), 100);
+  c.clear_clip();
+  EXPECT_TRUE(c.writable(9, 9));
+  EXPECT_FALSE(c.writable(10, 9));
+}
+
 TEST(DemoCanvas, BlendMixesByAlpha) {
   Canvas c(2, 1, kWhite);
   c.blend(0, 0, kBlack, 0.5);
@@ -155,6 +176,26 @@ TEST(DemoCamera, BasisIsRightHandedOrthonormal) {
       EXPECT_NEAR(q.x, 3, 1e-12);
       EXPECT_NEAR(q.y, 4, 1e-12);
     }
+}
+
+TEST(DemoLayout, RobustExtentIgnoresAFewFarPoints) {
+  std::vector<double> v;
+  for (int i = 0; i <= 100; ++i) v.push_back(i);
+  Extent e = robust_extent(v);
+  EXPECT_EQ(e.lo, 0);
+  EXPECT_EQ(e.hi, 100);
+  v.push_back(1e6);  // one far node
+  v.push_back(std::numeric_limits<double>::quiet_NaN());
+  e = robust_extent(v);
+  EXPECT_EQ(e.lo, 0);
+  EXPECT_GT(e.hi, 95);
+  EXPECT_LT(e.hi, 140);
+  e = robust_extent({});
+  EXPECT_EQ(e.lo, 0);
+  EXPECT_EQ(e.hi, 0);
+  e = robust_extent({3, 3, 3});
+  EXPECT_EQ(e.lo, 3);
+  EXPECT_EQ(e.hi, 3);
 }
 
 TEST(DemoLayout, GridAndSubset) {

@@ -49,7 +49,7 @@ struct DemoOptions {
   std::string out = "crowd.png";
   bool no_image = false;
   std::size_t figures = 64;
-  double yaw = -60, pitch = 12;
+  double yaw = -55, pitch = 15;
   std::uint64_t seed = 1;
 };
 
@@ -133,13 +133,17 @@ class Progress {
 
 // ---- the picture ------------------------------------------------------------------------------
 
+// "L_Arm", "LeftArm", "Arm_L_1", "LLeg" (an L or R before a capital: a side prefix).
+bool side_prefix(const std::string& n, char side) {
+  return n.size() >= 2 && n[0] == side && n[1] >= 'A' && n[1] <= 'Z';
+}
 bool is_left(const std::string& n) {
-  return n.rfind("L_", 0) == 0 || n.rfind("l_", 0) == 0 || n.rfind("Left", 0) == 0 ||
-         n.rfind("left", 0) == 0 || n.find("_L_") != std::string::npos;
+  return side_prefix(n, 'L') || n.rfind("L_", 0) == 0 || n.rfind("l_", 0) == 0 ||
+         n.rfind("Left", 0) == 0 || n.rfind("left", 0) == 0 || n.find("_L_") != std::string::npos;
 }
 bool is_right(const std::string& n) {
-  return n.rfind("R_", 0) == 0 || n.rfind("r_", 0) == 0 || n.rfind("Right", 0) == 0 ||
-         n.rfind("right", 0) == 0 || n.find("_R_") != std::string::npos;
+  return side_prefix(n, 'R') || n.rfind("R_", 0) == 0 || n.rfind("r_", 0) == 0 ||
+         n.rfind("Right", 0) == 0 || n.rfind("right", 0) == 0 || n.find("_R_") != std::string::npos;
 }
 
 Rgb mix(Rgb a, Rgb b, double t) {  // a + t (b − a)
@@ -178,21 +182,25 @@ Picture draw_crowd(const niff2::Scene& scene, const niff2::Crowd& crowd,
   };
   const niff2::demo::Camera cam = niff2::demo::Camera::from_angles(o.yaw, o.pitch);
 
-  // Bounds of every drawn figure (they share one origin: the crowd is laid out by the grid).
-  double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300, d0 = 1e300, d1 = -1e300;
-  double ground = 1e300;
+  // Bounds of every drawn figure (they share one origin: the crowd is laid out by the grid),
+  // robust to a few far nodes.
+  std::vector<double> xs, ys, ds, heights;
   for (std::size_t inst : subset)
     for (std::size_t n = 0; n < nodes; ++n) {
       if (!skeletal(n)) continue;
       const auto p = pos(inst, n);
       if (!std::isfinite(p[0]) || !std::isfinite(p[1]) || !std::isfinite(p[2])) continue;
       const auto q = cam.project(p);
-      x0 = std::min(x0, q.x), x1 = std::max(x1, q.x);
-      y0 = std::min(y0, q.y), y1 = std::max(y1, q.y);
-      d0 = std::min(d0, q.depth), d1 = std::max(d1, q.depth);
-      ground = std::min(ground, p[1]);
+      xs.push_back(q.x);
+      ys.push_back(q.y);
+      ds.push_back(q.depth);
+      heights.push_back(p[1]);
     }
-  if (x0 > x1) x0 = -1, x1 = 1, y0 = -1, y1 = 1, d0 = 0, d1 = 1, ground = 0;
+  const niff2::demo::Extent ex = niff2::demo::robust_extent(xs),
+                            ey = niff2::demo::robust_extent(ys),
+                            ed = niff2::demo::robust_extent(ds);
+  const double x0 = ex.lo, x1 = ex.hi, y0 = ey.lo, y1 = ey.hi, d0 = ed.lo, d1 = ed.hi;
+  const double ground = niff2::demo::robust_extent(heights).lo;
 
   PictureInfo info;
   info.drawn = subset.size();
@@ -227,6 +235,7 @@ Picture draw_crowd(const niff2::Scene& scene, const niff2::Crowd& crowd,
     double depth;
     double ax, ay, bx, by;
     Rgb color;
+    double width;
   };
   std::vector<Segment> segs;
   for (std::size_t k = 0; k < subset.size(); ++k) {
@@ -236,6 +245,7 @@ Picture draw_crowd(const niff2::Scene& scene, const niff2::Crowd& crowd,
     auto to_px = [&](const niff2::demo::Projected& q) {
       return std::pair<double, double>{mx + (q.x - cx) * scale, my - (q.y - cy) * scale};
     };
+    c.clear_clip();
     c.line(ox + 0.5, oy + 0.5, ox + cell_w - 0.5, oy + 0.5, cell_line, 1);
     c.line(ox + 0.5, oy + 0.5, ox + 0.5, oy + cell_h - 0.5, cell_line, 1);
 
@@ -253,6 +263,7 @@ Picture draw_crowd(const niff2::Scene& scene, const niff2::Crowd& crowd,
       c.line(ax, ay, bx, by, ground_c, 1.2);
     }
 
+    c.set_clip(ox + 1, oy + label, ox + cell_w, oy + cell_h);  // a figure stays in its cell
     segs.clear();
     for (std::size_t n = 0; n < nodes; ++n) {
       const auto& node = scene.nodes()[n];
@@ -264,12 +275,13 @@ Picture draw_crowd(const niff2::Scene& scene, const niff2::Crowd& crowd,
       const double depth = (qa.depth + qb.depth) / 2;
       const double near = d1 > d0 ? (depth - d0) / (d1 - d0) : 1;
       col = mix(col, bg, 0.45 * (1 - std::clamp(near, 0.0, 1.0)));  // far side paler
-      segs.push_back({depth, ax, ay, bx, by, col});
+      const bool centre = !is_left(node.name) && !is_right(node.name);
+      segs.push_back({depth, ax, ay, bx, by, col, centre ? 3.0 : 2.2});
     }
     std::sort(segs.begin(), segs.end(),
               [](const Segment& a, const Segment& b) { return a.depth < b.depth; });
     for (const Segment& s : segs) {
-      c.line(s.ax, s.ay, s.bx, s.by, s.color, 2.2);
+      c.line(s.ax, s.ay, s.bx, s.by, s.color, s.width);
       c.disc(s.bx, s.by, 1.6, s.color);
     }
     if (head != niff2::kNoNode && head_top != niff2::kNoNode) {
@@ -291,6 +303,7 @@ Picture draw_crowd(const niff2::Scene& scene, const niff2::Crowd& crowd,
       if (hx >= ox && hx < ox + cell_w && hy >= oy + label && hy < oy + cell_h)
         c.disc(hx, hy, 1.4, helper);
     }
+    c.clear_clip();
     char buf[64];
     std::snprintf(buf, sizeof buf, "#%zu  frame %.1f", inst,
                   niff2::wrap_time(crowd.time(inst), range));
@@ -476,8 +489,8 @@ void run_demo(const DemoOptions& o, int& exit_code) {
     const auto subset = niff2::demo::spread_subset(crowd.size(), o.figures);
     std::ostringstream title;
     title << "niff2 demo: "
-          << (o.files.empty() ? fs::path(loaded[0].path).filename().string()
-                              : std::to_string(o.files.size()) + " file(s)")
+          << (loaded.size() == 1 ? fs::path(loaded[0].path).filename().string()
+                                 : std::to_string(loaded.size()) + " files")
           << ", " << o.instances << " instances, t = " << fmt("%.2f", o.seconds) << " s, " << isa;
     const Picture pic = draw_crowd(scene, crowd, worlds, subset, range, o, title.str());
     const PictureInfo& info = pic.info;
@@ -519,8 +532,8 @@ void register_demo_command(CLI::App& app, int& exit_code) {
   cmd->add_flag("--no-image", o->no_image, "do not write the picture");
   cmd->add_option("--figures", o->figures, "most instances drawn in the picture (default 64)")
       ->check(CLI::Range(std::size_t{1}, std::size_t{1024}));
-  cmd->add_option("--yaw", o->yaw, "view yaw in degrees (0 front, -90 side; default -60)");
-  cmd->add_option("--pitch", o->pitch, "view pitch in degrees (default 12)")
+  cmd->add_option("--yaw", o->yaw, "view yaw in degrees (0 front, -90 side; default -55)");
+  cmd->add_option("--pitch", o->pitch, "view pitch in degrees (default 15)")
       ->check(CLI::Range(-89.0, 89.0));
   cmd->add_option("--seed", o->seed, "seed of the phases and speeds (default 1)");
   cmd->callback([o, &exit_code] { run_demo(*o, exit_code); });

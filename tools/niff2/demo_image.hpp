@@ -34,7 +34,8 @@ class Canvas {
   Canvas(int width, int height, Rgb background)
       : w_(std::max(width, 0)),
         h_(std::max(height, 0)),
-        px_(static_cast<std::size_t>(w_) * static_cast<std::size_t>(h_) * 3) {
+        px_(static_cast<std::size_t>(w_) * static_cast<std::size_t>(h_) * 3),
+        clip_{0, 0, w_, h_} {
     fill_rect(0, 0, w_, h_, background);
   }
   int width() const { return w_; }
@@ -48,9 +49,19 @@ class Canvas {
     return {px_[i], px_[i + 1], px_[i + 2]};
   }
 
-  // Mixes `c` into pixel (x, y) with weight alpha in [0, 1]; outside the canvas: nothing.
+  // Drawing calls write only inside [x0, x1) × [y0, y1) ∩ the canvas until clear_clip().
+  void set_clip(int x0, int y0, int x1, int y1) {
+    clip_ = {std::clamp(x0, 0, w_), std::clamp(y0, 0, h_), std::clamp(x1, 0, w_),
+             std::clamp(y1, 0, h_)};
+  }
+  void clear_clip() { clip_ = {0, 0, w_, h_}; }
+  bool writable(int x, int y) const {
+    return x >= clip_[0] && y >= clip_[1] && x < clip_[2] && y < clip_[3];
+  }
+
+  // Mixes `c` into pixel (x, y) with weight alpha in [0, 1]; outside the clip: nothing.
   void blend(int x, int y, Rgb c, double alpha) {
-    if (!inside(x, y) || !(alpha > 0)) return;
+    if (!writable(x, y) || !(alpha > 0)) return;
     alpha = std::min(alpha, 1.0);
     const std::size_t i = index(x, y);
     const std::array<std::uint8_t, 3> src{c.r, c.g, c.b};
@@ -62,10 +73,10 @@ class Canvas {
 
   // The pixels [x0, x1) × [y0, y1), clipped.
   void fill_rect(int x0, int y0, int x1, int y1, Rgb c) {
-    x0 = std::max(x0, 0);
-    y0 = std::max(y0, 0);
-    x1 = std::min(x1, w_);
-    y1 = std::min(y1, h_);
+    x0 = std::max(x0, clip_[0]);
+    y0 = std::max(y0, clip_[1]);
+    x1 = std::min(x1, clip_[2]);
+    y1 = std::min(y1, clip_[3]);
     for (int y = y0; y < y1; ++y)
       for (int x = x0; x < x1; ++x) {
         const std::size_t i = index(x, y);
@@ -136,15 +147,17 @@ class Canvas {
             static_cast<std::size_t>(x)) *
            3;
   }
-  // Bounding-box limits as loop bounds inside [0, size] (any double, NaN excluded by callers).
-  static int clamp_to(double v, int size) {
-    return static_cast<int>(std::clamp(std::floor(v), 0.0, static_cast<double>(size)));
+  // Bounding-box limits as loop bounds inside the clip (any double, NaN excluded by callers).
+  static int clamp_to(double v, int lo, int hi) {
+    return static_cast<int>(
+        std::clamp(std::floor(v), static_cast<double>(lo), static_cast<double>(hi)));
   }
-  int clamp_x(double v) const { return clamp_to(v, w_); }
-  int clamp_y(double v) const { return clamp_to(v, h_); }
+  int clamp_x(double v) const { return clamp_to(v, clip_[0], clip_[2]); }
+  int clamp_y(double v) const { return clamp_to(v, clip_[1], clip_[3]); }
 
   int w_, h_;
   std::vector<std::uint8_t> px_;
+  std::array<int, 4> clip_;  // x0, y0, x1, y1
 };
 
 using Vec3 = std::array<double, 3>;
@@ -181,6 +194,26 @@ struct Camera {
     return {dot(right), dot(up), dot(toward_viewer)};
   }
 };
+
+// The extent of a set of coordinates for framing a picture: [min, max], unless a few outliers
+// (a far target, a stray root) stretch it past twice the 5–95 % span; then that span widened by
+// 35 % on each side. {0, 0} for an empty set; non-finite values are ignored.
+struct Extent {
+  double lo = 0, hi = 0;
+};
+inline Extent robust_extent(std::vector<double> v) {
+  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
+  if (v.empty()) return {};
+  std::sort(v.begin(), v.end());
+  const auto at = [&v](double q) {
+    return v[static_cast<std::size_t>(std::lround(q * static_cast<double>(v.size() - 1)))];
+  };
+  const Extent full{v.front(), v.back()};
+  const Extent core{at(0.05), at(0.95)};
+  const double span = core.hi - core.lo;
+  if (full.hi - full.lo <= 2 * span || span <= 0) return full;
+  return {std::max(full.lo, core.lo - 0.35 * span), std::min(full.hi, core.hi + 0.35 * span)};
+}
 
 // Cells of a grid: `count` cells in rows of `columns`, each cell_w × cell_h pixels, starting at
 // (left, top). Cell i is at column i % columns, row i / columns.
