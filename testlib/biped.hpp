@@ -10,7 +10,7 @@
 // loops: its first and last keys (frames 0 and kBipedCycleFrames) are equal, value,
 // differential and interpolation type. The clip range is [0, kBipedCycleFrames].
 //
-// The rig (38 nodes: 28 Objs, 2 ChainRoots, 4 Joints, 2 Effectors):
+// The rig (38 nodes: 30 Objs, 2 ChainRoots, 4 Joints, 2 Effectors):
 //
 //   Pelvis ── Spine ── Chest ── Neck ── Head ── HeadTop, Nose
 //     │                  ├── L_Clavicle ── L_Shoulder ── L_Elbow ── L_Wrist ── L_Hand ── L_Fingers

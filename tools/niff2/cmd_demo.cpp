@@ -330,6 +330,12 @@ Picture draw_crowd(const niff2::Scene& scene, const niff2::Crowd& crowd,
 
 void run_demo(const DemoOptions& o, int& exit_code) {
   exit_code = 2;
+  const double planned_steps = std::round(o.seconds * o.rate);
+  if (planned_steps < 1 || planned_steps > 1e7) {
+    std::cerr << "error: --seconds x --rate gives " << planned_steps
+              << " steps; between 1 and 10000000 are allowed\n";
+    return;
+  }
   // Load the files (or the bundled biped).
   std::vector<niff2::cli::LoadedFile> loaded;
   std::string source_note;
@@ -382,7 +388,7 @@ void run_demo(const DemoOptions& o, int& exit_code) {
   const double file_fps = file_frame_rate(scene);
   const double fps = o.fps > 0 ? o.fps : file_fps > 0 ? file_fps : 30;
   const double dt = fps / o.rate;  // frames of clip time per step
-  const auto steps = static_cast<std::size_t>(std::max(1.0, std::round(o.seconds * o.rate)));
+  const auto steps = static_cast<std::size_t>(std::round(o.seconds * o.rate));
 
   niff2::EngineOptions eo;
   eo.max_threads = o.threads;
