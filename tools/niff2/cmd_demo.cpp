@@ -3,6 +3,7 @@
 // looped, with niff2::Crowd::advance (TBB); prints the ISA, per-step wall cost, throughput and
 // memory, and writes a picture of (a subset of) the crowd at the last step.
 
+#include <time.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -102,6 +103,13 @@ double file_frame_rate(const niff2::Scene& scene) {
       for (const auto& g : anims->elements) ++rates[g.frame_rate];
   if (rates.size() != 1 || rates.begin()->first <= 1) return 0;
   return rates.begin()->first;
+}
+
+// CPU time of every thread of the process (the TBB workers included).
+double process_cpu_seconds() {
+  timespec ts{};
+  if (clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts) != 0) return 0;
+  return static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec) * 1e-9;
 }
 
 class Progress {
@@ -440,6 +448,7 @@ void run_demo(const DemoOptions& o, int& exit_code) {
   Progress progress(steps, isatty(fileno(stdout)) != 0);
   using clock = std::chrono::steady_clock;
   const auto wall0 = clock::now();
+  const double cpu0 = process_cpu_seconds();
   for (std::size_t s = 0; s < steps; ++s) {
     const auto t0 = clock::now();
     crowd.advance(dt, worlds);
@@ -450,6 +459,7 @@ void run_demo(const DemoOptions& o, int& exit_code) {
   }
   const double wall_s =
       std::chrono::duration_cast<std::chrono::duration<double>>(clock::now() - wall0).count();
+  const double cpu_s = process_cpu_seconds() - cpu0;
   progress.finish();
 
   // Numbers.
@@ -474,6 +484,10 @@ void run_demo(const DemoOptions& o, int& exit_code) {
             << fmt("%.2f", median / node_steps) << " ns per node per step (median step / "
             << o.instances << " x " << nodes << " nodes, wall), " << steps << " steps in "
             << fmt("%.2f", wall_s) << " s\n";
+  std::cout << "cpu: " << fmt("%.2f", cpu_s * 1e9 / (node_steps * static_cast<double>(steps)))
+            << " ns per node per step (process CPU time of all threads: " << fmt("%.2f", cpu_s)
+            << " s, TBB spin-waits included; unlike wall time, not inflated by other load on the "
+               "machine)\n";
   std::cout << "memory: clip " << human_bytes(static_cast<double>(st.compiled_bytes()))
             << " compiled (segments " << human_bytes(static_cast<double>(st.segment_bytes))
             << ", from " << human_bytes(static_cast<double>(st.key_record_bytes))
