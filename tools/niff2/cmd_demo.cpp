@@ -551,8 +551,9 @@ void register_demo_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--out,-o", o->out, "picture of the crowd at the last step (default crowd.png)");
   cmd->add_flag("--no-image", o->no_image, "do not write the picture");
   cmd->add_option("--figures", o->figures, "most instances drawn in the picture (default 64)")
-      ->check(CLI::Range(std::size_t{1}, std::size_t{1024}));
-  cmd->add_option("--yaw", o->yaw, "view yaw in degrees (0 front, -90 side; default -55)");
+      ->check(CLI::Range(std::size_t{1}, std::size_t{256}));
+  cmd->add_option("--yaw", o->yaw, "view yaw in degrees (0 front, -90 side; default -55)")
+      ->check(CLI::Range(-360.0, 360.0));
   cmd->add_option("--pitch", o->pitch, "view pitch in degrees (default 15)")
       ->check(CLI::Range(-89.0, 89.0));
   cmd->add_option("--seed", o->seed, "seed of the phases and speeds (default 1)");
