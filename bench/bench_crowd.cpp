@@ -22,6 +22,7 @@
 #include <cstddef>
 #include <cstdlib>
 #include <filesystem>
+#include <initializer_list>
 #include <memory>
 #include <optional>
 #include <random>
@@ -221,24 +222,32 @@ void bm_rig_reference(benchmark::State& state, const RigScene* rig) {
   set_counters(state, ns, nodes, static_cast<double>(rig->clip->stats().key_record_bytes));
 }
 
+// Appends rather than prepends: g++ 12 at -O3 reports a false -Werror=restrict inside
+// libstdc++ for `"literal" + std::string`.
+std::string join(std::initializer_list<std::string_view> parts) {
+  std::string s;
+  for (std::string_view p : parts) s += p;
+  return s;
+}
+
 int register_all() {
   std::vector<std::string> isas;
   for (std::string_view s : supported_isa_names()) isas.emplace_back(s);
   for (int threads : {1, 2}) {
     for (const std::string& isa : isas) {
-      const std::string suffix = "/" + std::to_string(threads) + "/" + isa;
+      const std::string suffix = join({"/", std::to_string(threads), "/", isa});
       benchmark::RegisterBenchmark(
-          ("crowd_distinct" + suffix).c_str(),
+          join({"crowd_distinct", suffix}).c_str(),
           [=](benchmark::State& s) { bm_crowd(s, &distinct_clips(), 2048, threads, isa, false); })
           ->UseRealTime()
           ->Unit(benchmark::kMillisecond);
       benchmark::RegisterBenchmark(
-          ("crowd_shared" + suffix).c_str(),
+          join({"crowd_shared", suffix}).c_str(),
           [=](benchmark::State& s) { bm_crowd(s, &shared_clips(), 10000, threads, isa, false); })
           ->UseRealTime()
           ->Unit(benchmark::kMillisecond);
       benchmark::RegisterBenchmark(
-          ("random_access" + suffix).c_str(),
+          join({"random_access", suffix}).c_str(),
           [=](benchmark::State& s) { bm_crowd(s, &distinct_clips(), 2048, threads, isa, true); })
           ->UseRealTime()
           ->Unit(benchmark::kMillisecond);
@@ -246,7 +255,7 @@ int register_all() {
   }
   for (const std::string& isa : isas) {
     benchmark::RegisterBenchmark(
-        ("crowd_rig/" + isa).c_str(),
+        join({"crowd_rig/", isa}).c_str(),
         [=](benchmark::State& s) { bm_rig_fast(s, &constrained_rig(), isa); })
         ->UseRealTime()
         ->Unit(benchmark::kMillisecond);
@@ -256,7 +265,7 @@ int register_all() {
       ->UseRealTime()
       ->Unit(benchmark::kMillisecond);
   for (const std::string& isa : isas) {
-    benchmark::RegisterBenchmark(("oyaji/" + isa).c_str(),
+    benchmark::RegisterBenchmark(join({"oyaji/", isa}).c_str(),
                                  [=](benchmark::State& s) { bm_rig_fast(s, oyaji(), isa); })
         ->UseRealTime()
         ->Unit(benchmark::kMillisecond);
