@@ -11,5 +11,7 @@ void register_roundtrip_command(CLI::App& app, int& exit_code);
 void register_make_sample_command(CLI::App& app, int& exit_code);
 void register_validate_command(CLI::App& app, int& exit_code);
 void register_sample_command(CLI::App& app, int& exit_code);
+void register_import_gltf_command(CLI::App& app, int& exit_code);
+void register_plot_command(CLI::App& app, int& exit_code);
 void register_make_biped_command(CLI::App& app, int& exit_code);
 void register_demo_command(CLI::App& app, int& exit_code);

@@ -17,6 +17,8 @@ int main(int argc, char** argv) {
   register_sample_command(app, exit_code);
   register_make_biped_command(app, exit_code);
   register_demo_command(app, exit_code);
+  register_import_gltf_command(app, exit_code);
+  register_plot_command(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -1,0 +1,392 @@
+// SVG plot of a keyed channel (include/niff2/plot.hpp).
+#include "niff2/plot.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+
+#include "import/svg.hpp"
+#include "reference/rules.hpp"
+
+namespace niff2::plot {
+
+std::optional<Channel> channel_from_name(std::string_view name) {
+  for (int c = 0; c < kChannelCount; ++c)
+    if (channel_name(static_cast<Channel>(c)) == name) return static_cast<Channel>(c);
+  return std::nullopt;
+}
+
+std::vector<std::string> component_names(Channel channel) {
+  switch (channel) {
+    case Channel::kRotateAxis:
+      return {"axis_x", "axis_y", "axis_z", "angle"};
+    case Channel::kRotateX:
+    case Channel::kRotateY:
+    case Channel::kRotateZ:
+      return {"angle"};
+    case Channel::kOrientationXY:
+      return {"x_axis_x", "x_axis_y", "x_axis_z", "y_axis_x", "y_axis_y", "y_axis_z"};
+    case Channel::kTranslation:
+    case Channel::kUniqueScale:
+    case Channel::kClassicalScale:
+      return {"x", "y", "z"};
+  }
+  return {};
+}
+
+namespace {
+
+constexpr const char* kColors[] = {"#1f77b4", "#d62728", "#2ca02c",
+                                   "#ff7f0e", "#9467bd", "#8c564b"};
+
+// A "nice" tick step (1, 2 or 5 times a power of ten) giving about `target` ticks over range.
+double nice_step(double range, int target) {
+  const double raw = range / target;
+  const double mag = std::pow(10.0, std::floor(std::log10(raw)));
+  const double norm = raw / mag;
+  return (norm < 1.5 ? 1 : norm < 3 ? 2 : norm < 7 ? 5 : 10) * mag;
+}
+
+std::vector<double> ticks(double lo, double hi, double step) {
+  std::vector<double> t;
+  for (double v = std::ceil(lo / step - 1e-9) * step; v <= hi + step * 1e-9 && t.size() < 100;
+       v += step)
+    t.push_back(std::abs(v) < step * 1e-9 ? 0.0 : v);
+  return t;
+}
+
+std::string tick_label(double v, double step) {
+  const int decimals = std::clamp(static_cast<int>(-std::floor(std::log10(step) + 1e-9)), 0, 6);
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+  const std::string_view text(buf);
+  if (text.find_first_not_of("-0.") == std::string_view::npos) return std::string(1, '0');
+  return std::string(text);  // (never "-0.00")
+}
+
+const char* value_label(Channel channel) {
+  switch (channel) {
+    case Channel::kRotateAxis:
+      return "axis components, angle (rad)";
+    case Channel::kRotateX:
+    case Channel::kRotateY:
+    case Channel::kRotateZ:
+      return "angle (rad)";
+    case Channel::kOrientationXY:
+      return "axis components";
+    case Channel::kTranslation:
+      return "translation";
+    case Channel::kUniqueScale:
+    case Channel::kClassicalScale:
+      return "scale";
+  }
+  return "value";
+}
+
+template <std::size_t N>
+Plot plot_keys(const std::vector<Key<N>>& keys, Channel channel, const PlotOptions& o) {
+  Plot plot;
+  const std::string cname(channel_name(channel));
+  if (keys.empty()) {
+    plot.error = "the group has no " + cname + " keys";
+    return plot;
+  }
+  if (!reference::keys_increasing(keys)) {
+    plot.error = "the " + cname +
+                 " keys do not strictly increase: the channel is absent "
+                 "(SEMANTICS §1)";
+    return plot;
+  }
+  double from = o.from.value_or(keys.front().key), to = o.to.value_or(keys.back().key);
+  if (!o.from && !o.to && from == to) {
+    from -= 1;
+    to += 1;
+  } else if (!o.from && from >= to) {
+    from = to - 1;
+  } else if (!o.to && to <= from) {
+    to = from + 1;
+  }
+  if (!std::isfinite(from) || !std::isfinite(to) || !(from < to)) {
+    plot.error = "the frame range must have from < to";
+    return plot;
+  }
+  plot.from = from;
+  plot.to = to;
+  const std::vector<std::string> names = component_names(channel);
+  plot.components = N;
+
+  // Sample times: an even grid, plus each key time and the instant before it (so a CONST step
+  // is drawn as a vertical jump).
+  std::vector<double> times;
+  const std::size_t grid =
+      std::clamp<std::size_t>(static_cast<std::size_t>(std::ceil((to - from) * 8)) + 1, 200, 4000);
+  for (std::size_t i = 0; i < grid; ++i)
+    times.push_back(from + (to - from) * static_cast<double>(i) / static_cast<double>(grid - 1));
+  for (const auto& k : keys) {
+    const double t = k.key;
+    if (t > from && t < to) {
+      times.push_back(t);
+      times.push_back(t - 1e-6 * std::max(1.0, std::abs(t)));
+    }
+  }
+  std::sort(times.begin(), times.end());
+  times.erase(std::unique(times.begin(), times.end()), times.end());
+  plot.samples = times.size();
+  std::vector<std::array<double, N>> values;
+  values.reserve(times.size());
+  for (double t : times) values.push_back(*reference::sample_keys(keys, t));
+
+  // Keys in range, and which of them carry a tangent a HERMITE segment uses.
+  std::vector<std::size_t> in_range, with_tangent;
+  for (std::size_t i = 0; i < keys.size(); ++i) {
+    const double t = keys[i].key;
+    if (t < from || t > to) continue;
+    in_range.push_back(i);
+    const bool out_used = keys[i].interpolation == interp::kHermite && i + 1 < keys.size();
+    const bool in_used = i > 0 && keys[i - 1].interpolation == interp::kHermite;
+    if (out_used || in_used) with_tangent.push_back(i);
+  }
+  plot.keys = in_range.size();
+  plot.tangents = with_tangent.size() * N;
+
+  double ymin = INFINITY, ymax = -INFINITY;
+  for (const auto& v : values)
+    for (double c : v)
+      if (std::isfinite(c)) {
+        ymin = std::min(ymin, c);
+        ymax = std::max(ymax, c);
+      }
+  if (!(ymin <= ymax)) ymin = ymax = 0;
+  if (ymax - ymin < 1e-12 * std::max(1.0, std::abs(ymax))) {
+    const double pad = std::max(0.5, 0.1 * std::abs(ymax));
+    ymin -= pad;
+    ymax += pad;
+  } else {
+    const double pad = 0.05 * (ymax - ymin);
+    ymin -= pad;
+    ymax += pad;
+  }
+
+  const double W = o.width, H = o.height;
+  const double x0 = 72, x1 = W - 150, y0 = 44, y1 = H - 52;
+  auto X = [&](double t) { return x0 + (t - from) / (to - from) * (x1 - x0); };
+  auto Y = [&](double v) {
+    return y1 - (std::clamp(v, ymin - 10 * (ymax - ymin), ymax + 10 * (ymax - ymin)) - ymin) /
+                    (ymax - ymin) * (y1 - y0);
+  };
+
+  Svg svg(W, H);
+  svg.comment("niff2 plot: " + cname + ", frames " + Svg::num(from) + " to " + Svg::num(to));
+  svg.open("defs");
+  svg.open("clipPath", {{"id", "plot-area"}});
+  svg.element("rect", {{"x", Svg::num(x0)},
+                       {"y", Svg::num(y0)},
+                       {"width", Svg::num(x1 - x0)},
+                       {"height", Svg::num(y1 - y0)}});
+  svg.close();
+  svg.close();
+  svg.element("rect", {{"width", "100%"}, {"height", "100%"}, {"fill", "white"}});
+  const std::string title = o.title.empty() ? "AnimGroup: " + cname : o.title;
+  svg.text_element(
+      "text", {{"class", "title"}, {"x", Svg::num(x0)}, {"y", "26"}, {"font-size", "15"}}, title);
+
+  // Grid and axes.
+  const double xstep = nice_step(to - from, 8), ystep = nice_step(ymax - ymin, 6);
+  svg.open("g", {{"class", "axes"}, {"stroke", "#333"}, {"stroke-width", "1"}});
+  for (double t : ticks(from, to, xstep)) {
+    const std::string x = Svg::num(X(t));
+    svg.element("line", {{"class", "grid"},
+                         {"x1", x},
+                         {"y1", Svg::num(y0)},
+                         {"x2", x},
+                         {"y2", Svg::num(y1)},
+                         {"stroke", "#e4e4e4"}});
+    svg.element(
+        "line",
+        {{"class", "tick"}, {"x1", x}, {"y1", Svg::num(y1)}, {"x2", x}, {"y2", Svg::num(y1 + 5)}});
+    svg.text_element("text",
+                     {{"class", "tick-label"},
+                      {"x", x},
+                      {"y", Svg::num(y1 + 19)},
+                      {"text-anchor", "middle"},
+                      {"stroke", "none"},
+                      {"fill", "#333"}},
+                     tick_label(t, xstep));
+  }
+  for (double v : ticks(ymin, ymax, ystep)) {
+    const std::string y = Svg::num(Y(v));
+    svg.element("line", {{"class", "grid"},
+                         {"x1", Svg::num(x0)},
+                         {"y1", y},
+                         {"x2", Svg::num(x1)},
+                         {"y2", y},
+                         {"stroke", "#e4e4e4"}});
+    svg.element(
+        "line",
+        {{"class", "tick"}, {"x1", Svg::num(x0 - 5)}, {"y1", y}, {"x2", Svg::num(x0)}, {"y2", y}});
+    svg.text_element("text",
+                     {{"class", "tick-label"},
+                      {"x", Svg::num(x0 - 8)},
+                      {"y", Svg::num(Y(v) + 4)},
+                      {"text-anchor", "end"},
+                      {"stroke", "none"},
+                      {"fill", "#333"}},
+                     tick_label(v, ystep));
+  }
+  svg.element("rect", {{"class", "frame"},
+                       {"x", Svg::num(x0)},
+                       {"y", Svg::num(y0)},
+                       {"width", Svg::num(x1 - x0)},
+                       {"height", Svg::num(y1 - y0)},
+                       {"fill", "none"}});
+  svg.text_element("text",
+                   {{"class", "axis-label"},
+                    {"x", Svg::num((x0 + x1) / 2)},
+                    {"y", Svg::num(H - 14)},
+                    {"text-anchor", "middle"},
+                    {"stroke", "none"},
+                    {"fill", "#333"}},
+                   "frame");
+  const std::string ylabel_y = Svg::num((y0 + y1) / 2);
+  svg.text_element("text",
+                   {{"class", "axis-label"},
+                    {"x", "18"},
+                    {"y", ylabel_y},
+                    {"text-anchor", "middle"},
+                    {"stroke", "none"},
+                    {"fill", "#333"},
+                    {"transform", "rotate(-90 18 " + ylabel_y + ")"}},
+                   value_label(channel));
+  svg.close();
+
+  // Curves, tangents and keys, clipped to the plot area.
+  svg.open("g", {{"class", "curves"},
+                 {"clip-path", "url(#plot-area)"},
+                 {"fill", "none"},
+                 {"stroke-width", "1.6"}});
+  for (std::size_t c = 0; c < N; ++c) {
+    std::vector<double> xs, ys;
+    xs.reserve(times.size());
+    ys.reserve(times.size());
+    for (std::size_t i = 0; i < times.size(); ++i) {
+      xs.push_back(X(times[i]));
+      ys.push_back(Y(values[i][c]));
+    }
+    svg.element("polyline", {{"class", "curve"},
+                             {"data-component", names[c]},
+                             {"stroke", kColors[c % 6]},
+                             {"points", Svg::points(xs, ys)}});
+  }
+  svg.close();
+  const double sx = (x1 - x0) / (to - from), sy = (y1 - y0) / (ymax - ymin), half = 30;
+  // Wide translucent bands: a tangent lies on its curve at the key, so a thin line would vanish.
+  svg.open("g", {{"class", "tangents"},
+                 {"clip-path", "url(#plot-area)"},
+                 {"stroke-width", "4"},
+                 {"stroke-opacity", "0.45"},
+                 {"stroke-linecap", "round"}});
+  for (std::size_t i : with_tangent)
+    for (std::size_t c = 0; c < N; ++c) {
+      const double p = keys[i].value[c], v = keys[i].differential[c];
+      double dx = sx, dy = -sy * v;  // screen direction of slope v (units per frame)
+      const double len = std::hypot(dx, dy);
+      if (!(len > 0) || !std::isfinite(len)) {
+        dx = 1;
+        dy = 0;
+      } else {
+        dx = dx / len * half;
+        dy = dy / len * half;
+      }
+      const double kx = X(keys[i].key), ky = Y(p);
+      svg.element("line", {{"class", "tangent"},
+                           {"data-component", names[c]},
+                           {"x1", Svg::num(kx - dx)},
+                           {"y1", Svg::num(ky - dy)},
+                           {"x2", Svg::num(kx + dx)},
+                           {"y2", Svg::num(ky + dy)},
+                           {"stroke", kColors[c % 6]}});
+    }
+  svg.close();
+  svg.open("g", {{"class", "keys"}, {"stroke", "white"}, {"stroke-width", "1"}});
+  for (std::size_t i : in_range)
+    for (std::size_t c = 0; c < N; ++c)
+      svg.element("circle", {{"class", "key"},
+                             {"data-component", names[c]},
+                             {"data-frame", std::to_string(keys[i].key)},
+                             {"cx", Svg::num(X(keys[i].key))},
+                             {"cy", Svg::num(Y(keys[i].value[c]))},
+                             {"r", "3.5"},
+                             {"fill", kColors[c % 6]}});
+  svg.close();
+
+  // Legend, right of the plot.
+  const double lx = x1 + 16;
+  svg.open("g", {{"class", "legend"}});
+  double ly = y0 + 8;
+  for (std::size_t c = 0; c < N; ++c, ly += 20) {
+    svg.element("line", {{"class", "legend-swatch"},
+                         {"x1", Svg::num(lx)},
+                         {"y1", Svg::num(ly)},
+                         {"x2", Svg::num(lx + 22)},
+                         {"y2", Svg::num(ly)},
+                         {"stroke", kColors[c % 6]},
+                         {"stroke-width", "2"}});
+    svg.text_element("text", {{"x", Svg::num(lx + 28)}, {"y", Svg::num(ly + 4)}}, names[c]);
+  }
+  ly += 8;
+  svg.element("circle", {{"class", "legend-swatch"},
+                         {"cx", Svg::num(lx + 11)},
+                         {"cy", Svg::num(ly)},
+                         {"r", "3.5"},
+                         {"fill", "#555"}});
+  svg.text_element("text", {{"x", Svg::num(lx + 28)}, {"y", Svg::num(ly + 4)}}, "key");
+  ly += 20;
+  svg.element("line", {{"class", "legend-swatch"},
+                       {"x1", Svg::num(lx)},
+                       {"y1", Svg::num(ly)},
+                       {"x2", Svg::num(lx + 22)},
+                       {"y2", Svg::num(ly)},
+                       {"stroke", "#555"},
+                       {"stroke-width", "4"},
+                       {"stroke-opacity", "0.45"},
+                       {"stroke-linecap", "round"}});
+  svg.text_element("text", {{"x", Svg::num(lx + 28)}, {"y", Svg::num(ly + 4)}}, "tangent");
+  svg.close();
+
+  plot.svg = svg.finish();
+  return plot;
+}
+
+}  // namespace
+
+Plot plot_channel(const AnimGroup& group, Channel channel, const PlotOptions& options) {
+  Plot empty;
+  if (!group.channels) {
+    empty.error = "the group has no NIFF 2.0 channel block";
+    return empty;
+  }
+  const ChannelBlock& b = *group.channels;
+  switch (channel) {
+    case Channel::kRotateAxis:
+      return plot_keys(b.rotate_axis, channel, options);
+    case Channel::kRotateX:
+      return plot_keys(b.rotate_x, channel, options);
+    case Channel::kRotateY:
+      return plot_keys(b.rotate_y, channel, options);
+    case Channel::kRotateZ:
+      return plot_keys(b.rotate_z, channel, options);
+    case Channel::kOrientationXY:
+      return plot_keys(b.orientation_xy, channel, options);
+    case Channel::kTranslation:
+      return plot_keys(b.translation, channel, options);
+    case Channel::kUniqueScale:
+      return plot_keys(b.unique_scale, channel, options);
+    case Channel::kClassicalScale:
+      return plot_keys(b.classical_scale, channel, options);
+  }
+  empty.error = "unknown channel";
+  return empty;
+}
+
+}  // namespace niff2::plot

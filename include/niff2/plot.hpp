@@ -1,0 +1,50 @@
+// An SVG plot of one keyed channel of an AnimGroup: every component over time, sampled with the
+// reference rules (SEMANTICS §1, the raw interpolated components before any normalisation),
+// keys marked, HERMITE tangents drawn as short segments at each key, axes with tick labels and
+// a legend. `niff2 plot` writes it.
+//
+//   auto plot = niff2::plot::plot_channel(group, niff2::Channel::kTranslation, {});
+//   if (plot.svg.empty()) report(plot.error); else write(plot.svg);
+//
+// Element classes, for tools that read the SVG: one `polyline.curve` per component, one
+// `circle.key` per key in range and component, one `line.tangent` per (key, component) whose
+// differential a HERMITE segment uses (the key's own type is HERMITE and it is not the last
+// key, or the key before it is HERMITE), `line.tick` / `text.tick-label` per tick, `g.legend`.
+#pragma once
+
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "niff2/export.hpp"  // NIFF2_API: exported from a shared niff2 (docs/packaging.md)
+#include "niff2/file.hpp"
+
+namespace niff2::plot {
+
+// "RotateAxis", ..., "ClassicalScale" → Channel (channel_name's inverse); nullopt otherwise.
+NIFF2_API std::optional<Channel> channel_from_name(std::string_view name);
+// Component labels: Translation → x, y, z; RotateAxis → axis_x, axis_y, axis_z, angle;
+// RotateX/Y/Z → angle; OrientationXY → x_axis_x ... y_axis_z.
+NIFF2_API std::vector<std::string> component_names(Channel channel);
+
+struct PlotOptions {
+  std::optional<double> from, to;  // frames; default the channel's first and last key
+  double width = 960, height = 540;
+  std::string title;  // default "AnimGroup <name>: <channel>"
+};
+
+struct Plot {
+  std::string svg;    // empty on error
+  std::string error;  // why there is no plot: no keys, keys not increasing, bad range
+  double from = 0, to = 0;
+  std::size_t components = 0;  // polylines
+  std::size_t samples = 0;     // points per polyline
+  std::size_t keys = 0;        // keys inside [from, to] (markers = keys · components)
+  std::size_t tangents = 0;    // tangent segments
+};
+
+NIFF2_API Plot plot_channel(const AnimGroup& group, Channel channel, const PlotOptions& options);
+
+}  // namespace niff2::plot

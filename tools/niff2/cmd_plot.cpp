@@ -1,0 +1,117 @@
+// `niff2 plot FILE --group N --channel NAME [--from F] [--to F] --out curve.svg
+//  [--width W] [--height H]`: an SVG of every component of one keyed channel of AnimGroup N over
+// time (niff2::plot::plot_channel: sampled with the reference rules, keys marked, HERMITE tangents
+// drawn at the keys, axes with tick labels, a legend).
+//
+// Exit: 2 when FILE cannot be read, N is not an AnimGroup of the file, NAME is not a channel
+// name, the group has no keys on that channel, the range is empty or the SVG cannot be written;
+// 1 when the channel's keys do not strictly increase (SEMANTICS §1: the channel is absent);
+// 0 otherwise.
+
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "commands.hpp"
+#include "load.hpp"
+#include "niff2/plot.hpp"
+#include "samples.hpp"
+
+namespace {
+
+struct PlotCliOptions {
+  std::string file;
+  std::size_t group = 0;
+  std::string channel;
+  std::optional<double> from, to;
+  std::string out;
+  double width = 960, height = 540;
+};
+
+std::string channel_names() {
+  std::string s;
+  for (int c = 0; c < niff2::kChannelCount; ++c) {
+    if (c) s += ", ";
+    s += niff2::channel_name(static_cast<niff2::Channel>(c));
+  }
+  return s;
+}
+
+void run_plot(const PlotCliOptions& o, int& exit_code) {
+  const auto channel = niff2::plot::channel_from_name(o.channel);
+  if (!channel) {
+    std::cerr << "error usage: unknown channel \"" << o.channel << "\" (one of " << channel_names()
+              << ")\n";
+    exit_code = 2;
+    return;
+  }
+  auto loaded = niff2::cli::load(o.file);
+  if (!loaded) {
+    exit_code = 2;
+    return;
+  }
+  const niff2::File& file = loaded->file;
+  const niff2::AnimList* anims = file.anims();
+  const std::size_t groups = niff2::count(anims);
+  if (o.group >= groups) {
+    std::cerr << "error usage: AnimGroup " << o.group << " does not exist (" << o.file << " has "
+              << groups << ")\n";
+    exit_code = 2;
+    return;
+  }
+  const niff2::AnimGroup& g = anims->elements[o.group];
+  std::string name;
+  if (const auto* names = file.names(); names && g.name_index < names->elements.size())
+    name = names->elements[g.name_index].str();
+
+  niff2::plot::PlotOptions po;
+  po.from = o.from;
+  po.to = o.to;
+  po.width = o.width;
+  po.height = o.height;
+  po.title = std::filesystem::path(o.file).filename().string() + ": AnimGroup[" +
+             std::to_string(o.group) + "]" + (name.empty() ? "" : " \"" + name + "\"") + " " +
+             o.channel;
+  const niff2::plot::Plot plot = niff2::plot::plot_channel(g, *channel, po);
+  if (plot.svg.empty()) {
+    const bool invalid = plot.error.find("do not strictly increase") != std::string::npos;
+    std::cerr << "error " << (invalid ? "keys-not-increasing" : "usage") << ' ' << o.file
+              << ":0x0 AnimList/AnimGroup[" << o.group << "]/" << o.channel << ": " << plot.error
+              << '\n';
+    exit_code = invalid ? 1 : 2;
+    return;
+  }
+  const std::vector<std::uint8_t> bytes(plot.svg.begin(), plot.svg.end());
+  if (!niff2::testlib::write_bytes(o.out, bytes)) {
+    std::cerr << "error unwritable " << o.out << ":0x0 : cannot write the file\n";
+    exit_code = 2;
+    return;
+  }
+  std::cout << "wrote " << o.out << ": AnimGroup[" << o.group << "] " << o.channel << ", "
+            << plot.components << " component(s), frames " << plot.from << ".." << plot.to << ", "
+            << plot.keys << " key(s), " << plot.tangents << " tangent segment(s), " << plot.samples
+            << " samples per curve\n";
+  exit_code = 0;
+}
+
+}  // namespace
+
+void register_plot_command(CLI::App& app, int& exit_code) {
+  auto* cmd = app.add_subcommand("plot", "Plot one channel of an AnimGroup over time as SVG");
+  auto o = std::make_shared<PlotCliOptions>();
+  cmd->add_option("FILE", o->file, "NIFF file")->required();
+  cmd->add_option("--group", o->group, "AnimGroup index")->required();
+  cmd->add_option("--channel", o->channel, "channel name: " + channel_names())->required();
+  cmd->add_option("--from", o->from, "first frame (default: the channel's first key)");
+  cmd->add_option("--to", o->to, "last frame (default: the channel's last key)");
+  cmd->add_option("--out", o->out, "SVG file to write")->required();
+  cmd->add_option("--width", o->width, "picture width in pixels")
+      ->capture_default_str()
+      ->check(CLI::Range(320.0, 10000.0));
+  cmd->add_option("--height", o->height, "picture height in pixels")
+      ->capture_default_str()
+      ->check(CLI::Range(200.0, 10000.0));
+  cmd->callback([o, &exit_code] { run_plot(*o, exit_code); });
+}
