@@ -39,7 +39,7 @@ enum class ScaleMode {
   kUnique,     // UniqueScale: differs from glTF under non-uniformly scaled parents (reported)
 };
 
-struct ImportOptions {
+struct NIFF2_API ImportOptions {
   double fps = 30;  // frames per glTF second: frame = time · fps
   RotationMode rotation = RotationMode::kOrientationXY;
   ScaleMode scale = ScaleMode::kClassical;
@@ -53,7 +53,7 @@ struct ImportOptions {
   std::size_t max_world_samples = 4096;
 };
 
-struct Issue {
+struct NIFF2_API Issue {
   enum class Severity { kInfo, kWarning, kError } severity = Severity::kWarning;
   std::string code;  // e.g. "unsupported-mesh", "bad-sampler", "renamed-node"
   std::string path;  // glTF JSON path, e.g. "nodes[3]", "animations[0].channels[2]"
@@ -62,7 +62,7 @@ struct Issue {
 NIFF2_API std::string to_text(const Issue& issue);  // "<severity> <code> <path>: <message>"
 
 // One animated glTF channel (node + path) and the NIFF channel made of it.
-struct ChannelReport {
+struct NIFF2_API ChannelReport {
   u32 node = 0;  // glTF node index = Obj index = AnimGroup index
   std::string node_name;
   std::string path;              // "translation", "rotation", "scale"
@@ -100,7 +100,7 @@ struct NIFF2_API ImportReport {
   bool has_errors() const;
 };
 
-struct ImportResult {
+struct NIFF2_API ImportResult {
   std::optional<File> file;  // nullopt when the input could not be read as glTF at all
   ImportReport report;
 };

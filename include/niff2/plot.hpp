@@ -29,13 +29,13 @@ NIFF2_API std::optional<Channel> channel_from_name(std::string_view name);
 // RotateX/Y/Z → angle; OrientationXY → x_axis_x ... y_axis_z.
 NIFF2_API std::vector<std::string> component_names(Channel channel);
 
-struct PlotOptions {
+struct NIFF2_API PlotOptions {
   std::optional<double> from, to;  // frames; default the channel's first and last key
   double width = 960, height = 540;
   std::string title;  // default "AnimGroup <name>: <channel>"
 };
 
-struct Plot {
+struct NIFF2_API Plot {
   std::string svg;    // empty on error
   std::string error;  // why there is no plot: no keys, keys not increasing, bad range
   double from = 0, to = 0;
