@@ -110,6 +110,12 @@ enum LocalFlags : std::uint8_t {
   kHasC = 8,  // classical scale in the scale planes (else 1)
 };
 
+// Hierarchy flags of a batched node (BatchedNode::flags, above the LocalFlags bits).
+enum StateFlags : std::uint8_t {
+  kLinearIsQ = 16,        // L = Q for this node (no classical scale on its path): L not stored
+  kParentLinearIsQ = 32,  // the same for its parent: read Q_p for L_p
+};
+
 // A run of consecutive tracks of one class feeding consecutive slots: track track_begin + i
 // writes its component j to input plane plane + j of slot slot_begin + i (and a RotateAxis track
 // its key-i axis to kPlaneAux + 4..6).
@@ -139,7 +145,7 @@ struct BatchedNode {
   std::uint32_t node = 0;
   std::uint32_t slot = 0;
   std::uint32_t parent_slot = 0;  // the root slot (Layout::root_slot()) for the scene root
-  std::uint8_t flags = 0;         // LocalFlags
+  std::uint8_t flags = 0;         // LocalFlags | StateFlags
   friend bool operator==(const BatchedNode&, const BatchedNode&) = default;
 };
 
@@ -203,6 +209,11 @@ struct Layout {
   std::vector<SpecialNode> special;
   std::vector<ChainLayout> chains;
   std::vector<Level> levels;
+  // Per slot (and the root slot): L equals Q, so only Q is stored (StateFlags). No classical
+  // scale, no ClassicalScaleConstraint on the node's path.
+  std::vector<std::uint8_t> slot_linear_is_q;
+  // Some node reads κ (an active ClassicalScaleConstraint); otherwise κ is not kept at all.
+  bool needs_kappa = false;
 
   std::uint32_t root_slot() const { return padded_slots; }  // identity state, never written
   std::uint32_t total_tracks() const {

@@ -28,7 +28,7 @@ std::size_t Layout::bytes() const {
   return sizeof(Layout) + sections.size() * sizeof(Section) +
          rotations.size() * sizeof(RotationRun) + batched.size() * sizeof(BatchedNode) +
          special.size() * sizeof(SpecialNode) + chains.size() * sizeof(ChainLayout) +
-         levels.size() * sizeof(Level);
+         levels.size() * sizeof(Level) + slot_linear_is_q.size();
 }
 
 namespace {
@@ -721,17 +721,29 @@ struct Compiler {
   }
 
   void build_schedule() {
-    std::vector<BatchedNode> level_batched;
+    layout.slot_linear_is_q.assign(layout.padded_slots + 1, 0);
+    layout.slot_linear_is_q[layout.root_slot()] = 1;
+    for (const SceneNode& n : scene.nodes())
+      if (n.ik == IkMode::kOrdinary &&
+          n.constraints[static_cast<std::size_t>(Constraint::kClassicalScale)].active())
+        layout.needs_kappa = true;
     for (const std::vector<NodeId>& level : scene.levels()) {
       Level lv;
       lv.batched_begin = static_cast<std::uint32_t>(layout.batched.size());
       lv.special_begin = static_cast<std::uint32_t>(layout.special.size());
       for (NodeId v : level) {
         const SceneNode& n = scene.node(v);
+        const bool parent_lq = layout.slot_linear_is_q[parent_slot(n)] != 0;
         if (!is_special(n)) {
-          layout.batched.push_back({v, slot[v], parent_slot(n), spec[v].flags});
+          const bool lq = parent_lq && (spec[v].flags & kHasC) == 0;
+          layout.slot_linear_is_q[slot[v]] = lq ? 1 : 0;
+          layout.batched.push_back(
+              {v, slot[v], parent_slot(n),
+               static_cast<std::uint8_t>(spec[v].flags | (lq ? kLinearIsQ : 0) |
+                                         (parent_lq ? kParentLinearIsQ : 0))});
           continue;
         }
+        layout.slot_linear_is_q[slot[v]] = special_linear_is_q(n, spec[v].flags, parent_lq);
         SpecialNode sp;
         sp.node = v;
         sp.slot = slot[v];
@@ -771,6 +783,33 @@ struct Compiler {
       lv.batched_end = static_cast<std::uint32_t>(layout.batched.size());
       lv.special_end = static_cast<std::uint32_t>(layout.special.size());
       layout.levels.push_back(lv);
+    }
+  }
+
+  // Whether a special node's L equals its Q (playback.cpp, evaluate.cpp): IK frames set L = Q,
+  // a parent frame copies the parent's, and an ordinary node has L = base · diag(c) with base
+  // = Q under a rotation constraint or L_p R otherwise.
+  static bool special_linear_is_q(const SceneNode& n, std::uint8_t flags, bool parent_lq) {
+    switch (n.ik) {
+      case IkMode::kJoint0:
+      case IkMode::kJoint1:
+      case IkMode::kEffector:
+      case IkMode::kRootFrame:
+        return true;
+      case IkMode::kParentFrame:
+        return parent_lq;
+      case IkMode::kOrdinary:
+      default: {
+        auto active = [&](Constraint c) {
+          return n.constraints[static_cast<std::size_t>(c)].active();
+        };
+        if ((flags & kHasC) != 0 || active(Constraint::kClassicalScale)) return false;
+        const bool rotation_constraint = active(Constraint::kOrientation) ||
+                                         active(Constraint::kDirection) ||
+                                         active(Constraint::kUpVector) ||
+                                         active(Constraint::kPreferredAxis) || n.billboard.enabled;
+        return rotation_constraint || parent_lq;
+      }
     }
   }
 

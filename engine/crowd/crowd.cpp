@@ -84,7 +84,7 @@ struct CrowdData {
         return true;
       case EngineOptions::WorldStores::kAuto:
       default:
-        return world_floats * sizeof(float) > (4u << 20);
+        return world_floats * sizeof(float) > (2u << 20);
     }
   }
 

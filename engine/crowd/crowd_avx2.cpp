@@ -13,6 +13,6 @@
 namespace niff2::engine {
 
 extern constinit const CrowdKernelTable kAvx2CrowdKernels =
-    bodies::make_table<CrowdLanes<xsimd::avx2>>(kernels::Isa::kAvx2);
+    bodies::make_table<CrowdLanes<xsimd::avx2>, DoubleLanes<xsimd::avx2>>(kernels::Isa::kAvx2);
 
 }  // namespace niff2::engine

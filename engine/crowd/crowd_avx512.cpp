@@ -19,6 +19,7 @@
 namespace niff2::engine {
 
 extern constinit const CrowdKernelTable kAvx512CrowdKernels =
-    bodies::make_table<CrowdLanes<xsimd::avx512f>>(kernels::Isa::kAvx512);
+    bodies::make_table<CrowdLanes<xsimd::avx512f>, DoubleLanes<xsimd::avx512f>>(
+        kernels::Isa::kAvx512);
 
 }  // namespace niff2::engine

@@ -15,154 +15,185 @@
 #include <cstring>
 
 #include "crowd/crowd_kernels.hpp"
+#include "crowd/special_bodies.hpp"
 
 namespace niff2::engine::bodies {
 
 // ---- track sections ----------------------------------------------------------------------------
 
-// Track by track: a scalar check of the cursor's record (lo <= t < hi), a search only when it
-// is stale, then the record's m components as vectors: value = c0 + u(c1 + u(c2 + u c3)).
+// Track by track, lane by lane: a scalar check of the cursor's record (lo <= t < hi), a search
+// only when it is stale, then the record's m components as vectors, value = c0 + u(c1 + u(c2 +
+// u c3)), into a row per lane; the 16 rows are then transposed into the block's planes.
 template <class L, TrackClass C>
 void section(const SectionArgs& a) {
   constexpr int M = class_components(C);
   constexpr bool kCubic = class_cubic(C);
   constexpr int kStride = class_stride(C);
-  const float t = a.t;
+  constexpr int kOut = C == TrackClass::kAxis ? 7 : M;  // + key i's axis (c0 of 0..2)
+  constexpr int kLinesPerRecord = (kStride * 4 + 63) / 64 + 1;
+  constexpr std::uint32_t kAhead = 4;  // tracks prefetched ahead
+  constexpr std::size_t kRow = kInputPlanes + L::width;
+  // A lane's m values fit one vector of a lane-block-wide ISA (AVX-512: 16 lanes, m <= 9).
+  constexpr bool kInRegisters =
+      L::width == kBlockLanes && M <= static_cast<int>(L::width) && C != TrackClass::kAxis;
+  alignas(64) float rows[kInRegisters ? 1 : kBlockLanes][kRow];
+  typename L::V regs[kInRegisters ? kBlockLanes : 1];
   for (std::uint32_t j = 0; j < a.count; ++j) {
-    std::int32_t off = a.cursor[j];
-    const float* r = a.records + off;
-    if (!(t >= r[kRecordLo] && t < r[kRecordHi])) {  // crossed a key, or jumped
-      off = seek_segment(a.records, kStride, a.first[j], a.last[j], off, t);
-      a.cursor[j] = off;
-      r = a.records + off;
+    if (j + kAhead < a.count) {
+      for (std::uint32_t l = 0; l < a.lanes; ++l) {
+        const char* p =
+            reinterpret_cast<const char*>(a.lane[l].records + a.lane[l].cursor[j + kAhead]);
+        for (int line = 0; line < kLinesPerRecord; ++line) __builtin_prefetch(p + 64 * line);
+      }
     }
-    float u = t - r[kRecordKey];
-    u = u > 0.0f ? u : 0.0f;  // t before the first key: the first key's value
-    float* row = a.rows + static_cast<std::size_t>(j) * kInputPlanes;
-    L::template horner<M, kCubic>(r + kRecordCoef, u, row + a.plane);
-    if constexpr (C == TrackClass::kAxis)  // key i's axis: c0 of the axis components
-      L::template copy<3>(r + kRecordCoef, row + kPlaneAux + 4);
+    for (std::uint32_t l = 0; l < a.lanes; ++l) {
+      const SectionLane& ln = a.lane[l];
+      const float t = ln.t;
+      std::int32_t off = ln.cursor[j];
+      const float* r = ln.records + off;
+      if (!(t >= r[kRecordLo] && t < r[kRecordHi])) {  // crossed a key, or jumped
+        off = seek_segment(ln.records, kStride, ln.first[j], ln.last[j], off, t);
+        ln.cursor[j] = off;
+        r = ln.records + off;
+      }
+      float u = t - r[kRecordKey];
+      u = u > 0.0f ? u : 0.0f;  // t before the first key: the first key's value
+      if constexpr (kInRegisters) {
+        regs[l] = L::template horner_vector<M, kCubic>(r + kRecordCoef, u);
+      } else {
+        L::template horner<M, kCubic>(r + kRecordCoef, u, rows[l]);
+        if constexpr (C == TrackClass::kAxis) L::template copy<3>(r + kRecordCoef, rows[l] + 4);
+      }
+    }
+    float* dst = a.block + static_cast<std::size_t>(a.plane) * a.plane_stride +
+                 static_cast<std::size_t>(j) * kBlockLanes;
+    if constexpr (kInRegisters) {
+      // One vector a lane: transposed in registers (a store-then-reload of the rows would
+      // wait for the masked stores to retire).
+      for (std::uint32_t l = a.lanes; l < kBlockLanes; ++l) regs[l] = regs[0];
+      L::transpose(regs);
+      for (int q = 0; q < kOut; ++q)
+        L::store(dst + static_cast<std::size_t>(q) * a.plane_stride, regs[q]);
+    } else {
+      for (std::uint32_t l = a.lanes; l < kBlockLanes; ++l)
+        for (int q = 0; q < kOut; ++q) rows[l][q] = rows[0][q];
+      L::template transpose_rows<kOut>(rows[0], kRow, dst, a.plane_stride);
+    }
   }
-}
-
-// ---- lanes → block -----------------------------------------------------------------------------
-
-template <class L>
-void transpose(const TransposeArgs& a) {
-  const std::size_t sp = a.padded_slots;
-  for (std::size_t s = 0; s < sp; ++s)
-    L::transpose_tile(a.lanes, s * kInputPlanes, a.block + s * kBlockLanes, sp * kBlockLanes);
 }
 
 // ---- hierarchy (SEMANTICS §3) ------------------------------------------------------------------
 
+// Column by column, so that few vectors are live at once (the AVX-512 version otherwise spills):
+//   p = L_p (σ_p ⊙ t) + p_p,  Q = Q_p R,  L = (L_p R) diag(c),  σ = σ_p ⊙ u,  κ = κ_p ⊙ c,
+//   W = [L diag(σ) | p]. Each product sums its three terms left to right, like reference::Mat3.
 template <class L>
 void hierarchy(const HierarchyArgs& a) {
   using V = typename L::V;
   constexpr std::size_t W = L::width;
   constexpr std::size_t kLanes = kBlockLanes;
-  const std::size_t sp = a.padded_slots;
+  const std::size_t plane = static_cast<std::size_t>(a.padded_slots) * kLanes;
   const V one(1.0f);
+  const V zero(0.0f);
+  // Locals, not loads through `a`: the float stores below could alias them as far as the
+  // compiler knows.
+  const bool keep_kappa = a.kappa, stream = a.stream;
+  float* const state = a.state;
+  const float* const in_planes = a.in;
+  const float* const rot_planes = a.rot;
+  float* world[kBlockLanes];
+  for (std::size_t l = 0; l < kLanes; ++l) world[l] = a.world[l];
   for (std::size_t i = 0; i < a.count; ++i) {
-    const BatchedNode& b = a.nodes[i];
-    const float* parent = a.state + static_cast<std::size_t>(b.parent_slot) * kStateFloats * kLanes;
-    float* own = a.state + static_cast<std::size_t>(b.slot) * kStateFloats * kLanes;
-    auto in = [&](int q, std::size_t lane) {
-      return a.in + (static_cast<std::size_t>(q) * sp + b.slot) * kLanes + lane;
-    };
-    auto rot = [&](int r, std::size_t lane) {
-      return a.rot + (static_cast<std::size_t>(r) * sp + b.slot) * kLanes + lane;
-    };
+    const BatchedNode b = a.nodes[i];
+    const float* parent = state + static_cast<std::size_t>(b.parent_slot) * kStateFloats * kLanes;
+    float* own = state + static_cast<std::size_t>(b.slot) * kStateFloats * kLanes;
+    const float* in = in_planes + static_cast<std::size_t>(b.slot) * kLanes;
+    const float* rot = rot_planes + static_cast<std::size_t>(b.slot) * kLanes;
+    const bool has_t = (b.flags & kHasT) != 0, has_r = (b.flags & kHasR) != 0;
+    const bool has_u = (b.flags & kHasU) != 0, has_c = (b.flags & kHasC) != 0;
+    const bool parent_lq = (b.flags & kParentLinearIsQ) != 0;
+    const bool own_lq = (b.flags & kLinearIsQ) != 0;
+    const int l_parent = parent_lq ? kStateQ : kStateL;  // where L_p is stored
     for (std::size_t lane = 0; lane < kLanes; lane += W) {
-      auto ps = [&](int k) {
+      auto pv = [&](int k) {
         return L::load(parent + static_cast<std::size_t>(k) * kLanes + lane);
       };
-      V p_p[3], q_p[9], l_p[9], s_p[3], k_p[3];
-      for (int k = 0; k < 3; ++k) p_p[k] = ps(kStateP + k);
-      for (int k = 0; k < 9; ++k) q_p[k] = ps(kStateQ + k);
-      for (int k = 0; k < 9; ++k) l_p[k] = ps(kStateL + k);
-      for (int k = 0; k < 3; ++k) s_p[k] = ps(kStateSigma + k);
-      for (int k = 0; k < 3; ++k) k_p[k] = ps(kStateKappa + k);
-
-      // p = W_p · t = L_p (σ_p ⊙ t) + p_p
-      V p[3] = {p_p[0], p_p[1], p_p[2]};
-      if (b.flags & kHasT) {
-        V st[3];
-        for (int k = 0; k < 3; ++k) st[k] = s_p[k] * L::load(in(kPlaneT + k, lane));
-        for (int r = 0; r < 3; ++r)
-          p[r] = ((l_p[r] * st[0] + l_p[3 + r] * st[1]) + l_p[6 + r] * st[2]) + p_p[r];
-      }
-      // Q = Q_p R, base = L_p R
-      V q[9], base[9];
-      if (b.flags & kHasR) {
-        // + 0 turns -0 into +0: the Euler kernel's -sin(0) is -0 on sse2/avx2 but +0 on avx512
-        // (xsimd 8.1 negates as 0 - x there), and a zero's sign would reach the matrices.
-        V rm[9];
-        for (int k = 0; k < 9; ++k) rm[k] = L::load(rot(k, lane)) + V(0.0f);
-        for (int c = 0; c < 3; ++c) {
-          for (int r = 0; r < 3; ++r) {
-            q[c * 3 + r] =
-                (q_p[r] * rm[c * 3] + q_p[3 + r] * rm[c * 3 + 1]) + q_p[6 + r] * rm[c * 3 + 2];
-            base[c * 3 + r] =
-                (l_p[r] * rm[c * 3] + l_p[3 + r] * rm[c * 3 + 1]) + l_p[6 + r] * rm[c * 3 + 2];
-          }
-        }
-      } else {
-        for (int k = 0; k < 9; ++k) {
-          q[k] = q_p[k];
-          base[k] = l_p[k];
-        }
-      }
-      // L = base · diag(c), κ = κ_p ⊙ c
-      V lm[9], kappa[3];
-      if (b.flags & kHasC) {
-        for (int c = 0; c < 3; ++c) {
-          const V cc = L::load(in(kPlaneScale + c, lane));
-          for (int r = 0; r < 3; ++r) lm[c * 3 + r] = base[c * 3 + r] * cc;
-          kappa[c] = k_p[c] * cc;
-        }
-      } else {
-        for (int k = 0; k < 9; ++k) lm[k] = base[k];
-        for (int k = 0; k < 3; ++k) kappa[k] = k_p[k];
-      }
-      // σ = σ_p ⊙ u
-      V sigma[3];
-      for (int k = 0; k < 3; ++k)
-        sigma[k] = (b.flags & kHasU) ? s_p[k] * L::load(in(kPlaneScale + k, lane)) : s_p[k];
-
+      auto iv = [&](int q) { return L::load(in + static_cast<std::size_t>(q) * plane + lane); };
       auto put = [&](int k, const V& v) {
         L::store(own + static_cast<std::size_t>(k) * kLanes + lane, v);
       };
-      for (int k = 0; k < 3; ++k) put(kStateP + k, p[k]);
-      for (int k = 0; k < 9; ++k) put(kStateQ + k, q[k]);
-      for (int k = 0; k < 9; ++k) put(kStateL + k, lm[k]);
-      for (int k = 0; k < 3; ++k) put(kStateSigma + k, sigma[k]);
-      for (int k = 0; k < 3; ++k) put(kStateKappa + k, kappa[k]);
-
-      // W = [L diag(σ) | p], column-major 4x4, written to each lane's matrices.
       V w[16];
-      for (int c = 0; c < 3; ++c) {
-        for (int r = 0; r < 3; ++r) w[c * 4 + r] = lm[c * 3 + r] * sigma[c];
-        w[c * 4 + 3] = V(0.0f);
+      V sigma[3];
+      for (int k = 0; k < 3; ++k) {
+        const V s_p = pv(kStateSigma + k);
+        sigma[k] = has_u ? s_p * iv(kPlaneScale + k) : s_p;
+        put(kStateSigma + k, sigma[k]);
       }
-      for (int r = 0; r < 3; ++r) w[12 + r] = p[r];
+      // p = W_p · t
+      if (has_t) {
+        V st[3];
+        for (int k = 0; k < 3; ++k) st[k] = pv(kStateSigma + k) * iv(kPlaneT + k);
+        for (int r = 0; r < 3; ++r)
+          w[12 + r] = ((pv(l_parent + r) * st[0] + pv(l_parent + 3 + r) * st[1]) +
+                       pv(l_parent + 6 + r) * st[2]) +
+                      pv(kStateP + r);
+      } else {
+        for (int r = 0; r < 3; ++r) w[12 + r] = pv(kStateP + r);
+      }
+      for (int r = 0; r < 3; ++r) put(kStateP + r, w[12 + r]);
+      for (int c = 0; c < 3; ++c) {
+        V q[3], base[3];
+        if (has_r) {
+          // + 0 turns -0 into +0: the Euler kernel's -sin(0) is -0 on sse2/avx2 but +0 on
+          // avx512 (xsimd 8.1 negates as 0 - x there), and a zero's sign would reach W.
+          V rc[3];
+          for (int k = 0; k < 3; ++k)
+            rc[k] = L::load(rot + static_cast<std::size_t>(c * 3 + k) * plane + lane) + zero;
+          for (int r = 0; r < 3; ++r)
+            q[r] = (pv(kStateQ + r) * rc[0] + pv(kStateQ + 3 + r) * rc[1]) +
+                   pv(kStateQ + 6 + r) * rc[2];
+          for (int r = 0; r < 3; ++r)
+            base[r] = parent_lq ? q[r]
+                                : (pv(kStateL + r) * rc[0] + pv(kStateL + 3 + r) * rc[1]) +
+                                      pv(kStateL + 6 + r) * rc[2];
+        } else {
+          for (int r = 0; r < 3; ++r) {
+            q[r] = pv(kStateQ + c * 3 + r);
+            base[r] = pv(l_parent + c * 3 + r);
+          }
+        }
+        for (int r = 0; r < 3; ++r) put(kStateQ + c * 3 + r, q[r]);
+        V lc[3];
+        if (has_c) {
+          const V cc = iv(kPlaneScale + c);
+          for (int r = 0; r < 3; ++r) lc[r] = base[r] * cc;
+          if (keep_kappa) put(kStateKappa + c, pv(kStateKappa + c) * cc);
+        } else {
+          for (int r = 0; r < 3; ++r) lc[r] = base[r];
+          if (keep_kappa) put(kStateKappa + c, pv(kStateKappa + c));
+        }
+        if (!own_lq)
+          for (int r = 0; r < 3; ++r) put(kStateL + c * 3 + r, lc[r]);
+        for (int r = 0; r < 3; ++r) w[c * 4 + r] = lc[r] * sigma[c];
+        w[c * 4 + 3] = zero;
+      }
       w[15] = one;
-      L::write_matrices(w, a.world + lane, static_cast<std::size_t>(b.node) * 16, a.stream);
+      L::write_matrices(w, world + lane, static_cast<std::size_t>(b.node) * 16, stream);
     }
   }
-  if (a.stream) L::store_fence();
+  if (stream) L::store_fence();
 }
 
 // ---- table ------------------------------------------------------------------------------------
 
-template <class L>
+template <class L, class LD>
 constexpr CrowdKernelTable make_table(kernels::Isa isa) {
   return CrowdKernelTable{isa,
                           {&section<L, TrackClass::kScalar>, &section<L, TrackClass::kVec3>,
                            &section<L, TrackClass::kAxis>, &section<L, TrackClass::kVec6>,
                            &section<L, TrackClass::kVec9>, &section<L, TrackClass::kHold9>},
-                          &transpose<L>,
-                          &hierarchy<L>};
+                          &hierarchy<L>,
+                          &special::node<LD>};
 }
 
 }  // namespace niff2::engine::bodies

@@ -1,5 +1,5 @@
-// The crowd layer's own SIMD kernels (docs/fast-engine.md): track sections with segment cursors,
-// the per-lane → block transpose and the batched hierarchy step. One table per ISA, like
+// The crowd layer's own SIMD kernels (docs/fast-engine.md): track sections with segment cursors
+// (every lane, transposed into the block) and the batched hierarchy step. One table per ISA, like
 // kernels::KernelTable, and the same rules: the same IEEE operations in the same order on every
 // ISA, no fused multiply-add, so every table returns bitwise identical results.
 #pragma once
@@ -20,24 +20,23 @@ namespace niff2::engine {
 std::int32_t seek_segment(const float* records, std::int32_t stride, std::int32_t first,
                           std::int32_t last, std::int32_t cur, float t);
 
-// One section (Section in clip_data.hpp) of one instance.
-struct SectionArgs {
-  std::uint32_t count = 0;
-  float t = 0;                          // the section's file time (finite, within ±1e30)
-  const float* records = nullptr;       // the class's record table
+// One section (Section in clip_data.hpp) for every lane of a block: track by track, each lane's
+// values, transposed into the block's input planes block[(q * padded_slots + slot) * 16 + l].
+struct SectionLane {
+  const float* records = nullptr;       // the class's record table of the lane's clip
   const std::int32_t* first = nullptr;  // per track (offset by the section's track_begin),
   const std::int32_t* last = nullptr;   // read only for stale cursors
   std::int32_t* cursor = nullptr;       // per track, updated in place
-  float* rows = nullptr;                // the lane's input row of the section's first slot
-  std::uint8_t plane = 0;               // Section::plane
+  float t = 0;                          // the section's file time (finite, within ±1e30)
 };
 
-// Per-lane input rows (lane l: lanes[l][slot * kInputPlanes + q]) → the block's input planes
-// block[(q * padded_slots + slot) * kBlockLanes + l], every plane of every slot.
-struct TransposeArgs {
-  const float* const* lanes = nullptr;  // kBlockLanes pointers
-  float* block = nullptr;
-  std::uint32_t padded_slots = 0;
+struct SectionArgs {
+  std::uint32_t count = 0;  // tracks (one per slot)
+  std::uint32_t lanes = 0;  // lanes in use (1..kBlockLanes); the rest repeat lane 0
+  const SectionLane* lane = nullptr;
+  float* block = nullptr;        // block input plane 0 at the section's first slot
+  std::size_t plane_stride = 0;  // floats from one input plane to the next
+  std::uint8_t plane = 0;        // Section::plane
 };
 
 // A run of batched hierarchy steps (§3) over every lane of the block.
@@ -50,13 +49,30 @@ struct HierarchyArgs {
   float* state = nullptr;         // [slot][kStateFloats][lane]
   float* const* world = nullptr;  // kBlockLanes pointers: each lane's first world matrix
   bool stream = false;            // non-temporal stores (every world pointer 64-byte aligned)
+  bool kappa = true;              // keep κ (Layout::needs_kappa)
+};
+
+// One special node (SpecialNode) for every lane of a block, in double precision
+// (special_bodies.hpp).
+struct SpecialArgs {
+  const SpecialNode* node = nullptr;
+  const Layout* layout = nullptr;
+  std::uint32_t lanes = 0;  // lanes in use; the kernel may also compute up to a vector's width
+  std::uint32_t padded_slots = 0;
+  const float* in = nullptr;
+  const float* rot = nullptr;
+  float* state = nullptr;
+  float* const* world = nullptr;                     // kBlockLanes pointers
+  const ChainParams* const* chain_params = nullptr;  // kBlockLanes: each lane's clip's chains
+  double* chain_scratch = nullptr;  // chains × special::kChainDoubles × kBlockLanes
+  bool kappa = true;                // keep κ (Layout::needs_kappa)
 };
 
 struct CrowdKernelTable {
   kernels::Isa isa;
   void (*section[kTrackClassCount])(const SectionArgs&);
-  void (*transpose)(const TransposeArgs&);
   void (*hierarchy)(const HierarchyArgs&);
+  void (*special)(const SpecialArgs&);
 };
 
 // The table of one ISA, or nullptr when this CPU cannot run it.

@@ -121,17 +121,19 @@ struct CrowdLanes {
     }
   }
 
-  // dst[i * dst_stride + l] = lanes[l][src + i] for a kBlockLanes × kBlockLanes tile, in
-  // width × width sub-tiles.
-  static void transpose_tile(const float* const* lanes, std::size_t src, float* dst,
-                             std::size_t dst_stride) {
+  // dst[q * plane_stride + l] = rows[l * row_stride + q] for l < kBlockLanes, q < K, in
+  // width × width tiles (rows readable up to q = K − 1 + width).
+  template <int K>
+  static void transpose_rows(const float* rows, std::size_t row_stride, float* dst,
+                             std::size_t plane_stride) {
     constexpr std::size_t L = kBlockLanes;
     for (std::size_t l0 = 0; l0 < L; l0 += width) {
-      for (std::size_t i0 = 0; i0 < L; i0 += width) {
+      for (int q0 = 0; q0 < K; q0 += static_cast<int>(width)) {
         V r[width];
-        for (std::size_t l = 0; l < width; ++l) r[l] = load(lanes[l0 + l] + src + i0);
+        for (std::size_t i = 0; i < width; ++i) r[i] = load(rows + (l0 + i) * row_stride + q0);
         transpose(r);
-        for (std::size_t i = 0; i < width; ++i) store(dst + (i0 + i) * dst_stride + l0, r[i]);
+        for (int q = 0; q < static_cast<int>(width) && q0 + q < K; ++q)
+          store(dst + static_cast<std::size_t>(q0 + q) * plane_stride + l0, r[q]);
       }
     }
   }
@@ -162,6 +164,15 @@ struct CrowdLanes {
     }
   }
 
+  // The same as horner() for M <= width, returned in a vector (lanes M.. unspecified).
+  template <int M, bool Cubic>
+  static V horner_vector(const float* c, float u) {
+    const V uu(u);
+    V v = load(c);
+    if constexpr (Cubic) v = v + uu * (load(c + M) + uu * (load(c + 2 * M) + uu * load(c + 3 * M)));
+    return v;
+  }
+
   template <int N>
   static void copy(const float* src, float* dst) {
     for (int i = 0; i < N; ++i) dst[i] = src[i];
@@ -190,6 +201,49 @@ struct CrowdLanes {
       _mm_stream_ps(p, v);
   }
   static void store_fence() { _mm_sfence(); }
+};
+
+// Doubles for the special nodes (special_bodies.hpp).
+template <class Arch>
+struct DoubleLanes {
+  using D = xsimd::batch<double, Arch>;
+  using M = xsimd::batch_bool<double, Arch>;
+  static constexpr std::size_t width = D::size;
+  static constexpr bool kAvx512 = std::is_same_v<Arch, xsimd::avx512f>;
+  static constexpr bool kAvx2 = std::is_same_v<Arch, xsimd::avx2>;
+
+  static D load(const double* p) { return D::load_unaligned(p); }
+  static void store(double* p, const D& v) { v.store_unaligned(p); }
+  // width floats ↔ width doubles (conversions round like static_cast).
+  static D loadf(const float* p) {
+    if constexpr (kAvx512)
+      return D(_mm512_cvtps_pd(_mm256_loadu_ps(p)));
+    else if constexpr (kAvx2)
+      return D(_mm256_cvtps_pd(_mm_loadu_ps(p)));
+    else
+      return D(
+          _mm_cvtps_pd(_mm_castsi128_ps(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(p)))));
+  }
+  static void storef(float* p, const D& v) {
+    if constexpr (kAvx512)
+      _mm256_storeu_ps(p, _mm512_cvtpd_ps(v));
+    else if constexpr (kAvx2)
+      _mm_storeu_ps(p, _mm256_cvtpd_ps(v));
+    else
+      _mm_storel_pi(reinterpret_cast<__m64*>(p), _mm_cvtpd_ps(v));
+  }
+  static D sqrt(const D& v) { return xsimd::sqrt(v); }
+  static D abs(const D& v) { return xsimd::abs(v); }
+  static D select(const M& m, const D& a, const D& b) { return xsimd::select(m, a, b); }
+  static M mask_or(const M& a, const M& b) { return a | b; }
+  static M mask_andnot(const M& a, const M& b) { return a & ~b; }
+  static M mask_not(const M& a) { return ~a; }
+  // std::max(0.0, v), std::max(1.0, v), std::clamp(v, -1.0, 1.0), exactly.
+  static D max0(const D& v) { return xsimd::select(D(0.0) < v, v, D(0.0)); }
+  static D max(const D& lo, const D& v) { return xsimd::select(lo < v, v, lo); }
+  static D clamp1(const D& v) {
+    return xsimd::select(v < D(-1.0), D(-1.0), xsimd::select(D(1.0) < v, D(1.0), v));
+  }
 };
 
 }  // namespace niff2::engine

@@ -12,24 +12,17 @@ namespace {
 
 struct ScalarLanes {
   using V = float;
-  using I = std::int32_t;
   static constexpr std::size_t width = 1;
 
   static float load(const float* p) { return *p; }
   static void store(float* p, float v) { *p = v; }
-  static std::int32_t loadi(const std::int32_t* p) { return *p; }
-  static float gather(const float* base, std::int32_t index) { return base[index]; }
-  static bool fmask(bool m) { return m; }
-  static bool mask_or(bool a, bool b) { return a || b; }
-  static bool mask_and(bool a, bool b) { return a && b; }
-  static std::uint32_t bits(bool m) { return m ? 1u : 0u; }
-  static float select(bool m, float a, float b) { return m ? a : b; }
 
-  static void transpose_tile(const float* const* lanes, std::size_t src, float* dst,
-                             std::size_t dst_stride) {
-    constexpr std::size_t L = kBlockLanes;
-    for (std::size_t i = 0; i < L; ++i)
-      for (std::size_t l = 0; l < L; ++l) dst[i * dst_stride + l] = lanes[l][src + i];
+  template <int K>
+  static void transpose_rows(const float* rows, std::size_t row_stride, float* dst,
+                             std::size_t plane_stride) {
+    for (std::size_t l = 0; l < kBlockLanes; ++l)
+      for (int q = 0; q < K; ++q)
+        dst[static_cast<std::size_t>(q) * plane_stride + l] = rows[l * row_stride + q];
   }
   template <int M, bool Cubic>
   static void horner(const float* c, float u, float* dst) {
@@ -39,6 +32,14 @@ struct ScalarLanes {
       dst[i] = v;
     }
   }
+  template <int M, bool Cubic>
+  static float horner_vector(const float* c, float u) {  // unused: width 1 < kBlockLanes
+    float v = c[0];
+    if constexpr (Cubic) v = v + u * (c[M] + u * (c[2 * M] + u * c[3 * M]));
+    return v;
+  }
+  static void transpose(float*) {}
+
   template <int N>
   static void copy(const float* src, float* dst) {
     for (int i = 0; i < N; ++i) dst[i] = src[i];
@@ -50,9 +51,28 @@ struct ScalarLanes {
   }
 };
 
+struct ScalarDoubles {
+  using D = double;
+  using M = bool;
+  static constexpr std::size_t width = 1;
+  static double load(const double* p) { return *p; }
+  static void store(double* p, double v) { *p = v; }
+  static double loadf(const float* p) { return static_cast<double>(*p); }
+  static void storef(float* p, double v) { *p = static_cast<float>(v); }
+  static double sqrt(double v) { return __builtin_sqrt(v); }
+  static double abs(double v) { return __builtin_fabs(v); }
+  static double select(bool m, double a, double b) { return m ? a : b; }
+  static bool mask_or(bool a, bool b) { return a || b; }
+  static bool mask_andnot(bool a, bool b) { return a && !b; }
+  static bool mask_not(bool a) { return !a; }
+  static double max0(double v) { return 0.0 < v ? v : 0.0; }
+  static double max(double lo, double v) { return lo < v ? v : lo; }
+  static double clamp1(double v) { return v < -1.0 ? -1.0 : (1.0 < v ? 1.0 : v); }
+};
+
 }  // namespace
 
 extern constinit const CrowdKernelTable kScalarCrowdKernels =
-    bodies::make_table<ScalarLanes>(kernels::Isa::kScalar);
+    bodies::make_table<ScalarLanes, ScalarDoubles>(kernels::Isa::kScalar);
 
 }  // namespace niff2::engine

@@ -13,6 +13,6 @@
 namespace niff2::engine {
 
 extern constinit const CrowdKernelTable kSse2CrowdKernels =
-    bodies::make_table<CrowdLanes<xsimd::sse2>>(kernels::Isa::kSse2);
+    bodies::make_table<CrowdLanes<xsimd::sse2>, DoubleLanes<xsimd::sse2>>(kernels::Isa::kSse2);
 
 }  // namespace niff2::engine

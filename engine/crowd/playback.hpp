@@ -9,17 +9,10 @@
 
 #include "compile/clip_data.hpp"
 #include "crowd/crowd_kernels.hpp"
+#include "crowd/special_bodies.hpp"
 #include "kernels/kernels.hpp"
-#include "reference/rules.hpp"
 
 namespace niff2::engine {
-
-// An IK chain solved for one lane (evaluate.cpp's ChainSolution).
-struct LaneChain {
-  reference::IkSolution ik;
-  reference::Vec3 s0{1, 1, 1}, s1{1, 1, 1};
-  reference::Vec3 root_sigma{1, 1, 1}, root_kappa{1, 1, 1};
-};
 
 // What a block needs besides the layout, per lane.
 struct LaneJob {
@@ -40,7 +33,7 @@ struct ScratchData {
   FloatBuffer rot;                    // kRotationPlanes × padded_slots × kBlockLanes
   FloatBuffer state;                  // (padded_slots + 1) × kStateFloats × kBlockLanes
   FloatBuffer dummy_world;            // where padding lanes write
-  std::vector<LaneChain> chains_buf;  // chains × kBlockLanes
+  std::vector<double> chain_scratch;  // chains × special::kChainDoubles × kBlockLanes
   std::vector<double> file_times;     // kBlockLanes × files (Crowd's per-lane times)
 
   // Grows the buffers for a layout (allocates only when they are too small).

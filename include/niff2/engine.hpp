@@ -99,7 +99,7 @@ struct NIFF2_API EngineOptions {
   // caches: a big crowd's matrices then do not evict the clip data the next instances need, and
   // the memory bus carries each matrix once instead of twice (no read for ownership). They
   // need a 64-byte aligned world span (otherwise ordinary stores are used). kAuto streams
-  // when the crowd's matrices exceed 4 MiB.
+  // when the crowd's matrices exceed 2 MiB (twice a core's L2 on the reference machine).
   enum class WorldStores : std::uint8_t { kAuto, kCached, kStreaming };
   WorldStores world_stores = WorldStores::kAuto;
 };
