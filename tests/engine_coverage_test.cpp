@@ -7,11 +7,13 @@
 // cannot pass by accident.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <functional>
 #include <string>
 #include <vector>
 
+#include "compile/clip_data.hpp"
 #include "engine_test_util.hpp"
 #include "model_builder.hpp"
 
@@ -207,6 +209,46 @@ std::vector<Case> cases() {
     k.orientation_xy({0, 0, 1}, {0, 1, 0}).rotate_x(1.0f).translation(1, 0, 0);
     b.obj().parent(q).anim(k);
   });
+  // Channels on the same frames share one track (T + Euler, T + Euler + unique or classical
+  // scale, Euler alone); one frame apart they do not.
+  for (int variant = 0; variant < 5; ++variant) {
+    add("merged_tracks_" + std::to_string(variant), [variant](ModelBuilder& b) {
+      u32 parent = kNone;
+      for (int i = 0; i < 3; ++i) {
+        auto g = b.group();
+        const u32 shift = variant == 4 ? 1u : 0u;  // translation keys one frame later: no merge
+        g.translation_key(0 + shift, {0.3f, 0.1f * static_cast<float>(i), 0}, interp::kHermite,
+                          {0.01f, 0, 0.02f});
+        g.translation_key(9 + shift, {0.6f, 0.2f, -0.1f}, interp::kLinear);
+        g.translation_key(21 + shift, {0.2f, 0.5f, 0.3f}, interp::kConst);
+        ChannelBlock& cb = *g.raw().channels;
+        cb.rotate_x = {key<1>(0, {0.2f}, interp::kHermite, {0.03f}),
+                       key<1>(9, {1.1f}, interp::kLinear), key<1>(21, {-0.4f}, interp::kLinear)};
+        cb.rotate_z = {key<1>(0, {-0.5f}, interp::kLinear),
+                       key<1>(9, {0.7f}, interp::kHermite, {0.1f}),
+                       key<1>(21, {0.9f}, interp::kConst)};
+        cb.use_animation_channel |= channel_bit(Channel::kRotateX) | channel_bit(Channel::kRotateZ);
+        if (variant == 1 || variant == 4)
+          cb.unique_scale = {key<3>(0, {1, 2, 1}, interp::kLinear),
+                             key<3>(9, {2, 1, 1}, interp::kHermite, {0.1f, 0, 0}),
+                             key<3>(21, {1, 1, 3}, interp::kLinear)};
+        if (variant == 2)
+          cb.classical_scale = {key<3>(0, {1, 2, 1}, interp::kLinear),
+                                key<3>(9, {2, 1, 0.5f}, interp::kLinear),
+                                key<3>(21, {1, 1, 3}, interp::kLinear)};
+        if (variant == 3) cb.translation.clear();  // Euler alone (merged X and Z)
+        if (!cb.unique_scale.empty())
+          cb.use_animation_channel |= channel_bit(Channel::kUniqueScale);
+        if (!cb.classical_scale.empty())
+          cb.use_animation_channel |= channel_bit(Channel::kClassicalScale);
+        if (cb.translation.empty()) cb.use_animation_channel &= ~channel_bit(Channel::kTranslation);
+        g.rot_order(rot_order::kZXY);
+        auto o = b.obj().anim(g);
+        if (parent != kNone) o.parent(parent);
+        parent = o;
+      }
+    });
+  }
   add("no_group_nodes", [](ModelBuilder& b) {
     auto g = b.group();
     moving(g);
@@ -443,6 +485,28 @@ std::vector<Case> cases() {
     j.hang(o);
   });
   return out;
+}
+
+// White-box: the merge decisions behind the merged_tracks cases (clip_data.hpp track classes).
+TEST(EngineCompile, ChannelsOnTheSameFramesShareOneTrack) {
+  const std::array<std::array<std::uint32_t, engine::kTrackClassCount>, 5> expected = {{
+      // scalar, vec3, axis, vec6, vec9, hold9 tracks for the three Objs
+      {0, 0, 0, 3, 0, 0},  // T + Euler
+      {0, 0, 0, 0, 3, 0},  // T + Euler + UniqueScale
+      {0, 0, 0, 0, 3, 0},  // T + Euler + ClassicalScale
+      {0, 3, 0, 0, 0, 0},  // Euler (X, Z) alone
+      {0, 9, 0, 0, 0, 0},  // translation a frame later: T, Euler, U each their own
+  }};
+  const std::vector<Case> all = cases();
+  for (int v = 0; v < 5; ++v) {
+    const auto it = std::find_if(all.begin(), all.end(), [&](const Case& c) {
+      return c.name == "merged_tracks_" + std::to_string(v);
+    });
+    ASSERT_NE(it, all.end());
+    const File file = it->make();
+    const auto clip = compile(Scene(file, "m.niff"));
+    EXPECT_EQ(clip->data().layout->track_count, expected[static_cast<std::size_t>(v)]) << v;
+  }
 }
 
 class EngineCoverage : public ::testing::TestWithParam<std::string> {};
