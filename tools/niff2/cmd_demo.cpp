@@ -63,8 +63,9 @@ std::optional<fs::path> find_bundled() {
   if (!ec) {
     const fs::path dir = exe.parent_path();
     candidates.push_back(dir / "biped.niff");
-    candidates.push_back(dir / "../share/niff2/biped.niff");  // an installed tool
-    candidates.push_back(dir / "../../../data/biped.niff");   // build/<tree>/tools/niff2/niff2
+    candidates.push_back(dir / "../share/niff2/biped.niff");    // an installed tool
+    candidates.push_back(dir / "../../../data/biped.niff");     // build/tools/niff2/niff2
+    candidates.push_back(dir / "../../../../data/biped.niff");  // build/<tree>/tools/niff2/niff2
     candidates.push_back(dir / "../../data/biped.niff");
   }
 #ifdef NIFF2_BIPED_NIFF
