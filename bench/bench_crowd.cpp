@@ -11,9 +11,11 @@
 //   crowd_rig_reference             the same work through reference::evaluate
 //   oyaji/<isa>, oyaji_reference    1,000 instances of OyajiGirl.niff ($NIFF2_SHARED_DIR/samples)
 //
-// Counters: ns_per_node    wall-clock nanoseconds per node per step (all threads together)
-//           bytes_per_node resident bytes per node: the compiled clips (each distinct clip once)
-//                          plus the crowd's playback state, over instances × nodes
+// Counters: ns_per_node     wall-clock nanoseconds per node per step (all threads together)
+//           cpu_ns_per_node CPU time of the whole process per node per step (all threads summed:
+//                           the work, which on a loaded machine is steadier than wall time)
+//           bytes_per_node  resident bytes per node: the compiled clips (each distinct clip once)
+//                           plus the crowd's playback state, over instances × nodes
 // Threads are the Crowd's TBB arena size (EngineOptions::max_threads).
 #include <benchmark/benchmark.h>
 
@@ -21,6 +23,7 @@
 #include <chrono>
 #include <cstddef>
 #include <cstdlib>
+#include <ctime>
 #include <filesystem>
 #include <initializer_list>
 #include <memory>
@@ -88,9 +91,17 @@ class WorldBuffer {
   std::unique_ptr<float, Free> p_;
 };
 
-void set_counters(benchmark::State& state, double ns, std::size_t nodes, double resident) {
+double process_cpu_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e9 + static_cast<double>(ts.tv_nsec);
+}
+
+void set_counters(benchmark::State& state, double ns, double cpu_ns, std::size_t nodes,
+                  double resident) {
   const double steps = static_cast<double>(state.iterations());
   state.counters["ns_per_node"] = ns / (steps * static_cast<double>(nodes));
+  state.counters["cpu_ns_per_node"] = cpu_ns / (steps * static_cast<double>(nodes));
   state.counters["bytes_per_node"] = resident / static_cast<double>(nodes);
 }
 
@@ -114,10 +125,11 @@ void bm_crowd(benchmark::State& state, const ClipSet* set, std::size_t instances
     for (double& j : jumps) j = frame(rng);
   }
   crowd.advance(0, world.span());  // warm: per-thread scratch, cursors
-  double ns = 0;
+  double ns = 0, cpu = 0;
   std::size_t step = 0;
   for (auto _ : state) {
     const auto t0 = Clock::now();
+    const double c0 = process_cpu_ns();
     if (jump) {
       const double* j = jumps.data() + (step % 64) * instances;
       for (std::size_t i = 0; i < instances; ++i) crowd.seek(i, j[i]);
@@ -127,10 +139,12 @@ void bm_crowd(benchmark::State& state, const ClipSet* set, std::size_t instances
     }
     benchmark::DoNotOptimize(world.data());
     benchmark::ClobberMemory();
+    cpu += process_cpu_ns() - c0;
     ns += std::chrono::duration<double, std::nano>(Clock::now() - t0).count();
     ++step;
   }
-  set_counters(state, ns, nodes, static_cast<double>(set->compiled_bytes + crowd.state_bytes()));
+  set_counters(state, ns, cpu, nodes,
+               static_cast<double>(set->compiled_bytes + crowd.state_bytes()));
 }
 
 // ---- rigs with constraints and IK: fast vs reference --------------------------------------------
@@ -187,16 +201,18 @@ void bm_rig_fast(benchmark::State& state, const RigScene* rig, std::string isa) 
     crowd.add({rig->clip, rig_phase(i, rig->end), 1.0, LoopMode::kLoop});
   WorldBuffer world(crowd.world_floats());
   crowd.advance(0, world.span());
-  double ns = 0;
+  double ns = 0, cpu = 0;
   for (auto _ : state) {
     const auto t0 = Clock::now();
+    const double c0 = process_cpu_ns();
     crowd.advance(0.5, world.span());
     benchmark::DoNotOptimize(world.data());
     benchmark::ClobberMemory();
+    cpu += process_cpu_ns() - c0;
     ns += std::chrono::duration<double, std::nano>(Clock::now() - t0).count();
   }
   const std::size_t nodes = kRigInstances * rig->clip->node_count();
-  set_counters(state, ns, nodes,
+  set_counters(state, ns, cpu, nodes,
                static_cast<double>(rig->clip->stats().compiled_bytes() + crowd.state_bytes()));
 }
 
@@ -208,18 +224,20 @@ void bm_rig_reference(benchmark::State& state, const RigScene* rig) {
   }
   std::vector<double> time(kRigInstances);
   for (std::size_t i = 0; i < kRigInstances; ++i) time[i] = rig_phase(i, rig->end);
-  double ns = 0;
+  double ns = 0, cpu = 0;
   for (auto _ : state) {
     const auto t0 = Clock::now();
+    const double c0 = process_cpu_ns();
     for (std::size_t i = 0; i < kRigInstances; ++i) {
       time[i] += 0.5;
       auto pose = reference::evaluate(*rig->scene, reference::looped_frames(*rig->scene, time[i]));
       benchmark::DoNotOptimize(pose.data());
     }
+    cpu += process_cpu_ns() - c0;
     ns += std::chrono::duration<double, std::nano>(Clock::now() - t0).count();
   }
   const std::size_t nodes = kRigInstances * rig->scene->nodes().size();
-  set_counters(state, ns, nodes, static_cast<double>(rig->clip->stats().key_record_bytes));
+  set_counters(state, ns, cpu, nodes, static_cast<double>(rig->clip->stats().key_record_bytes));
 }
 
 // Appends rather than prepends: g++ 12 at -O3 reports a false -Werror=restrict inside

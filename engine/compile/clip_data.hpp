@@ -243,6 +243,9 @@ struct TrackTable {
   FloatBuffer records;              // AoS, class_stride floats a record, then the padding
   std::vector<std::int32_t> first;  // per track: offset of its first record
   std::vector<std::int32_t> last;   // per track: offset of its last record
+  // Per record: its lo, contiguous per track, for the binary search of a jump (2 cache lines for
+  // 32 keys where the records themselves would be 5 to 32).
+  std::vector<float> start;
 };
 
 struct ClipData {

@@ -686,6 +686,11 @@ struct Compiler {
       }
       t.first = std::move(first[ci]);
       t.last = std::move(last[ci]);
+      const std::size_t stride =
+          static_cast<std::size_t>(class_stride(static_cast<TrackClass>(ci)));
+      t.start.resize(records[ci].size() / stride);
+      for (std::size_t r = 0; r < t.start.size(); ++r)
+        t.start[r] = records[ci][r * stride + kRecordLo];
     }
   }
 
@@ -866,7 +871,7 @@ struct Compiler {
       st.tracks += t.first.size();
       st.segments +=
           records[ci].size() / static_cast<std::size_t>(class_stride(static_cast<TrackClass>(ci)));
-      st.segment_bytes += t.records.size() * sizeof(float);
+      st.segment_bytes += (t.records.size() + t.start.size()) * sizeof(float);
       st.track_bytes += (t.first.size() + t.last.size()) * sizeof(std::int32_t);
     }
     st.layout_bytes = layout.bytes() + data->chains.size() * sizeof(ChainParams) +

@@ -52,7 +52,7 @@ void section(const SectionArgs& a) {
       std::int32_t off = ln.cursor[j];
       const float* r = ln.records + off;
       if (!(t >= r[kRecordLo] && t < r[kRecordHi])) {  // crossed a key, or jumped
-        off = seek_segment(ln.records, kStride, ln.first[j], ln.last[j], off, t);
+        off = seek_segment(ln.records, ln.start, kStride, ln.first[j], ln.last[j], off, t);
         ln.cursor[j] = off;
         r = ln.records + off;
       }

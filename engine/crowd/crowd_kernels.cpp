@@ -5,26 +5,27 @@ namespace niff2::engine {
 
 namespace {
 
-// The record in [lo, hi] (offsets, stepping by stride) valid at t: the last whose lo <= t. The
-// first record of a track has lo = -kBigTime, so there always is one for a finite t.
-std::int32_t last_not_after(const float* records, std::int32_t stride, std::int32_t lo,
+// The record offset in [lo, hi] (stepping by stride) valid at t: the last whose lo <= t, found
+// in the per-record `start` array (record index = offset / stride). The first record of a track
+// starts at -kBigTime, so there always is one for a finite t.
+std::int32_t last_not_after(const float* start, std::int32_t stride, std::int32_t lo,
                             std::int32_t hi, float t) {
-  std::int32_t a = 0;                   // record indices relative to lo
-  std::int32_t b = (hi - lo) / stride;  // invariant: the answer is in [a, b]
+  std::int32_t a = lo / stride;  // record indices; invariant: the answer is in [a, b]
+  std::int32_t b = hi / stride;
   while (a < b) {
     const std::int32_t mid = a + (b - a + 1) / 2;
-    if (records[lo + mid * stride + kRecordLo] <= t)
+    if (start[mid] <= t)
       a = mid;
     else
       b = mid - 1;
   }
-  return lo + a * stride;
+  return a * stride;
 }
 
 }  // namespace
 
-std::int32_t seek_segment(const float* records, std::int32_t stride, std::int32_t first,
-                          std::int32_t last, std::int32_t cur, float t) {
+std::int32_t seek_segment(const float* records, const float* start, std::int32_t stride,
+                          std::int32_t first, std::int32_t last, std::int32_t cur, float t) {
   if (cur < first || cur > last) cur = first;  // a cursor from another clip: start over
   const float* r = records + cur;
   if (t >= r[kRecordLo] && t < r[kRecordHi]) return cur;
@@ -33,10 +34,10 @@ std::int32_t seek_segment(const float* records, std::int32_t stride, std::int32_
     // search over the rest.
     const std::int32_t next = cur + stride;
     if (t < records[next + kRecordHi]) return next;
-    return last_not_after(records, stride, next + stride, last, t);
+    return last_not_after(start, stride, next + stride, last, t);
   }
   // Backward: binary search over the records before the cursor.
-  return last_not_after(records, stride, first, cur - stride, t);
+  return last_not_after(start, stride, first, cur - stride, t);
 }
 
 const CrowdKernelTable* crowd_kernels_for(kernels::Isa isa) {

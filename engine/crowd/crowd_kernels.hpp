@@ -17,13 +17,14 @@ namespace niff2::engine {
 // the next record is tried before a binary search, so forward playback costs O(1) amortised and a
 // jump O(log keys). Baseline code, called by every ISA's section kernel for the lanes whose cursor
 // is stale.
-std::int32_t seek_segment(const float* records, std::int32_t stride, std::int32_t first,
-                          std::int32_t last, std::int32_t cur, float t);
+std::int32_t seek_segment(const float* records, const float* start, std::int32_t stride,
+                          std::int32_t first, std::int32_t last, std::int32_t cur, float t);
 
 // One section (Section in clip_data.hpp) for every lane of a block: track by track, each lane's
 // values, transposed into the block's input planes block[(q * padded_slots + slot) * 16 + l].
 struct SectionLane {
   const float* records = nullptr;       // the class's record table of the lane's clip
+  const float* start = nullptr;         // TrackTable::start of that table
   const std::int32_t* first = nullptr;  // per track (offset by the section's track_begin),
   const std::int32_t* last = nullptr;   // read only for stale cursors
   std::int32_t* cursor = nullptr;       // per track, updated in place

@@ -140,6 +140,7 @@ class Block {
         const LaneJob& job = lanes_[l];
         const TrackTable& table = job.clip->tracks[ci];
         lane[l].records = table.records.data();
+        lane[l].start = table.start.data();
         lane[l].first = table.first.data() + sec.track_begin;
         lane[l].last = table.last.data() + sec.track_begin;
         lane[l].cursor = job.cursors + base[ci] + sec.track_begin;
