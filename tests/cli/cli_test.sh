@@ -39,6 +39,16 @@ expect_out "dump has channels" '"use_animation_channel"'
 check "sample generated" 0 "$niff2" sample "$tmp/demo.niff" --frame 0 --frame 12.5 --engine reference
 expect_out "sample JSON form" '^\{"files":\["[^"]*demo.niff"\],"frames":\[\{"frame":0\.0,"nodes":\[\{"file":0,"list":"obj","index":0,"name":"obj0","world":\['
 
+# The bundled character and the main job (a short crowd demo and its picture).
+root=$(cd "$(dirname "$0")/../.." && pwd)
+check "make-biped" 0 "$niff2" make-biped "$tmp/biped.niff"
+check "make-biped reproduces data/biped.niff" 0 cmp "$tmp/biped.niff" "$root/data/biped.niff"
+check "validate biped" 0 "$niff2" validate --strict "$root/data/biped.niff"
+check "demo" 0 "$niff2" demo "$root/data/biped.niff" --instances 64 --seconds 0.5 --out "$tmp/crowd.png"
+expect_out "demo prints its figures" 'ns per node per step'
+check "demo wrote a picture" 0 test -s "$tmp/crowd.png"
+check "demo refuses zero steps" 2 "$niff2" demo --seconds 0 --no-image
+
 # Unreadable and invalid inputs, usage errors.
 check "missing file" 2 "$niff2" info "$tmp/nope.niff"
 head -c 200 "$tmp/demo.niff" >"$tmp/truncated.niff"
