@@ -167,6 +167,43 @@ TEST(ImportGltfReport, NotGltfIsAParseError) {
   EXPECT_FALSE(gltf::import_bytes(truncated_glb, "", {}).file);
 }
 
+TEST(ImportGltfReport, DamagedInputIsReportedNeverACrash) {
+  GltfDoc d;
+  const int root = d.node("Root", {0, 1, 0});
+  const int arm = d.node("Arm", {1, 0, 0}, {0, 0, 0, 1}, {1, 1, 1}, root);
+  d.animate(root, "translation", {"LINEAR", {0, 0.5f, 1}, {0, 0, 0, 1, 0, 0, 1, 1, 0}, 3});
+  d.animate(arm, "rotation",
+            {"CUBICSPLINE",
+             {0, 1},
+             {0, 0, 0, 0, 0, 0,          0, 1,          0, 0, 0, 0,  //
+              0, 0, 0, 0, 0, 0.7071068f, 0, 0.7071068f, 0, 0, 0, 0},
+             4});
+  for (const auto& original : {d.glb(), d.bytes()}) {
+    std::uint64_t state = 12345;
+    auto next = [&state] {
+      state = state * 6364136223846793005ull + 1442695040888963407ull;
+      return static_cast<std::size_t>(state >> 33);
+    };
+    for (int round = 0; round < 300; ++round) {
+      std::vector<std::uint8_t> bytes = original;
+      if (round % 3 == 0) {
+        bytes.resize(next() % bytes.size());  // truncated
+      } else {
+        for (int k = 0; k < 1 + round % 7; ++k)
+          bytes[next() % bytes.size()] ^= static_cast<std::uint8_t>(1 + next() % 255);
+      }
+      const auto r = gltf::import_bytes(bytes, "", {});
+      // Either a file (then a valid one) or an error saying why not.
+      if (r.file) {
+        for (const Diagnostic& dg : validate_file(*r.file))
+          EXPECT_NE(dg.severity, Diagnostic::Severity::kError) << dg.code << " round " << round;
+      } else {
+        EXPECT_TRUE(r.report.has_errors()) << "round " << round;
+      }
+    }
+  }
+}
+
 TEST(ImportGltfReport, ANodeWithTwoParentsIsRejected) {
   GltfDoc d;
   const int a = d.node("A");

@@ -41,7 +41,7 @@ using Severity = Issue::Severity;
 
 // The importer handles channels up to this frame (keys are u32; error scans and the Euler track
 // are linear in the length).
-constexpr double kMaxFrame = 1e7;
+constexpr double kMaxFrame = 1e6;  // 9.25 hours at 30 fps
 
 // ---- an empty NIFF 2.0 file ----------------------------------------------------------------
 
@@ -125,6 +125,16 @@ const char* path_name(Path p) {
       return "scale";
   }
   return "?";
+}
+
+// A frame number: integers in full ("3000000", not "3e+06"), others to 3 decimals.
+std::string frame_text(double v) {
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%.3f", v);
+  std::string s = buf;
+  while (s.size() > 1 && s.back() == '0') s.pop_back();
+  if (!s.empty() && s.back() == '.') s.pop_back();
+  return s == "-0" ? "0" : s;
 }
 
 std::string fmt(double v) {
@@ -285,8 +295,8 @@ ImportResult import_bytes(std::span<const std::uint8_t> bytes,
       report.issues.push_back({Severity::kError, "frame-range",
                                "animations[" + std::to_string(*src.animation) + "].channels[" +
                                    std::to_string(ch.gltf_channel) + "]",
-                               "the channel ends at frame " + fmt(last) +
-                                   "; the importer handles up to frame " + fmt(kMaxFrame) +
+                               "the channel ends at frame " + frame_text(last) +
+                                   "; the importer handles up to frame " + frame_text(kMaxFrame) +
                                    " (lower --fps); it keeps its rest value"});
       continue;
     }
@@ -445,7 +455,8 @@ std::string to_text(const ImportReport& r) {
   if (r.animation)
     s << ", animation " << *r.animation
       << (r.animation_name.empty() ? "" : " \"" + r.animation_name + "\"");
-  s << ", " << r.fps << " fps, frames " << r.first_frame << ".." << r.last_frame << '\n';
+  s << ", " << r.fps << " fps, frames " << frame_text(r.first_frame) << ".."
+    << frame_text(r.last_frame) << '\n';
   for (const ChannelReport& c : r.channels) {
     const char* unit = c.angular ? " rad" : "";
     s << "channel nodes[" << c.node << "]"
@@ -453,7 +464,7 @@ std::string to_text(const ImportReport& r) {
       << c.interpolation << ' ' << c.source_keys << " keys -> " << c.channel << ' ' << c.keys
       << " keys";
     if (c.refined_keys) s << " (" << c.refined_keys << " added by refinement)";
-    s << "; max error " << fmt(c.max_error) << unit << " at frame " << fmt(c.max_error_frame)
+    s << "; max error " << fmt(c.max_error) << unit << " at frame " << frame_text(c.max_error_frame)
       << ", " << fmt(c.max_error_at_frames) << unit << " at integer frames\n";
     if (c.rounded_keys)
       s << "  " << c.rounded_keys << " key time(s) off integer frames (max shift "
@@ -468,7 +479,8 @@ std::string to_text(const ImportReport& r) {
   }
   if (r.world_samples)
     s << "world max error " << fmt(r.max_world_error) << " (nodes[" << r.world_error_node
-      << "], frame " << fmt(r.world_error_frame) << ") over " << r.world_samples << " frames\n";
+      << "], frame " << frame_text(r.world_error_frame) << ") over " << r.world_samples
+      << " frames\n";
   for (const Issue& i : r.issues) s << to_text(i) << '\n';
   return s.str();
 }
