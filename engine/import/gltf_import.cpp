@@ -213,7 +213,11 @@ void world_check(const File& file, const SourceModel& src, const std::vector<Nod
   const double lo = report.first_frame, hi = report.last_frame;
   const double per_frame = 4;
   const auto wanted = static_cast<std::size_t>(std::ceil((hi - lo) * per_frame)) + 1;
-  const std::size_t n = std::max<std::size_t>(1, std::min(wanted, options.max_world_samples));
+  // At most max_world_samples frames, and about 4 million node evaluations in all.
+  const std::size_t budget =
+      std::max<std::size_t>(16, 4'000'000 / std::max<std::size_t>(1, src.nodes.size()));
+  const std::size_t cap = std::min(options.max_world_samples, budget);
+  const std::size_t n = std::max<std::size_t>(1, std::min(wanted, cap));
   std::vector<double> frames;  // an even grid, plus every glTF key time
   for (std::size_t s = 0; s < n; ++s)
     frames.push_back(n == 1 ? lo
@@ -222,7 +226,7 @@ void world_check(const File& file, const SourceModel& src, const std::vector<Nod
     for (const FrameCurve* c : nc.path)
       if (c)
         for (double t : c->times())
-          if (frames.size() < 2 * options.max_world_samples) frames.push_back(t);
+          if (frames.size() < 2 * cap) frames.push_back(t);
   for (const double t : frames) {
     const auto pose = reference::evaluate(scene, t);
     const auto world = gltf_world(src, curves, order, t);

@@ -59,6 +59,7 @@ std::vector<std::string> lines(const std::string& text) {
 // ---- accessors ---------------------------------------------------------------------------
 
 constexpr std::size_t kMaxAccessorCount = std::size_t{1} << 24;
+constexpr std::size_t kMaxZeroAccessorCount = std::size_t{1} << 16;
 
 std::size_t component_size(int type) {
   switch (type) {
@@ -160,7 +161,10 @@ std::optional<std::vector<double>> read_accessor(const tinygltf::Model& m, int i
     err = name + " holds integers that are not normalized";
     return std::nullopt;
   }
-  if (a.count == 0 || a.count > kMaxAccessorCount) {
+  // Without a bufferView the elements are zeros (sparse values aside): never plausible for an
+  // animation in bulk, so such an accessor may not make a big allocation out of a small file.
+  if (a.count == 0 || a.count > kMaxAccessorCount ||
+      (a.bufferView < 0 && a.count > kMaxZeroAccessorCount)) {
     err = name + " has count " + std::to_string(a.count);
     return std::nullopt;
   }

@@ -49,7 +49,8 @@ struct NIFF2_API ImportOptions {
   double tolerance = 1e-4;
   // Error measurement: samples per frame (plus every glTF key time and every integer frame).
   int samples_per_frame = 8;
-  // World check: at most this many frames are evaluated (evenly spread over the clip).
+  // World check: at most this many frames (evenly spread over the clip, plus the glTF key times
+  // up to as many again), and fewer for big hierarchies (about 4 million node evaluations).
   std::size_t max_world_samples = 4096;
 };
 
