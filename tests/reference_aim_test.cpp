@@ -5,30 +5,14 @@
 #include <cmath>
 
 #include "reference/rules.hpp"
+#include "reference_test_util.hpp"
 
 namespace niff2::reference {
 namespace {
 
-constexpr double kTol = 1e-12;
-
-::testing::AssertionResult Near(const Vec3& got, const Vec3& want, double tol = kTol) {
-  for (std::size_t i = 0; i < 3; ++i)
-    if (!(std::abs(got[i] - want[i]) <= tol))
-      return ::testing::AssertionFailure()
-             << "got (" << got[0] << ", " << got[1] << ", " << got[2] << "), want (" << want[0]
-             << ", " << want[1] << ", " << want[2] << ")";
-  return ::testing::AssertionSuccess();
-}
-
-::testing::AssertionResult Columns(const Mat3& m, const Vec3& x, const Vec3& y, const Vec3& z,
-                                   double tol = kTol) {
-  const Vec3 want[3] = {x, y, z};
-  for (int c = 0; c < 3; ++c) {
-    auto r = Near(m.column(c), want[c], tol);
-    if (!r) return r << " in column " << c;
-  }
-  return ::testing::AssertionSuccess();
-}
+using testutil::Columns;
+using testutil::kTol;
+using testutil::Near;
 
 const Vec3 X{1, 0, 0}, Y{0, 1, 0}, Z{0, 0, 1};
 Vec3 neg(const Vec3& v) {
