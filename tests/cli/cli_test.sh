@@ -49,6 +49,16 @@ expect_out "demo prints its figures" 'ns per node per step'
 check "demo wrote a picture" 0 test -s "$tmp/crowd.png"
 check "demo refuses zero steps" 2 "$niff2" demo --seconds 0 --no-image
 
+# glTF import and channel plots.
+echo '{"asset":{"version":"2.0"},"scenes":[{"nodes":[0]}],"nodes":[{"name":"A","translation":[1,2,3]}]}' >"$tmp/a.gltf"
+check "import-gltf" 0 "$niff2" import-gltf "$tmp/a.gltf" "$tmp/a.niff"
+check "import-gltf output valid" 0 "$niff2" validate --strict "$tmp/a.niff"
+check "import-gltf unreadable" 2 "$niff2" import-gltf "$tmp/none.gltf" "$tmp/x.niff"
+check "plot" 0 "$niff2" plot "$tmp/demo.niff" --group 0 --channel Translation --out "$tmp/c.svg"
+check "plot wrote SVG" 0 grep -q "<svg" "$tmp/c.svg"
+check "plot bad group" 2 "$niff2" plot "$tmp/demo.niff" --group 99 --channel Translation --out "$tmp/c.svg"
+check "plot bad channel" 2 "$niff2" plot "$tmp/demo.niff" --group 0 --channel Rotation --out "$tmp/c.svg"
+
 # Unreadable and invalid inputs, usage errors.
 check "missing file" 2 "$niff2" info "$tmp/nope.niff"
 head -c 200 "$tmp/demo.niff" >"$tmp/truncated.niff"
