@@ -7,9 +7,10 @@
 //                                   distinct phases
 //   random_access/<threads>/<isa>   crowd_distinct with every instance jumping to a random frame
 //                                   every step
-//   crowd_rig/<isa>                 1,000 instances of the rig with IK legs and constraints
-//   crowd_rig_reference             the same work through reference::evaluate
-//   oyaji/<isa>, oyaji_reference    1,000 instances of OyajiGirl.niff ($NIFF2_SHARED_DIR/samples)
+//   crowd_rig/1/<isa>               1,000 instances of the rig with IK legs and constraints
+//   crowd_rig_reference             the same work through reference::evaluate (one thread)
+//   crowd_rig_oyaji/1/<isa>         1,000 instances of OyajiGirl.niff ($NIFF2_SHARED_DIR/samples)
+//   crowd_rig_oyaji_reference       the same work through reference::evaluate
 //
 // Counters: ns_per_node     wall-clock nanoseconds per node per step (all threads together)
 //           cpu_ns_per_node CPU time of the whole process per node per step (all threads summed:
@@ -273,7 +274,7 @@ int register_all() {
   }
   for (const std::string& isa : isas) {
     benchmark::RegisterBenchmark(
-        join({"crowd_rig/", isa}).c_str(),
+        join({"crowd_rig/1/", isa}).c_str(),
         [=](benchmark::State& s) { bm_rig_fast(s, &constrained_rig(), isa); })
         ->UseRealTime()
         ->Unit(benchmark::kMillisecond);
@@ -283,12 +284,12 @@ int register_all() {
       ->UseRealTime()
       ->Unit(benchmark::kMillisecond);
   for (const std::string& isa : isas) {
-    benchmark::RegisterBenchmark(join({"oyaji/", isa}).c_str(),
+    benchmark::RegisterBenchmark(join({"crowd_rig_oyaji/1/", isa}).c_str(),
                                  [=](benchmark::State& s) { bm_rig_fast(s, oyaji(), isa); })
         ->UseRealTime()
         ->Unit(benchmark::kMillisecond);
   }
-  benchmark::RegisterBenchmark("oyaji_reference",
+  benchmark::RegisterBenchmark("crowd_rig_oyaji_reference",
                                [](benchmark::State& s) { bm_rig_reference(s, oyaji()); })
       ->UseRealTime()
       ->Unit(benchmark::kMillisecond);

@@ -31,21 +31,16 @@ void section(const SectionArgs& a) {
   constexpr int kStride = class_stride(C);
   constexpr int kOut = C == TrackClass::kAxis ? 7 : M;  // + key i's axis (c0 of 0..2)
   constexpr int kLinesPerRecord = (kStride * 4 + 63) / 64 + 1;
-  constexpr std::uint32_t kAhead = 4;  // tracks prefetched ahead
   constexpr std::size_t kRow = kInputPlanes + L::width;
   // A lane's m values fit one vector of a lane-block-wide ISA (AVX-512: 16 lanes, m <= 9).
   constexpr bool kInRegisters =
       L::width == kBlockLanes && M <= static_cast<int>(L::width) && C != TrackClass::kAxis;
   alignas(64) float rows[kInRegisters ? 1 : kBlockLanes][kRow];
   typename L::V regs[kInRegisters ? kBlockLanes : 1];
+  // Pass 1: every lane's cursor of every track checked (and searched when stale), the records'
+  // further lines prefetched. The checks are independent loads, so with distinct clips many
+  // misses are in flight at once, and a jump's searches overlap too.
   for (std::uint32_t j = 0; j < a.count; ++j) {
-    if (j + kAhead < a.count) {
-      for (std::uint32_t l = 0; l < a.lanes; ++l) {
-        const char* p =
-            reinterpret_cast<const char*>(a.lane[l].records + a.lane[l].cursor[j + kAhead]);
-        for (int line = 0; line < kLinesPerRecord; ++line) __builtin_prefetch(p + 64 * line);
-      }
-    }
     for (std::uint32_t l = 0; l < a.lanes; ++l) {
       const SectionLane& ln = a.lane[l];
       const float t = ln.t;
@@ -56,7 +51,16 @@ void section(const SectionArgs& a) {
         ln.cursor[j] = off;
         r = ln.records + off;
       }
-      float u = t - r[kRecordKey];
+      const char* p = reinterpret_cast<const char*>(r);
+      for (int line = 1; line < kLinesPerRecord; ++line) __builtin_prefetch(p + 64 * line);
+    }
+  }
+  // Pass 2: the values.
+  for (std::uint32_t j = 0; j < a.count; ++j) {
+    for (std::uint32_t l = 0; l < a.lanes; ++l) {
+      const SectionLane& ln = a.lane[l];
+      const float* r = ln.records + ln.cursor[j];
+      float u = ln.t - r[kRecordKey];
       u = u > 0.0f ? u : 0.0f;  // t before the first key: the first key's value
       if constexpr (kInRegisters) {
         regs[l] = L::template horner_vector<M, kCubic>(r + kRecordCoef, u);
@@ -84,7 +88,8 @@ void section(const SectionArgs& a) {
 
 // ---- hierarchy (SEMANTICS §3) ------------------------------------------------------------------
 
-// Column by column, so that few vectors are live at once (the AVX-512 version otherwise spills):
+// Column by column, so that few vectors are live at once (the AVX-512 version otherwise spills).
+// Every node computes the full formulas; absent inputs come from the constant slot:
 //   p = L_p (σ_p ⊙ t) + p_p,  Q = Q_p R,  L = (L_p R) diag(c),  σ = σ_p ⊙ u,  κ = κ_p ⊙ c,
 //   W = [L diag(σ) | p]. Each product sums its three terms left to right, like reference::Mat3.
 template <class L>
@@ -92,7 +97,7 @@ void hierarchy(const HierarchyArgs& a) {
   using V = typename L::V;
   constexpr std::size_t W = L::width;
   constexpr std::size_t kLanes = kBlockLanes;
-  const std::size_t plane = static_cast<std::size_t>(a.padded_slots) * kLanes;
+  const std::size_t plane = static_cast<std::size_t>(a.plane_slots) * kLanes;
   const V one(1.0f);
   const V zero(0.0f);
   // Locals, not loads through `a`: the float stores below could alias them as far as the
@@ -103,14 +108,19 @@ void hierarchy(const HierarchyArgs& a) {
   const float* const rot_planes = a.rot;
   float* world[kBlockLanes];
   for (std::size_t l = 0; l < kLanes; ++l) world[l] = a.world[l];
+  const std::size_t cslot = a.constant_slot;
   for (std::size_t i = 0; i < a.count; ++i) {
     const BatchedNode b = a.nodes[i];
     const float* parent = state + static_cast<std::size_t>(b.parent_slot) * kStateFloats * kLanes;
     float* own = state + static_cast<std::size_t>(b.slot) * kStateFloats * kLanes;
-    const float* in = in_planes + static_cast<std::size_t>(b.slot) * kLanes;
-    const float* rot = rot_planes + static_cast<std::size_t>(b.slot) * kLanes;
-    const bool has_t = (b.flags & kHasT) != 0, has_r = (b.flags & kHasR) != 0;
-    const bool has_u = (b.flags & kHasU) != 0, has_c = (b.flags & kHasC) != 0;
+    // An input the node does not have is read from the constant slot (t = 0, scale 1, R = I):
+    // no branch on a node's flags, which change from node to node in exported rigs and would
+    // mispredict.
+    auto src = [&](std::uint8_t flag) { return (b.flags & flag) != 0 ? b.slot : cslot; };
+    const float* t_in = in_planes + src(kHasT) * kLanes;
+    const float* u_in = in_planes + src(kHasU) * kLanes;
+    const float* c_in = in_planes + src(kHasC) * kLanes;
+    const float* r_in = rot_planes + src(kHasR) * kLanes;
     const bool parent_lq = (b.flags & kParentLinearIsQ) != 0;
     const bool own_lq = (b.flags & kLinearIsQ) != 0;
     const int l_parent = parent_lq ? kStateQ : kStateL;  // where L_p is stored
@@ -118,60 +128,49 @@ void hierarchy(const HierarchyArgs& a) {
       auto pv = [&](int k) {
         return L::load(parent + static_cast<std::size_t>(k) * kLanes + lane);
       };
-      auto iv = [&](int q) { return L::load(in + static_cast<std::size_t>(q) * plane + lane); };
+      auto plane_at = [&](const float* base, int q) {
+        return L::load(base + static_cast<std::size_t>(q) * plane + lane);
+      };
       auto put = [&](int k, const V& v) {
         L::store(own + static_cast<std::size_t>(k) * kLanes + lane, v);
       };
       V w[16];
       V sigma[3];
       for (int k = 0; k < 3; ++k) {
-        const V s_p = pv(kStateSigma + k);
-        sigma[k] = has_u ? s_p * iv(kPlaneScale + k) : s_p;
+        sigma[k] = pv(kStateSigma + k) * plane_at(u_in, kPlaneScale + k);
         put(kStateSigma + k, sigma[k]);
       }
       // p = W_p · t
-      if (has_t) {
+      {
         V st[3];
-        for (int k = 0; k < 3; ++k) st[k] = pv(kStateSigma + k) * iv(kPlaneT + k);
+        for (int k = 0; k < 3; ++k) st[k] = pv(kStateSigma + k) * plane_at(t_in, kPlaneT + k);
         for (int r = 0; r < 3; ++r)
           w[12 + r] = ((pv(l_parent + r) * st[0] + pv(l_parent + 3 + r) * st[1]) +
                        pv(l_parent + 6 + r) * st[2]) +
                       pv(kStateP + r);
-      } else {
-        for (int r = 0; r < 3; ++r) w[12 + r] = pv(kStateP + r);
       }
       for (int r = 0; r < 3; ++r) put(kStateP + r, w[12 + r]);
       for (int c = 0; c < 3; ++c) {
+        // + 0 turns -0 into +0: the Euler kernel's -sin(0) is -0 on sse2/avx2 but +0 on avx512
+        // (xsimd 8.1 negates as 0 - x there), and a zero's sign would reach W.
+        V rc[3];
+        for (int k = 0; k < 3; ++k) rc[k] = plane_at(r_in, c * 3 + k) + zero;
         V q[3], base[3];
-        if (has_r) {
-          // + 0 turns -0 into +0: the Euler kernel's -sin(0) is -0 on sse2/avx2 but +0 on
-          // avx512 (xsimd 8.1 negates as 0 - x there), and a zero's sign would reach W.
-          V rc[3];
-          for (int k = 0; k < 3; ++k)
-            rc[k] = L::load(rot + static_cast<std::size_t>(c * 3 + k) * plane + lane) + zero;
-          for (int r = 0; r < 3; ++r)
-            q[r] = (pv(kStateQ + r) * rc[0] + pv(kStateQ + 3 + r) * rc[1]) +
-                   pv(kStateQ + 6 + r) * rc[2];
-          for (int r = 0; r < 3; ++r)
-            base[r] = parent_lq ? q[r]
-                                : (pv(kStateL + r) * rc[0] + pv(kStateL + 3 + r) * rc[1]) +
-                                      pv(kStateL + 6 + r) * rc[2];
+        for (int r = 0; r < 3; ++r)
+          q[r] =
+              (pv(kStateQ + r) * rc[0] + pv(kStateQ + 3 + r) * rc[1]) + pv(kStateQ + 6 + r) * rc[2];
+        if (parent_lq) {
+          for (int r = 0; r < 3; ++r) base[r] = q[r];
         } else {
-          for (int r = 0; r < 3; ++r) {
-            q[r] = pv(kStateQ + c * 3 + r);
-            base[r] = pv(l_parent + c * 3 + r);
-          }
+          for (int r = 0; r < 3; ++r)
+            base[r] = (pv(kStateL + r) * rc[0] + pv(kStateL + 3 + r) * rc[1]) +
+                      pv(kStateL + 6 + r) * rc[2];
         }
         for (int r = 0; r < 3; ++r) put(kStateQ + c * 3 + r, q[r]);
+        const V cc = plane_at(c_in, kPlaneScale + c);
         V lc[3];
-        if (has_c) {
-          const V cc = iv(kPlaneScale + c);
-          for (int r = 0; r < 3; ++r) lc[r] = base[r] * cc;
-          if (keep_kappa) put(kStateKappa + c, pv(kStateKappa + c) * cc);
-        } else {
-          for (int r = 0; r < 3; ++r) lc[r] = base[r];
-          if (keep_kappa) put(kStateKappa + c, pv(kStateKappa + c));
-        }
+        for (int r = 0; r < 3; ++r) lc[r] = base[r] * cc;
+        if (keep_kappa) put(kStateKappa + c, pv(kStateKappa + c) * cc);
         if (!own_lq)
           for (int r = 0; r < 3; ++r) put(kStateL + c * 3 + r, lc[r]);
         for (int r = 0; r < 3; ++r) w[c * 4 + r] = lc[r] * sigma[c];

@@ -5,21 +5,21 @@ namespace niff2::engine {
 
 namespace {
 
-// The record offset in [lo, hi] (stepping by stride) valid at t: the last whose lo <= t, found
-// in the per-record `start` array (record index = offset / stride). The first record of a track
-// starts at -kBigTime, so there always is one for a finite t.
+// The record offset in [lo, hi] (stepping by stride) valid at t: the last whose start <= t, found
+// in the per-record `start` array (record index = offset / stride). Callers guarantee that the
+// record at lo starts at or before t (a track's first record starts at -kBigTime).
 std::int32_t last_not_after(const float* start, std::int32_t stride, std::int32_t lo,
                             std::int32_t hi, float t) {
-  std::int32_t a = lo / stride;  // record indices; invariant: the answer is in [a, b]
-  std::int32_t b = hi / stride;
-  while (a < b) {
-    const std::int32_t mid = a + (b - a + 1) / 2;
-    if (start[mid] <= t)
-      a = mid;
-    else
-      b = mid - 1;
+  // Branch-free (the comparisons of a jump are unpredictable): the answer stays in
+  // [base, base + n), and start[lo] <= t holds for every caller.
+  const float* base = start + lo / stride;
+  std::int32_t n = (hi - lo) / stride + 1;
+  while (n > 1) {
+    const std::int32_t half = n / 2;
+    base = base[half] <= t ? base + half : base;
+    n -= half;
   }
-  return a * stride;
+  return static_cast<std::int32_t>(base - start) * stride;
 }
 
 }  // namespace

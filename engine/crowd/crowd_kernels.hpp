@@ -44,13 +44,14 @@ struct SectionArgs {
 struct HierarchyArgs {
   const BatchedNode* nodes = nullptr;
   std::size_t count = 0;
-  std::uint32_t padded_slots = 0;
-  const float* in = nullptr;      // input planes [q][slot][lane]
-  const float* rot = nullptr;     // rotation planes [r][slot][lane]
-  float* state = nullptr;         // [slot][kStateFloats][lane]
-  float* const* world = nullptr;  // kBlockLanes pointers: each lane's first world matrix
-  bool stream = false;            // non-temporal stores (every world pointer 64-byte aligned)
-  bool kappa = true;              // keep κ (Layout::needs_kappa)
+  std::uint32_t plane_slots = 0;    // slots from one block plane to the next
+  std::uint32_t constant_slot = 0;  // holds t = 0, scale = 1 and R = I in every lane
+  const float* in = nullptr;        // input planes [q][slot][lane]
+  const float* rot = nullptr;       // rotation planes [r][slot][lane]
+  float* state = nullptr;           // [slot][kStateFloats][lane]
+  float* const* world = nullptr;    // kBlockLanes pointers: each lane's first world matrix
+  bool stream = false;              // non-temporal stores (every world pointer 64-byte aligned)
+  bool kappa = true;                // keep κ (Layout::needs_kappa)
 };
 
 // One special node (SpecialNode) for every lane of a block, in double precision
@@ -59,7 +60,7 @@ struct SpecialArgs {
   const SpecialNode* node = nullptr;
   const Layout* layout = nullptr;
   std::uint32_t lanes = 0;  // lanes in use; the kernel may also compute up to a vector's width
-  std::uint32_t padded_slots = 0;
+  std::uint32_t plane_slots = 0;  // slots from one block plane to the next
   const float* in = nullptr;
   const float* rot = nullptr;
   float* state = nullptr;

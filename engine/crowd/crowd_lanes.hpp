@@ -232,6 +232,16 @@ struct DoubleLanes {
     else
       _mm_storel_pi(reinterpret_cast<__m64*>(p), _mm_cvtpd_ps(v));
   }
+  // lo then hi as 2·width floats in one store.
+  static void storef_pair(float* p, const D& lo, const D& hi) {
+    if constexpr (kAvx512)
+      _mm512_storeu_ps(p, _mm512_insertf32x8(_mm512_castps256_ps512(_mm512_cvtpd_ps(lo)),
+                                             _mm512_cvtpd_ps(hi), 1));
+    else if constexpr (kAvx2)
+      _mm256_storeu_ps(p, _mm256_set_m128(_mm256_cvtpd_ps(hi), _mm256_cvtpd_ps(lo)));
+    else
+      _mm_storeu_ps(p, _mm_movelh_ps(_mm_cvtpd_ps(lo), _mm_cvtpd_ps(hi)));
+  }
   static D sqrt(const D& v) { return xsimd::sqrt(v); }
   static D abs(const D& v) { return xsimd::abs(v); }
   static D select(const M& m, const D& a, const D& b) { return xsimd::select(m, a, b); }

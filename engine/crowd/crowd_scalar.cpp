@@ -59,6 +59,10 @@ struct ScalarDoubles {
   static void store(double* p, double v) { *p = v; }
   static double loadf(const float* p) { return static_cast<double>(*p); }
   static void storef(float* p, double v) { *p = static_cast<float>(v); }
+  static void storef_pair(float* p, double lo, double hi) {
+    p[0] = static_cast<float>(lo);
+    p[1] = static_cast<float>(hi);
+  }
   static double sqrt(double v) { return __builtin_sqrt(v); }
   static double abs(double v) { return __builtin_fabs(v); }
   static double select(bool m, double a, double b) { return m ? a : b; }

@@ -27,8 +27,9 @@ void ScratchData::ensure(const Layout& layout) {
   chains = std::max(chains, static_cast<std::uint32_t>(layout.chains.size()));
   files = std::max(files, layout.file_count);
   const std::size_t sp = padded_slots;
-  block_in.assign(kInputPlanes * sp * kBlockLanes, 0.0f);
-  rot.assign(kRotationPlanes * sp * kBlockLanes, 0.0f);
+  const std::size_t pitch = plane_slots(padded_slots);
+  block_in.assign(kInputPlanes * pitch * kBlockLanes, 0.0f);
+  rot.assign(kRotationPlanes * pitch * kBlockLanes, 0.0f);
   state.assign((sp + 1) * kStateFloats * kBlockLanes, 0.0f);
   dummy_world.assign(static_cast<std::size_t>(nodes) * 16, 0.0f);
   chain_scratch.assign(static_cast<std::size_t>(chains) * special::kChainDoubles * kBlockLanes,
@@ -84,12 +85,13 @@ class Block {
         n_(n),
         s_(s),
         k_(k),
-        sp_(layout.padded_slots),
+        sp_(plane_slots(layout.padded_slots)),
         stream_(stream) {}
 
   void run() {
     tracks();
     rotations();
+    init_constants();
     init_root();
     float* world[kBlockLanes];
     for (std::uint32_t l = 0; l < kBlockLanes; ++l)
@@ -100,7 +102,7 @@ class Block {
     SpecialArgs special;
     special.layout = &layout_;
     special.lanes = n_;
-    special.padded_slots = sp_;
+    special.plane_slots = sp_;
     special.in = s_.block_in.data();
     special.rot = s_.rot.data();
     special.state = s_.state.data();
@@ -113,7 +115,8 @@ class Block {
         HierarchyArgs a;
         a.nodes = layout_.batched.data() + lv.batched_begin;
         a.count = lv.batched_end - lv.batched_begin;
-        a.padded_slots = sp_;
+        a.plane_slots = sp_;
+        a.constant_slot = layout_.padded_slots;
         a.in = s_.block_in.data();
         a.rot = s_.rot.data();
         a.state = s_.state.data();
@@ -210,6 +213,22 @@ class Block {
     return s_.state.data() + static_cast<std::size_t>(slot) * kStateFloats * kBlockLanes;
   }
 
+  // The constant slot (the last of each plane, never written by tracks or rotation runs):
+  // translation 0, scale 1, R = I, for the inputs a batched node does not have.
+  void init_constants() {
+    const std::uint32_t c = layout_.padded_slots;
+    for (int q = 0; q < 3; ++q) {
+      std::fill_n(
+          s_.block_in.data() + (static_cast<std::size_t>(kPlaneT + q) * sp_ + c) * kBlockLanes,
+          kBlockLanes, 0.0f);
+      std::fill_n(
+          s_.block_in.data() + (static_cast<std::size_t>(kPlaneScale + q) * sp_ + c) * kBlockLanes,
+          kBlockLanes, 1.0f);
+    }
+    for (int r = 0; r < kRotationPlanes; ++r)
+      std::fill_n(rot_plane(r, c), kBlockLanes, r % 4 == 0 ? 1.0f : 0.0f);
+  }
+
   void init_root() {
     float* root = state_of(layout_.root_slot());
     static constexpr float kIdentity[kStateFloats] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 1, 0,
@@ -223,7 +242,7 @@ class Block {
   std::uint32_t n_;
   ScratchData& s_;
   const Kernels& k_;
-  std::uint32_t sp_;
+  std::uint32_t sp_;  // slots a block plane (plane_slots)
   bool stream_;
 };
 

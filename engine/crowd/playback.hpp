@@ -22,15 +22,21 @@ struct LaneJob {
   float* world = nullptr;              // node_count() matrices
 };
 
+// Slots from one block plane to the next: one more than the layout's padded slots, so that planes
+// are an odd number of 64-byte lines apart. With a power of two (64 slots = 4 KiB) a plane's
+// loads alias the previous planes' stores in the low 12 address bits and wait for them.
+constexpr std::uint32_t plane_slots(std::uint32_t padded_slots) {
+  return padded_slots + 1;
+}
+
 // Per-thread buffers of one block, sized for the largest layout they have served.
 struct ScratchData {
   std::uint32_t padded_slots = 0;
   std::uint32_t nodes = 0;
   std::uint32_t chains = 0;
   std::uint32_t files = 0;
-  FloatBuffer lane_in;                // kBlockLanes × kInputPlanes × padded_slots
-  FloatBuffer block_in;               // kInputPlanes × padded_slots × kBlockLanes
-  FloatBuffer rot;                    // kRotationPlanes × padded_slots × kBlockLanes
+  FloatBuffer block_in;               // kInputPlanes × plane_slots(padded_slots) × kBlockLanes
+  FloatBuffer rot;                    // kRotationPlanes × plane_slots(padded_slots) × kBlockLanes
   FloatBuffer state;                  // (padded_slots + 1) × kStateFloats × kBlockLanes
   FloatBuffer dummy_world;            // where padding lanes write
   std::vector<double> chain_scratch;  // chains × special::kChainDoubles × kBlockLanes

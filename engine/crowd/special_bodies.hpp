@@ -217,11 +217,11 @@ class Lanes {
                     lane_);
   }
   D input(std::uint32_t slot, int q) const {
-    return P::loadf(a_.in + (static_cast<std::size_t>(q) * a_.padded_slots + slot) * kBlockLanes +
+    return P::loadf(a_.in + (static_cast<std::size_t>(q) * a_.plane_slots + slot) * kBlockLanes +
                     lane_);
   }
   D rotation(std::uint32_t slot, int r) const {
-    return P::loadf(a_.rot + (static_cast<std::size_t>(r) * a_.padded_slots + slot) * kBlockLanes +
+    return P::loadf(a_.rot + (static_cast<std::size_t>(r) * a_.plane_slots + slot) * kBlockLanes +
                     lane_);
   }
   bool linear_is_q(std::uint32_t slot) const { return a_.layout->slot_linear_is_q[slot] != 0; }
@@ -254,18 +254,8 @@ class Lanes {
     return r;
   }
 
-  void write(std::uint32_t slot, std::uint32_t node, const St<P>& s) const {
-    float* base = a_.state + static_cast<std::size_t>(slot) * kStateFloats * kBlockLanes + lane_;
-    auto put = [&](int k, const D& v) {
-      P::storef(base + static_cast<std::size_t>(k) * kBlockLanes, v);
-    };
-    for (int k = 0; k < 3; ++k) put(kStateP + k, s.p.v[k]);
-    for (int k = 0; k < 9; ++k) put(kStateQ + k, s.Q.m[k]);
-    if (!linear_is_q(slot))
-      for (int k = 0; k < 9; ++k) put(kStateL + k, s.L.m[k]);
-    for (int k = 0; k < 3; ++k) put(kStateSigma + k, s.sigma.v[k]);
-    if (a_.kappa)
-      for (int k = 0; k < 3; ++k) put(kStateKappa + k, s.kappa.v[k]);
+  // This chunk's world matrices.
+  void write_world(std::uint32_t node, const St<P>& s) const {
     alignas(64) float w[16][WD];
     for (int c = 0; c < 3; ++c) {
       for (int r = 0; r < 3; ++r) P::storef(w[c * 4 + r], s.L.m[c * 3 + r] * s.sigma.v[c]);
@@ -497,42 +487,72 @@ St<P> chain_tail(const Lanes<P>& x, std::uint32_t ch, bool tip) {
   return out;
 }
 
+// The node's state for two consecutive chunks in one store of 2·WD floats a state entry: the
+// hierarchy kernel reads 2·WD-float vectors, and a load spanning two narrower stores cannot be
+// forwarded from them (it would wait for both to reach the cache).
 template <class P>
-void node(const SpecialArgs& a) {
-  const SpecialNode& sn = *a.node;
-  for (std::size_t lane = 0; lane < kBlockLanes; lane += P::width) {
-    if (lane >= a.lanes) break;  // lanes past the block's instances are not needed
-    const Lanes<P> x(a, lane);
-    switch (sn.kind) {
-      case SpecialKind::kOrdinary:
-        x.write(sn.slot, sn.node, ordinary(x, sn));
-        break;
-      case SpecialKind::kJoint0:
-        x.write(sn.slot, sn.node, joint0(x, sn, a.layout->chains[sn.chain]));
-        break;
-      case SpecialKind::kJoint1:
-        x.write(sn.slot, sn.node, chain_tail(x, sn.chain, false));
-        break;
-      case SpecialKind::kEffector: {
-        St<P> s = chain_tail(x, sn.chain, true);
-        s.Q = s.L = mul(s.Q, x.local_rotation(sn.flags, sn.slot));
-        x.write(sn.slot, sn.node, s);
-        break;
-      }
-      case SpecialKind::kParentFrame:
-        x.write(sn.slot, sn.node, x.read(sn.parent_slot));
-        break;
-      case SpecialKind::kRootFrame: {
-        St<P> s;
-        const typename P::D zero(0.0), one(1.0);
-        for (int k = 0; k < 3; ++k) s.p.v[k] = zero;
-        for (int k = 0; k < 9; ++k) s.Q.m[k] = s.L.m[k] = (k % 4 == 0) ? one : zero;
-        for (int k = 0; k < 3; ++k) s.sigma.v[k] = s.kappa.v[k] = one;
-        x.write(sn.slot, sn.node, s);
-        break;
-      }
+void write_states(const SpecialArgs& a, std::uint32_t slot, const St<P>* chunk, std::size_t count) {
+  constexpr std::size_t WD = P::width;
+  float* base = a.state + static_cast<std::size_t>(slot) * kStateFloats * kBlockLanes;
+  const bool lq = a.layout->slot_linear_is_q[slot] != 0;
+  for (std::size_t c = 0; c < count; c += 2) {
+    const St<P>& x = chunk[c];
+    const St<P>& y = chunk[c + 1 < count ? c + 1 : c];
+    float* at = base + c * WD;
+    auto put = [&](int k, const typename P::D& u, const typename P::D& v) {
+      P::storef_pair(at + static_cast<std::size_t>(k) * kBlockLanes, u, v);
+    };
+    for (int k = 0; k < 3; ++k) put(kStateP + k, x.p.v[k], y.p.v[k]);
+    for (int k = 0; k < 9; ++k) put(kStateQ + k, x.Q.m[k], y.Q.m[k]);
+    if (!lq)
+      for (int k = 0; k < 9; ++k) put(kStateL + k, x.L.m[k], y.L.m[k]);
+    for (int k = 0; k < 3; ++k) put(kStateSigma + k, x.sigma.v[k], y.sigma.v[k]);
+    if (a.kappa)
+      for (int k = 0; k < 3; ++k) put(kStateKappa + k, x.kappa.v[k], y.kappa.v[k]);
+  }
+}
+
+template <class P>
+St<P> evaluate(const Lanes<P>& x, const SpecialArgs& a, const SpecialNode& sn) {
+  switch (sn.kind) {
+    case SpecialKind::kOrdinary:
+      return ordinary(x, sn);
+    case SpecialKind::kJoint0:
+      return joint0(x, sn, a.layout->chains[sn.chain]);
+    case SpecialKind::kJoint1:
+      return chain_tail(x, sn.chain, false);
+    case SpecialKind::kEffector: {
+      St<P> s = chain_tail(x, sn.chain, true);
+      s.Q = s.L = mul(s.Q, x.local_rotation(sn.flags, sn.slot));
+      return s;
+    }
+    case SpecialKind::kParentFrame:
+      return x.read(sn.parent_slot);
+    case SpecialKind::kRootFrame:
+    default: {
+      St<P> s;
+      const typename P::D zero(0.0), one(1.0);
+      for (int k = 0; k < 3; ++k) s.p.v[k] = zero;
+      for (int k = 0; k < 9; ++k) s.Q.m[k] = s.L.m[k] = (k % 4 == 0) ? one : zero;
+      for (int k = 0; k < 3; ++k) s.sigma.v[k] = s.kappa.v[k] = one;
+      return s;
     }
   }
+}
+
+template <class P>
+void node(const SpecialArgs& a) {
+  constexpr std::size_t WD = P::width;
+  constexpr std::size_t kChunks = kBlockLanes / WD;
+  const SpecialNode& sn = *a.node;
+  St<P> chunk[kChunks];
+  std::size_t count = 0;  // chunks holding lanes in use
+  for (std::size_t lane = 0; lane < a.lanes; lane += WD, ++count) {
+    const Lanes<P> x(a, lane);
+    chunk[count] = evaluate(x, a, sn);
+    x.write_world(sn.node, chunk[count]);
+  }
+  write_states(a, sn.slot, chunk, count);
 }
 
 }  // namespace niff2::engine::special
