@@ -1,9 +1,9 @@
 // The crowd kernels, written once for every ISA (crowd_kernels.hpp).
 //
-// Each kernel is a template on a lane policy L (ScalarLanes in crowd_scalar.cpp, SimdLanes<Arch>
-// in crowd_lanes.hpp) supplying the float vector V, the int32 vector I, their masks and a few
-// primitives. The arithmetic is spelled out here once, in a fixed order, without fused
-// multiply-add, so every instantiation rounds identically on every lane.
+// Each kernel is a template on a lane policy L (ScalarLanes in crowd_scalar.cpp, CrowdLanes<Arch>
+// in crowd_lanes.hpp) supplying the float vector V and a few primitives (loads, stores, the
+// component Horner, transposes, matrix output). The arithmetic is spelled out here once, in a fixed
+// order, without fused multiply-add, so every instantiation rounds identically on every lane.
 //
 // ODR (docs/isa-dispatch.md): included by TUs built with different -m flags, so everything here
 // is a template whose arguments name the lane policy; no non-template inline functions and no

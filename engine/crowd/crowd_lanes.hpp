@@ -2,10 +2,11 @@
 // TUs (crowd_sse2.cpp, crowd_avx2.cpp, crowd_avx512.cpp); everything here is a member of a
 // template on Arch, so the copies compiled with different -m flags never collide.
 //
-// Only exact primitives: loads, stores, gathers, compares, selects, shuffles. No xsimd::fma, no
-// rsqrt or reciprocal, no xsimd math functions. Gathers, mask bits and transposes use the
-// intrinsics directly: xsimd 8.1 resolves batch::gather to an element-by-element loop on
-// avx512f (measured 11% of crowd_distinct's time) and has no movemask or transpose.
+// Only exact primitives: loads, stores, compares, selects, shuffles, conversions, square roots.
+// No xsimd::fma, no rsqrt or reciprocal, no xsimd trigonometry. Transposes, masked and streaming
+// stores and float/double conversions use the intrinsics directly (xsimd 8.1 has no transpose,
+// and its batch::gather on avx512f is an element-by-element loop, which is why the engine loads
+// whole records per lane instead of gathering fields).
 #pragma once
 
 #include <immintrin.h>
@@ -23,9 +24,6 @@ namespace niff2::engine {
 template <class Arch>
 struct CrowdLanes {
   using V = xsimd::batch<float, Arch>;
-  using I = xsimd::batch<std::int32_t, Arch>;
-  using MF = xsimd::batch_bool<float, Arch>;
-  using MI = xsimd::batch_bool<std::int32_t, Arch>;
   static constexpr std::size_t width = V::size;
   static constexpr bool kAvx512 = std::is_same_v<Arch, xsimd::avx512f>;
   static constexpr bool kAvx2 = std::is_same_v<Arch, xsimd::avx2>;
@@ -34,35 +32,6 @@ struct CrowdLanes {
 
   static V load(const float* p) { return V::load_unaligned(p); }
   static void store(float* p, const V& v) { v.store_unaligned(p); }
-  static I loadi(const std::int32_t* p) { return I::load_unaligned(p); }
-
-  static V gather(const float* base, const I& index) {
-    if constexpr (kAvx512) {
-      return V(_mm512_i32gather_ps(index, base, 4));
-    } else if constexpr (kAvx2) {
-      return V(_mm256_i32gather_ps(base, index, 4));
-    } else {
-      alignas(16) std::int32_t i[4];
-      index.store_aligned(i);
-      return V(_mm_setr_ps(base[i[0]], base[i[1]], base[i[2]], base[i[3]]));
-    }
-  }
-
-  static MF fmask(const MI& m) { return xsimd::bool_cast(m); }
-  static MF mask_or(const MF& a, const MF& b) { return a | b; }
-  static MF mask_and(const MF& a, const MF& b) { return a & b; }
-  static V select(const MF& m, const V& a, const V& b) { return xsimd::select(m, a, b); }
-  // Bit l set when lane l of m is set.
-  static std::uint32_t bits(const MF& m) {
-    if constexpr (kAvx512) {
-      return static_cast<std::uint32_t>(static_cast<__mmask16>(m));
-    } else if constexpr (kAvx2) {
-      return static_cast<std::uint32_t>(_mm256_movemask_ps(static_cast<__m256>(m)));
-    } else {
-      return static_cast<std::uint32_t>(_mm_movemask_ps(static_cast<__m128>(m)));
-    }
-  }
-
   // ---- transposes ----
 
   // In place: r[i] lane j becomes r[j] lane i, for a width × width block.
