@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <fstream>
 #include <iterator>
+#include <optional>
 #include <sstream>
 #include <utility>
 
@@ -260,10 +261,10 @@ void check_output(const File& file, ImportReport& report) {
   for (const Diagnostic& d : scene.diagnostics()) add(d);
 }
 
-}  // namespace
-
-ImportResult import_bytes(std::span<const std::uint8_t> bytes,
-                          const std::filesystem::path& base_dir, const ImportOptions& options) {
+// import_bytes with base_dir, import_memory without (no file system access).
+ImportResult import_source(std::span<const std::uint8_t> bytes,
+                           const std::optional<std::filesystem::path>& base_dir,
+                           const ImportOptions& options) {
   ImportResult result;
   ImportReport& report = result.report;
   report.fps = options.fps;
@@ -433,6 +434,17 @@ ImportResult import_bytes(std::span<const std::uint8_t> bytes,
   world_check(file, src, curves, options, report);
   result.file = std::move(file);
   return result;
+}
+
+}  // namespace
+
+ImportResult import_bytes(std::span<const std::uint8_t> bytes,
+                          const std::filesystem::path& base_dir, const ImportOptions& options) {
+  return import_source(bytes, base_dir, options);
+}
+
+ImportResult import_memory(std::span<const std::uint8_t> bytes, const ImportOptions& options) {
+  return import_source(bytes, std::nullopt, options);
 }
 
 ImportResult import_file(const std::filesystem::path& path, const ImportOptions& options) {

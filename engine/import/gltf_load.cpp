@@ -43,6 +43,22 @@ bool ignore_image(tinygltf::Image*, const int, std::string*, std::string*, int, 
   return true;
 }
 
+// File system callbacks for import_memory: nothing exists and nothing is read or written.
+bool no_file_exists(const std::string&, void*) {
+  return false;
+}
+std::string keep_file_path(const std::string& path, void*) {
+  return path;
+}
+bool no_file_read(std::vector<unsigned char>*, std::string* err, const std::string& path, void*) {
+  if (err) *err += "external file \"" + path + "\" not read (import from memory)\n";
+  return false;
+}
+bool no_file_write(std::string* err, const std::string&, const std::vector<unsigned char>&, void*) {
+  if (err) *err += "no file is written (import from memory)\n";
+  return false;
+}
+
 // Each line of a tinygltf message.
 std::vector<std::string> lines(const std::string& text) {
   std::vector<std::string> out;
@@ -651,7 +667,8 @@ bool load_animation(const tinygltf::Model& m, const ImportOptions& options, Sour
 
 }  // namespace
 
-SourceModel load_source(std::span<const std::uint8_t> bytes, const std::filesystem::path& base_dir,
+SourceModel load_source(std::span<const std::uint8_t> bytes,
+                        const std::optional<std::filesystem::path>& base_dir,
                         const ImportOptions& options, std::vector<Issue>& issues) {
   Reporter report(issues);
   SourceModel out;
@@ -661,17 +678,19 @@ SourceModel load_source(std::span<const std::uint8_t> bytes, const std::filesyst
   }
   tinygltf::TinyGLTF loader;
   loader.SetImageLoader(&ignore_image, nullptr);
+  if (!base_dir)
+    loader.SetFsCallbacks(
+        {&no_file_exists, &keep_file_path, &no_file_read, &no_file_write, nullptr});
+  const std::string dir = base_dir ? base_dir->string() : std::string();
   tinygltf::Model model;
   std::string err, warn;
   const bool glb = bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0;
   const auto size = static_cast<unsigned int>(bytes.size());
   bool loaded = false;
   try {
-    loaded = glb ? loader.LoadBinaryFromMemory(&model, &err, &warn, bytes.data(), size,
-                                               base_dir.string())
-                 : loader.LoadASCIIFromString(&model, &err, &warn,
-                                              reinterpret_cast<const char*>(bytes.data()), size,
-                                              base_dir.string());
+    loaded = glb ? loader.LoadBinaryFromMemory(&model, &err, &warn, bytes.data(), size, dir)
+                 : loader.LoadASCIIFromString(
+                       &model, &err, &warn, reinterpret_cast<const char*>(bytes.data()), size, dir);
   } catch (const std::exception& e) {  // tinygltf's JSON layer may throw on odd input
     loaded = false;
     err += e.what();

@@ -57,8 +57,10 @@ struct SourceModel {
 };
 
 // Parse the glTF (or GLB) bytes and decode what the importer needs; every problem and every
-// unsupported part goes to `issues`.
-SourceModel load_source(std::span<const std::uint8_t> bytes, const std::filesystem::path& base_dir,
+// unsupported part goes to `issues`. External buffers are looked up in *base_dir; without a
+// base_dir (import_memory) no file is opened and an external URI is a gltf-parse error.
+SourceModel load_source(std::span<const std::uint8_t> bytes,
+                        const std::optional<std::filesystem::path>& base_dir,
                         const ImportOptions& options, std::vector<Issue>& issues);
 
 }  // namespace niff2::gltf::detail

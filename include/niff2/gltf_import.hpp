@@ -111,6 +111,10 @@ struct NIFF2_API ImportResult {
 NIFF2_API ImportResult import_bytes(std::span<const std::uint8_t> bytes,
                                     const std::filesystem::path& base_dir,
                                     const ImportOptions& options = {});
+// From bytes alone: the same as import_bytes, except that no file is ever opened. A buffer URI
+// other than a data: URI is a gltf-parse error (the input is untrusted, e.g. a fuzzer's).
+NIFF2_API ImportResult import_memory(std::span<const std::uint8_t> bytes,
+                                     const ImportOptions& options = {});
 NIFF2_API ImportResult import_file(const std::filesystem::path& path,
                                    const ImportOptions& options = {});
 
