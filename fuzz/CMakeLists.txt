@@ -21,6 +21,9 @@ foreach(src ${NIFF2_FUZZ_TARGETS})
 endforeach()
 
 # Seed corpus generator (no gtest): niff2_gen_corpus <out_dir> [count] [first_seed] writes the
-# generated files of testlib/generate.hpp and malformed variants. See fuzz/README.md.
+# generated files of testlib/generate.hpp and malformed variants; --gltf <out_dir> the glTF seeds.
+# See fuzz/README.md.
 add_executable(niff2_gen_corpus ${CMAKE_CURRENT_SOURCE_DIR}/gen_corpus.cpp)
 target_link_libraries(niff2_gen_corpus PRIVATE niff2::engine niff2_testlib niff2_warnings)
+# --gltf: the glTF seeds come from the tests' glTF writer (header-only, nlohmann-json).
+target_include_directories(niff2_gen_corpus PRIVATE ${PROJECT_SOURCE_DIR}/tests)

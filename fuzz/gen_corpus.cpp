@@ -1,11 +1,19 @@
-// Writes a seed corpus for fuzz_read_roundtrip:
+// Writes a seed corpus for the NIFF fuzz targets (fuzz_read*, fuzz_scene_eval,
+// fuzz_fast_vs_reference) or, with --gltf, for fuzz_import_gltf:
 //
 //   niff2_gen_corpus <out_dir> [count=20] [first_seed=1]
+//   niff2_gen_corpus --gltf <out_dir>
 //
-// Valid files from testlib/generate.hpp (minimal NIFF2 and NIFF1, two demo scenes, `count`
+// NIFF: valid files from testlib/generate.hpp (minimal NIFF2 and NIFF1, two demo scenes, `count`
 // random files for seeds first_seed, first_seed+1, ...) and malformed variants of the demo file
 // that each stop the reader at a different check: truncations, bad and huge size words, huge
 // counts in a file whose file_size is right (so the reader gets as far as the count).
+//
+// glTF: small documents made with tests/import_gltf_support.hpp, each as .gltf (JSON, buffer in
+// a data: URI) and .glb: every sampler interpolation on every TRS path, a hierarchy, key times
+// off integer frames, a matrix node, unsupported parts (mesh, skin, camera, morph weights, a
+// second animation, extensions), and damaged ones (two parents, a cycle, a bad sampler, an
+// external buffer URI, a truncated GLB).
 
 #include <cstdint>
 #include <cstdio>
@@ -15,6 +23,7 @@
 #include <vector>
 
 #include "generate.hpp"
+#include "import_gltf_support.hpp"
 #include "niff2/io.hpp"
 #include "samples.hpp"
 
@@ -36,11 +45,157 @@ Bytes cut(const Bytes& b, std::size_t n) {
   return c;
 }
 
+// The glTF seeds; `emit(name, bytes)` is called twice per document (.gltf and .glb).
+template <class Emit>
+void gltf_seeds(Emit&& emit) {
+  using niff2::gltf_test::GltfDoc;
+  using niff2::gltf_test::json;
+  using niff2::gltf_test::quat;
+  auto both = [&](const std::string& name, const GltfDoc& d) {
+    const std::string t = d.text();
+    emit(name + ".gltf", Bytes(t.begin(), t.end()));
+    emit(name + ".glb", d.glb());
+  };
+  const float kHalfPi = 1.5707964f;
+  {
+    GltfDoc d;
+    d.node("Lonely", {1, 2, 3});
+    both("rest_pose_one_node", d);
+  }
+  {  // every interpolation on every path, a three-level hierarchy
+    GltfDoc d;
+    const int root = d.node("Root", {0, 1, 0});
+    const int arm = d.node("Arm", {1, 0, 0}, {0, 0, 0, 1}, {1, 1, 1}, root);
+    const int hand = d.node("Hand", {0.5, 0, 0}, {0, 0, 0, 1}, {2, 1, 1}, arm);
+    d.animate(root, "translation", {"LINEAR", {0, 0.5f, 1}, {0, 0, 0, 1, 0, 0, 1, 1, 0}, 3});
+    const auto q1 = quat(0, 0, 1, kHalfPi), q2 = quat(1, 0, 0, 3.0f);
+    d.animate(arm, "rotation",
+              {"LINEAR",
+               {0, 1, 2},
+               {0, 0, 0, 1, q1[0], q1[1], q1[2], q1[3], q2[0], q2[1], q2[2], q2[3]},
+               4});
+    d.animate(hand, "scale", {"STEP", {0, 0.4f, 1.3f}, {1, 1, 1, 2, 2, 2, 0.5f, 1, 3}, 3});
+    both("hierarchy_linear_step", d);
+  }
+  {
+    GltfDoc d;
+    const int root = d.node("Root");
+    const int arm = d.node("Arm", {1, 0, 0}, {0, 0, 0, 1}, {1, 1, 1}, root);
+    d.animate(arm, "rotation",
+              {"CUBICSPLINE",
+               {0, 1},
+               {0, 0, 0,    0, 0, 0,          0, 1,          0, 0, 0.3f, 0,  //
+                0, 0, 0.2f, 0, 0, 0.7071068f, 0, 0.7071068f, 0, 0, 0,    0},
+               4});
+    d.animate(root, "translation",
+              {"CUBICSPLINE",
+               {0, 0.7f, 2},
+               {0, 0, 0, 0, 0, 0, 1,  0, 0,  //
+                1, 1, 0, 2, 0, 1, -1, 0, 0,  //
+                0, 0, 0, 3, 3, 3, 0,  0, 0},
+               3});
+    d.animate(root, "scale",
+              {"CUBICSPLINE",
+               {0, 1},
+               {0, 0, 0, 1, 1, 1, 1, 0, 0,  //
+                0, 1, 0, 2, 2, 1, 0, 0, 0},
+               3});
+    both("cubicspline_split_tangents", d);
+  }
+  {  // key times off integer frames, a long slow rotation, a node matrix
+    GltfDoc d;
+    const int a = d.node("Spinner", {0, 0, 0}, niff2::gltf_test::quat_d(0, 1, 0, 0.5));
+    const int m = d.node("Matrix");
+    d.doc()["nodes"][static_cast<std::size_t>(m)]["matrix"] = {0, 1, 0, 0, -2, 0, 0, 0,
+                                                               0, 0, 1, 0, 4,  5, 6, 1};
+    const auto q1 = quat(0, 1, 0, 3.1f), q2 = quat(0.6f, 0.8f, 0, 6.0f);
+    d.animate(a, "rotation",
+              {"LINEAR",
+               {0.01f, 0.517f, 3.3f},
+               {0, 0, 0, 1, q1[0], q1[1], q1[2], q1[3], q2[0], q2[1], q2[2], q2[3]},
+               4});
+    d.animate(m, "translation", {"LINEAR", {0, 1}, {4, 5, 6, 4, 5, 7}, 3});
+    both("off_frame_times_matrix_node", d);
+  }
+  {  // what NIFF cannot hold
+    GltfDoc d;
+    const int hips = d.node("Hips");
+    const int spine = d.node("Spine", {0, 1, 0}, {0, 0, 0, 1}, {1, 1, 1}, hips);
+    const int cam = d.node("Camera", {0, 0, 5});
+    d.doc()["skins"] = json::array({json{{"name", "Rig"}, {"joints", {hips, spine}}}});
+    d.doc()["cameras"] = json::array(
+        {json{{"type", "perspective"}, {"perspective", {{"yfov", 0.8}, {"znear", 0.1}}}}});
+    d.doc()["nodes"][static_cast<std::size_t>(cam)]["camera"] = 0;
+    d.doc()["extensionsUsed"] = {"KHR_lights_punctual"};
+    d.animate(spine, "rotation", {"LINEAR", {0, 1}, {0, 0, 0, 1, 0, 0.7071068f, 0, 0.7071068f}, 4});
+    d.animate(hips, "weights", {"LINEAR", {0, 1}, {0, 1, 0, 1, 0, 0}, 3});
+    d.doc()["animations"].push_back(
+        {{"name", "Run"}, {"channels", json::array()}, {"samplers", json::array()}});
+    d.node("Name with spaces/and:odd\u00e9chars");
+    both("unsupported_parts", d);
+  }
+  {
+    GltfDoc d;
+    const int a = d.node("A");
+    const int b = d.node("B");
+    d.node("C", {0, 0, 0}, {0, 0, 0, 1}, {1, 1, 1}, a);
+    d.doc()["nodes"][static_cast<std::size_t>(b)]["children"] = {2};
+    both("bad_two_parents", d);
+  }
+  {
+    GltfDoc d;
+    d.node("A");
+    d.doc()["nodes"][0]["children"] = {0};
+    both("bad_cycle", d);
+  }
+  {
+    GltfDoc d;
+    const int a = d.node("A", {1, 0, 0});
+    d.animate(a, "translation", {"LINEAR", {0, 1}, {0, 0, 0, 1, 1, 1}, 3});
+    d.animate(a, "rotation", {"LINEAR", {1, 0}, {0, 0, 0, 1, 0, 0, 0, 1}, 4});  // times decrease
+    d.animate(a, "scale", {"LINEAR", {0, 1}, {1, 1, 1}, 3});                    // too few values
+    d.doc()["animations"][0]["channels"].push_back({{"sampler", 7}, {"target", {{"node", 0}}}});
+    both("bad_samplers", d);
+  }
+  {  // an external buffer: import_memory must refuse it without opening a file
+    GltfDoc d;
+    const int a = d.node("A");
+    d.animate(a, "translation", {"LINEAR", {0, 1}, {0, 0, 0, 1, 1, 1}, 3});
+    json doc = json::parse(d.text());
+    doc["buffers"][0]["uri"] = "external.bin";
+    const std::string t = doc.dump();
+    emit("bad_external_buffer.gltf", Bytes(t.begin(), t.end()));
+    const Bytes glb = d.glb();
+    emit("bad_truncated.glb",
+         Bytes(glb.begin(), glb.begin() + static_cast<std::ptrdiff_t>(glb.size() / 2)));
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  if (argc == 3 && std::string(argv[1]) == "--gltf") {
+    const fs::path dir(argv[2]);
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    std::size_t written = 0, total = 0;
+    bool ok = true;
+    gltf_seeds([&](const std::string& name, const Bytes& bytes) {
+      if (!niff2::testlib::write_bytes(dir / name, bytes)) {
+        std::fprintf(stderr, "gen_corpus: cannot write %s\n", (dir / name).c_str());
+        ok = false;
+        return;
+      }
+      ++written;
+      total += bytes.size();
+    });
+    std::printf("wrote %zu files, %zu bytes, to %s\n", written, total, dir.c_str());
+    return ok ? 0 : 1;
+  }
   if (argc < 2 || argc > 4) {
-    std::fprintf(stderr, "usage: %s <out_dir> [count=20] [first_seed=1]\n", argv[0]);
+    std::fprintf(stderr,
+                 "usage: %s <out_dir> [count=20] [first_seed=1]\n       %s --gltf <out_dir>\n",
+                 argv[0], argv[0]);
     return 2;
   }
   const fs::path dir(argv[1]);
