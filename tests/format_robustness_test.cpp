@@ -201,6 +201,25 @@ TEST(FormatRobustness, TruncationWithFileSizePatchedFailsInsideAStructure) {
   }
 }
 
+// Fewer than 12 bytes after the last list: the error names the list by its tag word, or "List"
+// when not even the tag is there, so no ReadError but too-large has an empty path. fuzz_read
+// found the empty path (fuzz/corpus/read/regress_cut_list_head_path.niff).
+TEST(FormatRobustness, CutListHeadHasAPath) {
+  const ByteVec whole = testlib::be_file(testlib::be_niff2_header(), {});
+  ASSERT_EQ(whole.size(), 136u);
+  for (std::size_t extra : {1u, 3u, 4u, 8u}) {
+    SCOPED_TRACE(extra);
+    ByteVec b = whole;
+    for (std::size_t i = 0; i < extra; ++i) b.push_back(i % 4 == 1 ? 0x02 : 0x00);  // ObjList
+    testlib::store_be32(b, 4, static_cast<u32>(b.size()));
+    const auto r = read_file(b);
+    ASSERT_FALSE(r.ok());
+    EXPECT_EQ(r.error().code, ReadErrorCode::kTruncated);
+    EXPECT_EQ(r.error().offset, 136u);
+    EXPECT_EQ(r.error().path, extra >= 4 ? "ObjList" : "List");
+  }
+}
+
 // ---- random corruption -------------------------------------------------------------------
 
 using Rng = testlib::SplitMix64;

@@ -464,10 +464,11 @@ File read_file_or_throw(std::span<const std::uint8_t> in, const ReadOptions& opt
   std::vector<u32> decoded_tags;
   while (all.remaining() > 0) {
     const std::size_t at = all.pos();
+    // Named before the head is checked, so a cut head has a path too (its tag when it has one).
+    PathScope scope(path, all.remaining() >= 4 ? list_name(all.peek_u32(at)) : "List");
     all.need(12, "list head (tag, header size, list size)");
     const u32 t = all.peek_u32(at);
     const u32 size = all.peek_u32(at + 8);
-    PathScope scope(path, list_name(t));
     if (size < 12 || size % 4 != 0) {
       all.fail(ReadErrorCode::kBadSize, at + 8,
                "list size " + std::to_string(size) + " is not a multiple of 4 of at least 12");
