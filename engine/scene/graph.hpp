@@ -1,5 +1,6 @@
 // Graph algorithms the Scene's schedule needs (SEMANTICS.md §5), on plain integer node ids.
-// Every one is iterative: a 100,000-node chain must not overflow the stack.
+// Every one is iterative: a 100,000-node chain must not overflow the stack. Cycle breaking,
+// with its own strongly connected components, is in scene/cycle_breaking.hpp.
 #pragma once
 
 #include <cstddef>
@@ -19,11 +20,6 @@ struct Adjacency {
 };
 // Successors keep the order the edges come in.
 Adjacency make_adjacency(std::size_t vertex_count, const std::vector<Edge>& edges);
-
-// Tarjan's strongly connected components, iteratively. Returns the components that hold a cycle
-// (more than one vertex, or one vertex with an edge to itself), each sorted ascending, the list
-// sorted by first vertex.
-std::vector<std::vector<Vertex>> cyclic_components(const Adjacency& graph);
 
 // Kahn's topological sort; among the vertices ready at any step the smallest id goes first.
 // level[v] is the longest path to v from a vertex with no predecessor. Returns false (and a

@@ -4,13 +4,16 @@
 #include "niff2/scene.hpp"
 
 #include <algorithm>
+#include <cstdint>
 #include <cstdio>
 #include <map>
 #include <optional>
+#include <span>
 #include <unordered_map>
 #include <utility>
 #include <variant>
 
+#include "scene/cycle_breaking.hpp"
 #include "scene/graph.hpp"
 
 namespace niff2 {
@@ -846,77 +849,68 @@ void Scene::build() {
     return r.file == home ? to_string(r) : basenames_[r.file] + ":" + to_string(r);
   };
 
-  std::vector<scene_detail::Edge> pairs;
-  std::vector<std::uint32_t> component(nodes_.size(), kNone);
-  bool stuck = false;  // a cycle without a removable edge (cannot happen: hierarchy cycles
-                       // were excluded per file)
-  for (bool first_pass = true; !stuck; first_pass = false) {
+  // Cycle breaking (scene/cycle_breaking.hpp). The keys order the removable edges: constraint
+  // slots before billboard links, then by owner in tie-break order, then by slot (look-at before
+  // upper).
+  auto break_key = [](const Dependency& d) -> std::uint64_t {
+    if (d.kind == EdgeKind::kHierarchy) return scene_detail::kUnbreakable;
+    const bool billboard =
+        d.kind == EdgeKind::kBillboardLookat || d.kind == EdgeKind::kBillboardUpper;
+    const std::uint64_t slot = billboard ? (d.kind == EdgeKind::kBillboardLookat ? 0 : 1)
+                                         : static_cast<std::uint64_t>(d.slot);
+    return (billboard ? std::uint64_t{1} << 63 : 0) | std::uint64_t{d.owner} << 8 | slot;
+  };
+  auto removed_text = [&](const Dependency& d, std::size_t home) {
+    std::string what;
+    if (d.kind == EdgeKind::kBillboardLookat) {
+      what = "billboard look-at link";
+    } else if (d.kind == EdgeKind::kBillboardUpper) {
+      what = "billboard upper link";
+    } else {
+      what = std::string(constraint_name(static_cast<Constraint>(d.slot)));
+    }
+    return member_name(d.owner, home) + " " + what;
+  };
+  scene_detail::CycleBreakEvents events;
+  events.first_round = [&](std::span<const NodeId> members, std::size_t removed) {
+    const SceneNode& first = nodes_[members.front()];
+    const std::size_t home = first.ref.file;
+    std::string list;
+    for (NodeId m : members) {
+      if (!list.empty()) list += ",";
+      list += member_name(m, home);
+    }
+    if (removed != scene_detail::kNoEdge)
+      list += "; deactivated " + removed_text(edges_[removed], home);
+    const std::size_t offset = node_offset(*files_[home].file, first.ref.list, first.ref.index);
+    diagnostics_.push_back(Diagnostic{Diagnostic::Severity::kError, "constraint-cycle", home,
+                                      offset, element_path(first.ref), list});
+  };
+  events.remove = [&](std::size_t e) {
+    const Dependency& d = edges_[e];
+    SceneNode& owner = nodes_[d.owner];
+    if (d.kind == EdgeKind::kBillboardLookat) {
+      owner.billboard.lookat = kNoNode;
+    } else if (d.kind == EdgeKind::kBillboardUpper) {
+      owner.billboard.upper = kNoNode;
+    } else {
+      owner.constraints[static_cast<std::size_t>(d.slot)].state = SlotState::kCycleBroken;
+    }
+    // Joint0's plane edge passes from UpVector to an active PreferredAxis (§8.22): a new edge.
+    return d.kind == EdgeKind::kPlane && d.slot == static_cast<int>(Constraint::kUpVector) &&
+           owner.constraints[static_cast<std::size_t>(Constraint::kPreferredAxis)].active();
+  };
+  std::vector<scene_detail::BreakableEdge> breakable;
+  for (;;) {
     build_edges();
-    pairs.clear();
-    for (const Dependency& d : edges_) pairs.emplace_back(d.from, d.to);
-    const auto graph = scene_detail::make_adjacency(nodes_.size(), pairs);
-    const auto cycles = scene_detail::cyclic_components(graph);
-    if (cycles.empty()) break;
-    for (std::uint32_t ci = 0; ci < cycles.size(); ++ci)
-      for (NodeId m : cycles[ci]) component[m] = ci;
-
-    // Per component, the edge to remove: the constraint slot of the first owner (tie-break
-    // order) with its lowest slot number; failing that, the first billboard link.
-    struct Pick {
-      std::size_t edge = static_cast<std::size_t>(-1);
-      std::pair<NodeId, int> key{kNoNode, 0};
-    };
-    std::vector<Pick> constraint_pick(cycles.size()), billboard_pick(cycles.size());
-    for (std::size_t e = 0; e < edges_.size(); ++e) {
-      const Dependency& d = edges_[e];
-      if (d.kind == EdgeKind::kHierarchy) continue;
-      const std::uint32_t ci = component[d.from];
-      if (ci == kNone || component[d.to] != ci) continue;
-      const bool billboard =
-          d.kind == EdgeKind::kBillboardLookat || d.kind == EdgeKind::kBillboardUpper;
-      Pick& pick = billboard ? billboard_pick[ci] : constraint_pick[ci];
-      const std::pair<NodeId, int> key{
-          d.owner, billboard ? (d.kind == EdgeKind::kBillboardLookat ? 0 : 1) : d.slot};
-      if (pick.edge == static_cast<std::size_t>(-1) || key < pick.key) pick = {e, key};
-    }
-    for (std::size_t ci = 0; ci < cycles.size(); ++ci) {
-      const Pick& pick = constraint_pick[ci].edge != static_cast<std::size_t>(-1)
-                             ? constraint_pick[ci]
-                             : billboard_pick[ci];
-      std::string removed;
-      if (pick.edge != static_cast<std::size_t>(-1)) {
-        const Dependency& d = edges_[pick.edge];
-        SceneNode& owner = nodes_[d.owner];
-        if (d.kind == EdgeKind::kBillboardLookat) {
-          owner.billboard.lookat = kNoNode;
-          removed = "billboard look-at link";
-        } else if (d.kind == EdgeKind::kBillboardUpper) {
-          owner.billboard.upper = kNoNode;
-          removed = "billboard upper link";
-        } else {
-          owner.constraints[static_cast<std::size_t>(d.slot)].state = SlotState::kCycleBroken;
-          removed = std::string(constraint_name(static_cast<Constraint>(d.slot)));
-        }
-        removed = member_name(d.owner, nodes_[cycles[ci].front()].ref.file) + " " + removed;
-      }
-      if (first_pass) {
-        const SceneNode& first = nodes_[cycles[ci].front()];
-        const std::size_t home = first.ref.file;
-        std::string list;
-        for (NodeId m : cycles[ci]) {
-          if (!list.empty()) list += ",";
-          list += member_name(m, home);
-        }
-        const std::size_t offset = node_offset(*files_[home].file, first.ref.list, first.ref.index);
-        diagnostics_.push_back(Diagnostic{
-            Diagnostic::Severity::kError, "constraint-cycle", home, offset, element_path(first.ref),
-            list + (removed.empty() ? "" : "; deactivated " + removed)});
-      }
-      if (pick.edge == static_cast<std::size_t>(-1)) stuck = true;
-    }
-    for (const auto& c : cycles)
-      for (NodeId m : c) component[m] = kNone;
+    breakable.clear();
+    for (const Dependency& d : edges_) breakable.push_back({d.from, d.to, break_key(d)});
+    const auto result = scene_detail::break_cycles(nodes_.size(), breakable, events);
+    events.first_round = nullptr;  // cycles left after a break are not reported again (§8.20)
+    if (result != scene_detail::BreakResult::kRebuild) break;
   }
+  build_edges();  // the edges of the slots left active
+  std::vector<scene_detail::Edge> pairs;
   {
     pairs.clear();
     for (const Dependency& d : edges_) pairs.emplace_back(d.from, d.to);

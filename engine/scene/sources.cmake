@@ -1,4 +1,5 @@
 # Scene: nodes, parents, constraint targets, IK chains, the dependency schedule (SEMANTICS.md §3–§6).
 list(APPEND NIFF2_ENGINE_SOURCES
+  ${CMAKE_CURRENT_LIST_DIR}/cycle_breaking.cpp
   ${CMAKE_CURRENT_LIST_DIR}/graph.cpp
   ${CMAKE_CURRENT_LIST_DIR}/scene.cpp)
