@@ -347,5 +347,53 @@ TEST(PlotSvg, TitlesAreEscaped) {
   EXPECT_EQ(all(root, "text", "title")[0]->text, "a<b & \"c\"");
 }
 
+// ---- plot_series (niff2 bench --plot) ----------------------------------------------------
+
+TEST(PlotChart, OneLineAndAMarkerPerPointPerSeriesOnALog2Axis) {
+  const std::vector<plot::Series> series{{"sse2", {16, 64, 256, 1024}, {31, 32, 31.5, 33}},
+                                         {"avx512", {16, 64, 256, 1024}, {21, 22, 22.5, 80}}};
+  plot::ChartOptions o;
+  o.title = "crowd";
+  o.x_label = "instances";
+  o.y_label = "ns per node";
+  o.log2_x = true;
+  const plot::Plot p = plot::plot_series(series, o);
+  ASSERT_FALSE(p.svg.empty()) << p.error;
+  Element root;
+  ASSERT_NO_THROW(root = Xml(p.svg).parse());
+  EXPECT_EQ(p.components, 2u);
+  EXPECT_EQ(p.samples, 4u);
+  const auto lines = all(root, "polyline", "series");
+  ASSERT_EQ(lines.size(), 2u);
+  EXPECT_EQ(lines[1]->attrs.at("data-series"), "avx512");
+  const auto a = polyline_points(*lines[0]), b = polyline_points(*lines[1]);
+  ASSERT_EQ(a.size(), 4u);
+  // Log-2 axis: equal ratios of x are equal screen distances; y grows upwards from 0.
+  EXPECT_NEAR(a[1].first - a[0].first, a[3].first - a[2].first, 0.02);
+  EXPECT_LT(b[3].second, b[0].second);  // 80 is drawn above 21
+  EXPECT_NEAR((b[0].second - b[3].second) / (80 - 21), (a[3].second - b[3].second) / (80 - 33),
+              0.02);  // one linear y scale for every series
+  EXPECT_EQ(all(root, "circle", "point").size(), 8u);
+  std::vector<std::string> labels;
+  for (const auto* t : all(root, "text", "tick-label")) labels.push_back(t->text);
+  for (const char* x : {"16", "64", "256", "1024"})
+    EXPECT_NE(std::find(labels.begin(), labels.end(), x), labels.end()) << x;
+  EXPECT_NE(std::find(labels.begin(), labels.end(), "0"), labels.end());
+  const auto legend = all(*all(root, "g", "legend")[0], "text");
+  ASSERT_EQ(legend.size(), 2u);
+  EXPECT_EQ(legend[0]->text, "sse2");
+}
+
+TEST(PlotChart, BadSeriesAreErrorsAndUnusablePointsAreLeftOut) {
+  EXPECT_FALSE(plot::plot_series({{"a", {1, 2}, {1}}}, {}).error.empty());
+  EXPECT_FALSE(plot::plot_series({}, {}).error.empty());
+  plot::ChartOptions log;
+  log.log2_x = true;
+  EXPECT_FALSE(plot::plot_series({{"a", {0, -1}, {1, 2}}}, log).error.empty());
+  const plot::Plot p = plot::plot_series({{"a", {1, 2, 4}, {1, NAN, 3}}}, log);
+  ASSERT_FALSE(p.svg.empty());
+  EXPECT_EQ(p.samples, 2u);
+}
+
 }  // namespace
 }  // namespace niff2

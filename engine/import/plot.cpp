@@ -84,6 +84,104 @@ const char* value_label(Channel channel) {
   return "value";
 }
 
+// The plot area, and what the axes show: tick positions (screen) with their labels.
+struct Frame {
+  double width, height;
+  double x0, x1, y0, y1;  // plot area
+};
+struct Tick {
+  double at;
+  std::string label;
+};
+
+// Background, title, grid, ticks, labels and the frame of the plot area, plus a clip path
+// "plot-area" for what is drawn inside it.
+void draw_axes(Svg& svg, const Frame& f, const std::string& title, const std::vector<Tick>& xt,
+               const std::vector<Tick>& yt, const std::string& x_label,
+               const std::string& y_label) {
+  svg.open("defs");
+  svg.open("clipPath", {{"id", "plot-area"}});
+  svg.element("rect", {{"x", Svg::num(f.x0)},
+                       {"y", Svg::num(f.y0)},
+                       {"width", Svg::num(f.x1 - f.x0)},
+                       {"height", Svg::num(f.y1 - f.y0)}});
+  svg.close();
+  svg.close();
+  svg.element("rect", {{"width", "100%"}, {"height", "100%"}, {"fill", "white"}});
+  svg.text_element(
+      "text", {{"class", "title"}, {"x", Svg::num(f.x0)}, {"y", "26"}, {"font-size", "15"}}, title);
+  svg.open("g", {{"class", "axes"}, {"stroke", "#333"}, {"stroke-width", "1"}});
+  for (const Tick& t : xt) {
+    const std::string x = Svg::num(t.at);
+    svg.element("line", {{"class", "grid"},
+                         {"x1", x},
+                         {"y1", Svg::num(f.y0)},
+                         {"x2", x},
+                         {"y2", Svg::num(f.y1)},
+                         {"stroke", "#e4e4e4"}});
+    svg.element("line", {{"class", "tick"},
+                         {"x1", x},
+                         {"y1", Svg::num(f.y1)},
+                         {"x2", x},
+                         {"y2", Svg::num(f.y1 + 5)}});
+    svg.text_element("text",
+                     {{"class", "tick-label"},
+                      {"x", x},
+                      {"y", Svg::num(f.y1 + 19)},
+                      {"text-anchor", "middle"},
+                      {"stroke", "none"},
+                      {"fill", "#333"}},
+                     t.label);
+  }
+  for (const Tick& t : yt) {
+    const std::string y = Svg::num(t.at);
+    svg.element("line", {{"class", "grid"},
+                         {"x1", Svg::num(f.x0)},
+                         {"y1", y},
+                         {"x2", Svg::num(f.x1)},
+                         {"y2", y},
+                         {"stroke", "#e4e4e4"}});
+    svg.element("line", {{"class", "tick"},
+                         {"x1", Svg::num(f.x0 - 5)},
+                         {"y1", y},
+                         {"x2", Svg::num(f.x0)},
+                         {"y2", y}});
+    svg.text_element("text",
+                     {{"class", "tick-label"},
+                      {"x", Svg::num(f.x0 - 8)},
+                      {"y", Svg::num(t.at + 4)},
+                      {"text-anchor", "end"},
+                      {"stroke", "none"},
+                      {"fill", "#333"}},
+                     t.label);
+  }
+  svg.element("rect", {{"class", "frame"},
+                       {"x", Svg::num(f.x0)},
+                       {"y", Svg::num(f.y0)},
+                       {"width", Svg::num(f.x1 - f.x0)},
+                       {"height", Svg::num(f.y1 - f.y0)},
+                       {"fill", "none"}});
+  svg.text_element("text",
+                   {{"class", "axis-label"},
+                    {"x", Svg::num((f.x0 + f.x1) / 2)},
+                    {"y", Svg::num(f.height - 14)},
+                    {"text-anchor", "middle"},
+                    {"stroke", "none"},
+                    {"fill", "#333"}},
+                   x_label);
+  const std::string ylabel_y = Svg::num((f.y0 + f.y1) / 2);
+  svg.text_element("text",
+                   {{"class", "axis-label"},
+                    {"x", "18"},
+                    {"y", ylabel_y},
+                    {"text-anchor", "middle"},
+                    {"stroke", "none"},
+                    {"fill", "#333"},
+                    {"transform", "rotate(-90 18 " + ylabel_y + ")"}},
+                   y_label);
+  svg.close();
+}
+
 template <std::size_t N>
 Plot plot_keys(const std::vector<Key<N>>& keys, Channel channel, const PlotOptions& o) {
   Plot plot;
@@ -168,97 +266,22 @@ Plot plot_keys(const std::vector<Key<N>>& keys, Channel channel, const PlotOptio
     ymax += pad;
   }
 
-  const double W = o.width, H = o.height;
-  const double x0 = 72, x1 = W - 150, y0 = 44, y1 = H - 52;
+  const Frame f{o.width, o.height, 72, o.width - 150, 44, o.height - 52};
+  const double x0 = f.x0, x1 = f.x1, y0 = f.y0, y1 = f.y1;
   auto X = [&](double t) { return x0 + (t - from) / (to - from) * (x1 - x0); };
   auto Y = [&](double v) {
     return y1 - (std::clamp(v, ymin - 10 * (ymax - ymin), ymax + 10 * (ymax - ymin)) - ymin) /
                     (ymax - ymin) * (y1 - y0);
   };
 
-  Svg svg(W, H);
+  Svg svg(f.width, f.height);
   svg.comment("niff2 plot: " + cname + ", frames " + Svg::num(from) + " to " + Svg::num(to));
-  svg.open("defs");
-  svg.open("clipPath", {{"id", "plot-area"}});
-  svg.element("rect", {{"x", Svg::num(x0)},
-                       {"y", Svg::num(y0)},
-                       {"width", Svg::num(x1 - x0)},
-                       {"height", Svg::num(y1 - y0)}});
-  svg.close();
-  svg.close();
-  svg.element("rect", {{"width", "100%"}, {"height", "100%"}, {"fill", "white"}});
-  const std::string title = o.title.empty() ? "AnimGroup: " + cname : o.title;
-  svg.text_element(
-      "text", {{"class", "title"}, {"x", Svg::num(x0)}, {"y", "26"}, {"font-size", "15"}}, title);
-
-  // Grid and axes.
   const double xstep = nice_step(to - from, 8), ystep = nice_step(ymax - ymin, 6);
-  svg.open("g", {{"class", "axes"}, {"stroke", "#333"}, {"stroke-width", "1"}});
-  for (double t : ticks(from, to, xstep)) {
-    const std::string x = Svg::num(X(t));
-    svg.element("line", {{"class", "grid"},
-                         {"x1", x},
-                         {"y1", Svg::num(y0)},
-                         {"x2", x},
-                         {"y2", Svg::num(y1)},
-                         {"stroke", "#e4e4e4"}});
-    svg.element(
-        "line",
-        {{"class", "tick"}, {"x1", x}, {"y1", Svg::num(y1)}, {"x2", x}, {"y2", Svg::num(y1 + 5)}});
-    svg.text_element("text",
-                     {{"class", "tick-label"},
-                      {"x", x},
-                      {"y", Svg::num(y1 + 19)},
-                      {"text-anchor", "middle"},
-                      {"stroke", "none"},
-                      {"fill", "#333"}},
-                     tick_label(t, xstep));
-  }
-  for (double v : ticks(ymin, ymax, ystep)) {
-    const std::string y = Svg::num(Y(v));
-    svg.element("line", {{"class", "grid"},
-                         {"x1", Svg::num(x0)},
-                         {"y1", y},
-                         {"x2", Svg::num(x1)},
-                         {"y2", y},
-                         {"stroke", "#e4e4e4"}});
-    svg.element(
-        "line",
-        {{"class", "tick"}, {"x1", Svg::num(x0 - 5)}, {"y1", y}, {"x2", Svg::num(x0)}, {"y2", y}});
-    svg.text_element("text",
-                     {{"class", "tick-label"},
-                      {"x", Svg::num(x0 - 8)},
-                      {"y", Svg::num(Y(v) + 4)},
-                      {"text-anchor", "end"},
-                      {"stroke", "none"},
-                      {"fill", "#333"}},
-                     tick_label(v, ystep));
-  }
-  svg.element("rect", {{"class", "frame"},
-                       {"x", Svg::num(x0)},
-                       {"y", Svg::num(y0)},
-                       {"width", Svg::num(x1 - x0)},
-                       {"height", Svg::num(y1 - y0)},
-                       {"fill", "none"}});
-  svg.text_element("text",
-                   {{"class", "axis-label"},
-                    {"x", Svg::num((x0 + x1) / 2)},
-                    {"y", Svg::num(H - 14)},
-                    {"text-anchor", "middle"},
-                    {"stroke", "none"},
-                    {"fill", "#333"}},
-                   "frame");
-  const std::string ylabel_y = Svg::num((y0 + y1) / 2);
-  svg.text_element("text",
-                   {{"class", "axis-label"},
-                    {"x", "18"},
-                    {"y", ylabel_y},
-                    {"text-anchor", "middle"},
-                    {"stroke", "none"},
-                    {"fill", "#333"},
-                    {"transform", "rotate(-90 18 " + ylabel_y + ")"}},
-                   value_label(channel));
-  svg.close();
+  std::vector<Tick> xt, yt;
+  for (double t : ticks(from, to, xstep)) xt.push_back({X(t), tick_label(t, xstep)});
+  for (double v : ticks(ymin, ymax, ystep)) yt.push_back({Y(v), tick_label(v, ystep)});
+  draw_axes(svg, f, o.title.empty() ? "AnimGroup: " + cname : o.title, xt, yt, "frame",
+            value_label(channel));
 
   // Curves, tangents and keys, clipped to the plot area.
   svg.open("g", {{"class", "curves"},
@@ -387,6 +410,109 @@ Plot plot_channel(const AnimGroup& group, Channel channel, const PlotOptions& op
   }
   empty.error = "unknown channel";
   return empty;
+}
+
+Plot plot_series(const std::vector<Series>& series, const ChartOptions& o) {
+  Plot plot;
+  auto usable = [&](double x, double y) {
+    return std::isfinite(x) && std::isfinite(y) && (!o.log2_x || x > 0);
+  };
+  double xmin = INFINITY, xmax = -INFINITY, ymax = 0;
+  std::vector<double> xs_seen;
+  for (const Series& s : series) {
+    if (s.x.size() != s.y.size()) {
+      plot.error = "series \"" + s.name + "\" has " + std::to_string(s.x.size()) + " x and " +
+                   std::to_string(s.y.size()) + " y values";
+      return plot;
+    }
+    for (std::size_t i = 0; i < s.x.size(); ++i) {
+      if (!usable(s.x[i], s.y[i])) continue;
+      xmin = std::min(xmin, s.x[i]);
+      xmax = std::max(xmax, s.x[i]);
+      ymax = std::max(ymax, s.y[i]);
+      xs_seen.push_back(s.x[i]);
+    }
+  }
+  if (xs_seen.empty()) {
+    plot.error = "no point to plot";
+    return plot;
+  }
+  auto scale_x = [&](double x) { return o.log2_x ? std::log2(x) : x; };
+  double lo = scale_x(xmin), hi = scale_x(xmax);
+  const double pad = hi > lo ? 0.06 * (hi - lo) : 0.5;
+  lo -= pad;
+  hi += pad;
+  const double ytop = ymax > 0 ? ymax * 1.08 : 1;
+
+  const Frame f{o.width, o.height, 80, o.width - 170, 44, o.height - 52};
+  auto X = [&](double x) { return f.x0 + (scale_x(x) - lo) / (hi - lo) * (f.x1 - f.x0); };
+  auto Y = [&](double y) { return f.y1 - std::clamp(y, 0.0, ytop) / ytop * (f.y1 - f.y0); };
+
+  std::vector<Tick> xt, yt;
+  if (o.log2_x) {
+    std::sort(xs_seen.begin(), xs_seen.end());
+    xs_seen.erase(std::unique(xs_seen.begin(), xs_seen.end()), xs_seen.end());
+    const std::size_t stride = xs_seen.size() / 12 + 1;  // at most about 12 labels
+    for (std::size_t i = 0; i < xs_seen.size(); i += stride) {
+      char buf[32];
+      std::snprintf(buf, sizeof buf, "%g", xs_seen[i]);
+      xt.push_back({X(xs_seen[i]), buf});
+    }
+  } else {
+    const double step = nice_step(hi - lo, 8);
+    for (double x : ticks(lo, hi, step)) xt.push_back({X(x), tick_label(x, step)});
+  }
+  const double ystep = nice_step(ytop, 6);
+  for (double y : ticks(0, ytop, ystep)) yt.push_back({Y(y), tick_label(y, ystep)});
+
+  Svg svg(f.width, f.height);
+  svg.comment("niff2 chart: " + o.title);
+  draw_axes(svg, f, o.title, xt, yt, o.x_label, o.y_label);
+  svg.open("g", {{"class", "series"}, {"clip-path", "url(#plot-area)"}, {"fill", "none"}});
+  for (std::size_t si = 0; si < series.size(); ++si) {
+    const Series& s = series[si];
+    const char* color = kColors[si % 6];
+    std::vector<double> px, py;
+    for (std::size_t i = 0; i < s.x.size(); ++i)
+      if (usable(s.x[i], s.y[i])) {
+        px.push_back(X(s.x[i]));
+        py.push_back(Y(s.y[i]));
+      }
+    plot.samples = std::max(plot.samples, px.size());
+    svg.element("polyline", {{"class", "series"},
+                             {"data-series", s.name},
+                             {"stroke", color},
+                             {"stroke-width", "2"},
+                             {"points", Svg::points(px, py)}});
+    for (std::size_t i = 0; i < s.x.size(); ++i)
+      if (usable(s.x[i], s.y[i]))
+        svg.element("circle", {{"class", "point"},
+                               {"data-series", s.name},
+                               {"data-x", Svg::num(s.x[i])},
+                               {"data-y", Svg::num(s.y[i])},
+                               {"cx", Svg::num(X(s.x[i]))},
+                               {"cy", Svg::num(Y(s.y[i]))},
+                               {"r", "3.5"},
+                               {"fill", color}});
+  }
+  svg.close();
+  svg.open("g", {{"class", "legend"}});
+  double ly = f.y0 + 8;
+  for (std::size_t si = 0; si < series.size(); ++si, ly += 20) {
+    const double lx = f.x1 + 16;
+    svg.element("line", {{"class", "legend-swatch"},
+                         {"x1", Svg::num(lx)},
+                         {"y1", Svg::num(ly)},
+                         {"x2", Svg::num(lx + 22)},
+                         {"y2", Svg::num(ly)},
+                         {"stroke", kColors[si % 6]},
+                         {"stroke-width", "2"}});
+    svg.text_element("text", {{"x", Svg::num(lx + 28)}, {"y", Svg::num(ly + 4)}}, series[si].name);
+  }
+  svg.close();
+  plot.components = series.size();
+  plot.svg = svg.finish();
+  return plot;
 }
 
 }  // namespace niff2::plot

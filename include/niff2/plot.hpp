@@ -47,4 +47,19 @@ struct NIFF2_API Plot {
 
 NIFF2_API Plot plot_channel(const AnimGroup& group, Channel channel, const PlotOptions& options);
 
+// A line chart of measured series (`niff2 bench --plot`): one polyline with a marker at each
+// point per series, a legend, the y axis from 0. Element classes: one `polyline.series` and one
+// `circle.point` per point (attributes data-series, data-x, data-y), `g.legend`.
+struct NIFF2_API Series {
+  std::string name;
+  std::vector<double> x, y;  // the same length; points that are not finite are left out
+};
+struct NIFF2_API ChartOptions {
+  std::string title, x_label, y_label;
+  bool log2_x = false;  // x on a log-2 scale (x > 0), ticks at the points' x values
+  double width = 960, height = 540;
+};
+// Plot::components is the number of series drawn, Plot::samples the most points of one.
+NIFF2_API Plot plot_series(const std::vector<Series>& series, const ChartOptions& options);
+
 }  // namespace niff2::plot

@@ -48,6 +48,13 @@ check "demo" 0 "$niff2" demo "$root/data/biped.niff" --instances 64 --seconds 0.
 expect_out "demo prints its figures" 'ns per node per step'
 check "demo wrote a picture" 0 test -s "$tmp/crowd.png"
 check "demo refuses zero steps" 2 "$niff2" demo --seconds 0 --no-image
+check "bench" 0 "$niff2" bench --instances 4,16 --isa scalar --repetitions 2 --min-time 0.01 \
+  --plot "$tmp/perf.svg" --json "$tmp/perf.json"
+expect_out "bench prints a row per point" '^  scalar +16 '
+check "bench wrote the chart" 0 grep -q 'class="series" data-series="scalar"' "$tmp/perf.svg"
+check "bench wrote the points" 0 grep -q '"ns_per_node"' "$tmp/perf.json"
+check "bench refuses an unknown ISA" 2 "$niff2" bench --isa neon --instances 4
+check "bench refuses zero instances" 2 "$niff2" bench --instances 0
 
 # glTF import and channel plots.
 echo '{"asset":{"version":"2.0"},"scenes":[{"nodes":[0]}],"nodes":[{"name":"A","translation":[1,2,3]}]}' >"$tmp/a.gltf"

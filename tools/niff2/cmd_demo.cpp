@@ -54,28 +54,6 @@ struct DemoOptions {
   std::uint64_t seed = 1;
 };
 
-// The bundled biped: next to the executable's source tree or install prefix, or where the
-// build put it (NIFF2_BIPED_NIFF, tools/niff2/CMakeLists.txt).
-std::optional<fs::path> find_bundled() {
-  std::vector<fs::path> candidates;
-  std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec) {
-    const fs::path dir = exe.parent_path();
-    candidates.push_back(dir / "biped.niff");
-    candidates.push_back(dir / "../share/niff2/biped.niff");    // an installed tool
-    candidates.push_back(dir / "../../../data/biped.niff");     // build/tools/niff2/niff2
-    candidates.push_back(dir / "../../../../data/biped.niff");  // build/<tree>/tools/niff2/niff2
-    candidates.push_back(dir / "../../data/biped.niff");
-  }
-#ifdef NIFF2_BIPED_NIFF
-  candidates.emplace_back(NIFF2_BIPED_NIFF);
-#endif
-  for (const fs::path& p : candidates)
-    if (fs::is_regular_file(p, ec)) return p.lexically_normal();
-  return std::nullopt;
-}
-
 std::string human_bytes(double b) {
   char buf[64];
   if (b < 1024)
@@ -346,28 +324,10 @@ void run_demo(const DemoOptions& o, int& exit_code) {
     return;
   }
   // Load the files (or the bundled biped).
-  std::vector<niff2::cli::LoadedFile> loaded;
   std::string source_note;
-  if (o.files.empty()) {
-    if (auto p = find_bundled()) {
-      auto f = niff2::cli::load(p->string());
-      if (!f) return;
-      loaded.push_back(std::move(*f));
-      source_note = "the bundled biped";
-    } else {
-      niff2::cli::LoadedFile f;
-      f.path = "biped.niff";
-      f.file = niff2::testlib::make_biped();
-      loaded.push_back(std::move(f));
-      source_note = "the bundled biped, generated in memory (data/biped.niff not found)";
-    }
-  } else {
-    for (const std::string& path : o.files) {
-      auto f = niff2::cli::load(path);
-      if (!f) return;
-      loaded.push_back(std::move(*f));
-    }
-  }
+  auto files = niff2::cli::load_files_or_biped(o.files, source_note);
+  if (!files) return;
+  const std::vector<niff2::cli::LoadedFile> loaded = std::move(*files);
   std::vector<niff2::SceneFile> scene_files;
   for (const auto& f : loaded) scene_files.push_back({&f.file, f.path});
   const niff2::Scene scene(std::move(scene_files));

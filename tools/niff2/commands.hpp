@@ -15,3 +15,4 @@ void register_import_gltf_command(CLI::App& app, int& exit_code);
 void register_plot_command(CLI::App& app, int& exit_code);
 void register_make_biped_command(CLI::App& app, int& exit_code);
 void register_demo_command(CLI::App& app, int& exit_code);
+void register_bench_command(CLI::App& app, int& exit_code);

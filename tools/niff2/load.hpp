@@ -21,6 +21,12 @@ struct LoadedFile {
 // to stderr and return nullopt.
 std::optional<LoadedFile> load(const std::string& path);
 
+// The files named, each loaded as above; or, when none is named, the bundled biped
+// (data/biped.niff next to the tool, in the install prefix or the source tree; generated in
+// memory when not found). `note` says which for the bundled one. nullopt: an error was printed.
+std::optional<std::vector<LoadedFile>> load_files_or_biped(const std::vector<std::string>& files,
+                                                           std::string& note);
+
 std::string hex(std::size_t offset);  // "0x1a2c"
 
 }  // namespace niff2::cli

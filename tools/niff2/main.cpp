@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   register_sample_command(app, exit_code);
   register_make_biped_command(app, exit_code);
   register_demo_command(app, exit_code);
+  register_bench_command(app, exit_code);
   register_import_gltf_command(app, exit_code);
   register_plot_command(app, exit_code);
   try {
