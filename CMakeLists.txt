@@ -13,6 +13,9 @@ option(NIFF2_BUILD_BENCH "Build Google Benchmark binaries" ${PROJECT_IS_TOP_LEVE
 option(NIFF2_BUILD_TOOLS "Build the niff2 command-line tool" ${PROJECT_IS_TOP_LEVEL})
 option(NIFF2_BUILD_FUZZ "Build libFuzzer targets (Clang only; separate build tree)" OFF)
 option(NIFF2_SANITIZE "ASan+UBSan on everything in this tree" OFF)
+option(NIFF2_SANITIZE_THREAD "ThreadSanitizer on everything in this tree" OFF)
+# UBSan alone: the sanitizer tree the qemu runs use (ASan's shadow memory exhausts qemu-user).
+option(NIFF2_SANITIZE_UNDEFINED "UBSan (without ASan) on everything in this tree" OFF)
 option(NIFF2_WERROR "Treat compiler warnings as errors" OFF)
 # Packaging (docs/packaging.md). NIFF2_SHARED follows BUILD_SHARED_LIBS on the first configure.
 option(NIFF2_SHARED "Build niff2::engine as a shared library (hidden visibility, NIFF2_API exports)"
@@ -33,6 +36,18 @@ if(NIFF2_SANITIZE OR NIFF2_BUILD_FUZZ)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
                       -fno-omit-frame-pointer -g)
   add_link_options(-fsanitize=address,undefined)
+endif()
+if(NIFF2_SANITIZE_UNDEFINED AND NOT NIFF2_SANITIZE AND NOT NIFF2_BUILD_FUZZ)
+  add_compile_options(-fsanitize=undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer
+                      -g)
+  add_link_options(-fsanitize=undefined)
+endif()
+if(NIFF2_SANITIZE_THREAD)
+  if(NIFF2_SANITIZE OR NIFF2_BUILD_FUZZ)
+    message(FATAL_ERROR "NIFF2_SANITIZE_THREAD cannot be combined with ASan (NIFF2_SANITIZE, fuzz)")
+  endif()
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=thread)
 endif()
 if(NIFF2_BUILD_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")

@@ -8,6 +8,7 @@ packages=(
   libxsimd-dev libtbb-dev libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev libtinygltf-dev libstb-dev
   clang-14 libclang-rt-14-dev clang-format-14 qemu-user
+  curl xz-utils  # scripts/tsan.sh fetches Debian's oneTBB source
 )
 
 missing=()

@@ -14,7 +14,7 @@ gtest_discover_tests(niff2_tests DISCOVERY_MODE PRE_TEST NO_PRETTY_VALUES
 
 # The whole suite again on lower CPUs, so the SSE2 and AVX2 paths run on this AVX-512 host.
 find_program(NIFF2_QEMU_X86_64 qemu-x86_64)
-if(NIFF2_QEMU_X86_64 AND NOT NIFF2_SANITIZE AND NOT NIFF2_BUILD_FUZZ
+if(NIFF2_QEMU_X86_64 AND NOT NIFF2_SANITIZE AND NOT NIFF2_SANITIZE_THREAD AND NOT NIFF2_BUILD_FUZZ
    AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
   foreach(cpu Nehalem Haswell)
     add_test(NAME niff2_tests_qemu_${cpu}
