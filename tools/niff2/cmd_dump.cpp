@@ -17,9 +17,12 @@ using nlohmann::json;
 
 void to_json(json& j, Float32 f) {
   const float v = f;
-  if (std::isnan(v)) j = "nan";
-  else if (std::isinf(v)) j = v > 0 ? "inf" : "-inf";
-  else j = static_cast<double>(v);
+  if (std::isnan(v))
+    j = "nan";
+  else if (std::isinf(v))
+    j = v > 0 ? "inf" : "-inf";
+  else
+    j = static_cast<double>(v);
 }
 
 namespace {
@@ -45,9 +48,15 @@ void add_block(json& j, const char* key, const Bytes& b) {
 void to_json(json& j, const ExternalRef& r) {
   j = {{"file_name_index", r.file_name_index}, {"name_index", r.name_index}};
 }
-void to_json(json& j, const ObjLod& l) { j = {{"distance", l.distance}, {"link", l.link}}; }
-void to_json(json& j, const ExternalLod& l) { j = {{"distance", l.distance}, {"ref", l.ref}}; }
-void to_json(json& j, const ConstraintTarget& t) { j = {{"kind", t.kind}, {"index", t.index}}; }
+void to_json(json& j, const ObjLod& l) {
+  j = {{"distance", l.distance}, {"link", l.link}};
+}
+void to_json(json& j, const ExternalLod& l) {
+  j = {{"distance", l.distance}, {"ref", l.ref}};
+}
+void to_json(json& j, const ConstraintTarget& t) {
+  j = {{"kind", t.kind}, {"index", t.index}};
+}
 
 void to_json(json& j, const AnimTransform& t) {
   j = {{"translate", t.translate},
@@ -240,9 +249,8 @@ void to_json(json& j, const ElementList<E>& l) {
 
 json file_json(const File& file) {
   const FileHeader& h = file.header;
-  json header = {{"version", h.version},
-                 {"header_tag", h.header_tag},
-                 {"list_num_byte", h.list_num_byte}};
+  json header = {
+      {"version", h.version}, {"header_tag", h.header_tag}, {"list_num_byte", h.list_num_byte}};
   if (h.niff2_list_num_byte) header["niff2_list_num_byte"] = *h.niff2_list_num_byte;
   add_block(header, "neb_extra", h.neb_extra);
   add_block(header, "ueb", h.ueb);

@@ -25,23 +25,35 @@ std::string name_of(const File& file, u32 index) {
 
 std::string rotation_order_name(u32 order) {
   switch (order) {
-    case rot_order::kXYZ: return "XYZ";
-    case rot_order::kXZY: return "XZY";
-    case rot_order::kYXZ: return "YXZ";
-    case rot_order::kYZX: return "YZX";
-    case rot_order::kZXY: return "ZXY";
-    case rot_order::kZYX: return "ZYX";
-    default: return "invalid " + word_hex(order);
+    case rot_order::kXYZ:
+      return "XYZ";
+    case rot_order::kXZY:
+      return "XZY";
+    case rot_order::kYXZ:
+      return "YXZ";
+    case rot_order::kYZX:
+      return "YZX";
+    case rot_order::kZXY:
+      return "ZXY";
+    case rot_order::kZYX:
+      return "ZYX";
+    default:
+      return "invalid " + word_hex(order);
   }
 }
 
 std::string anim_type_name(u32 type) {
   switch (type) {
-    case 0: return "STATIC";
-    case 2: return "FULL";
-    case 3: return "KEY";
-    case 4: return "BILLBOARD_OBJ";
-    default: return "invalid " + word_hex(type);
+    case 0:
+      return "STATIC";
+    case 2:
+      return "FULL";
+    case 3:
+      return "KEY";
+    case 4:
+      return "BILLBOARD_OBJ";
+    default:
+      return "invalid " + word_hex(type);
   }
 }
 
@@ -90,8 +102,8 @@ void print_group(const File& file, const AnimGroup& g, std::size_t i) {
   std::cout << "  AnimGroup[" << i << "]";
   if (const std::string n = name_of(file, g.name_index); !n.empty()) std::cout << " \"" << n << '"';
   std::cout << ": " << anim_type_name(g.anim_type) << ", frame_rate " << g.frame_rate << ", loop "
-            << g.loop << ", order " << rotation_order_name(g.rot_order) << ", "
-            << g.records.size() << " NIFF1 records\n";
+            << g.loop << ", order " << rotation_order_name(g.rot_order) << ", " << g.records.size()
+            << " NIFF1 records\n";
   if (!g.channels) return;
   const ChannelBlock& b = *g.channels;
   std::cout << "    channels " << word_hex(b.use_animation_channel) << '\n';
@@ -108,8 +120,8 @@ void print_group(const File& file, const AnimGroup& g, std::size_t i) {
     const bool bit = (b.use_animation_channel & constraint_bit(c)) != 0;
     const auto& t = b.targets[static_cast<std::size_t>(slot)];
     const auto& e = b.external[static_cast<std::size_t>(slot)];
-    const bool filled = t.kind != kNone || t.index != kNone || e.file_name_index != kNone ||
-                        e.name_index != kNone;
+    const bool filled =
+        t.kind != kNone || t.index != kNone || e.file_name_index != kNone || e.name_index != kNone;
     if (!bit && !filled) continue;
     std::cout << "      " << constraint_name(c) << " -> " << target_text(file, b, slot)
               << (bit ? "" : " (bit clear: unused)") << '\n';
@@ -126,9 +138,8 @@ void run_info(const std::string& path, int& exit_code) {
   const u32 v = file.header.version;
   std::cout << "file " << path << '\n'
             << "version " << word_hex(v) << " (maker 0x" << std::hex << (v >> 24) << ", tool 0x"
-            << ((v >> 16) & 0xff) << std::dec << ", NIFF " << ((v >> 8) & 0xff) << '.'
-            << std::hex << (v & 0xff) << std::dec << (file.header.is_niff2() ? ", NIFF2" : "")
-            << ")\n"
+            << ((v >> 16) & 0xff) << std::dec << ", NIFF " << ((v >> 8) & 0xff) << '.' << std::hex
+            << (v & 0xff) << std::dec << (file.header.is_niff2() ? ", NIFF2" : "") << ")\n"
             << "size " << loaded->bytes.size() << " bytes\n"
             << "lists " << file.lists.size() << '\n';
   for (const auto& list : file.lists) {
@@ -146,8 +157,8 @@ void run_info(const std::string& path, int& exit_code) {
             }
             std::cout << " (not decoded)";
           } else if constexpr (std::is_same_v<T, SceneList>) {
-            std::cout << ": " << l.obj_links.size() << " objs, " << l.cam_links.size()
-                      << " cams, " << l.light_links.size() << " lights";
+            std::cout << ": " << l.obj_links.size() << " objs, " << l.cam_links.size() << " cams, "
+                      << l.light_links.size() << " lights";
           } else {
             std::cout << ": " << l.elements.size() << " elements";
           }
@@ -166,8 +177,9 @@ void run_info(const std::string& path, int& exit_code) {
 }  // namespace
 
 void register_info_command(CLI::App& app, int& exit_code) {
-  auto* cmd = app.add_subcommand("info", "Summary: version, lists, and per AnimGroup its channels, "
-                                         "key counts, key range and constraint slots");
+  auto* cmd = app.add_subcommand("info",
+                                 "Summary: version, lists, and per AnimGroup its channels, "
+                                 "key counts, key range and constraint slots");
   auto path = std::make_shared<std::string>();
   cmd->add_option("FILE", *path, "NIFF file")->required();
   cmd->callback([path, &exit_code] { run_info(*path, exit_code); });
