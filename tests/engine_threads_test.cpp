@@ -35,7 +35,9 @@ struct Biped {
   std::shared_ptr<const CompiledClip> clip = compile(scene);
 };
 
-double frame_of(int thread, int step) { return 0.37 * (thread + 1) * step - 2.0; }
+double frame_of(int thread, int step) {
+  return 0.37 * (thread + 1) * step - 2.0;
+}
 
 TEST(EngineThreads, ManyThreadsEvaluateOneClipAndOneScene) {
   const Biped biped;
@@ -69,7 +71,8 @@ TEST(EngineThreads, ManyThreadsEvaluateOneClipAndOneScene) {
         const auto poses = reference::evaluate(biped.scene, frame_of(t, s));
         const auto& expected = want_reference[ti][static_cast<std::size_t>(s / 8)];
         if (poses.size() != expected.size() ||
-            std::memcmp(poses.data(), expected.data(), poses.size() * sizeof(reference::NodePose)) != 0)
+            std::memcmp(poses.data(), expected.data(),
+                        poses.size() * sizeof(reference::NodePose)) != 0)
           ++reference_mismatches[ti];
       }
     });
@@ -78,8 +81,8 @@ TEST(EngineThreads, ManyThreadsEvaluateOneClipAndOneScene) {
     const auto ti = static_cast<std::size_t>(t);
     EXPECT_EQ(reference_mismatches[ti], 0) << "thread " << t;
     for (int s = 0; s < kSteps; ++s)
-      ASSERT_TRUE(same_bits(got[ti][static_cast<std::size_t>(s)],
-                            want[ti][static_cast<std::size_t>(s)]))
+      ASSERT_TRUE(
+          same_bits(got[ti][static_cast<std::size_t>(s)], want[ti][static_cast<std::size_t>(s)]))
           << "thread " << t << " step " << s;
   }
 }

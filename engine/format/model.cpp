@@ -7,13 +7,13 @@
 namespace niff2 {
 
 const std::array<u32, kListCount> kListTagByHeaderField = {
-    tag::kSceneList,        tag::kEnvList,     tag::kCamList,      tag::kLightList,
-    tag::kObjList,          tag::kShapeList,   tag::kVtxList,      tag::kColorList,
-    tag::kVectorList,       tag::kStList,      tag::kTriList,      tag::kPartList,
-    tag::kMatList,          tag::kTexList,     tag::kTexImgList,   tag::kAnimList,
-    tag::kCollList,         tag::kSwitchList,  tag::kNameList,     tag::kCiImgList,
-    tag::kColorPaletteList, tag::kEnvelopeList, tag::kClusterList, tag::kWeightList,
-    tag::kChainRootList,    tag::kJointList,   tag::kEffectorList, tag::kExternalNameList,
+    tag::kSceneList,        tag::kEnvList,      tag::kCamList,      tag::kLightList,
+    tag::kObjList,          tag::kShapeList,    tag::kVtxList,      tag::kColorList,
+    tag::kVectorList,       tag::kStList,       tag::kTriList,      tag::kPartList,
+    tag::kMatList,          tag::kTexList,      tag::kTexImgList,   tag::kAnimList,
+    tag::kCollList,         tag::kSwitchList,   tag::kNameList,     tag::kCiImgList,
+    tag::kColorPaletteList, tag::kEnvelopeList, tag::kClusterList,  tag::kWeightList,
+    tag::kChainRootList,    tag::kJointList,    tag::kEffectorList, tag::kExternalNameList,
 };
 
 const std::array<u32, kListCount> kListTagPhysicalOrder = {
@@ -28,35 +28,64 @@ const std::array<u32, kListCount> kListTagPhysicalOrder = {
 
 std::string list_name(u32 list_tag) {
   switch (list_tag) {
-    case tag::kSceneList: return "SceneList";
-    case tag::kEnvList: return "EnvList";
-    case tag::kCamList: return "CamList";
-    case tag::kLightList: return "LightList";
-    case tag::kObjList: return "ObjList";
-    case tag::kShapeList: return "ShapeList";
-    case tag::kVtxList: return "VtxList";
-    case tag::kTriList: return "TriList";
-    case tag::kColorList: return "ColorList";
-    case tag::kVectorList: return "VectorList";
-    case tag::kStList: return "StList";
-    case tag::kPartList: return "PartList";
-    case tag::kMatList: return "MatList";
-    case tag::kTexList: return "TexList";
-    case tag::kTexImgList: return "TexImgList";
-    case tag::kAnimList: return "AnimList";
-    case tag::kCollList: return "CollList";
-    case tag::kSwitchList: return "SwitchList";
-    case tag::kNameList: return "NameList";
-    case tag::kCiImgList: return "CiImgList";
-    case tag::kColorPaletteList: return "ColorPaletteList";
-    case tag::kEnvelopeList: return "EnvelopeList";
-    case tag::kClusterList: return "ClusterList";
-    case tag::kWeightList: return "WeightList";
-    case tag::kChainRootList: return "ChainRootList";
-    case tag::kJointList: return "JointList";
-    case tag::kEffectorList: return "EffectorList";
-    case tag::kExternalNameList: return "ExternalNameList";
-    default: break;
+    case tag::kSceneList:
+      return "SceneList";
+    case tag::kEnvList:
+      return "EnvList";
+    case tag::kCamList:
+      return "CamList";
+    case tag::kLightList:
+      return "LightList";
+    case tag::kObjList:
+      return "ObjList";
+    case tag::kShapeList:
+      return "ShapeList";
+    case tag::kVtxList:
+      return "VtxList";
+    case tag::kTriList:
+      return "TriList";
+    case tag::kColorList:
+      return "ColorList";
+    case tag::kVectorList:
+      return "VectorList";
+    case tag::kStList:
+      return "StList";
+    case tag::kPartList:
+      return "PartList";
+    case tag::kMatList:
+      return "MatList";
+    case tag::kTexList:
+      return "TexList";
+    case tag::kTexImgList:
+      return "TexImgList";
+    case tag::kAnimList:
+      return "AnimList";
+    case tag::kCollList:
+      return "CollList";
+    case tag::kSwitchList:
+      return "SwitchList";
+    case tag::kNameList:
+      return "NameList";
+    case tag::kCiImgList:
+      return "CiImgList";
+    case tag::kColorPaletteList:
+      return "ColorPaletteList";
+    case tag::kEnvelopeList:
+      return "EnvelopeList";
+    case tag::kClusterList:
+      return "ClusterList";
+    case tag::kWeightList:
+      return "WeightList";
+    case tag::kChainRootList:
+      return "ChainRootList";
+    case tag::kJointList:
+      return "JointList";
+    case tag::kEffectorList:
+      return "EffectorList";
+    case tag::kExternalNameList:
+      return "ExternalNameList";
+    default:
+      break;
   }
   char buf[32];
   std::snprintf(buf, sizeof buf, "List(0x%08x)", list_tag);
@@ -71,7 +100,7 @@ int header_field_of_list(u32 list_tag) {
 
 std::string_view channel_name(Channel c) {
   static constexpr std::string_view kNames[kChannelCount] = {
-      "RotateAxis",  "RotateX",     "RotateY",     "RotateZ",
+      "RotateAxis",    "RotateX",     "RotateY",     "RotateZ",
       "OrientationXY", "Translation", "UniqueScale", "ClassicalScale"};
   return kNames[static_cast<int>(c)];
 }
@@ -83,22 +112,30 @@ std::size_t channel_record_size(Channel c) {
 
 std::string_view constraint_name(Constraint c) {
   static constexpr std::string_view kNames[kConstraintCount] = {
-      "OrientationConstraint",   "DirectionConstraint",   "UpVectorConstraint",
-      "PreferredAxisConstraint", "PositionConstraint",    "UniqueScaleConstraint",
+      "OrientationConstraint",   "DirectionConstraint", "UpVectorConstraint",
+      "PreferredAxisConstraint", "PositionConstraint",  "UniqueScaleConstraint",
       "ClassicalScaleConstraint"};
   return kNames[static_cast<int>(c)];
 }
 
 std::size_t ChannelBlock::key_count(Channel c) const {
   switch (c) {
-    case Channel::kRotateAxis: return rotate_axis.size();
-    case Channel::kRotateX: return rotate_x.size();
-    case Channel::kRotateY: return rotate_y.size();
-    case Channel::kRotateZ: return rotate_z.size();
-    case Channel::kOrientationXY: return orientation_xy.size();
-    case Channel::kTranslation: return translation.size();
-    case Channel::kUniqueScale: return unique_scale.size();
-    case Channel::kClassicalScale: return classical_scale.size();
+    case Channel::kRotateAxis:
+      return rotate_axis.size();
+    case Channel::kRotateX:
+      return rotate_x.size();
+    case Channel::kRotateY:
+      return rotate_y.size();
+    case Channel::kRotateZ:
+      return rotate_z.size();
+    case Channel::kOrientationXY:
+      return orientation_xy.size();
+    case Channel::kTranslation:
+      return translation.size();
+    case Channel::kUniqueScale:
+      return unique_scale.size();
+    case Channel::kClassicalScale:
+      return classical_scale.size();
   }
   return 0;
 }

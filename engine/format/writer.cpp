@@ -49,10 +49,10 @@ Bytes scene_neb(const SceneList& s) {
 
 void write_scene(ByteWriter& w, const SceneList& s) {
   const Bytes neb = scene_neb(s);
-  const std::size_t size = 44 +
-                           4 * (s.obj_links.size() + s.env_links.size() + s.cam_links.size() +
-                                s.light_links.size()) +
-                           neb.size() + s.ueb.size() + s.tail.size();
+  const std::size_t size =
+      44 +
+      4 * (s.obj_links.size() + s.env_links.size() + s.cam_links.size() + s.light_links.size()) +
+      neb.size() + s.ueb.size() + s.tail.size();
   w.u32_word(tag::kSceneList);
   w.u32_word(s.header_size);
   w.size_word(size);
@@ -329,8 +329,7 @@ void write_list(ByteWriter& w, const List& list) {
 }
 
 std::size_t header_bytes(const FileHeader& h) {
-  return 100 + (h.niff2_list_num_byte ? 36 : 0) + h.neb_extra.size() + h.ueb.size() +
-         h.tail.size();
+  return 100 + (h.niff2_list_num_byte ? 36 : 0) + h.neb_extra.size() + h.ueb.size() + h.tail.size();
 }
 
 }  // namespace
@@ -369,8 +368,7 @@ void finalize_sizes(File& file) {
       using E = std::decay_t<decltype(e)>;
       if constexpr (std::is_same_v<E, AnimGroup>) {
         e.header_size = 48;
-        for (std::size_t r = 0; r < e.records.size(); ++r)
-          e.records[r].index = static_cast<u32>(r);
+        for (std::size_t r = 0; r < e.records.size(); ++r) e.records[r].index = static_cast<u32>(r);
       }
       if constexpr (std::is_same_v<E, Name>) {
         e.header_size = 16;

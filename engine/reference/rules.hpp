@@ -78,10 +78,10 @@ Mat3 orientation_xy_rotation(const std::vector<OrientationXYKey>& keys, double t
 // ---- §2 / §2.1 channels → local transform -------------------------------------------------
 
 enum class LocalPath {
-  kIdentity,     // no AnimGroup
-  kChannels,     // NIFF2 keyed channels (some bit 0..7 set)
-  kNiff1,        // NIFF 1.0 STATIC / FULL / KEY records (or anim_num = 0: identity)
-  kBillboard,    // NIFF 1.0 BILLBOARD_OBJ: rotation is an aim frame the caller builds (§8.6)
+  kIdentity,   // no AnimGroup
+  kChannels,   // NIFF2 keyed channels (some bit 0..7 set)
+  kNiff1,      // NIFF 1.0 STATIC / FULL / KEY records (or anim_num = 0: identity)
+  kBillboard,  // NIFF 1.0 BILLBOARD_OBJ: rotation is an aim frame the caller builds (§8.6)
 };
 
 struct LocalTransform {
@@ -107,10 +107,10 @@ enum class Axis { kX = 0, kY = 1, kZ = 2 };
 
 struct AimSpec {
   Axis primary = Axis::kX;
-  Vec3 primary_target{};              // p_T of the primary
-  std::optional<Axis> secondary;      // nullopt: no secondary (use Q_ref·e)
-  Vec3 secondary_target{};            // p_T of the secondary, when present
-  bool primary_target_valid = true;   // false: degenerate primary (billboard look-at missing)
+  Vec3 primary_target{};             // p_T of the primary
+  std::optional<Axis> secondary;     // nullopt: no secondary (use Q_ref·e)
+  Vec3 secondary_target{};           // p_T of the secondary, when present
+  bool primary_target_valid = true;  // false: degenerate primary (billboard look-at missing)
 };
 
 // The frame R_cns of §4.2 (with the degenerate fallbacks of §4.2 and §8.15) for a node at world
@@ -123,15 +123,15 @@ Mat3 aim_frame(const AimSpec& spec, const Vec3& p, const Mat3& q_ref);
 enum class PlaneSource { kRootZ, kUpVector, kPreferredAxis };
 
 struct IkInput {
-  Vec3 root_position;       // p: the ChainRoot's world origin
-  Mat3 root_rotation;       // Q_C
-  Vec3 goal;                // g
-  double length0 = 0;       // a (already scaled and clamped at 0)
-  double length1 = 0;       // b
+  Vec3 root_position;  // p: the ChainRoot's world origin
+  Mat3 root_rotation;  // Q_C
+  Vec3 goal;           // g
+  double length0 = 0;  // a (already scaled and clamped at 0)
+  double length1 = 0;  // b
   PlaneSource plane = PlaneSource::kRootZ;
-  Vec3 plane_target{};      // p_U or p_P
+  Vec3 plane_target{};          // p_U or p_P
   Vec3 resplane_axis{0, 0, 1};  // Joint0's (ax, ay, az)
-  bool bend_down = false;   // Joint0's joint_type & 0x00010000
+  bool bend_down = false;       // Joint0's joint_type & 0x00010000
 };
 
 struct IkSolution {

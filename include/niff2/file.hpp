@@ -142,7 +142,9 @@ enum class Channel : int {
   kClassicalScale,
 };
 inline constexpr int kChannelCount = 8;
-inline constexpr u32 channel_bit(Channel c) { return 1u << static_cast<int>(c); }
+inline constexpr u32 channel_bit(Channel c) {
+  return 1u << static_cast<int>(c);
+}
 NIFF2_API std::string_view channel_name(Channel c);    // "RotateAxis", "RotateX", ...
 NIFF2_API std::size_t channel_record_size(Channel c);  // 40, 16, 16, 16, 56, 32, 32, 32
 
@@ -157,7 +159,9 @@ enum class Constraint : int {
   kClassicalScale,
 };
 inline constexpr int kConstraintCount = 7;
-inline constexpr u32 constraint_bit(Constraint c) { return 1u << (8 + static_cast<int>(c)); }
+inline constexpr u32 constraint_bit(Constraint c) {
+  return 1u << (8 + static_cast<int>(c));
+}
 NIFF2_API std::string_view constraint_name(Constraint c);  // "OrientationConstraint", ...
 
 // ---------------------------------------------------------------------------------------------
@@ -337,13 +341,13 @@ struct NIFF2_API ChannelBlock {
 
 struct NIFF2_API AnimGroup {
   u32 tag = tag::kAnimGroup;
-  u32 index = 0;             // this_anim_group_index
-  u32 header_size = 48;      // as read: 48, or 196 from one Blender exporter (§8.25)
-  u32 size_word = 0;         // anim_group_size as read
+  u32 index = 0;         // this_anim_group_index
+  u32 header_size = 48;  // as read: 48, or 196 from one Blender exporter (§8.25)
+  u32 size_word = 0;     // anim_group_size as read
   u32 name_index = kNone;
-  u32 anim_type = 0;         // AnimType
+  u32 anim_type = 0;  // AnimType
   u32 frame_rate = 1;
-  u32 loop = 0;              // 0 = endless
+  u32 loop = 0;  // 0 = endless
   u32 rot_order = rot_order::kXYZ;
   std::vector<AnimRecord> records;
   std::optional<ChannelBlock> channels;  // NEB of at least 148 bytes

@@ -26,11 +26,11 @@
 namespace niff2 {
 
 enum class ReadErrorCode {
-  kTooLarge,         // input larger than ReadOptions::max_input_bytes
-  kTruncated,        // a structure runs past the end of the input or of its enclosing block
-  kFileSizeMismatch, // FileHeader.file_size differs from the input length
-  kBadSize,          // a size field is smaller than its structure or not a multiple of 4
-  kNotNiff,          // the input does not start with a NIFF FileHeader
+  kTooLarge,          // input larger than ReadOptions::max_input_bytes
+  kTruncated,         // a structure runs past the end of the input or of its enclosing block
+  kFileSizeMismatch,  // FileHeader.file_size differs from the input length
+  kBadSize,           // a size field is smaller than its structure or not a multiple of 4
+  kNotNiff,           // the input does not start with a NIFF FileHeader
 };
 NIFF2_API std::string_view read_error_code_name(ReadErrorCode code);  // "truncated", ...
 
@@ -45,7 +45,7 @@ struct NIFF2_API ReadError {
 template <class T>
 class [[nodiscard]] Result {
  public:
-  Result(T value) : v_(std::move(value)) {}        // NOLINT: implicit by design
+  Result(T value) : v_(std::move(value)) {}          // NOLINT: implicit by design
   Result(ReadError error) : v_(std::move(error)) {}  // NOLINT
   bool ok() const { return v_.index() == 0; }
   explicit operator bool() const { return ok(); }

@@ -111,7 +111,8 @@ int main() {
               same ? "yes" : "no");
 
   const std::vector<niff2::Diagnostic> format = niff2::validate_file(file);
-  for (const niff2::Diagnostic& d : format) std::printf("  %s\n", niff2::to_text(d, "model").c_str());
+  for (const niff2::Diagnostic& d : format)
+    std::printf("  %s\n", niff2::to_text(d, "model").c_str());
   const niff2::Scene scene(file, "model.niff");
   for (const niff2::Diagnostic& d : scene.diagnostics())
     std::printf("  %s\n", niff2::to_text(d, "model").c_str());
