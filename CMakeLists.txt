@@ -206,5 +206,7 @@ if(NIFF2_INSTALL)
   if(TARGET niff2)  # the command-line tool
     set_target_properties(niff2 PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
     install(TARGETS niff2 RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+    # The bundled character, where an installed `niff2 demo` / `niff2 bench` look for it.
+    install(FILES data/biped.niff DESTINATION ${CMAKE_INSTALL_DATADIR}/niff2)
   endif()
 endif()
