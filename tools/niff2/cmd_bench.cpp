@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <memory>
@@ -214,8 +215,12 @@ void run_bench(const BenchOptions& o, int& exit_code) {
       series.push_back(std::move(s));
     }
     niff2::plot::ChartOptions co;
-    co.title = "niff2 crowd playback: " + what + ", " + std::to_string(nodes) + " nodes, threads " +
-               threads;
+    std::string names;  // file names without their directories
+    for (std::size_t f = 0; f < scene.file_count(); ++f)
+      names += (f ? ", " : "") + std::filesystem::path(scene.file_name(f)).filename().string();
+    co.title = "niff2 crowd playback: " + names + ", " + std::to_string(nodes) + " nodes, " +
+               (o.threads == 1 ? "1 thread" : "threads " + threads) + ", " +
+               std::to_string(o.repetitions) + " repetitions";
     co.x_label = "instances";
     co.y_label = "ns per node per step (median)";
     co.log2_x = true;
