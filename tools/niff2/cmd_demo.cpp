@@ -118,6 +118,44 @@ class Progress {
   int last_ = -1;
 };
 
+// Step wall times in logarithmic buckets 0.25 % wide: fixed memory however many steps run (the
+// soak test, scripts/soak.sh, plays for hours of simulated time and watches RSS stay flat), and
+// quantiles within 0.25 % (the bucket's geometric middle, never above the largest time).
+class StepTimes {
+ public:
+  void add(double ns) {
+    ++count_;
+    total_ += ns;
+    max_ = std::max(max_, ns);
+    ++buckets_[bucket(ns)];
+  }
+  double total() const { return total_; }
+  double max() const { return max_; }
+  // The smallest time with at least q · count times at or below it.
+  double quantile(double q) const {
+    const auto rank = static_cast<std::size_t>(std::ceil(q * static_cast<double>(count_)));
+    std::size_t seen = 0;
+    for (std::size_t b = 0; b < buckets_.size(); ++b) {
+      seen += buckets_[b];
+      if (seen >= std::max<std::size_t>(rank, 1))
+        return std::min(max_, std::pow(kRatio, static_cast<double>(b) + 0.5));
+    }
+    return max_;
+  }
+
+ private:
+  static constexpr double kRatio = 1.0025;
+  static constexpr std::size_t kBuckets = 10240;  // 1 ns up to 1.0025^10240 ns ≈ 130 s
+  static std::size_t bucket(double ns) {
+    if (!(ns >= 1)) return 0;
+    const double b = std::floor(std::log(ns) / std::log(kRatio));
+    return std::min(kBuckets - 1, static_cast<std::size_t>(b));
+  }
+  std::vector<std::size_t> buckets_ = std::vector<std::size_t>(kBuckets, 0);
+  std::size_t count_ = 0;
+  double total_ = 0, max_ = 0;
+};
+
 // ---- the picture ------------------------------------------------------------------------------
 
 // "L_Arm", "LeftArm", "Arm_L_1", "LLeg" (an L or R before a capital: a side prefix).
@@ -404,8 +442,7 @@ void run_demo(const DemoOptions& o, int& exit_code) {
 
   // Play.
   crowd.advance(0, worlds);  // warm-up: TBB workers and per-thread scratch; time does not move
-  std::vector<double> step_ns;
-  step_ns.reserve(steps);
+  StepTimes step_ns;
   Progress progress(steps, isatty(fileno(stdout)) != 0);
   using clock = std::chrono::steady_clock;
   const auto wall0 = clock::now();
@@ -414,7 +451,7 @@ void run_demo(const DemoOptions& o, int& exit_code) {
     const auto t0 = clock::now();
     crowd.advance(dt, worlds);
     const auto t1 = clock::now();
-    step_ns.push_back(
+    step_ns.add(
         static_cast<double>(std::chrono::duration_cast<std::chrono::nanoseconds>(t1 - t0).count()));
     progress.update(s + 1);
   }
@@ -427,19 +464,15 @@ void run_demo(const DemoOptions& o, int& exit_code) {
   std::size_t bad = 0;
   for (float v : worlds)
     if (!std::isfinite(v)) ++bad;
-  std::vector<double> sorted = step_ns;
-  std::sort(sorted.begin(), sorted.end());
-  const double median = sorted[sorted.size() / 2];
-  const double p99 =
-      sorted[static_cast<std::size_t>(std::ceil(0.99 * static_cast<double>(sorted.size()))) - 1];
-  double total_ns = 0;
-  for (double v : step_ns) total_ns += v;
+  const double median = step_ns.quantile(0.5);
+  const double p99 = step_ns.quantile(0.99);
+  const double total_ns = step_ns.total();
   const double node_steps = static_cast<double>(o.instances) * static_cast<double>(nodes);
   const double nodes_per_s = node_steps * static_cast<double>(steps) / (total_ns * 1e-9);
   const auto& st = clip->stats();
 
   std::cout << "step wall time: median " << fmt("%.3f", median / 1e6) << " ms, p99 "
-            << fmt("%.3f", p99 / 1e6) << " ms, max " << fmt("%.3f", sorted.back() / 1e6)
+            << fmt("%.3f", p99 / 1e6) << " ms, max " << fmt("%.3f", step_ns.max() / 1e6)
             << " ms (budget at " << o.rate << " Hz: " << fmt("%.2f", 1e3 / o.rate) << " ms)\n";
   std::cout << "throughput: " << fmt("%.1f", nodes_per_s / 1e6) << " M nodes/s, "
             << fmt("%.2f", median / node_steps) << " ns per node per step (median step / "
