@@ -151,10 +151,8 @@ void hierarchy(const HierarchyArgs& a) {
       }
       for (int r = 0; r < 3; ++r) put(kStateP + r, w[12 + r]);
       for (int c = 0; c < 3; ++c) {
-        // + 0 turns -0 into +0: the Euler kernel's -sin(0) is -0 on sse2/avx2 but +0 on avx512
-        // (xsimd 8.1 negates as 0 - x there), and a zero's sign would reach W.
         V rc[3];
-        for (int k = 0; k < 3; ++k) rc[k] = plane_at(r_in, c * 3 + k) + zero;
+        for (int k = 0; k < 3; ++k) rc[k] = plane_at(r_in, c * 3 + k);
         V q[3], base[3];
         for (int r = 0; r < 3; ++r)
           q[r] =

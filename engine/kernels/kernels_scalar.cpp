@@ -26,6 +26,7 @@ struct ScalarLanes {
 
   static float sqrt(float v) { return __builtin_sqrtf(v); }
   static float abs(float v) { return __builtin_fabsf(v); }
+  static float neg(float v) { return -v; }
   // A plain conditional: the compiler may branch, which measured faster here than a bit-mask
   // blend (the branches predict well and cut the dependency chains). Same bits either way.
   static float select(bool m, float a, float b) { return m ? a : b; }

@@ -29,6 +29,9 @@ struct SimdLanes {
 
   static V sqrt(const V& v) { return xsimd::sqrt(v); }  // correctly rounded on every ISA
   static V abs(const V& v) { return xsimd::abs(v); }
+  // −v by flipping the sign bit: xsimd 8.1's unary minus is 0 − v on AVX-512, which makes −(+0)
+  // +0 there and −0 on the other ISAs.
+  static V neg(const V& v) { return v ^ V(-0.0f); }
   static V select(const M& m, const V& a, const V& b) { return xsimd::select(m, a, b); }
   static M mask_and(const M& a, const M& b) { return a & b; }
   static M mask_or(const M& a, const M& b) { return a | b; }
