@@ -239,7 +239,7 @@ void set_axis_rotation(typename L::V* m, typename L::V s, typename L::V c) {
   m[Axis * 3 + Axis] = V(1.0f);
   m[i * 3 + i] = c;
   m[j * 3 + i] = L::neg(s);  // row i, column j (L::neg: −0 for +0 on every ISA)
-  m[i * 3 + j] = s;   // row j, column i
+  m[i * 3 + j] = s;          // row j, column i
   m[j * 3 + j] = c;
 }
 
