@@ -19,6 +19,7 @@
 #include "compile/clip_data.hpp"
 #include "kernels/kernels.hpp"
 #include "niff2/engine.hpp"
+#include "reference/rules.hpp"
 
 namespace niff2 {
 
@@ -79,21 +80,6 @@ bool same_frames(const std::vector<Key<A>>& a, const std::vector<Key<B>>& b) {
   for (std::size_t i = 0; i < a.size(); ++i)
     if (a[i].key != b[i].key) return false;
   return true;
-}
-
-bool record_matches(const AnimRecord& r, u32 anim_type) {
-  switch (anim_type) {
-    case static_cast<u32>(AnimType::kStatic):
-      return r.tag == tag::kAnimStatic && std::holds_alternative<AnimTransform>(r.body);
-    case static_cast<u32>(AnimType::kFull):
-      return r.tag == tag::kAnimFull && std::holds_alternative<AnimTransform>(r.body);
-    case static_cast<u32>(AnimType::kKey):
-      return r.tag == tag::kAnimKey && std::holds_alternative<AnimKeyBody>(r.body);
-    case static_cast<u32>(AnimType::kBillboardObj):
-      return r.tag == tag::kAnimBillboardObj && std::holds_alternative<AnimBillboardBody>(r.body);
-    default:
-      return false;
-  }
 }
 
 std::uint8_t euler_order_of(u32 word) {
@@ -162,7 +148,7 @@ LocalSpec niff1_spec(const AnimGroup& g) {
   LocalSpec s;                      // identity unless a record list below applies
   if (g.records.empty()) return s;  // anim_num = 0
   for (const AnimRecord& r : g.records)
-    if (!record_matches(r, g.anim_type)) return s;  // bad-anim-record (§2.1, §8.7)
+    if (!reference::record_matches(r, g.anim_type)) return s;  // bad-anim-record (§2.1, §8.7)
   switch (g.anim_type) {
     case static_cast<u32>(AnimType::kStatic):
     case static_cast<u32>(AnimType::kFull):

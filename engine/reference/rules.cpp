@@ -176,22 +176,6 @@ LocalTransform from_values(const Niff1Values& v, u32 rot_order) {
   return out;
 }
 
-// The record tag and body layout each anim_type expects (§2.1, §8.7).
-bool record_matches(const AnimRecord& r, u32 anim_type) {
-  switch (anim_type) {
-    case static_cast<u32>(AnimType::kStatic):
-      return r.tag == tag::kAnimStatic && std::holds_alternative<AnimTransform>(r.body);
-    case static_cast<u32>(AnimType::kFull):
-      return r.tag == tag::kAnimFull && std::holds_alternative<AnimTransform>(r.body);
-    case static_cast<u32>(AnimType::kKey):
-      return r.tag == tag::kAnimKey && std::holds_alternative<AnimKeyBody>(r.body);
-    case static_cast<u32>(AnimType::kBillboardObj):
-      return r.tag == tag::kAnimBillboardObj && std::holds_alternative<AnimBillboardBody>(r.body);
-    default:
-      return false;  // an anim_type outside {0, 2, 3, 4}: every record is a mismatch (§8.7)
-  }
-}
-
 // §2.1 KEY: segment search over `key` exactly as in §1, interpolated by record i's type.
 LocalTransform sample_niff1_key(const std::vector<AnimRecord>& records, u32 rot_order, double t) {
   const std::size_t n = records.size();
@@ -290,6 +274,22 @@ LocalTransform sample_niff1(const AnimGroup& g, double t) {
 }
 
 }  // namespace
+
+// The record tag and body layout each anim_type expects (§2.1, §8.7).
+bool record_matches(const AnimRecord& r, u32 anim_type) {
+  switch (anim_type) {
+    case static_cast<u32>(AnimType::kStatic):
+      return r.tag == tag::kAnimStatic && std::holds_alternative<AnimTransform>(r.body);
+    case static_cast<u32>(AnimType::kFull):
+      return r.tag == tag::kAnimFull && std::holds_alternative<AnimTransform>(r.body);
+    case static_cast<u32>(AnimType::kKey):
+      return r.tag == tag::kAnimKey && std::holds_alternative<AnimKeyBody>(r.body);
+    case static_cast<u32>(AnimType::kBillboardObj):
+      return r.tag == tag::kAnimBillboardObj && std::holds_alternative<AnimBillboardBody>(r.body);
+    default:
+      return false;  // an anim_type outside {0, 2, 3, 4}: every record is a mismatch (§8.7)
+  }
+}
 
 LocalTransform sample_local(const AnimGroup* group, double t) {
   if (group == nullptr) return LocalTransform{};  // no AnimGroup: identity

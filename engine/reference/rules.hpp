@@ -101,6 +101,10 @@ struct LocalTransform {
 // The node's local transform at frame t from its AnimGroup (nullptr: identity).
 LocalTransform sample_local(const AnimGroup* group, double t);
 
+// A NIFF 1.0 record's tag and body layout fit the group's anim_type (§2.1, §8.7); an anim_type
+// outside {0, 2, 3, 4} fits no record. The fast engine's compiler asks the same question.
+bool record_matches(const AnimRecord& r, u32 anim_type);
+
 // ---- §4.2 aim frames -------------------------------------------------------------------------
 
 enum class Axis { kX = 0, kY = 1, kZ = 2 };
