@@ -87,8 +87,22 @@ ErrorScan scan(const Mapping<D>& m, const std::vector<Key<D>>& keys, const Frame
                long hi, int spf, bool polish = false) {
   ErrorScan e;
   e.at = static_cast<double>(lo);
+  // With more than two keys, each sample reads only the keys of the segment that holds t (§1:
+  // the same value as all of them): sample_keys checks the order of every key it is given, and
+  // the whole channel's scan would be quadratic in its length (fuzz_import_gltf: a 1.8 KB GLB
+  // with 30720 frames took 4 s; a clip may have 1e6 frames).
+  std::vector<Key<D>> window;
+  auto error_at = [&](double t) {
+    if (keys.size() <= 2) return m.error(keys, t);
+    const auto next = std::upper_bound(keys.begin(), keys.end(), t, [](double x, const Key<D>& k) {
+      return x < static_cast<double>(k.key);
+    });
+    const auto from = next == keys.begin() ? next : next - 1;
+    window.assign(from, next == keys.end() || next == keys.begin() ? from + 1 : next + 1);
+    return m.error(window, t);
+  };
   auto visit = [&](double t, bool integer) {
-    const double err = m.error(keys, t);
+    const double err = error_at(t);
     if (err > e.max) {
       e.max = err;
       e.at = t;
