@@ -205,7 +205,11 @@ std::vector<Key<D>> build_keys(const FrameCurve& c, const Mapping<D>& m, double 
         }
         continue;
       }
-      const long mid = std::clamp(std::lround(e.at), a + 1, b - 1);
+      // At the worst sample, but not within an eighth of a long segment's ends: splitting one
+      // frame off at a time scans the rest again each time, quadratic in the segment's length
+      // (fuzz_import_gltf: a 2 KB GLB took minutes).
+      const long margin = b - a >= 64 ? (b - a) / 8 : 1;
+      const long mid = std::clamp(std::lround(e.at), a + margin, b - margin);
       keys[mid] = key_at(mid, +1);
       ++report.refined_keys;
       work.push_back({a, mid});
