@@ -50,6 +50,7 @@
 #include "niff2/io.hpp"
 #include "niff2/reference.hpp"
 #include "niff2/scene.hpp"
+#include "tolerance.hpp"
 
 namespace {
 
@@ -188,8 +189,7 @@ void compare(const std::vector<NodePose>& ref, std::span<const float> fast, Wors
     for (std::size_t k = 0; k < 16; ++k) {
       const double r = ref[n].world[k];
       const double f = fast[n * 16 + k];
-      const double tol = 1e-4 * std::max(1.0, std::abs(r));
-      const double e = std::isfinite(f) ? std::abs(f - r) / tol : 1e30;
+      const double e = niff2::testlib::tolerance_excess(f, r);
       if (e > worst.excess) worst = {e, n, k, f, r};
     }
   }

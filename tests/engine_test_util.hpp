@@ -19,6 +19,7 @@
 #include "niff2/reference.hpp"
 #include "niff2/scene.hpp"
 #include "samples.hpp"
+#include "tolerance.hpp"
 
 namespace niff2::engine_test {
 
@@ -50,8 +51,7 @@ inline void compare(const std::vector<reference::NodePose>& ref, const std::vect
     for (std::size_t k = 0; k < 16; ++k) {
       const double r = ref[n].world[k];
       const double f = fast[n * 16 + k];
-      const double tol = 1e-4 * std::max(1.0, std::abs(r));
-      const double e = std::isfinite(f) ? std::abs(f - r) / tol : 1e30;
+      const double e = testlib::tolerance_excess(f, r);
       if (e > worst.excess) {
         std::ostringstream m;
         m << what << " node " << n << " entry " << k << ": fast " << f << " reference " << r;
