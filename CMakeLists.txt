@@ -134,6 +134,16 @@ endforeach()
 # One floating-point contraction policy everywhere: no fused multiply-add, so that every ISA
 # path (and the compiler's own choices) round identically.
 target_compile_options(niff2_engine PRIVATE -ffp-contract=off)
+# Fuzz tree: the playback and kernel loops compare counters and floats, never input-shaped
+# values, yet comparison tracing there took half of fuzz_fast_vs_reference's time (perf).
+# Edge coverage stays; comparison tracing stays everywhere else (reader, Scene, compile).
+if(NIFF2_BUILD_FUZZ)
+  foreach(src ${_niff2_sources})
+    if(src MATCHES "/engine/(crowd|kernels)/")
+      set_property(SOURCE ${src} APPEND PROPERTY COMPILE_OPTIONS -fno-sanitize-coverage=trace-cmp)
+    endif()
+  endforeach()
+endif()
 
 # Helpers shared by tests, fuzz targets, benchmarks and the CLI (model builders, generators).
 # Only built for them: a project that embeds niff2 gets niff2::engine alone.

@@ -44,6 +44,7 @@ std::size_t key_bytes(const Scene& scene) {
 struct Budget {
   std::string name;
   std::size_t keys = 0, data = 0, total = 0, state = 0, nodes = 0;
+  std::size_t split = 0;  // segments stored as several records (ClipStats::split_segments)
 };
 
 Budget measure(const Scene& scene, const std::string& name) {
@@ -55,6 +56,7 @@ Budget measure(const Scene& scene, const std::string& name) {
   b.data = st.segment_bytes + st.track_bytes;
   b.total = st.compiled_bytes();
   b.nodes = st.nodes;
+  b.split = st.split_segments;
   // The crowd's own accounting of one instance's state, minus the per-instance header.
   Crowd one, two;
   one.add({clip});
@@ -72,9 +74,9 @@ double ratio(std::size_t a, std::size_t b) {
 void report(const Budget& b) {
   std::printf(
       "%-28s nodes %5zu  keys %9zu B  data %9zu B (%.2fx)  total %9zu B (%.2fx)  state %6.1f "
-      "B/node\n",
+      "B/node  split %zu\n",
       b.name.c_str(), b.nodes, b.keys, b.data, ratio(b.data, b.keys), b.total,
-      ratio(b.total, b.keys), ratio(b.state, b.nodes));
+      ratio(b.total, b.keys), ratio(b.state, b.nodes), b.split);
 }
 
 TEST(EngineMemory, BenchmarkRigsWithinBudget) {
@@ -119,6 +121,7 @@ TEST(EngineMemory, GeneratedFilesWithinBudget) {
     sum.total += b.total;
     sum.state += b.state;
     sum.nodes += b.nodes;
+    sum.split += b.split;
   }
   report(sum);
   EXPECT_LE(sum.data, 2.5 * static_cast<double>(sum.keys));

@@ -250,30 +250,101 @@ std::array<double, 9> niff1_values(const AnimTransform& tr) {
   return v;
 }
 
+// Extra records that splitting long HERMITE segments may add to a clip (RecordWriter), and what
+// it did. The budget keeps a clip's size proportional to its input on adversarial files.
+struct SplitBudget {
+  std::size_t extra_records = 0;  // left to spend
+  std::size_t split = 0;          // segments stored as several records
+  std::size_t unsplit = 0;        // segments that needed splitting after the budget ran out
+};
+
+// A piece of a segment is stored as one float cubic when its terms stay within this multiple of
+// its smallest value (well_conditioned below).
+constexpr double kTermLimit = 64;
+
+using Polynomial = std::array<double, 4>;  // c0 + u(c1 + u(c2 + u c3)), u from the segment's key
+
+double value_at(const Polynomial& c, double u) {
+  return c[0] + u * (c[1] + u * (c[2] + u * c[3]));
+}
+double slope_at(const Polynomial& c, double u) {
+  return c[1] + u * (2 * c[2] + u * 3 * c[3]);
+}
+
+// min |p(u)| over [a, b]: 0 across a sign change, else the least of the ends and the turning
+// points inside.
+double smallest_magnitude(const Polynomial& c, double a, double b) {
+  std::array<double, 4> at = {a, b, b, b};               // the ends and up to two turning points
+  const double qa = 3 * c[3], qb = 2 * c[2], qc = c[1];  // p'(u) = qa u² + qb u + qc
+  if (qa != 0) {
+    const double disc = qb * qb - 4 * qa * qc;
+    if (disc >= 0) {
+      const double q = -0.5 * (qb + std::copysign(std::sqrt(disc), qb));
+      if (q != 0) at[2] = q / qa, at[3] = qc / q;
+    }
+  } else if (qb != 0) {
+    at[2] = -qc / qb;
+  }
+  std::sort(at.begin(), at.end());
+  double least = std::fabs(value_at(c, a)), previous = value_at(c, a);
+  for (double u : at) {
+    if (!(u >= a && u <= b)) continue;
+    const double v = value_at(c, u);
+    if ((v < 0) != (previous < 0)) return 0;
+    least = std::min(least, std::fabs(v));
+    previous = v;
+  }
+  return least;
+}
+
+// Float rounding of a piece's coefficients and of u costs about ε·(|c0| + |c1·u| + |c2·u²| +
+// |c3·u³|), and over a piece [a, b] those terms are at most a few times |p(a)| + |p(b)| +
+// (b − a)·(|p'(a)| + |p'(b)|). SEMANTICS §7 allows 1e-4·max(1, |p(t)|). A long HERMITE segment
+// whose tangents are large against its values (196852 frames, |v| = 0.4) has terms thousands of
+// times its values near its ends, where the reference is exact, and one float cubic missed §7
+// there (corpus regress_long_hermite_segment.niff); so does a cubic that starts large and ends
+// near 0. A segment is stored as pieces that each keep their terms within kTermLimit times
+// max(1, min |p|) on the piece, about 64·10·ε ≈ 4e-5 of the tolerance's scale.
+bool well_conditioned(const std::vector<Polynomial>& polys, double a, double b) {
+  for (const Polynomial& c : polys) {
+    const double terms = std::fabs(value_at(c, a)) + std::fabs(value_at(c, b)) +
+                         (b - a) * (std::fabs(slope_at(c, a)) + std::fabs(slope_at(c, b)));
+    if (terms > kTermLimit * std::max(1.0, smallest_magnitude(c, a, b)))
+      return false;  // NaN passes: nothing to gain
+  }
+  return true;
+}
+
 class RecordWriter {
  public:
-  RecordWriter(TrackClass cls, std::vector<float>& out) : cls_(cls), out_(out) {}
+  RecordWriter(TrackClass cls, std::vector<float>& out, SplitBudget& budget)
+      : cls_(cls), out_(out), budget_(budget) {}
 
   // A cubic track over `frames` (strictly increasing) from per-component NIFF 2.0 keys.
   std::pair<std::int32_t, std::int32_t> add(const std::vector<u32>& frames,
                                             const std::vector<Component>& comps) {
     const std::size_t n = frames.size();
     const std::int32_t first = next();
-    std::vector<kernels::SegmentCubic> cubic(comps.size());
+    std::vector<Polynomial> polys(comps.size());
     for (std::size_t i = 0; i < n; ++i) {
+      const double k0 = frames[i];
+      const float lo = i == 0 ? -kBigTime : static_cast<float>(k0);
+      if (i + 1 == n) {  // the last key's type is never used: its value from then on
+        for (std::size_t c = 0; c < comps.size(); ++c) polys[c] = {comps[c].value[i], 0, 0, 0};
+        push(lo, kBigTime, static_cast<float>(k0), polys);
+        continue;
+      }
+      const double k1 = frames[i + 1];
       for (std::size_t c = 0; c < comps.size(); ++c) {
         const Component& m = comps[c];
-        if (i + 1 == n) {  // the last key's type is never used: its value from then on
-          cubic[c] = kernels::make_segment_cubic(interp::kConst, frames[i], frames[i], m.value[i],
-                                                 m.value[i], 0, 0);
-        } else {
-          cubic[c] = kernels::make_segment_cubic(m.type[i], frames[i], frames[i + 1], m.value[i],
-                                                 m.value[i + 1], m.diff[i], m.diff[i + 1]);
-        }
+        polys[c] = kernels::segment_polynomial(m.type[i], k0, k1, m.value[i], m.value[i + 1],
+                                               m.diff[i], m.diff[i + 1]);
       }
-      push(i == 0 ? -kBigTime : static_cast<float>(frames[i]),
-           i + 1 == n ? kBigTime : static_cast<float>(frames[i + 1]), static_cast<float>(frames[i]),
-           cubic);
+      const std::size_t records = out_.size();
+      bool short_of_budget = false;
+      push_pieces(lo, k0, 0, k1 - k0, polys, short_of_budget);
+      if (out_.size() - records > static_cast<std::size_t>(class_stride(cls_))) ++budget_.split;
+      if (short_of_budget) ++budget_.unsplit;
     }
     return {first, next() - class_stride(cls_)};
   }
@@ -354,6 +425,42 @@ class RecordWriter {
 
  private:
   std::int32_t next() const { return static_cast<std::int32_t>(out_.size()); }
+
+  // Records for [k0 + a, k0 + b) of a segment starting at key k0 (a, b whole frames), halved at
+  // whole frames until each piece is well_conditioned or one frame long. Each piece's cubic is
+  // the segment's, re-expanded in double about the piece's start as its float will hold it.
+  void push_pieces(float lo, double k0, double a, double b, const std::vector<Polynomial>& polys,
+                   bool& short_of_budget) {
+    const double mid = a + std::floor((b - a) / 2);
+    const float k_mid = static_cast<float>(k0 + mid);
+    const bool splittable =
+        b - a >= 2 && k_mid > static_cast<float>(k0 + a) && k_mid < static_cast<float>(k0 + b);
+    if (splittable && !well_conditioned(polys, a, b)) {
+      if (budget_.extra_records > 0) {
+        --budget_.extra_records;
+        push_pieces(lo, k0, a, mid, polys, short_of_budget);
+        push_pieces(k_mid, k0, mid, b, polys, short_of_budget);
+        return;
+      }
+      short_of_budget = true;
+    }
+    const float k = static_cast<float>(k0 + a);
+    const double at = static_cast<double>(k) - k0;
+    std::vector<Polynomial> piece(polys.size());
+    for (std::size_t c = 0; c < polys.size(); ++c) {
+      const Polynomial& p = polys[c];
+      piece[c] = {value_at(p, at), slope_at(p, at), p[2] + 3 * p[3] * at, p[3]};
+    }
+    push(lo, static_cast<float>(k0 + b), k, piece);
+  }
+
+  void push(float lo, float hi, float k, const std::vector<Polynomial>& polys) {
+    std::vector<kernels::SegmentCubic> cubic(polys.size());
+    for (std::size_t c = 0; c < polys.size(); ++c)
+      for (std::size_t p = 0; p < 4; ++p) cubic[c].c[p] = static_cast<float>(polys[c][p]);
+    push(lo, hi, k, cubic);
+  }
+
   void push(float lo, float hi, float k, const std::vector<kernels::SegmentCubic>& cubic) {
     const std::size_t start = out_.size();
     out_.push_back(lo);
@@ -366,6 +473,7 @@ class RecordWriter {
   }
   TrackClass cls_;
   std::vector<float>& out_;
+  SplitBudget& budget_;
 };
 
 std::size_t group_key_bytes(const AnimGroup& g) {
@@ -385,6 +493,18 @@ std::size_t group_key_bytes(const AnimGroup& g) {
     else
       bytes += 12 + std::get<AnimRawBody>(r.body).bytes.size();
   }
+  return bytes;
+}
+
+// Key record bytes of every AnimGroup a node uses, each group counted once (ClipStats).
+std::size_t scene_key_record_bytes(const Scene& scene) {
+  std::vector<const AnimGroup*> groups;
+  for (const SceneNode& n : scene.nodes())
+    if (n.group) groups.push_back(n.group);
+  std::sort(groups.begin(), groups.end());
+  groups.erase(std::unique(groups.begin(), groups.end()), groups.end());
+  std::size_t bytes = 0;
+  for (const AnimGroup* g : groups) bytes += group_key_bytes(*g);
   return bytes;
 }
 
@@ -507,8 +627,13 @@ struct Compiler {
   std::array<std::vector<float>, kTrackClassCount> records;
   std::map<std::pair<const void*, int>, std::pair<std::int32_t, std::int32_t>> dedup;
   std::pair<std::int32_t, std::int32_t> zero_angle{-1, -1};
+  std::size_t key_record_bytes = 0;
+  // Splitting may add one record per 32 bytes of key records (a key is 16 to 56), plus 256.
+  SplitBudget split_budget;
 
-  explicit Compiler(const Scene& s) : scene(s) {}
+  explicit Compiler(const Scene& s) : scene(s), key_record_bytes(scene_key_record_bytes(s)) {
+    split_budget.extra_records = 256 + key_record_bytes / 32;
+  }
 
   bool is_special(const SceneNode& n) const {
     if (n.ik != IkMode::kOrdinary) return true;
@@ -537,7 +662,7 @@ struct Compiler {
   // Records of the track of role r for a node with spec s: [first, last] offsets.
   std::pair<std::int32_t, std::int32_t> track_for(const LocalSpec& s, Role r) {
     const TrackClass cls = kRoleClass[r];
-    RecordWriter w(cls, records[static_cast<int>(cls)]);
+    RecordWriter w(cls, records[static_cast<int>(cls)], split_budget);
     if (r >= kRoleRX && r <= kRoleRZ && s.angle[r - kRoleRX] == nullptr) {
       if (zero_angle.first < 0) {
         std::vector<Component> zero;
@@ -846,12 +971,9 @@ struct Compiler {
     st.nodes = layout.node_count;
     st.batched_nodes = layout.batched.size();
     st.special_nodes = layout.special.size();
-    std::vector<const AnimGroup*> groups;
-    for (const SceneNode& n : scene.nodes())
-      if (n.group) groups.push_back(n.group);
-    std::sort(groups.begin(), groups.end());
-    groups.erase(std::unique(groups.begin(), groups.end()), groups.end());
-    for (const AnimGroup* g : groups) st.key_record_bytes += group_key_bytes(*g);
+    st.key_record_bytes = key_record_bytes;
+    st.split_segments = split_budget.split;
+    st.unsplit_segments = split_budget.unsplit;
     for (int ci = 0; ci < kTrackClassCount; ++ci) {
       const TrackTable& t = data->tracks[ci];
       st.tracks += t.first.size();

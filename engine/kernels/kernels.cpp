@@ -33,21 +33,28 @@ const KernelTable& kernels() {
   return *table;
 }
 
-SegmentCubic make_segment_cubic(std::uint32_t type, double k0, double k1, double p0, double p1,
-                                double v0, double v1) {
-  SegmentCubic s;
-  s.k0 = static_cast<float>(k0);
-  s.c = {static_cast<float>(p0), 0.0f, 0.0f, 0.0f};
+std::array<double, 4> segment_polynomial(std::uint32_t type, double k0, double k1, double p0,
+                                         double p1, double v0, double v1) {
+  std::array<double, 4> c = {p0, 0, 0, 0};
   const double d = k1 - k0;
-  if (!(d > 0)) return s;
+  if (!(d > 0)) return c;
   if (type == static_cast<std::uint32_t>(Interpolation::kLinear)) {
-    s.c[1] = static_cast<float>((p1 - p0) / d);
+    c[1] = (p1 - p0) / d;
   } else if (type == static_cast<std::uint32_t>(Interpolation::kHermite)) {
     // h00·p0 + h01·p1 + d·(h10·v0 + h11·v1) expanded in u = τ·d.
-    s.c[1] = static_cast<float>(v0);
-    s.c[2] = static_cast<float>((3.0 * (p1 - p0) / d - 2.0 * v0 - v1) / d);
-    s.c[3] = static_cast<float>((2.0 * (p0 - p1) / d + v0 + v1) / (d * d));
+    c[1] = v0;
+    c[2] = (3.0 * (p1 - p0) / d - 2.0 * v0 - v1) / d;
+    c[3] = (2.0 * (p0 - p1) / d + v0 + v1) / (d * d);
   }
+  return c;
+}
+
+SegmentCubic make_segment_cubic(std::uint32_t type, double k0, double k1, double p0, double p1,
+                                double v0, double v1) {
+  const std::array<double, 4> c = segment_polynomial(type, k0, k1, p0, p1, v0, v1);
+  SegmentCubic s;
+  s.k0 = static_cast<float>(k0);
+  for (std::size_t i = 0; i < 4; ++i) s.c[i] = static_cast<float>(c[i]);
   return s;
 }
 

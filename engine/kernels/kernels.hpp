@@ -88,6 +88,10 @@ struct SegmentCubic {
 SegmentCubic make_segment_cubic(std::uint32_t type, double k0, double k1, double p0, double p1,
                                 double v0, double v1);
 
+// The same cubic's coefficients before rounding: c[0] + u*(c[1] + u*(c[2] + u*c[3])) in double.
+std::array<double, 4> segment_polynomial(std::uint32_t type, double k0, double k1, double p0,
+                                         double p1, double v0, double v1);
+
 // ---- Euler orders (SEMANTICS §2) -----------------------------------------------------------
 
 // Named by application order: kXYZ applies X first, R = Rz·Ry·Rx.

@@ -53,6 +53,11 @@ struct NIFF2_API ClipStats {
   std::size_t special_nodes = 0;  // constraints, IK, billboards, root/parent frames: per node
   std::size_t tracks = 0;         // scalar-time streams (one per channel and node)
   std::size_t segments = 0;       // compiled segment records
+  // HERMITE segments whose tangent terms dwarf their values, stored as several records so that
+  // float evaluation meets SEMANTICS §7 (docs/data-layout.md, "Long segments"), and those left
+  // whole because the clip's budget of extra records (256 + one per 32 key bytes) ran out.
+  std::size_t split_segments = 0;
+  std::size_t unsplit_segments = 0;
   // Bytes of the key records the clip came from: NIFF 2.0 key arrays (40/16/16/16/56/32/32/32
   // bytes a key) and NIFF 1.0 Anim records (52 STATIC/FULL, 64 KEY) of every AnimGroup a node
   // uses, each group counted once.

@@ -1,0 +1,158 @@
+// Long HERMITE segments whose tangent terms d·|v| dwarf their key values. One float cubic per
+// segment rounds to about ε·d·|v| near the segment's ends, where the reference is exact; compile
+// stores such a segment as pieces that each keep their terms near their values
+// (compile.cpp, well_conditioned), within a per-clip budget of extra records.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "biped.hpp"
+#include "engine_test_util.hpp"
+#include "kernels/kernels.hpp"
+#include "model_builder.hpp"
+
+namespace niff2 {
+namespace {
+
+using testlib::F3;
+using testlib::ModelBuilder;
+
+constexpr u32 kLongStart = 10, kLongEnd = 196862;  // the fuzzer's 196852-frame segment
+
+// The case fuzz_fast_vs_reference found (corpus regress_long_hermite_segment.niff), rebuilt: a
+// short segment, the long one with tangents about 0.4, a LINEAR one; a child that rotates.
+File long_segment_file(F3 v_start = {0.4f, -0.37f, 0.41f}, F3 v_end = {0.39f, 0.42f, -0.4f}) {
+  ModelBuilder b;
+  auto g = b.group();
+  g.translation_key(0, {0.5f, -1.0f, 0.25f}, interp::kHermite, {0.01f, 0.02f, 0.0f});
+  g.translation_key(kLongStart, {0.75f, -0.5f, 1.0f}, interp::kHermite, v_start);
+  g.translation_key(kLongEnd, {-0.25f, 1.5f, 0.5f}, interp::kLinear, v_end);
+  g.translation_key(kLongEnd + 8, {0.0f, 0.0f, 0.0f}, interp::kConst);
+  const u32 mover = b.obj("mover").anim(g);
+  auto c = b.group();
+  c.translation(1, 0, 0).rotate_z(0.5f);
+  b.obj("child").parent(mover).anim(c);
+  return b.build();
+}
+
+// Frames near both ends of [k0, k1] (where a single float cubic is worst), inside and around it.
+std::vector<double> frames_near(double k0, double k1) {
+  std::vector<double> out = {k0 - 3, k0, k0 + 0.25, k0 + 1, k0 + 7.5, k0 + 100};
+  for (double x : {0.125, 0.5, 0.875}) out.push_back(std::floor(k0 + x * (k1 - k0)));
+  for (double back : {1000.0, 100.0, 7.5, 1.0, 0.5, 0.125}) out.push_back(k1 - back);
+  out.push_back(k1);
+  out.push_back(k1 + 0.5);
+  return out;
+}
+
+// The value at frame t of one float cubic for the whole segment, as the engine evaluated it before
+// splitting (Horner in float, u = t − k0).
+float whole_segment_float(double k0, double k1, double p0, double p1, double v0, double v1,
+                          double t) {
+  const auto s = kernels::make_segment_cubic(interp::kHermite, k0, k1, p0, p1, v0, v1);
+  const float u = static_cast<float>(t) - s.k0;
+  return s.c[0] + u * (s.c[1] + u * (s.c[2] + u * s.c[3]));
+}
+
+TEST(EngineLongSegments, OneFloatCubicWouldMissTheTolerance) {
+  // Not vacuous: without splitting, the x component alone misses §7 near the segment's end.
+  const File file = long_segment_file();
+  const Scene scene(file, "long.niff");
+  double worst = 0;
+  for (double t : frames_near(kLongStart, kLongEnd)) {
+    if (t <= kLongStart || t >= kLongEnd) continue;
+    const double ref = reference::evaluate(scene, t)[0].world[12];
+    const float whole = whole_segment_float(kLongStart, kLongEnd, 0.75f, -0.25f, 0.4f, 0.39f, t);
+    worst = std::max(worst, testlib::tolerance_excess(whole, ref));
+  }
+  EXPECT_GT(worst, 1.0);
+}
+
+TEST(EngineLongSegments, SplitIntoPiecesOnlyWhereNeeded) {
+  const auto clip = compile(Scene(long_segment_file(), "long.niff"));
+  EXPECT_EQ(clip->stats().split_segments, 1u);  // the long one; the short and LINEAR ones not
+  EXPECT_EQ(clip->stats().unsplit_segments, 0u);
+  // A few dozen pieces (halvings towards both ends), not one per frame.
+  EXPECT_GT(clip->stats().segments, 8u);
+  EXPECT_LT(clip->stats().segments, 80u);
+
+  const auto tame = compile(Scene(long_segment_file({0, 0, 0}, {0, 0, 0}), "long.niff"));
+  EXPECT_EQ(tame->stats().split_segments, 0u);
+}
+
+TEST(EngineLongSegments, SamplesOfNormalClipsAreNotSplit) {
+  const File biped = testlib::make_biped();
+  EXPECT_EQ(compile(Scene(biped, "biped.niff"))->stats().split_segments, 0u);
+}
+
+class EngineLongSegmentsIsa : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(EngineLongSegmentsIsa, PiecesMatchReference) {
+  const Scene scene(long_segment_file(), "long.niff");
+  auto frames = frames_near(kLongStart, kLongEnd);
+  const auto probes = engine_test::probe_frames(scene);
+  frames.insert(frames.end(), probes.begin(), probes.end());
+  const auto worst = engine_test::differential(scene, frames, GetParam());
+  EXPECT_LE(worst.excess, 1.0) << worst.where;
+}
+
+// Random long HERMITE translation segments (values within ±10, tangents within ±2, 1,000 to
+// 2^18 frames, so that every probe frame is exact in float): translations alone are well
+// conditioned, so the fast engine must meet §7.
+TEST_P(EngineLongSegmentsIsa, RandomLongSegmentsMatchReference) {
+  std::mt19937 rng(20261214);
+  std::uniform_real_distribution<float> value(-10, 10), tangent(-2, 2);
+  std::uniform_int_distribution<u32> length(1000, 1u << 18);
+  for (int round = 0; round < 20; ++round) {
+    SCOPED_TRACE("round " + std::to_string(round));
+    ModelBuilder b;
+    auto g = b.group();
+    std::vector<double> frames;
+    u32 k = 0;
+    for (int i = 0; i < 4; ++i) {
+      const u32 next = k + length(rng);
+      g.translation_key(k, {value(rng), value(rng), value(rng)}, interp::kHermite,
+                        {tangent(rng), tangent(rng), tangent(rng)});
+      const auto near = frames_near(k, next);
+      frames.insert(frames.end(), near.begin(), near.end());
+      k = next;
+    }
+    g.translation_key(k, {value(rng), value(rng), value(rng)}, interp::kConst);
+    b.obj("mover").anim(g);
+    const File file = b.build();
+    const Scene scene(file, "random.niff");
+    EXPECT_EQ(compile(scene)->stats().unsplit_segments, 0u);
+    const auto worst = engine_test::differential(scene, frames, GetParam());
+    EXPECT_LE(worst.excess, 1.0) << worst.where;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Isa, EngineLongSegmentsIsa, ::testing::ValuesIn(engine_test::isas()));
+
+// A file made of nothing but such segments cannot make the clip grow beyond its budget:
+// 256 extra records plus one per 32 bytes of key records; what is left is counted as unsplit.
+TEST(EngineLongSegments, SplittingStaysWithinTheBudget) {
+  auto make = [](float v) {
+    ModelBuilder b;
+    auto g = b.group();
+    for (u32 i = 0; i < 200; ++i)
+      g.translation_key(i * 100000, {0.5f, -0.5f, 0.25f}, interp::kHermite, {v, -v, v});
+    b.obj("mover").anim(g);
+    return b.build();
+  };
+  const auto tame = compile(Scene(make(0), "budget.niff"));
+  const auto wild = compile(Scene(make(1), "budget.niff"));
+  const ClipStats& st = wild->stats();
+  EXPECT_EQ(tame->stats().split_segments, 0u);
+  EXPECT_GT(st.split_segments, 0u);
+  EXPECT_GT(st.unsplit_segments, 0u);
+  EXPECT_LE(st.unsplit_segments, 199u);
+  EXPECT_LE(st.segments, tame->stats().segments + 256 + st.key_record_bytes / 32);
+  EXPECT_GE(st.segments, tame->stats().segments + 256 + st.key_record_bytes / 32 - 1);
+}
+
+}  // namespace
+}  // namespace niff2
