@@ -16,12 +16,12 @@
 //   a. every float the evaluator reads (Anim record transforms, key values and differentials,
 //      Joint length and resplane axis) is finite with |x| <= 1e4, as in fuzz_scene_eval.cpp;
 //   b. every key frame (NIFF 2.0 keys, NIFF 1.0 KEY records, FULL frames) is <= 2^20, so it and
-//      the probe frames (multiples of 1/8) are exact in float; and every HERMITE segment of a
-//      NIFF 2.0 key array has d·(|v_i| + |v_{i+1}|) <= 64·max(1, |p_i|, |p_{i+1}|) per component
-//      (d = k_{i+1} − k_i): its curve stays within a small multiple of its key values. The fast
-//      engine stores a segment as a float cubic in u = t − k_i (clip_data.hpp), whose rounding
-//      error grows with d·|v|, not with the reference's sensitivity to its inputs; a 196852-frame
-//      segment with |v| = 0.4 missed by 5× (corpus regress_long_hermite_segment.niff);
+//      the probe frames (multiples of 1/8) are exact in float; and compile() split every segment
+//      whose float cubic needed it (ClipStats::unsplit_segments == 0: its budget of extra
+//      records did not run out). A segment is a float cubic in u = t − k (clip_data.hpp) whose
+//      rounding grows with its terms, not with the reference's sensitivity to its inputs; before
+//      compile split such segments, a 196852-frame one with |v| = 0.4 missed by 5× (corpus
+//      regress_long_hermite_segment.niff);
 //   c. the reference itself is stable: with every nonzero input float x moved by
 //      ±2^-20·max(1, |x|) (two sign patterns), every reference entry moves by at most a quarter of
 //      the tolerance, and every reference entry is finite. This is what rules out the inputs
@@ -115,21 +115,6 @@ void for_each_float(File& file, F&& f) {
   }
 }
 
-// Condition b's bound on one HERMITE segment's tangent terms.
-template <std::size_t N>
-bool hermite_in_range(const niff2::Key<N>& a, const niff2::Key<N>& b) {
-  if (a.interpolation != niff2::interp::kHermite || b.key <= a.key) return true;
-  const double d = static_cast<double>(b.key - a.key);
-  for (std::size_t c = 0; c < N; ++c) {
-    const double tangents = d * (std::fabs(static_cast<double>(a.differential[c])) +
-                                 std::fabs(static_cast<double>(b.differential[c])));
-    const double values = std::max({1.0, std::fabs(static_cast<double>(a.value[c])),
-                                    std::fabs(static_cast<double>(b.value[c]))});
-    if (!(tangents <= 64 * values)) return false;
-  }
-  return true;
-}
-
 bool frames_in_range(const niff2::File& file) {
   const auto* anims = file.anims();
   if (!anims) return true;
@@ -143,10 +128,7 @@ bool frames_in_range(const niff2::File& file) {
     if (!g.channels) continue;
     bool ok = true;
     for_each_key_array(*g.channels, [&](const auto& keys) {
-      for (std::size_t i = 0; i < keys.size(); ++i) {
-        ok = ok && keys[i].key <= kMaxFrame;
-        if (i + 1 < keys.size()) ok = ok && hermite_in_range(keys[i], keys[i + 1]);
-      }
+      for (const auto& k : keys) ok = ok && k.key <= kMaxFrame;
     });
     if (!ok) return false;
   }
@@ -273,7 +255,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     }
     return 0;
   };
-  if (!frames_in_range(*file) || !values_in_range(*file)) {
+  if (!frames_in_range(*file) || !values_in_range(*file) || clip->stats().unsplit_segments > 0) {
     note("out of range (a, b): ISA check only");
     return isa_check_only();
   }
@@ -285,6 +267,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const niff2::Scene scene_a(file_a, "fuzz.niff");
   const niff2::Scene scene_b(file_b, "fuzz.niff");
   const auto clip_a = niff2::compile(scene_a);
+  if (clip_a->stats().unsplit_segments > 0) {
+    note("second clip out of range (b): ISA check only");
+    return isa_check_only();
+  }
 
   niff2::Crowd crowd;
   crowd.add({clip, 0, 1, niff2::LoopMode::kClamp});

@@ -56,6 +56,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   options.scale = (size & 2) ? niff2::gltf::ScaleMode::kUnique : niff2::gltf::ScaleMode::kClassical;
   options.samples_per_frame = 2;
   options.max_world_samples = 8;
+  // Import time grows with a clip's frames; longer clips are frame-range errors (still checked).
+  options.max_frame = 4096;
   const auto result =
       niff2::gltf::import_memory(std::span<const std::uint8_t>(data, size), options);
   const auto& report = result.report;

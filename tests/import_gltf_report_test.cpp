@@ -2,6 +2,8 @@
 // animations, extensions) are reported and the rest still imports; broken input is an error.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "import_gltf_support.hpp"
 #include "niff2/gltf_import.hpp"
 #include "niff2/validate.hpp"
@@ -110,6 +112,30 @@ TEST(ImportGltfReport, SecondAnimationByIndex) {
   EXPECT_EQ(bad->severity, gltf::Issue::Severity::kError);
   o.animation = 0;
   EXPECT_FALSE(gltf::import_bytes(d.bytes(), "", o).report.has_errors());
+}
+
+// ImportOptions::max_frame bounds the work an untrusted file can ask for: a channel ending after
+// it is a frame-range error and keeps its rest value; the option itself is checked.
+TEST(ImportGltfReport, ChannelsPastMaxFrameKeepTheirRestValue) {
+  GltfDoc d;
+  const int n = d.node("Mover");
+  d.animate(n, "translation", {"LINEAR", {0, 1}, {0, 0, 0, 1, 0, 0}, 3});  // frames 0..30
+  gltf::ImportOptions o;
+  o.max_frame = 30;
+  EXPECT_FALSE(gltf::import_bytes(d.bytes(), "", o).report.has_errors());
+  o.max_frame = 29.5;
+  const auto cut = gltf::import_bytes(d.bytes(), "", o);
+  const gltf::Issue* range = find_issue(cut.report, "frame-range");
+  ASSERT_NE(range, nullptr);
+  EXPECT_EQ(range->path, "animations[0].channels[0]");
+  ASSERT_TRUE(cut.file);
+  EXPECT_EQ(cut.file->anims()->elements[0].channels->translation.size(), 1u);  // the rest value
+  for (double bad : {-1.0, 2e6, std::nan("")}) {
+    o.max_frame = bad;
+    const auto r = gltf::import_bytes(d.bytes(), "", o);
+    EXPECT_FALSE(r.file);
+    EXPECT_NE(find_issue(r.report, "bad-option"), nullptr) << bad;
+  }
 }
 
 TEST(ImportGltfReport, NamesOutsideNiffCharactersAreRenamed) {

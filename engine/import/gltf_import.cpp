@@ -42,7 +42,7 @@ using Severity = Issue::Severity;
 
 // The importer handles channels up to this frame (keys are u32; error scans and the Euler track
 // are linear in the length).
-constexpr double kMaxFrame = 1e6;  // 9.25 hours at 30 fps
+constexpr double kMaxFrame = 1e6;  // 9.25 hours at 30 fps: ImportOptions::max_frame's bound
 
 // ---- an empty NIFF 2.0 file ----------------------------------------------------------------
 
@@ -276,6 +276,10 @@ ImportResult import_source(std::span<const std::uint8_t> bytes,
     report.issues.push_back({Severity::kError, "bad-option", "", "tolerance must be positive"});
     return result;
   }
+  if (!(options.max_frame >= 0) || options.max_frame > kMaxFrame) {
+    report.issues.push_back({Severity::kError, "bad-option", "", "max_frame must be in [0, 1e6]"});
+    return result;
+  }
   const SourceModel src = load_source(bytes, base_dir, options, report.issues);
   if (!src.ok) return result;
   report.nodes = src.nodes.size();
@@ -296,13 +300,13 @@ ImportResult import_source(std::span<const std::uint8_t> bytes,
   std::vector<const SourceChannel*> channel_of;
   for (const SourceChannel& ch : src.channels) {
     const double last = ch.curve.times.back() * options.fps;
-    if (last > kMaxFrame) {
-      report.issues.push_back({Severity::kError, "frame-range",
-                               "animations[" + std::to_string(*src.animation) + "].channels[" +
-                                   std::to_string(ch.gltf_channel) + "]",
-                               "the channel ends at frame " + frame_text(last) +
-                                   "; the importer handles up to frame " + frame_text(kMaxFrame) +
-                                   " (lower --fps); it keeps its rest value"});
+    if (last > options.max_frame) {
+      report.issues.push_back(
+          {Severity::kError, "frame-range",
+           "animations[" + std::to_string(*src.animation) + "].channels[" +
+               std::to_string(ch.gltf_channel) + "]",
+           "the channel ends at frame " + frame_text(last) + "; the import handles up to frame " +
+               frame_text(options.max_frame) + " (lower --fps); it keeps its rest value"});
       continue;
     }
     frame_curves.emplace_back(ch.curve, options.fps);

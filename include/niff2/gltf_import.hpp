@@ -52,6 +52,10 @@ struct NIFF2_API ImportOptions {
   // World check: at most this many frames (evenly spread over the clip, plus the glTF key times
   // up to as many again), and fewer for big hierarchies (about 4 million node evaluations).
   std::size_t max_world_samples = 4096;
+  // Longest clip, in frames: a channel ending later is a frame-range error and keeps its rest
+  // value. Import time grows with the frames of each channel; lower it for untrusted files.
+  // At most 1e6 (9.25 hours at 30 fps).
+  double max_frame = 1e6;
 };
 
 struct NIFF2_API Issue {
