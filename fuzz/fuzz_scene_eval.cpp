@@ -18,7 +18,9 @@
 
 namespace {
 
-bool moderate(float x) { return std::isfinite(x) && std::fabs(x) <= 1e4f; }
+bool moderate(float x) {
+  return std::isfinite(x) && std::fabs(x) <= 1e4f;
+}
 
 template <std::size_t N>
 bool moderate_keys(const std::vector<niff2::Key<N>>& keys) {
@@ -43,7 +45,8 @@ bool well_conditioned(const niff2::File& file) {
   if (const auto* anims = file.anims()) {
     for (const auto& g : anims->elements) {
       for (const auto& r : g.records) {
-        if (const auto* t = std::get_if<niff2::AnimTransform>(&r.body); t && !moderate_transform(*t))
+        if (const auto* t = std::get_if<niff2::AnimTransform>(&r.body);
+            t && !moderate_transform(*t))
           return false;
         if (const auto* k = std::get_if<niff2::AnimKeyBody>(&r.body);
             k && !moderate_transform(k->transform))
@@ -76,8 +79,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const niff2::Scene scene(*file, "fuzz.niff");
   const bool check_finite = well_conditioned(*file);
   const niff2::ClipRange range = niff2::clip_range(*file);
-  const double frames[] = {-1.0, 0.0, 0.5, range.start + 0.25 * (range.end - range.start),
-                           range.end, range.end + 3.5};
+  const double frames[] = {
+      -1.0, 0.0, 0.5, range.start + 0.25 * (range.end - range.start), range.end, range.end + 3.5};
   for (double frame : frames) {
     const auto poses = niff2::reference::evaluate(scene, frame);
     if (poses.size() != scene.nodes().size()) {

@@ -250,7 +250,7 @@ std::array<double, 9> niff1_values(const AnimTransform& tr) {
   return v;
 }
 
-// Extra records that splitting long HERMITE segments may add to a clip (RecordWriter), and what
+// Extra records that splitting ill-conditioned segments may add to a clip (RecordWriter), and what
 // it did. The budget keeps a clip's size proportional to its input on adversarial files.
 struct SplitBudget {
   std::size_t extra_records = 0;  // left to spend

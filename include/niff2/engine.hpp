@@ -53,9 +53,10 @@ struct NIFF2_API ClipStats {
   std::size_t special_nodes = 0;  // constraints, IK, billboards, root/parent frames: per node
   std::size_t tracks = 0;         // scalar-time streams (one per channel and node)
   std::size_t segments = 0;       // compiled segment records
-  // HERMITE segments whose tangent terms dwarf their values, stored as several records so that
-  // float evaluation meets SEMANTICS §7 (docs/data-layout.md, "Long segments"), and those left
-  // whole because the clip's budget of extra records (256 + one per 32 key bytes) ran out.
+  // Segments whose single float cubic would miss SEMANTICS §7 (long HERMITE segments with large
+  // tangents, cubics from large values to near 0), stored as several records instead
+  // (docs/data-layout.md, "Long segments"), and those left whole because the clip's budget of
+  // extra records (256 + one per 32 key bytes) ran out.
   std::size_t split_segments = 0;
   std::size_t unsplit_segments = 0;
   // Bytes of the key records the clip came from: NIFF 2.0 key arrays (40/16/16/16/56/32/32/32
