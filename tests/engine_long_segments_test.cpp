@@ -130,6 +130,31 @@ TEST_P(EngineLongSegmentsIsa, RandomLongSegmentsMatchReference) {
   }
 }
 
+// A segment from a large value to one near 0: one float cubic's c0 alone costs ε·5000 ≈ 3e-4 at
+// the end, three times §7's 1e-4 there. Both the NIFF 2.0 and the NIFF 1.0 KEY path split it.
+TEST_P(EngineLongSegmentsIsa, LargeToNearZeroMatchesReference) {
+  for (bool niff1 : {false, true}) {
+    SCOPED_TRACE(niff1 ? "NIFF 1.0 KEY" : "NIFF 2.0 LINEAR");
+    ModelBuilder b;
+    auto g = b.group();
+    if (niff1) {
+      g.niff1_key(0, {5000, -3000, 1}, {0, 0, 0}, {1, 1, 1}, interp1::kLinear);
+      g.niff1_key(1000, {0.01f, 0.02f, 1}, {0, 0, 0}, {1, 1, 1}, interp1::kLinear);
+      g.niff1_key(1010, {0, 0, 0}, {0, 0, 0}, {1, 1, 1}, interp1::kLinear);
+    } else {
+      g.translation_key(0, {5000, -3000, 1}, interp::kLinear);
+      g.translation_key(1000, {0.01f, 0.02f, 1}, interp::kLinear);
+      g.translation_key(1010, {0, 0, 0}, interp::kLinear);
+    }
+    b.obj("mover").anim(g);
+    const File file = b.build();
+    const Scene scene(file, "large.niff");
+    EXPECT_GE(compile(scene)->stats().split_segments, 1u);
+    const auto worst = engine_test::differential(scene, frames_near(0, 1000), GetParam());
+    EXPECT_LE(worst.excess, 1.0) << worst.where;
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Isa, EngineLongSegmentsIsa, ::testing::ValuesIn(engine_test::isas()));
 
 // A file made of nothing but such segments cannot make the clip grow beyond its budget:

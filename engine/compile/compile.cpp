@@ -320,9 +320,12 @@ class RecordWriter {
   RecordWriter(TrackClass cls, std::vector<float>& out, SplitBudget& budget)
       : cls_(cls), out_(out), budget_(budget) {}
 
-  // A cubic track over `frames` (strictly increasing) from per-component NIFF 2.0 keys.
-  std::pair<std::int32_t, std::int32_t> add(const std::vector<u32>& frames,
-                                            const std::vector<Component>& comps) {
+  // A cubic track over `frames` (strictly increasing) from per-component keys. Segment i ends
+  // with key i+1's differential (NIFF 2.0, §8.3) or, given end_tangents, with
+  // end_tangents[c][i] (NIFF 1.0, whose record i sets both tangents of its segment).
+  std::pair<std::int32_t, std::int32_t> add(
+      const std::vector<u32>& frames, const std::vector<Component>& comps,
+      const std::vector<std::vector<double>>* end_tangents = nullptr) {
     const std::size_t n = frames.size();
     const std::int32_t first = next();
     std::vector<Polynomial> polys(comps.size());
@@ -337,8 +340,9 @@ class RecordWriter {
       const double k1 = frames[i + 1];
       for (std::size_t c = 0; c < comps.size(); ++c) {
         const Component& m = comps[c];
+        const double v1 = end_tangents ? (*end_tangents)[c][i] : m.diff[i + 1];
         polys[c] = kernels::segment_polynomial(m.type[i], k0, k1, m.value[i], m.value[i + 1],
-                                               m.diff[i], m.diff[i + 1]);
+                                               m.diff[i], v1);
       }
       const std::size_t records = out_.size();
       bool short_of_budget = false;
@@ -357,7 +361,7 @@ class RecordWriter {
     };
     std::vector<u32> frames(n);
     std::vector<Component> comps(9);
-    std::array<std::vector<double>, 9> end_tangent;
+    std::vector<std::vector<double>> end_tangent(9);
     for (std::size_t i = 0; i < n; ++i) frames[i] = body(i).key;
     for (std::size_t i = 0; i < n; ++i) {
       const auto p = niff1_values(body(i).transform);
@@ -391,22 +395,7 @@ class RecordWriter {
         end_tangent[c].push_back(v1);
       }
     }
-    const std::int32_t first = next();
-    std::vector<kernels::SegmentCubic> cubic(9);
-    for (std::size_t i = 0; i < n; ++i) {
-      for (std::size_t c = 0; c < 9; ++c) {
-        const Component& m = comps[c];
-        cubic[c] = i + 1 == n ? kernels::make_segment_cubic(interp::kConst, frames[i], frames[i],
-                                                            m.value[i], m.value[i], 0, 0)
-                              : kernels::make_segment_cubic(m.type[i], frames[i], frames[i + 1],
-                                                            m.value[i], m.value[i + 1], m.diff[i],
-                                                            end_tangent[c][i]);
-      }
-      push(i == 0 ? -kBigTime : static_cast<float>(frames[i]),
-           i + 1 == n ? kBigTime : static_cast<float>(frames[i + 1]), static_cast<float>(frames[i]),
-           cubic);
-    }
-    return {first, next() - class_stride(cls_)};
+    return add(frames, comps, &end_tangent);
   }
 
   // NIFF 1.0 STATIC (record 0) and FULL (record clamp(floor(t), 0, n − 1): [i, i + 1)).
