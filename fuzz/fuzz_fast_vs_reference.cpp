@@ -16,19 +16,20 @@
 //   a. every float the evaluator reads (Anim record transforms, key values and differentials,
 //      Joint length and resplane axis) is finite with |x| <= 1e4, as in fuzz_scene_eval.cpp;
 //   b. every key frame (NIFF 2.0 keys, NIFF 1.0 KEY records, FULL frames) is <= 2^20, so it and
-//      the probe frames (multiples of 1/8) are exact in float; and compile() split every segment
-//      whose float cubic needed it (ClipStats::unsplit_segments == 0: its budget of extra
-//      records did not run out). A segment is a float cubic in u = t − k (clip_data.hpp) whose
-//      rounding grows with its terms, not with the reference's sensitivity to its inputs; before
-//      compile split such segments, a 196852-frame one with |v| = 0.4 missed by 5× (corpus
-//      regress_long_hermite_segment.niff);
+//      the probe frames (multiples of 1/8) are exact in float; and compile() kept no piece
+//      longer than a frame whole that its rounding check failed (ClipStats::unsplit_segments
+//      == 0: budget, RotateAxis, docs/data-layout.md "Long segments"). A segment is a float cubic
+//      in u = t − k (clip_data.hpp) whose rounding grows with its terms, not with the reference's
+//      sensitivity to its inputs; before compile split such segments, a 196852-frame one with
+//      |v| = 0.4 missed by 5× (corpus regress_long_hermite_segment.niff);
 //   c. the reference itself is stable: with every nonzero input float x moved by
-//      ±2^-20·max(1, |x|) (two sign patterns), every reference entry moves by at most a quarter of
-//      the tolerance, and every reference entry is finite. This is what rules out the inputs
-//      where float and double legitimately part (cancellation between large translations, IK
-//      at full extension, aim vectors of nearly coincident nodes, scales near 0): the fast engine
-//      rounds its inputs and intermediates by a few float ulps, 2^-20 is 8 ulps, so a reference
-//      that moves by under 1/4 of the tolerance there leaves the fast engine well inside it.
+//      ±2^-22·max(1, |x|) (two sign patterns), every reference entry moves by at most half the
+//      tolerance (kPerturbation, kStableExcess), and every reference entry is finite. This is what
+//      rules out the inputs where float and double legitimately part (cancellation between large
+//      translations, IK at full extension, aim vectors of nearly coincident nodes, scales near
+//      0): the fast engine rounds its inputs and intermediates by a few float ulps, 2^-22 is 2
+//      ulps, so a reference that moves by under half the tolerance there leaves the fast engine
+//      inside it.
 // Checks 1 and 2 run on every input, in range or not. With NIFF2_FUZZ_VERBOSE set, each input
 // prints which checks it got (to see how much of a corpus is in range).
 
@@ -143,7 +144,7 @@ bool values_in_range(const niff2::File& file) {
 
 // ---- in range: c ----------------------------------------------------------------------------
 
-// Every nonzero float moved by ±2^-20·max(1, |x|), the sign from a hash of its position.
+// Every nonzero float moved by ±kPerturbation·max(1, |x|), the sign from a hash of its position.
 niff2::File perturbed(const niff2::File& file, std::uint64_t pattern) {
   niff2::File out = file;
   std::uint64_t i = 0;

@@ -100,8 +100,9 @@ TEST_P(EngineLongSegmentsIsa, PiecesMatchReference) {
 }
 
 // Random long HERMITE translation segments (values within ±10, tangents within ±2, 1,000 to
-// 2^18 frames, so that every probe frame is exact in float): translations alone are well
-// conditioned, so the fast engine must meet §7.
+// 2^18 frames, so that every probe frame is exact in float). With translations alone (no
+// rotation, no IK) the reference is stable however large the curve's terms, so the fast engine
+// must meet §7 at every frame.
 TEST_P(EngineLongSegmentsIsa, RandomLongSegmentsMatchReference) {
   std::mt19937 rng(20261214);
   std::uniform_real_distribution<float> value(-10, 10), tangent(-2, 2);
@@ -151,6 +152,56 @@ TEST_P(EngineLongSegmentsIsa, LargeToNearZeroMatchesReference) {
     const Scene scene(file, "large.niff");
     EXPECT_GE(compile(scene)->stats().split_segments, 1u);
     const auto worst = engine_test::differential(scene, frames_near(0, 1000), GetParam());
+    EXPECT_LE(worst.excess, 1.0) << worst.where;
+  }
+}
+
+// RotateAxis records hold key i's axis in c0 of 0..2 (the §8.4 fallback when the interpolated
+// axis is near 0), so its segments are kept whole and counted as such: an axis from (5000, 0, 0)
+// to (−5000, 0, 0) passes through 0 at frame 500, where the reference falls back to x̂.
+TEST_P(EngineLongSegmentsIsa, RotateAxisSegmentsAreKeptWhole) {
+  ModelBuilder b;
+  auto g = b.group();
+  Key<4> k0, k1;
+  k0.key = 0;
+  k0.interpolation = interp::kLinear;
+  k0.value = {5000, 0, 0, 1};
+  k1.key = 1000;
+  k1.interpolation = interp::kLinear;
+  k1.value = {-5000, 0, 0, 1};
+  g.raw().channels->rotate_axis = {k0, k1};
+  g.raw().channels->use_animation_channel |= channel_bit(Channel::kRotateAxis);
+  const u32 p = b.obj("spinner").anim(g);
+  auto c = b.group();
+  c.translation(0, 1, 2);
+  b.obj("child").parent(p).anim(c);
+  const File file = b.build();
+  const Scene scene(file, "axis.niff");
+  const auto clip = compile(scene);
+  EXPECT_EQ(clip->stats().split_segments, 0u);
+  EXPECT_EQ(clip->stats().unsplit_segments, 1u);
+  const auto worst =
+      engine_test::differential(scene, {-1, 0, 250, 499.875, 500, 500.125, 750}, GetParam());
+  EXPECT_LE(worst.excess, 1.0) << worst.where;
+}
+
+// Keys beyond 2^24 are not all floats (times there are not either, so only frames before the
+// first key are compared, unlooped): the value there is still key 0's.
+TEST_P(EngineLongSegmentsIsa, BeforeAFirstKeyBeyondFloatPrecision) {
+  ModelBuilder b;
+  auto g = b.group();
+  g.translation_key((1u << 24) + 3, {0, 1, 2}, interp::kLinear);
+  g.translation_key((1u << 24) + 103, {100, 1, 2}, interp::kLinear);
+  b.obj("late").anim(g);
+  const File file = b.build();
+  const Scene scene(file, "late.niff");
+  Evaluator ev(compile(scene), EngineOptions{GetParam(), 0});
+  std::vector<float> world(ev.world_floats());
+  for (double t : {-5.0, 0.0, 10.0}) {
+    ev.evaluate(t, world);
+    EXPECT_EQ(world[12], 0.0f) << t;  // translation x: key 0's value
+    engine_test::Worst worst;
+    engine_test::compare(reference::evaluate(scene, t), world, "frame " + std::to_string(t), worst);
     EXPECT_LE(worst.excess, 1.0) << worst.where;
   }
 }

@@ -89,6 +89,7 @@ TEST(EngineMemory, BenchmarkRigsWithinBudget) {
     report(b);
     EXPECT_LE(b.total, 2.5 * static_cast<double>(b.keys)) << name;
     EXPECT_LE(b.state, 64 * b.nodes) << name;
+    EXPECT_EQ(b.split, 0u) << name;  // docs/data-layout.md "Long segments": records unchanged
   }
 }
 
@@ -105,6 +106,7 @@ TEST(EngineMemory, SamplesWithinBudget) {
     // with almost no keys (LMS-lod.niff: 156 bytes of STATIC records for 18 nodes).
     EXPECT_LE(b.data, 2.5 * static_cast<double>(b.keys)) << b.name;
     EXPECT_LE(b.state, 64 * b.nodes) << b.name;
+    EXPECT_EQ(b.split, 0u) << b.name;
   }
 }
 
@@ -125,6 +127,7 @@ TEST(EngineMemory, GeneratedFilesWithinBudget) {
   }
   report(sum);
   EXPECT_LE(sum.data, 2.5 * static_cast<double>(sum.keys));
+  EXPECT_EQ(sum.split, 0u);
 }
 
 }  // namespace

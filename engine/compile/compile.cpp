@@ -255,12 +255,14 @@ std::array<double, 9> niff1_values(const AnimTransform& tr) {
 struct SplitBudget {
   std::size_t extra_records = 0;  // left to spend
   std::size_t split = 0;          // segments stored as several records
-  std::size_t unsplit = 0;        // segments that needed splitting after the budget ran out
+  std::size_t unsplit = 0;        // segments with a piece that needed splitting but was kept whole
 };
 
-// A piece of a segment is stored as one float cubic when its terms stay within this multiple of
-// its smallest value (well_conditioned below).
-constexpr double kTermLimit = 64;
+// A float Horner cubic with rounded coefficients errs by at most about 7·2^-24·T, T the sum of its
+// term magnitudes |c0| + |c1|·δ + |c2|·δ² + |c3|·δ³ over a piece of length δ (γ_6 for the three
+// multiply-adds, plus the coefficients' own rounding). A piece is kept whole while that bound
+// stays within SEMANTICS §7's 1e-4·max(1, |p(t)|) at its smallest |p|: T <= kTermLimit times it.
+constexpr double kTermLimit = 1e-4 / (7 * 0x1p-24);  // about 240
 
 using Polynomial = std::array<double, 4>;  // c0 + u(c1 + u(c2 + u c3)), u from the segment's key
 
@@ -297,19 +299,24 @@ double smallest_magnitude(const Polynomial& c, double a, double b) {
   return least;
 }
 
-// Float rounding of a piece's coefficients and of u costs about ε·(|c0| + |c1·u| + |c2·u²| +
-// |c3·u³|), and over a piece [a, b] those terms are at most a few times |p(a)| + |p(b)| +
-// (b − a)·(|p'(a)| + |p'(b)|). SEMANTICS §7 allows 1e-4·max(1, |p(t)|). A long HERMITE segment
+// The cubic about a new origin: p(at + w) as c0 + w(c1 + w(c2 + w c3)).
+Polynomial shifted(const Polynomial& p, double at) {
+  return {value_at(p, at), slope_at(p, at), p[2] + 3 * p[3] * at, p[3]};
+}
+
+// Whether each component's cubic on the piece [a, b] of its segment, re-expanded about a, keeps
+// the rounding bound above within the tolerance everywhere on the piece. A long HERMITE segment
 // whose tangents are large against its values (196852 frames, |v| = 0.4) has terms thousands of
 // times its values near its ends, where the reference is exact, and one float cubic missed §7
-// there (corpus regress_long_hermite_segment.niff); so does a cubic that starts large and ends
-// near 0. A segment is stored as pieces that each keep their terms within kTermLimit times
-// max(1, min |p|) on the piece, about 64·10·ε ≈ 4e-5 of the tolerance's scale.
+// there (corpus regress_long_hermite_segment.niff); so does a cubic from a large value to near
+// 0, whose c0 alone is large against the value at its end.
 bool well_conditioned(const std::vector<Polynomial>& polys, double a, double b) {
-  for (const Polynomial& c : polys) {
-    const double terms = std::fabs(value_at(c, a)) + std::fabs(value_at(c, b)) +
-                         (b - a) * (std::fabs(slope_at(c, a)) + std::fabs(slope_at(c, b)));
-    if (terms > kTermLimit * std::max(1.0, smallest_magnitude(c, a, b)))
+  const double d = b - a;
+  for (const Polynomial& p : polys) {
+    const Polynomial c = shifted(p, a);
+    const double terms =
+        std::fabs(c[0]) + d * (std::fabs(c[1]) + d * (std::fabs(c[2]) + d * std::fabs(c[3])));
+    if (terms > kTermLimit * std::max(1.0, smallest_magnitude(p, a, b)))
       return false;  // NaN passes: nothing to gain
   }
   return true;
@@ -345,10 +352,10 @@ class RecordWriter {
                                                m.diff[i], v1);
       }
       const std::size_t records = out_.size();
-      bool short_of_budget = false;
-      push_pieces(lo, k0, 0, k1 - k0, polys, short_of_budget);
+      bool kept_whole = false;
+      push_pieces(lo, k0, 0, k1 - k0, polys, kept_whole);
       if (out_.size() - records > static_cast<std::size_t>(class_stride(cls_))) ++budget_.split;
-      if (short_of_budget) ++budget_.unsplit;
+      if (kept_whole) ++budget_.unsplit;
     }
     return {first, next() - class_stride(cls_)};
   }
@@ -419,27 +426,31 @@ class RecordWriter {
   // whole frames until each piece is well_conditioned or one frame long. Each piece's cubic is
   // the segment's, re-expanded in double about the piece's start as its float will hold it.
   void push_pieces(float lo, double k0, double a, double b, const std::vector<Polynomial>& polys,
-                   bool& short_of_budget) {
-    const double mid = a + std::floor((b - a) / 2);
-    const float k_mid = static_cast<float>(k0 + mid);
-    const bool splittable =
-        b - a >= 2 && k_mid > static_cast<float>(k0 + a) && k_mid < static_cast<float>(k0 + b);
-    if (splittable && !well_conditioned(polys, a, b)) {
-      if (budget_.extra_records > 0) {
+                   bool& kept_whole) {
+    // One frame is the finest piece. A RotateAxis record's c0 of 0..2 must stay key i's axis
+    // (the §8.4 fallback), so its segments are never split; nor are pieces whose halves would
+    // not be distinct floats (frames beyond 2^24), nor any once the budget is spent.
+    if (b - a >= 2 && !well_conditioned(polys, a, b)) {
+      const double mid = a + std::floor((b - a) / 2);
+      const float k_mid = static_cast<float>(k0 + mid);
+      const bool splittable = cls_ != TrackClass::kAxis && budget_.extra_records > 0 &&
+                              k_mid > static_cast<float>(k0 + a) &&
+                              k_mid < static_cast<float>(k0 + b);
+      if (splittable) {
         --budget_.extra_records;
-        push_pieces(lo, k0, a, mid, polys, short_of_budget);
-        push_pieces(k_mid, k0, mid, b, polys, short_of_budget);
+        push_pieces(lo, k0, a, mid, polys, kept_whole);
+        push_pieces(k_mid, k0, mid, b, polys, kept_whole);
         return;
       }
-      short_of_budget = true;
+      kept_whole = true;
     }
+    // The piece's cubic about its start as the record's float k holds it; a track's first
+    // record keeps the segment's own (u = max(t − k, 0) then gives p_0 before the first key
+    // even where float(k_0) != k_0, above 2^24).
     const float k = static_cast<float>(k0 + a);
-    const double at = static_cast<double>(k) - k0;
+    const double at = lo == -kBigTime ? 0.0 : static_cast<double>(k) - k0;
     std::vector<Polynomial> piece(polys.size());
-    for (std::size_t c = 0; c < polys.size(); ++c) {
-      const Polynomial& p = polys[c];
-      piece[c] = {value_at(p, at), slope_at(p, at), p[2] + 3 * p[3] * at, p[3]};
-    }
+    for (std::size_t c = 0; c < polys.size(); ++c) piece[c] = shifted(polys[c], at);
     push(lo, static_cast<float>(k0 + b), k, piece);
   }
 

@@ -306,7 +306,8 @@ ImportResult import_source(std::span<const std::uint8_t> bytes,
            "animations[" + std::to_string(*src.animation) + "].channels[" +
                std::to_string(ch.gltf_channel) + "]",
            "the channel ends at frame " + frame_text(last) + "; the import handles up to frame " +
-               frame_text(options.max_frame) + " (lower --fps); it keeps its rest value"});
+               frame_text(options.max_frame) +
+               " (a lower fps or a higher max_frame); it keeps its rest value"});
       continue;
     }
     frame_curves.emplace_back(ch.curve, options.fps);

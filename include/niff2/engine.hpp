@@ -53,10 +53,11 @@ struct NIFF2_API ClipStats {
   std::size_t special_nodes = 0;  // constraints, IK, billboards, root/parent frames: per node
   std::size_t tracks = 0;         // scalar-time streams (one per channel and node)
   std::size_t segments = 0;       // compiled segment records
-  // Segments whose single float cubic would miss SEMANTICS §7 (long HERMITE segments with large
+  // Segments whose single float cubic could miss SEMANTICS §7 (long HERMITE segments with large
   // tangents, cubics from large values to near 0), stored as several records instead
-  // (docs/data-layout.md, "Long segments"), and those left whole because the clip's budget of
-  // extra records (256 + one per 32 key bytes) ran out.
+  // (docs/data-layout.md, "Long segments"), and segments with a piece that needed splitting but
+  // was kept whole: the clip's budget of extra records (256 + one per 32 key bytes) ran out, a
+  // RotateAxis track (whose records hold key i's axis), or frames beyond float's 2^24.
   std::size_t split_segments = 0;
   std::size_t unsplit_segments = 0;
   // Bytes of the key records the clip came from: NIFF 2.0 key arrays (40/16/16/16/56/32/32/32
