@@ -72,14 +72,16 @@ TEST(EngineLongSegments, OneFloatCubicWouldMissTheTolerance) {
 }
 
 TEST(EngineLongSegments, SplitIntoPiecesOnlyWhereNeeded) {
-  const auto clip = compile(Scene(long_segment_file(), "long.niff"));
+  const File file = long_segment_file();
+  const auto clip = compile(Scene(file, "long.niff"));
   EXPECT_EQ(clip->stats().split_segments, 1u);  // the long one; the short and LINEAR ones not
   EXPECT_EQ(clip->stats().unsplit_segments, 0u);
   // A few dozen pieces (halvings towards both ends), not one per frame.
   EXPECT_GT(clip->stats().segments, 8u);
   EXPECT_LT(clip->stats().segments, 80u);
 
-  const auto tame = compile(Scene(long_segment_file({0, 0, 0}, {0, 0, 0}), "long.niff"));
+  const File tame_file = long_segment_file({0, 0, 0}, {0, 0, 0});
+  const auto tame = compile(Scene(tame_file, "long.niff"));
   EXPECT_EQ(tame->stats().split_segments, 0u);
 }
 
@@ -91,7 +93,8 @@ TEST(EngineLongSegments, SamplesOfNormalClipsAreNotSplit) {
 class EngineLongSegmentsIsa : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(EngineLongSegmentsIsa, PiecesMatchReference) {
-  const Scene scene(long_segment_file(), "long.niff");
+  const File file = long_segment_file();
+  const Scene scene(file, "long.niff");
   auto frames = frames_near(kLongStart, kLongEnd);
   const auto probes = engine_test::probe_frames(scene);
   frames.insert(frames.end(), probes.begin(), probes.end());
@@ -219,8 +222,9 @@ TEST(EngineLongSegments, SplittingStaysWithinTheBudget) {
     b.obj("mover").anim(g);
     return b.build();
   };
-  const auto tame = compile(Scene(make(0), "budget.niff"));
-  const auto wild = compile(Scene(make(1), "budget.niff"));
+  const File tame_file = make(0), wild_file = make(1);
+  const auto tame = compile(Scene(tame_file, "budget.niff"));
+  const auto wild = compile(Scene(wild_file, "budget.niff"));
   const ClipStats& st = wild->stats();
   EXPECT_EQ(tame->stats().split_segments, 0u);
   EXPECT_GT(st.split_segments, 0u);

@@ -152,12 +152,13 @@ struct CrowdFixture {
   File plain = crowd_rigs::make_plain_rig(21, 12, 100);
   File constrained = crowd_rigs::make_constrained_rig(22, 12, 100);
   File demo = testlib::make_demo_file(9, 6);
+  File plain2 = crowd_rigs::make_plain_rig(23, 12, 100);
   std::vector<std::shared_ptr<const CompiledClip>> clips;
   CrowdFixture() {
     clips.push_back(compile(Scene(plain, "plain.niff")));
     clips.push_back(compile(Scene(constrained, "constrained.niff")));
     clips.push_back(compile(Scene(demo, "demo.niff")));
-    clips.push_back(compile(Scene(crowd_rigs::make_plain_rig(23, 12, 100), "plain2.niff")));
+    clips.push_back(compile(Scene(plain2, "plain2.niff")));
   }
   // Instances of every clip interleaved, with partial blocks in every layout group.
   void fill(Crowd& crowd) const {

@@ -133,8 +133,10 @@ struct NIFF2_API SceneFile {
 
 class NIFF2_API Scene {
  public:
+  // The Scene refers to the Files (they must outlive it), so a temporary File is refused.
   explicit Scene(std::vector<SceneFile> files);
   Scene(const File& file, std::string name);
+  Scene(File&& file, std::string name) = delete;
 
   // Files, in load order.
   std::size_t file_count() const { return files_.size(); }
