@@ -12,7 +12,7 @@
 //      that of tests/engine_test_util.hpp compare(), copied here because that header needs gtest.
 // A mismatch aborts with the worst entry on stderr.
 //
-// "In range" (SEMANTICS §7: "on well-conditioned inputs"), all three must hold:
+// "In range" (SEMANTICS §7: "on well-conditioned inputs"), all four must hold:
 //   a. every float the evaluator reads (Anim record transforms, key values and differentials,
 //      Joint length and resplane axis) is finite with |x| <= 1e4, as in fuzz_scene_eval.cpp;
 //   b. every key frame (NIFF 2.0 keys, NIFF 1.0 KEY records, FULL frames) is <= 2^20, so it and
@@ -30,6 +30,8 @@
 //      0): the fast engine rounds its inputs and intermediates by a few float ulps, 2^-22 is 2
 //      ulps, so a reference that moves by under half the tolerance there leaves the fast engine
 //      inside it.
+//   d. every nonzero reference world entry is at least 2^-102 in magnitude: below float's normal
+//      range a float has too few significant bits for §7's relative tolerance.
 // Checks 1 and 2 run on every input, in range or not. With NIFF2_FUZZ_VERBOSE set, each input
 // prints which checks it got (to see how much of a corpus is in range).
 
@@ -192,6 +194,16 @@ double reference_excess(const std::vector<NodePose>& a, const std::vector<NodePo
   return worst;
 }
 
+// Condition d: a nonzero world entry under 2^-102 (float's smallest normal times 2^24) has fewer
+// than 24 significant bits in float, so whatever the fast engine derives from it is only that
+// precise (corpus regress_denormal_world.niff: entries of 1e-43, a chain root 0.11 % off).
+bool below_float_range(const std::vector<NodePose>& poses) {
+  for (const NodePose& p : poses)
+    for (double x : p.world)
+      if (x != 0 && std::fabs(x) < 0x1p-102) return true;
+  return false;
+}
+
 [[noreturn]] void mismatch(const char* what, double frame, const Worst& w) {
   std::fprintf(stderr,
                "fuzz_fast_vs_reference: %s at frame %.17g: node %zu entry %zu: fast %.9g "
@@ -304,6 +316,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
                   reference_excess(e.looped, looped_a), reference_excess(e.looped, looped_b)});
     if (!(unstable <= kStableExcess)) {
       note("unstable reference (c): ISA check only; excess", unstable);
+      return isa_check_only();
+    }
+    if (below_float_range(e.plain) || below_float_range(e.looped) || below_float_range(e.plain_a)) {
+      note("reference below float's normal range (d): ISA check only");
       return isa_check_only();
     }
     expected.push_back(std::move(e));
