@@ -409,12 +409,12 @@ class RecordWriter {
   std::pair<std::int32_t, std::int32_t> add_niff1_hold(const AnimGroup& g) {
     const std::size_t n = g.anim_type == static_cast<u32>(AnimType::kStatic) ? 1 : g.records.size();
     const std::int32_t first = next();
-    std::vector<kernels::SegmentCubic> cubic(9);
+    std::vector<Polynomial> hold(9);
     for (std::size_t i = 0; i < n; ++i) {
       const auto v = niff1_values(std::get<AnimTransform>(g.records[i].body));
-      for (std::size_t c = 0; c < 9; ++c) cubic[c].c = {static_cast<float>(v[c]), 0, 0, 0};
+      for (std::size_t c = 0; c < 9; ++c) hold[c] = {v[c], 0, 0, 0};
       push(i == 0 ? -kBigTime : static_cast<float>(i),
-           i + 1 == n ? kBigTime : static_cast<float>(i + 1), static_cast<float>(i), cubic);
+           i + 1 == n ? kBigTime : static_cast<float>(i + 1), static_cast<float>(i), hold);
     }
     return {first, next() - class_stride(cls_)};
   }
@@ -454,21 +454,16 @@ class RecordWriter {
     push(lo, static_cast<float>(k0 + b), k, piece);
   }
 
+  // One record: lo, hi, k, then each power of u for every component, each coefficient rounded
+  // once to float (a hold class keeps only c0).
   void push(float lo, float hi, float k, const std::vector<Polynomial>& polys) {
-    std::vector<kernels::SegmentCubic> cubic(polys.size());
-    for (std::size_t c = 0; c < polys.size(); ++c)
-      for (std::size_t p = 0; p < 4; ++p) cubic[c].c[p] = static_cast<float>(polys[c][p]);
-    push(lo, hi, k, cubic);
-  }
-
-  void push(float lo, float hi, float k, const std::vector<kernels::SegmentCubic>& cubic) {
     const std::size_t start = out_.size();
     out_.push_back(lo);
     out_.push_back(hi);
     out_.push_back(k);
     const std::size_t powers = class_cubic(cls_) ? 4 : 1;
     for (std::size_t p = 0; p < powers; ++p)
-      for (const kernels::SegmentCubic& c : cubic) out_.push_back(c.c[p]);
+      for (const Polynomial& c : polys) out_.push_back(static_cast<float>(c[p]));
     out_.resize(start + static_cast<std::size_t>(class_stride(cls_)), 0.0f);
   }
   TrackClass cls_;
