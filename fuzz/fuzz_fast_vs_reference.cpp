@@ -30,10 +30,12 @@
 //      0): the fast engine rounds its inputs and intermediates by a few float ulps, 2^-22 is 2
 //      ulps, so a reference that moves by under half the tolerance there leaves the fast engine
 //      inside it.
-//   d. every nonzero reference world entry is at least 2^-102 in magnitude: below float's normal
-//      range a float has too few significant bits for §7's relative tolerance, and a later
-//      division (a ClassicalScaleConstraint's κ_T ⊘ κ_p) carries that rounding into values of
-//      order 1 (tests/engine_subnormal_test.cpp shows this is the whole error).
+//   d. every nonzero reference world entry is at least 2^-102 in magnitude. Below float's normal
+//      range (2^-126) a float has fewer than 24 significant bits, too few for §7's relative
+//      tolerance once a later division (a ClassicalScaleConstraint's κ_T ⊘ κ_p) carries the
+//      rounding into values of order 1 (tests/engine_subnormal_test.cpp shows this is the whole
+//      error). The 2^24 margin above 2^-126 covers the products such an entry goes through
+//      (a rotation, a scale below 1) before the engine stores it.
 // Checks 1 and 2 run on every input, in range or not. With NIFF2_FUZZ_VERBOSE set, each input
 // prints which checks it got (to see how much of a corpus is in range).
 
@@ -196,12 +198,13 @@ double reference_excess(const std::vector<NodePose>& a, const std::vector<NodePo
   return worst;
 }
 
-// Condition d: a nonzero world entry under 2^-102 (float's smallest normal times 2^24) has fewer
-// than 24 significant bits in float, so whatever the fast engine derives from it is only that
-// precise (corpus regress_denormal_world.niff: a classical scale key of -164·2^-149 gives obj0
-// entries of -56.87 and 153.83 steps of 2^-149, which float holds as -57 and 154; the chain
-// root's ClassicalScaleConstraint divides by that scale, so its column is 1.0022 and 1.0011
-// times the reference's).
+// Condition d: a nonzero world entry under 2^-102 (float's smallest normal 2^-126, with a margin
+// of 2^24 for the products it goes through) may have come from float values with fewer than 24
+// significant bits, so whatever the fast engine derives from them is only that precise (corpus
+// regress_denormal_world.niff: a classical scale key of −164·2^-149 gives obj0 entries of
+// −56.87 and 153.82 steps of 2^-149, which float holds as −57 and 154; the chain root's
+// ClassicalScaleConstraint divides by that scale, so its column is 1.0022 and 1.0011 times the
+// reference's).
 bool below_float_range(const std::vector<NodePose>& poses) {
   for (const NodePose& p : poses)
     for (double x : p.world)
