@@ -218,8 +218,11 @@ GroupBuilder& GroupBuilder::rotate_axis(F3 axis, float angle) {
   return *this;
 }
 GroupBuilder& GroupBuilder::orientation_xy(F3 x, F3 y) {
+  return orientation_xy_key(0, x, y, interp::kConst);
+}
+GroupBuilder& GroupBuilder::orientation_xy_key(u32 frame, F3 x, F3 y, u32 interpolation) {
   channels().orientation_xy.push_back(
-      make_key<6>(0, {x[0], x[1], x[2], y[0], y[1], y[2]}, interp::kConst, {0, 0, 0, 0, 0, 0}));
+      make_key<6>(frame, {x[0], x[1], x[2], y[0], y[1], y[2]}, interpolation, {0, 0, 0, 0, 0, 0}));
   channels().use_animation_channel |= channel_bit(Channel::kOrientationXY);
   return *this;
 }

@@ -50,6 +50,8 @@ class GroupBuilder {
   GroupBuilder& rotate_z_key(u32 frame, float angle, u32 interpolation = interp::kLinear);
   GroupBuilder& rotate_axis(F3 axis, float angle);
   GroupBuilder& orientation_xy(F3 x_axis, F3 y_axis);
+  GroupBuilder& orientation_xy_key(u32 frame, F3 x_axis, F3 y_axis,
+                                   u32 interpolation = interp::kLinear);
   GroupBuilder& rot_order(u32 order);
 
   // Constraints: set the slot's bit and its target.

@@ -51,8 +51,8 @@ std::vector<double> frames_near(double k0, double k1) {
 // The value at frame t of one float cubic for the whole segment, as the engine evaluated it before
 // splitting (Horner in float, u = t − k0).
 float whole_segment_float(double k0, double k1, double p0, double p1, double v0, double v1,
-                          double t) {
-  const auto s = kernels::make_segment_cubic(interp::kHermite, k0, k1, p0, p1, v0, v1);
+                          double t, u32 type = interp::kHermite) {
+  const auto s = kernels::make_segment_cubic(type, k0, k1, p0, p1, v0, v1);
   const float u = static_cast<float>(t) - s.k0;
   return s.c[0] + u * (s.c[1] + u * (s.c[2] + u * s.c[3]));
 }
@@ -157,6 +157,53 @@ TEST_P(EngineLongSegmentsIsa, LargeToNearZeroMatchesReference) {
     const auto worst = engine_test::differential(scene, frames_near(0, 1000), GetParam());
     EXPECT_LE(worst.excess, 1.0) << worst.where;
   }
+}
+
+// The case fuzz_fast_vs_reference found (corpus regress_vanishing_y.niff), rebuilt: an
+// OrientationXY Y going linearly from unit length to 0 over 31264 frames. §2 normalises Y, so its
+// rounding counts against its length, 3.2e-5 at the last frame, not against §7's max(1, |p|);
+// one float cubic (c0 about 0.7 cancelling against c1·u) is then 0.3 % off in direction there.
+constexpr u32 kYStart = 2, kYEnd = 31266;
+constexpr F3 kX0 = {-0.6983110f, -0.0664100f, -0.7127071f},
+             kY0 = {0.7157562f, -0.0544865f, -0.6962214f};
+constexpr F3 kX1 = {2.0391932f, 4.9951353f, 5.5658474f};
+
+File vanishing_y_file() {
+  ModelBuilder b;
+  auto g = b.group();
+  g.orientation_xy_key(kYStart, kX0, kY0, interp::kLinear);
+  g.orientation_xy_key(kYEnd, kX1, {0, 0, 0}, interp::kLinear);
+  g.unique_scale(1.26f, 2.52f, 0.56f);
+  const u32 turner = b.obj("turner").anim(g);
+  auto c = b.group();
+  c.translation(1, 2, 3);
+  b.obj("child").parent(turner).anim(c);
+  return b.build();
+}
+
+TEST(EngineLongSegments, OneFloatCubicWouldTurnAVanishingVector) {
+  // Not vacuous: Y's direction from one float cubic per component at the segment's last frame.
+  const double t = kYEnd - 1;
+  std::array<double, 3> exact{}, whole{};
+  for (int c = 0; c < 3; ++c) {
+    exact[c] = kY0[c] * (kYEnd - t) / (kYEnd - kYStart);
+    whole[c] = whole_segment_float(kYStart, kYEnd, kY0[c], 0, 0, 0, t, interp::kLinear);
+  }
+  const double length = std::hypot(exact[0], exact[1], exact[2]);
+  const double miss = std::hypot(whole[0] - exact[0], whole[1] - exact[1], whole[2] - exact[2]);
+  EXPECT_GT(miss / length, 1e-4);
+}
+
+TEST_P(EngineLongSegmentsIsa, VanishingOrientationVectorMatchesReference) {
+  const File file = vanishing_y_file();
+  const Scene scene(file, "vanishing.niff");
+  const auto clip = compile(scene);
+  EXPECT_EQ(clip->stats().split_segments, 1u);
+  EXPECT_EQ(clip->stats().unsplit_segments, 0u);
+  auto frames = frames_near(kYStart, kYEnd);
+  frames.insert(frames.end(), {kYEnd - 2.0, kYEnd - 1.5, kYEnd - 0.875, kYEnd - 0.25});
+  const auto worst = engine_test::differential(scene, frames, GetParam());
+  EXPECT_LE(worst.excess, 1.0) << worst.where;
 }
 
 // RotateAxis records hold key i's axis in c0 of 0..2 (the §8.4 fallback when the interpolated

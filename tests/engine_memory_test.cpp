@@ -127,7 +127,10 @@ TEST(EngineMemory, GeneratedFilesWithinBudget) {
   }
   report(sum);
   EXPECT_LE(sum.data, 2.5 * static_cast<double>(sum.keys));
-  EXPECT_EQ(sum.split, 0u);
+  // Four OrientationXY segments between nearly opposite vectors (seeds 23, 49, 81, 84) pass close
+  // to 0, where a vector's rounding counts against its length (docs/data-layout.md "Long
+  // segments"); every other segment keeps its one record.
+  EXPECT_EQ(sum.split, 4u);
 }
 
 }  // namespace

@@ -11,10 +11,12 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <span>
 #include <stdexcept>
 #include <tuple>
 #include <utility>
 #include <variant>
+#include <vector>
 
 #include "compile/clip_data.hpp"
 #include "kernels/kernels.hpp"
@@ -310,22 +312,51 @@ Polynomial shifted(const Polynomial& p, double at) {
 // times its values near its ends, where the reference is exact, and one float cubic missed §7
 // there (corpus regress_long_hermite_segment.niff); so does a cubic from a large value to near
 // 0, whose c0 alone is large against the value at its end.
-bool well_conditioned(const std::vector<Polynomial>& polys, double a, double b) {
+//
+// A vector the evaluator normalises (OrientationXY's X and Y, RotateAxis's axis: components
+// directions[k] .. directions[k] + 2) needs its rounding small against its length, whatever that
+// length is: §2's n(·) and GS(·) divide by it, so §7's max(1, ·) does not apply. Its components
+// are held to kTermLimit times a lower bound of the length on the piece, the largest of their
+// smallest magnitudes (|V| >= |V_j| everywhere). An OrientationXY Y going linearly from unit
+// length to 0 over 31264 frames missed by 7.5× at its last frame (regress_vanishing_y.niff).
+bool well_conditioned(const std::vector<Polynomial>& polys, std::span<const std::size_t> directions,
+                      double a, double b) {
+  std::vector<double> scale(polys.size());
+  for (std::size_t c = 0; c < polys.size(); ++c)
+    scale[c] = std::max(1.0, smallest_magnitude(polys[c], a, b));
+  const double half = (b - a) / 2;
+  for (const std::size_t first : directions) {
+    // Two lower bounds of |V| on the piece: the largest smallest |V_j|, and |V(mid)| less the
+    // most V can move from there (each component's Taylor terms about mid, at half the length).
+    double largest_least = 0, mid_squared = 0, reach_squared = 0;
+    for (std::size_t c = first; c < first + 3; ++c) {
+      largest_least = std::max(largest_least, smallest_magnitude(polys[c], a, b));
+      const Polynomial m = shifted(polys[c], a + half);
+      const double reach =
+          half * (std::fabs(m[1]) + half * (std::fabs(m[2]) + half * std::fabs(m[3])));
+      mid_squared += m[0] * m[0];
+      reach_squared += reach * reach;
+    }
+    const double length =
+        std::max(largest_least, std::sqrt(mid_squared) - std::sqrt(reach_squared));
+    for (std::size_t c = first; c < first + 3; ++c) scale[c] = length;
+  }
   const double d = b - a;
-  for (const Polynomial& p : polys) {
-    const Polynomial c = shifted(p, a);
+  for (std::size_t i = 0; i < polys.size(); ++i) {
+    const Polynomial c = shifted(polys[i], a);
     const double terms =
         std::fabs(c[0]) + d * (std::fabs(c[1]) + d * (std::fabs(c[2]) + d * std::fabs(c[3])));
-    if (terms > kTermLimit * std::max(1.0, smallest_magnitude(p, a, b)))
-      return false;  // NaN passes: nothing to gain
+    if (terms > kTermLimit * scale[i]) return false;  // NaN passes: nothing to gain
   }
   return true;
 }
 
 class RecordWriter {
  public:
-  RecordWriter(TrackClass cls, std::vector<float>& out, SplitBudget& budget)
-      : cls_(cls), out_(out), budget_(budget) {}
+  // directions: the first components of the vectors the evaluator normalises (well_conditioned).
+  RecordWriter(TrackClass cls, std::vector<float>& out, SplitBudget& budget,
+               std::vector<std::size_t> directions = {})
+      : cls_(cls), out_(out), budget_(budget), directions_(std::move(directions)) {}
 
   // A cubic track over `frames` (strictly increasing) from per-component keys. Segment i ends
   // with key i+1's differential (NIFF 2.0, §8.3) or, given end_tangents, with
@@ -430,7 +461,7 @@ class RecordWriter {
     // One frame is the finest piece. A RotateAxis record's c0 of 0..2 must stay key i's axis
     // (the §8.4 fallback), so its segments are never split; nor are pieces whose halves would
     // not be distinct floats (frames beyond 2^24), nor any once the budget is spent.
-    if (b - a >= 2 && !well_conditioned(polys, a, b)) {
+    if (b - a >= 2 && !well_conditioned(polys, directions_, a, b)) {
       const double mid = a + std::floor((b - a) / 2);
       const float k_mid = static_cast<float>(k0 + mid);
       const bool splittable = cls_ != TrackClass::kAxis && budget_.extra_records > 0 &&
@@ -469,6 +500,7 @@ class RecordWriter {
   TrackClass cls_;
   std::vector<float>& out_;
   SplitBudget& budget_;
+  std::vector<std::size_t> directions_;
 };
 
 std::size_t group_key_bytes(const AnimGroup& g) {
@@ -657,7 +689,10 @@ struct Compiler {
   // Records of the track of role r for a node with spec s: [first, last] offsets.
   std::pair<std::int32_t, std::int32_t> track_for(const LocalSpec& s, Role r) {
     const TrackClass cls = kRoleClass[r];
-    RecordWriter w(cls, records[static_cast<int>(cls)], split_budget);
+    std::vector<std::size_t> directions;  // OrientationXY's X and Y, RotateAxis's axis
+    if (r == kRoleOxy) directions = {0, 3};
+    if (r == kRoleAxis) directions = {0};
+    RecordWriter w(cls, records[static_cast<int>(cls)], split_budget, std::move(directions));
     if (r >= kRoleRX && r <= kRoleRZ && s.angle[r - kRoleRX] == nullptr) {
       if (zero_angle.first < 0) {
         std::vector<Component> zero;
