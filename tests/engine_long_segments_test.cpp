@@ -171,7 +171,8 @@ constexpr F3 kX1 = {2.0391932f, 4.9951353f, 5.5658474f};
 File vanishing_y_file() {
   ModelBuilder b;
   auto g = b.group();
-  g.orientation_xy_key(kYStart, kX0, kY0, interp::kLinear);
+  // X is the fuzzer's end value at both keys, so that only Y can ask for a split.
+  g.orientation_xy_key(kYStart, kX1, kY0, interp::kLinear);
   g.orientation_xy_key(kYEnd, kX1, {0, 0, 0}, interp::kLinear);
   g.unique_scale(1.26f, 2.52f, 0.56f);
   const u32 turner = b.obj("turner").anim(g);
@@ -203,6 +204,36 @@ TEST_P(EngineLongSegmentsIsa, VanishingOrientationVectorMatchesReference) {
   auto frames = frames_near(kYStart, kYEnd);
   frames.insert(frames.end(), {kYEnd - 2.0, kYEnd - 1.5, kYEnd - 0.875, kYEnd - 0.25});
   const auto worst = engine_test::differential(scene, frames, GetParam());
+  EXPECT_LE(worst.excess, 1.0) << worst.where;
+}
+
+// An angle is judged against 1 (up to |θ|/60): a rotation's entries move by its absolute error.
+// A RotateZ HERMITE segment about 50 rad over 2^17 frames with tangents of 0.05 has terms near
+// 10^4, inside max(1, |θ|)-relative rounding but not inside 1e-4 rad: judged by max(1, |θ|), as
+// before this rule, it missed by 3.4× at frame 130972.
+TEST_P(EngineLongSegmentsIsa, LongAngleSegmentMatchesReference) {
+  constexpr u32 kEnd = 1u << 17;
+  ModelBuilder b;
+  auto g = b.group();
+  Key<1> k0, k1;
+  k0.key = 0;
+  k0.interpolation = interp::kHermite;
+  k0.value = {50.0f};
+  k0.differential = {0.05f};
+  k1.key = kEnd;
+  k1.interpolation = interp::kConst;
+  k1.value = {50.5f};
+  k1.differential = {-0.05f};
+  g.raw().channels->rotate_z = {k0, k1};
+  g.raw().channels->use_animation_channel |= channel_bit(Channel::kRotateZ);
+  const u32 spinner = b.obj("spinner").anim(g);
+  auto c = b.group();
+  c.translation(1, 2, 3);
+  b.obj("child").parent(spinner).anim(c);
+  const File file = b.build();
+  const Scene scene(file, "angle.niff");
+  EXPECT_EQ(compile(scene)->stats().split_segments, 1u);
+  const auto worst = engine_test::differential(scene, frames_near(0, kEnd), GetParam());
   EXPECT_LE(worst.excess, 1.0) << worst.where;
 }
 

@@ -127,10 +127,10 @@ TEST(EngineMemory, GeneratedFilesWithinBudget) {
   }
   report(sum);
   EXPECT_LE(sum.data, 2.5 * static_cast<double>(sum.keys));
-  // Four OrientationXY segments between nearly opposite vectors (seeds 23, 49, 81, 84) pass close
-  // to 0, where a vector's rounding counts against its length (docs/data-layout.md "Long
-  // segments"); every other segment keeps its one record.
-  EXPECT_EQ(sum.split, 4u);
+  // One segment is split: seed 81's OrientationXY X between nearly opposite vectors, which passes
+  // within 0.0054 of 0 (at frame 14.01), where a vector's rounding counts against its length
+  // (docs/data-layout.md "Long segments"). Every other segment keeps its one record.
+  EXPECT_EQ(sum.split, 1u);
 }
 
 }  // namespace

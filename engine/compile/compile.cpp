@@ -306,40 +306,61 @@ Polynomial shifted(const Polynomial& p, double at) {
   return {value_at(p, at), slope_at(p, at), p[2] + 3 * p[3] * at, p[3]};
 }
 
-// Whether each component's cubic on the piece [a, b] of its segment, re-expanded about a, keeps
-// the rounding bound above within the tolerance everywhere on the piece. A long HERMITE segment
-// whose tangents are large against its values (196852 frames, |v| = 0.4) has terms thousands of
-// times its values near its ends, where the reference is exact, and one float cubic missed §7
-// there (corpus regress_long_hermite_segment.niff); so does a cubic from a large value to near
-// 0, whose c0 alone is large against the value at its end.
-//
-// A vector the evaluator normalises (OrientationXY's X and Y, RotateAxis's axis: components
-// directions[k] .. directions[k] + 2) needs its rounding small against its length, whatever that
-// length is: §2's n(·) and GS(·) divide by it, so §7's max(1, ·) does not apply. Its components
-// are held to kTermLimit times a lower bound of the length on the piece, the largest of their
-// smallest magnitudes (|V| >= |V_j| everywhere). An OrientationXY Y going linearly from unit
-// length to 0 over 31264 frames missed by 7.5× at its last frame (regress_vanishing_y.niff).
-bool well_conditioned(const std::vector<Polynomial>& polys, std::span<const std::size_t> directions,
-                      double a, double b) {
-  std::vector<double> scale(polys.size());
-  for (std::size_t c = 0; c < polys.size(); ++c)
-    scale[c] = std::max(1.0, smallest_magnitude(polys[c], a, b));
-  const double half = (b - a) / 2;
-  for (const std::size_t first : directions) {
-    // Two lower bounds of |V| on the piece: the largest smallest |V_j|, and |V(mid)| less the
-    // most V can move from there (each component's Taylor terms about mid, at half the length).
+// How a component's rounding is judged (well_conditioned).
+enum class Measure : std::uint8_t {
+  kValue,      // translations, scales: against §7's max(1, |p|)
+  kAngle,      // radians: a rotation's entries move by its absolute error, so against 1, or
+               // for a large angle against |θ|/60 (splitting cannot beat its own rounding)
+  kDirection,  // x, y, z (three in a row) of a vector §2 normalises: against its length
+};
+
+// A lower bound of |V| on [a, b] for the vector of cubics polys[first .. first + 3): over 16
+// equal parts, the larger of two bounds on each (the largest of the components' smallest
+// magnitudes, since |V| >= |V_j|; and |V| at the part's middle less the most V can move from
+// there, by each component's Taylor terms about the middle), and the least over the parts.
+double smallest_length(const std::vector<Polynomial>& polys, std::size_t first, double a,
+                       double b) {
+  constexpr int kParts = 16;
+  const double half = (b - a) / (2 * kParts);
+  double least = std::numeric_limits<double>::infinity();
+  for (int part = 0; part < kParts; ++part) {
+    const double lo = a + 2 * half * part, hi = part + 1 == kParts ? b : lo + 2 * half;
     double largest_least = 0, mid_squared = 0, reach_squared = 0;
     for (std::size_t c = first; c < first + 3; ++c) {
-      largest_least = std::max(largest_least, smallest_magnitude(polys[c], a, b));
-      const Polynomial m = shifted(polys[c], a + half);
+      largest_least = std::max(largest_least, smallest_magnitude(polys[c], lo, hi));
+      const Polynomial m = shifted(polys[c], lo + half);
       const double reach =
           half * (std::fabs(m[1]) + half * (std::fabs(m[2]) + half * std::fabs(m[3])));
       mid_squared += m[0] * m[0];
       reach_squared += reach * reach;
     }
-    const double length =
-        std::max(largest_least, std::sqrt(mid_squared) - std::sqrt(reach_squared));
-    for (std::size_t c = first; c < first + 3; ++c) scale[c] = length;
+    least =
+        std::min(least, std::max(largest_least, std::sqrt(mid_squared) - std::sqrt(reach_squared)));
+  }
+  return least;
+}
+
+// Whether each component's cubic on the piece [a, b] of its segment, re-expanded about a, keeps
+// the rounding bound above within the tolerance everywhere on the piece. A long HERMITE segment
+// whose tangents are large against its values (196852 frames, |v| = 0.4) has terms thousands of
+// times its values near its ends, where the reference is exact, and one float cubic missed §7
+// there (corpus regress_long_hermite_segment.niff); so does a cubic from a large value to near
+// 0, whose c0 alone is large against the value at its end. A vector §2 normalises (n(·), GS(·))
+// needs its rounding small against its length, however short: an OrientationXY Y going linearly
+// from unit length to 0 over 31264 frames missed by 7.5× near its end, where §7's max(1, |p|)
+// had passed it (regress_vanishing_y.niff).
+bool well_conditioned(const std::vector<Polynomial>& polys, std::span<const Measure> measures,
+                      double a, double b) {
+  std::vector<double> scale(polys.size(), 1.0);
+  for (std::size_t c = 0; c < polys.size(); ++c) {
+    const Measure m = c < measures.size() ? measures[c] : Measure::kValue;
+    if (m == Measure::kValue) scale[c] = std::max(1.0, smallest_magnitude(polys[c], a, b));
+    if (m == Measure::kAngle) scale[c] = std::max(1.0, smallest_magnitude(polys[c], a, b) / 60);
+    if (m == Measure::kDirection && c + 3 <= polys.size()) {
+      const double length = smallest_length(polys, c, a, b);
+      scale[c] = scale[c + 1] = scale[c + 2] = length;
+      c += 2;
+    }
   }
   const double d = b - a;
   for (std::size_t i = 0; i < polys.size(); ++i) {
@@ -353,10 +374,10 @@ bool well_conditioned(const std::vector<Polynomial>& polys, std::span<const std:
 
 class RecordWriter {
  public:
-  // directions: the first components of the vectors the evaluator normalises (well_conditioned).
+  // measures: how each component's rounding is judged (well_conditioned; kValue if absent).
   RecordWriter(TrackClass cls, std::vector<float>& out, SplitBudget& budget,
-               std::vector<std::size_t> directions = {})
-      : cls_(cls), out_(out), budget_(budget), directions_(std::move(directions)) {}
+               std::vector<Measure> measures = {})
+      : cls_(cls), out_(out), budget_(budget), measures_(std::move(measures)) {}
 
   // A cubic track over `frames` (strictly increasing) from per-component keys. Segment i ends
   // with key i+1's differential (NIFF 2.0, §8.3) or, given end_tangents, with
@@ -461,7 +482,7 @@ class RecordWriter {
     // One frame is the finest piece. A RotateAxis record's c0 of 0..2 must stay key i's axis
     // (the §8.4 fallback), so its segments are never split; nor are pieces whose halves would
     // not be distinct floats (frames beyond 2^24), nor any once the budget is spent.
-    if (b - a >= 2 && !well_conditioned(polys, directions_, a, b)) {
+    if (b - a >= 2 && !well_conditioned(polys, measures_, a, b)) {
       const double mid = a + std::floor((b - a) / 2);
       const float k_mid = static_cast<float>(k0 + mid);
       const bool splittable = cls_ != TrackClass::kAxis && budget_.extra_records > 0 &&
@@ -500,7 +521,7 @@ class RecordWriter {
   TrackClass cls_;
   std::vector<float>& out_;
   SplitBudget& budget_;
-  std::vector<std::size_t> directions_;
+  std::vector<Measure> measures_;
 };
 
 std::size_t group_key_bytes(const AnimGroup& g) {
@@ -686,13 +707,35 @@ struct Compiler {
     }
   }
 
+  // How each component of a role's track is judged when compile splits segments.
+  static std::vector<Measure> measures_of(Role r) {
+    constexpr Measure V = Measure::kValue, A = Measure::kAngle, D = Measure::kDirection;
+    switch (r) {
+      case kRoleRX:
+      case kRoleRY:
+      case kRoleRZ:
+        return {A};
+      case kRoleEuler:
+        return {A, A, A};
+      case kRoleTR:
+        return {V, V, V, A, A, A};
+      case kRoleTRU:
+      case kRoleTRC:
+      case kRoleNiff1Key:
+        return {V, V, V, A, A, A, V, V, V};
+      case kRoleAxis:
+        return {D, D, D, A};
+      case kRoleOxy:
+        return {D, D, D, D, D, D};
+      default:
+        return {};  // translations and scales: kValue
+    }
+  }
+
   // Records of the track of role r for a node with spec s: [first, last] offsets.
   std::pair<std::int32_t, std::int32_t> track_for(const LocalSpec& s, Role r) {
     const TrackClass cls = kRoleClass[r];
-    std::vector<std::size_t> directions;  // OrientationXY's X and Y, RotateAxis's axis
-    if (r == kRoleOxy) directions = {0, 3};
-    if (r == kRoleAxis) directions = {0};
-    RecordWriter w(cls, records[static_cast<int>(cls)], split_budget, std::move(directions));
+    RecordWriter w(cls, records[static_cast<int>(cls)], split_budget, measures_of(r));
     if (r >= kRoleRX && r <= kRoleRZ && s.angle[r - kRoleRX] == nullptr) {
       if (zero_angle.first < 0) {
         std::vector<Component> zero;
