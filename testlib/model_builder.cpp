@@ -196,18 +196,21 @@ GroupBuilder& GroupBuilder::rotate_y(float angle) {
 GroupBuilder& GroupBuilder::rotate_z(float angle) {
   return rotate_z_key(0, angle, interp::kConst);
 }
-GroupBuilder& GroupBuilder::rotate_x_key(u32 frame, float angle, u32 interpolation) {
-  channels().rotate_x.push_back(make_key<1>(frame, {angle}, interpolation, {0}));
+GroupBuilder& GroupBuilder::rotate_x_key(u32 frame, float angle, u32 interpolation,
+                                         float differential) {
+  channels().rotate_x.push_back(make_key<1>(frame, {angle}, interpolation, {differential}));
   channels().use_animation_channel |= channel_bit(Channel::kRotateX);
   return *this;
 }
-GroupBuilder& GroupBuilder::rotate_y_key(u32 frame, float angle, u32 interpolation) {
-  channels().rotate_y.push_back(make_key<1>(frame, {angle}, interpolation, {0}));
+GroupBuilder& GroupBuilder::rotate_y_key(u32 frame, float angle, u32 interpolation,
+                                         float differential) {
+  channels().rotate_y.push_back(make_key<1>(frame, {angle}, interpolation, {differential}));
   channels().use_animation_channel |= channel_bit(Channel::kRotateY);
   return *this;
 }
-GroupBuilder& GroupBuilder::rotate_z_key(u32 frame, float angle, u32 interpolation) {
-  channels().rotate_z.push_back(make_key<1>(frame, {angle}, interpolation, {0}));
+GroupBuilder& GroupBuilder::rotate_z_key(u32 frame, float angle, u32 interpolation,
+                                         float differential) {
+  channels().rotate_z.push_back(make_key<1>(frame, {angle}, interpolation, {differential}));
   channels().use_animation_channel |= channel_bit(Channel::kRotateZ);
   return *this;
 }

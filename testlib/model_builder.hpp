@@ -45,9 +45,12 @@ class GroupBuilder {
   GroupBuilder& rotate_x(float angle);
   GroupBuilder& rotate_y(float angle);
   GroupBuilder& rotate_z(float angle);
-  GroupBuilder& rotate_x_key(u32 frame, float angle, u32 interpolation = interp::kLinear);
-  GroupBuilder& rotate_y_key(u32 frame, float angle, u32 interpolation = interp::kLinear);
-  GroupBuilder& rotate_z_key(u32 frame, float angle, u32 interpolation = interp::kLinear);
+  GroupBuilder& rotate_x_key(u32 frame, float angle, u32 interpolation = interp::kLinear,
+                             float differential = 0);
+  GroupBuilder& rotate_y_key(u32 frame, float angle, u32 interpolation = interp::kLinear,
+                             float differential = 0);
+  GroupBuilder& rotate_z_key(u32 frame, float angle, u32 interpolation = interp::kLinear,
+                             float differential = 0);
   GroupBuilder& rotate_axis(F3 axis, float angle);
   GroupBuilder& orientation_xy(F3 x_axis, F3 y_axis);
   GroupBuilder& orientation_xy_key(u32 frame, F3 x_axis, F3 y_axis,

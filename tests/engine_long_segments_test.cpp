@@ -159,6 +159,16 @@ TEST_P(EngineLongSegmentsIsa, LargeToNearZeroMatchesReference) {
   }
 }
 
+// The node under test (AnimGroup `group`) and a child offset from it, so that all of the node's
+// frame reaches a world matrix.
+File with_child(ModelBuilder& b, u32 group) {
+  const u32 node = b.obj("node").anim(group);
+  auto c = b.group();
+  c.translation(1, 2, 3);
+  b.obj("child").parent(node).anim(c);
+  return b.build();
+}
+
 // The case fuzz_fast_vs_reference found (corpus regress_vanishing_y.niff), rebuilt: an
 // OrientationXY Y going linearly from unit length to 0 over 31264 frames. §2 normalises Y, so its
 // rounding counts against its length, 3.2e-5 at the last frame, not against §7's max(1, |p|);
@@ -175,11 +185,7 @@ File vanishing_y_file() {
   g.orientation_xy_key(kYStart, kX1, kY0, interp::kLinear);
   g.orientation_xy_key(kYEnd, kX1, {0, 0, 0}, interp::kLinear);
   g.unique_scale(1.26f, 2.52f, 0.56f);
-  const u32 turner = b.obj("turner").anim(g);
-  auto c = b.group();
-  c.translation(1, 2, 3);
-  b.obj("child").parent(turner).anim(c);
-  return b.build();
+  return with_child(b, g);
 }
 
 TEST(EngineLongSegments, OneFloatCubicWouldTurnAVanishingVector) {
@@ -215,22 +221,9 @@ TEST_P(EngineLongSegmentsIsa, LongAngleSegmentMatchesReference) {
   constexpr u32 kEnd = 1u << 17;
   ModelBuilder b;
   auto g = b.group();
-  Key<1> k0, k1;
-  k0.key = 0;
-  k0.interpolation = interp::kHermite;
-  k0.value = {50.0f};
-  k0.differential = {0.05f};
-  k1.key = kEnd;
-  k1.interpolation = interp::kConst;
-  k1.value = {50.5f};
-  k1.differential = {-0.05f};
-  g.raw().channels->rotate_z = {k0, k1};
-  g.raw().channels->use_animation_channel |= channel_bit(Channel::kRotateZ);
-  const u32 spinner = b.obj("spinner").anim(g);
-  auto c = b.group();
-  c.translation(1, 2, 3);
-  b.obj("child").parent(spinner).anim(c);
-  const File file = b.build();
+  g.rotate_z_key(0, 50.0f, interp::kHermite, 0.05f);
+  g.rotate_z_key(kEnd, 50.5f, interp::kConst, -0.05f);
+  const File file = with_child(b, g);
   const Scene scene(file, "angle.niff");
   EXPECT_EQ(compile(scene)->stats().split_segments, 1u);
   const auto worst = engine_test::differential(scene, frames_near(0, kEnd), GetParam());
@@ -252,11 +245,7 @@ TEST_P(EngineLongSegmentsIsa, RotateAxisSegmentsAreKeptWhole) {
   k1.value = {-5000, 0, 0, 1};
   g.raw().channels->rotate_axis = {k0, k1};
   g.raw().channels->use_animation_channel |= channel_bit(Channel::kRotateAxis);
-  const u32 p = b.obj("spinner").anim(g);
-  auto c = b.group();
-  c.translation(0, 1, 2);
-  b.obj("child").parent(p).anim(c);
-  const File file = b.build();
+  const File file = with_child(b, g);
   const Scene scene(file, "axis.niff");
   const auto clip = compile(scene);
   EXPECT_EQ(clip->stats().split_segments, 0u);
