@@ -263,7 +263,8 @@ struct SplitBudget {
 // A float Horner cubic with rounded coefficients errs by at most about 7·2^-24·T, T the sum of its
 // term magnitudes |c0| + |c1|·δ + |c2|·δ² + |c3|·δ³ over a piece of length δ (γ_6 for the three
 // multiply-adds, plus the coefficients' own rounding). A piece is kept whole while that bound
-// stays within SEMANTICS §7's 1e-4·max(1, |p(t)|) at its smallest |p|: T <= kTermLimit times it.
+// stays within 1e-4 times the component's scale (Measure: §7's max(1, |p|) at its smallest |p|
+// for a value, 1 for an angle, the length for a normalised vector): T <= kTermLimit times it.
 constexpr double kTermLimit = 1e-4 / (7 * 0x1p-24);  // about 240
 
 using Polynomial = std::array<double, 4>;  // c0 + u(c1 + u(c2 + u c3)), u from the segment's key
