@@ -36,3 +36,14 @@ add_test(NAME niff2_isa_symbols
          COMMAND sh ${PROJECT_SOURCE_DIR}/engine/kernels/check_isa_symbols.sh
                  $<TARGET_OBJECTS:niff2_engine>
          COMMAND_EXPAND_LISTS)
+
+# Every output of the command unchanged (scripts/output-digests.sh; issue 12's restructuring
+# check): digests of sample (fast on every ISA, reference), validate --json and roundtrip.
+if(TARGET niff2 AND NOT NIFF2_SANITIZE AND NOT NIFF2_SANITIZE_THREAD  # niff2_gen_corpus: fuzz/
+   AND NOT NIFF2_SANITIZE_UNDEFINED)
+  add_test(NAME niff2_output_digests
+           COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/output-digests.sh check
+                   $<TARGET_FILE:niff2> $<TARGET_FILE:niff2_gen_corpus>)
+  set_tests_properties(niff2_output_digests PROPERTIES
+                       ENVIRONMENT "NIFF2_SHARED_DIR=${NIFF2_SHARED_DIR}" TIMEOUT 1800)
+endif()
