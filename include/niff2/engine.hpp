@@ -8,11 +8,12 @@
 //   ev.evaluate(12.5, world);                        // world[node * 16 + col * 4 + row]
 //
 //   niff2::Crowd crowd;                              // many instances, one call per step
-//   for (int i = 0; i < 1000; ++i) crowd.add({clip, /*start=*/i * 0.1, /*speed=*/1,
-//   niff2::LoopMode::kLoop}); std::vector<float> worlds(crowd.world_floats()); crowd.advance(0.5,
-//   worlds);                      // TBB, every instance niff2::CrowdScratch scratch =
-//   crowd.make_scratch(); crowd.advance_range(0.5, 0, 500, worlds, scratch); // or on the caller's
-//   own threads
+//   for (int i = 0; i < 1000; ++i)
+//     crowd.add({clip, /*start=*/i * 0.1, /*speed=*/1, niff2::LoopMode::kLoop});
+//   std::vector<float> worlds(crowd.world_floats());
+//   crowd.advance(0.5, worlds);                      // TBB, every instance
+//   niff2::CrowdScratch scratch = crowd.make_scratch();
+//   crowd.advance_range(0.5, 0, 500, worlds, scratch);  // or on the caller's own threads
 //
 // A CompiledClip is immutable and self-contained (it keeps no pointer to the Scene or Files) and
 // may be shared by any number of instances, crowds and threads. World matrices are floats,
