@@ -11,14 +11,21 @@
 //   crowd_rig_reference             the same work through reference::evaluate (one thread)
 //   crowd_rig_oyaji/1/<isa>         1,000 instances of OyajiGirl.niff ($NIFF2_SHARED_DIR/samples)
 //   crowd_rig_oyaji_reference       the same work through reference::evaluate
+//   memory_floor/<workload>         the bytes crowd_distinct or crowd_shared must move per node
+//                                   per step (segment cache read, records read at key crossings,
+//                                   world matrix written), moved by a plain streaming loop over
+//                                   buffers of the same size: the time the memory system alone
+//                                   needs, the floor the crowd is measured against
 //
 // Counters: ns_per_node     wall-clock nanoseconds per node per step (all threads together)
 //           cpu_ns_per_node CPU time of the whole process per node per step (all threads summed:
 //                           the work, which on a loaded machine is steadier than wall time)
 //           bytes_per_node  resident bytes per node: the compiled clips (each distinct clip once)
 //                           plus the crowd's playback state, over instances × nodes
+//           bytes_moved_per_node (memory_floor) bytes read and written per node per step
 // Threads are the Crowd's TBB arena size (EngineOptions::max_threads).
 #include <benchmark/benchmark.h>
+#include <emmintrin.h>
 
 #include <algorithm>
 #include <chrono>
@@ -148,6 +155,82 @@ void bm_crowd(benchmark::State& state, const ClipSet* set, std::size_t instances
                static_cast<double>(set->compiled_bytes + crowd.state_bytes()));
 }
 
+// ---- the memory floor
+// ----------------------------------------------------------------------------
+
+// What a forward step of crowd_distinct / crowd_shared moves per node, and a loop that moves
+// exactly that with nothing else to do: every node's cached segment read (the whole segment
+// cache, one contiguous stream), the records of the segments whose key was crossed (a record
+// of the merged track, 32 keys over 240 frames at 0.5 frame a step: 31/480 of them a step,
+// read, and written into the cache), and its 16-float world matrix written with streaming
+// stores. The crowd's own arithmetic, hierarchy and record misses come on top: the ratio
+// crowd / floor says how far the engine is from what the memory system alone allows.
+void bm_memory_floor(benchmark::State& state, std::size_t instances) {
+  // The crowd's figures, not assumed: its segment cache per instance.
+  Crowd probe;
+  const auto clip = shared_clips().clips[0];
+  for (int i = 0; i < 32; ++i) probe.add({clip});
+  const std::size_t before = probe.state_bytes();
+  for (int i = 0; i < 16; ++i) probe.add({clip});
+  const std::size_t per_instance_state = (probe.state_bytes() - before) / 16;
+  const std::size_t nodes = clip->node_count();
+  const std::size_t cache_floats = per_instance_state / sizeof(float);  // state read a step
+  const std::size_t record_floats = 39;  // a merged Translation + Euler + scale segment
+  const double crossings = 31.0 / 480.0;
+  const std::size_t world_floats = nodes * 16;
+  auto aligned = [](std::size_t floats) {
+    return static_cast<float*>(std::aligned_alloc(64, (floats * sizeof(float) + 63) / 64 * 64));
+  };
+  const std::size_t cache_total = (cache_floats * instances + 15) / 16 * 16;
+  const std::size_t refresh_floats =
+      static_cast<std::size_t>(crossings * static_cast<double>(nodes * record_floats * instances));
+  const std::size_t refresh_total = (refresh_floats + 15) / 16 * 16;
+  float* cache = aligned(cache_total);
+  float* records = aligned(refresh_total);
+  WorldBuffer world(world_floats * instances);
+  std::fill_n(cache, cache_total, 1.0f);
+  std::fill_n(records, refresh_total, 1.0f);
+  const std::size_t cache_per_instance = cache_total / instances / 16 * 16;
+  const std::size_t refresh_per_instance = refresh_total / instances / 16 * 16;
+  double ns = 0;
+  for (auto _ : state) {
+    const auto t0 = Clock::now();
+    __m128 sum = _mm_setzero_ps();
+    for (std::size_t i = 0; i < instances; ++i) {
+      const float* c = cache + i * cache_per_instance;
+      __m128 a = _mm_setzero_ps(), b = a, d = a, e = a;
+      for (std::size_t k = 0; k < cache_per_instance; k += 16) {
+        a = _mm_add_ps(a, _mm_load_ps(c + k));
+        b = _mm_add_ps(b, _mm_load_ps(c + k + 4));
+        d = _mm_add_ps(d, _mm_load_ps(c + k + 8));
+        e = _mm_add_ps(e, _mm_load_ps(c + k + 12));
+      }
+      // The crossed segments: read from the records, written into the cache (fewer floats
+      // than the cache holds).
+      const float* r = records + i * refresh_per_instance;
+      float* into = cache + i * cache_per_instance;
+      for (std::size_t k = 0; k < refresh_per_instance; k += 4)
+        _mm_store_ps(into + k, _mm_load_ps(r + k));
+      sum = _mm_add_ps(sum, _mm_add_ps(_mm_add_ps(a, b), _mm_add_ps(d, e)));
+      float* w = world.data() + i * world_floats;
+      for (std::size_t k = 0; k < world_floats; k += 4) _mm_stream_ps(w + k, sum);
+    }
+    _mm_sfence();
+    benchmark::DoNotOptimize(sum);
+    benchmark::ClobberMemory();
+    ns += std::chrono::duration<double, std::nano>(Clock::now() - t0).count();
+  }
+  std::free(cache);
+  std::free(records);
+  const double steps = static_cast<double>(state.iterations());
+  const double all_nodes = static_cast<double>(nodes * instances);
+  state.counters["ns_per_node"] = ns / (steps * all_nodes);
+  state.counters["bytes_moved_per_node"] =
+      static_cast<double>((cache_per_instance + 2 * refresh_per_instance + world_floats) *
+                          sizeof(float) * instances) /
+      all_nodes;
+}
+
 // ---- rigs with constraints and IK: fast vs reference --------------------------------------------
 
 struct RigScene {
@@ -272,6 +355,14 @@ int register_all() {
           ->Unit(benchmark::kMillisecond);
     }
   }
+  benchmark::RegisterBenchmark("memory_floor/crowd_distinct",
+                               [](benchmark::State& s) { bm_memory_floor(s, 2048); })
+      ->UseRealTime()
+      ->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("memory_floor/crowd_shared",
+                               [](benchmark::State& s) { bm_memory_floor(s, 10000); })
+      ->UseRealTime()
+      ->Unit(benchmark::kMillisecond);
   for (const std::string& isa : isas) {
     benchmark::RegisterBenchmark(
         join({"crowd_rig/1/", isa}).c_str(),

@@ -1,6 +1,7 @@
 // Memory budgets of the fast engine (docs/data-layout.md): a compiled clip's key data is at most
 // 2.5× the bytes of the key records it came from, and a crowd keeps at most 64 bytes of playback
-// state per node. The byte counts are recomputed here from the File model (record sizes of
+// state per node besides its segment cache, which holds at most one segment (156 bytes at most)
+// per track. The byte counts are recomputed here from the File model (record sizes of
 // niff2-anim-format.md), not taken from the engine's own statistics alone.
 #include <gtest/gtest.h>
 
@@ -44,6 +45,7 @@ std::size_t key_bytes(const Scene& scene) {
 struct Budget {
   std::string name;
   std::size_t keys = 0, data = 0, total = 0, state = 0, nodes = 0;
+  std::size_t cache = 0, tracks = 0;  // an instance's share of its block's segment cache
   std::size_t split = 0;  // segments stored as several records (ClipStats::split_segments)
 };
 
@@ -63,6 +65,12 @@ Budget measure(const Scene& scene, const std::string& name) {
   two.add({clip});
   two.add({clip});
   b.state = two.state_bytes() - one.state_bytes();
+  // The cache is allocated a block (16 instances) at a time.
+  Crowd block, blocks;
+  for (int i = 0; i < 16; ++i) block.add({clip});
+  for (int i = 0; i < 32; ++i) blocks.add({clip});
+  b.cache = (blocks.state_bytes() - block.state_bytes()) / 16 - b.state;
+  b.tracks = st.tracks;
   EXPECT_EQ(st.key_record_bytes, b.keys) << name;
   return b;
 }
@@ -74,9 +82,9 @@ double ratio(std::size_t a, std::size_t b) {
 void report(const Budget& b) {
   std::printf(
       "%-28s nodes %5zu  keys %9zu B  data %9zu B (%.2fx)  total %9zu B (%.2fx)  state %6.1f "
-      "B/node  split %zu\n",
+      "B/node  cache %6.1f B/node  split %zu\n",
       b.name.c_str(), b.nodes, b.keys, b.data, ratio(b.data, b.keys), b.total,
-      ratio(b.total, b.keys), ratio(b.state, b.nodes), b.split);
+      ratio(b.total, b.keys), ratio(b.state, b.nodes), ratio(b.cache, b.nodes), b.split);
 }
 
 TEST(EngineMemory, BenchmarkRigsWithinBudget) {
@@ -89,6 +97,7 @@ TEST(EngineMemory, BenchmarkRigsWithinBudget) {
     report(b);
     EXPECT_LE(b.total, 2.5 * static_cast<double>(b.keys)) << name;
     EXPECT_LE(b.state, 64 * b.nodes) << name;
+    EXPECT_LE(b.cache, 156 * b.tracks) << name;
     EXPECT_EQ(b.split, 0u) << name;  // docs/data-layout.md "Long segments": records unchanged
   }
 }
@@ -106,6 +115,7 @@ TEST(EngineMemory, SamplesWithinBudget) {
     // with almost no keys (LMS-lod.niff: 156 bytes of STATIC records for 18 nodes).
     EXPECT_LE(b.data, 2.5 * static_cast<double>(b.keys)) << b.name;
     EXPECT_LE(b.state, 64 * b.nodes) << b.name;
+    EXPECT_LE(b.cache, 156 * b.tracks) << b.name;
     EXPECT_EQ(b.split, 0u) << b.name;
   }
 }
@@ -118,10 +128,12 @@ TEST(EngineMemory, GeneratedFilesWithinBudget) {
     const Scene scene(file, "random.niff");
     const Budget b = measure(scene, "seed " + std::to_string(seed));
     EXPECT_LE(b.state, 64 * b.nodes) << b.name;
+    EXPECT_LE(b.cache, 156 * b.tracks) << b.name;
     sum.keys += b.keys;
     sum.data += b.data;
     sum.total += b.total;
     sum.state += b.state;
+    sum.cache += b.cache;
     sum.nodes += b.nodes;
     sum.split += b.split;
   }

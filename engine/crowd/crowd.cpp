@@ -34,39 +34,46 @@ struct CrowdData {
   std::vector<std::int32_t> cursors;
   std::size_t world_floats = 0;
 
-  // Instances whose clips have equal layouts, by index (ascending).
+  // Instances whose clips have equal layouts, by index (ascending). Members 16b .. 16b + 15
+  // are block b: they are evaluated together, and the block keeps their current segments in
+  // its segment cache (segment_cache_floats(layout) floats a block, after one another), so a
+  // step reads the tracks as one contiguous stream and goes to the clips' records only when a
+  // lane crosses a key.
   struct Group {
     std::shared_ptr<const Layout> layout;
     std::vector<std::uint32_t> members;
+    std::size_t cache_floats = 0;  // a block
+    FloatBuffer cache;
+
+    std::uint32_t block_count() const {
+      return static_cast<std::uint32_t>((members.size() + kBlockLanes - 1) / kBlockLanes);
+    }
+    float* block_cache(std::uint32_t block) {
+      return cache.data() + static_cast<std::size_t>(block) * cache_floats;
+    }
   };
   std::vector<Group> groups;
-  // The blocks advance() runs: up to kBlockLanes instances of one group, grouped by clip so that
-  // consecutive blocks read the same clip's records (they then stay in L2). Rebuilt by the
-  // first advance() after an add().
+  // Every group's blocks, for advance(); rebuilt by the first advance() after an add().
   struct BlockRef {
     std::uint32_t group = 0;
-    std::uint32_t begin = 0;  // into block_members
-    std::uint32_t count = 0;
+    std::uint32_t block = 0;
   };
   std::vector<BlockRef> blocks;
-  std::vector<std::uint32_t> block_members;
   bool blocks_dirty = false;
 
   void rebuild_blocks() {
     blocks.clear();
-    block_members.clear();
-    for (std::uint32_t g = 0; g < groups.size(); ++g) {
-      std::vector<std::uint32_t> m = groups[g].members;
-      std::stable_sort(m.begin(), m.end(), [&](std::uint32_t a, std::uint32_t b) {
-        return instances[a].clip.get() < instances[b].clip.get();
-      });
-      for (std::size_t i = 0; i < m.size(); i += kBlockLanes) {
-        const auto n = static_cast<std::uint32_t>(std::min<std::size_t>(kBlockLanes, m.size() - i));
-        blocks.push_back({g, static_cast<std::uint32_t>(block_members.size() + i), n});
-      }
-      block_members.insert(block_members.end(), m.begin(), m.end());
-    }
+    for (std::uint32_t g = 0; g < groups.size(); ++g)
+      for (std::uint32_t b = 0; b < groups[g].block_count(); ++b) blocks.push_back({g, b});
     blocks_dirty = false;
+  }
+
+  // Block b of group g, whole.
+  void run_home_block(Group& g, std::uint32_t b, double dt, float* world, ScratchData& s) {
+    const std::size_t begin = static_cast<std::size_t>(b) * kBlockLanes;
+    const auto n =
+        static_cast<std::uint32_t>(std::min<std::size_t>(kBlockLanes, g.members.size() - begin));
+    run_block(g, g.members.data() + begin, n, dt, world, s, g.block_cache(b));
   }
 
   tbb::enumerable_thread_specific<ScratchData> scratch;
@@ -88,8 +95,11 @@ struct CrowdData {
     }
   }
 
+  // `cache`: the members' block's segment cache when they are that whole block, else nullptr
+  // (the tracks are then read from the records; the cache is left alone and catches up when its
+  // lanes next run as a block).
   void run_block(const Group& g, const std::uint32_t* members, std::uint32_t n, double dt,
-                 float* world, ScratchData& s) {
+                 float* world, ScratchData& s, float* cache) {
     s.ensure(*g.layout);
     LaneJob jobs[kBlockLanes];
     for (std::uint32_t l = 0; l < n; ++l) {
@@ -103,7 +113,7 @@ struct CrowdData {
       jobs[l].file_times = ft;
       jobs[l].world = world + in.world_at;
     }
-    evaluate_block(*g.layout, jobs, n, s, kernels, stream(world));
+    evaluate_block(*g.layout, jobs, n, s, kernels, stream(world), cache);
   }
 };
 
@@ -135,9 +145,16 @@ std::size_t Crowd::add(CrowdInstance instance) {
   while (group < d.groups.size() && d.groups[group].layout != c.layout &&
          !(*d.groups[group].layout == *c.layout))
     ++group;
-  if (group == d.groups.size()) d.groups.push_back({c.layout, {}});
+  if (group == d.groups.size()) {
+    d.groups.emplace_back();
+    d.groups.back().layout = c.layout;
+    d.groups.back().cache_floats = engine::segment_cache_floats(*c.layout);
+  }
+  engine::CrowdData::Group& g = d.groups[group];
   const auto index = static_cast<std::uint32_t>(d.instances.size());
-  d.groups[group].members.push_back(index);
+  g.members.push_back(index);
+  if (g.members.size() % engine::kBlockLanes == 1)  // a new block: its cache, every lane stale
+    g.cache.resize(g.cache.size() + g.cache_floats, 0.0f);
   d.blocks_dirty = true;
 
   engine::CrowdData::Instance in;
@@ -178,8 +195,10 @@ void Crowd::set_speed(std::size_t instance, double speed) {
 }
 
 std::size_t Crowd::state_bytes() const {
+  std::size_t cache = 0;
+  for (const auto& g : data_->groups) cache += g.cache.size() * sizeof(float);
   return data_->cursors.size() * sizeof(std::int32_t) +
-         data_->instances.size() * sizeof(engine::CrowdData::Instance);
+         data_->instances.size() * sizeof(engine::CrowdData::Instance) + cache;
 }
 
 CrowdScratch Crowd::make_scratch() const {
@@ -195,13 +214,23 @@ void Crowd::advance_range(double dt, std::size_t begin, std::size_t end, std::sp
     throw std::out_of_range("Crowd::advance_range: bad instance range");
   if (world.size() < d.world_floats)
     throw std::invalid_argument("Crowd::advance_range: world span too small");
-  for (const auto& g : d.groups) {
-    const auto lo = std::lower_bound(g.members.begin(), g.members.end(), begin);
-    const auto hi = std::lower_bound(lo, g.members.end(), end);
-    for (auto it = lo; it < hi; it += std::min<std::ptrdiff_t>(hi - it, engine::kBlockLanes)) {
-      const auto n =
-          static_cast<std::uint32_t>(std::min<std::ptrdiff_t>(hi - it, engine::kBlockLanes));
-      d.run_block(g, &*it, n, dt, world.data(), scratch.data());
+  for (auto& g : d.groups) {
+    // The members in range, cut at block boundaries: a whole block runs from its cache.
+    auto at = static_cast<std::size_t>(std::lower_bound(g.members.begin(), g.members.end(), begin) -
+                                       g.members.begin());
+    const auto hi = static_cast<std::size_t>(
+        std::lower_bound(g.members.begin() + static_cast<std::ptrdiff_t>(at), g.members.end(),
+                         end) -
+        g.members.begin());
+    while (at < hi) {
+      const auto b = static_cast<std::uint32_t>(at / engine::kBlockLanes);
+      const std::size_t block_begin = static_cast<std::size_t>(b) * engine::kBlockLanes;
+      const std::size_t block_end = std::min(block_begin + engine::kBlockLanes, g.members.size());
+      const std::size_t stop = std::min(block_end, hi);
+      const bool whole = at == block_begin && stop == block_end;
+      d.run_block(g, g.members.data() + at, static_cast<std::uint32_t>(stop - at), dt, world.data(),
+                  scratch.data(), whole ? g.block_cache(b) : nullptr);
+      at = stop;
     }
   }
 }
@@ -213,11 +242,8 @@ void Crowd::advance(double dt, std::span<float> world) {
   if (d.blocks_dirty) d.rebuild_blocks();
   auto body = [&d, dt, &world](const tbb::blocked_range<std::size_t>& r) {
     engine::ScratchData& s = d.scratch.local();
-    for (std::size_t b = r.begin(); b != r.end(); ++b) {
-      const auto& blk = d.blocks[b];
-      d.run_block(d.groups[blk.group], d.block_members.data() + blk.begin, blk.count, dt,
-                  world.data(), s);
-    }
+    for (std::size_t b = r.begin(); b != r.end(); ++b)
+      d.run_home_block(d.groups[d.blocks[b].group], d.blocks[b].block, dt, world.data(), s);
   };
   const tbb::blocked_range<std::size_t> range(0, d.blocks.size(), 1);
   if (d.arena)

@@ -86,6 +86,77 @@ void section(const SectionArgs& a) {
   }
 }
 
+// The same values as section(), from the block's segment cache: each lane's current segment of
+// each track is kept as SoA rows [field][lane], so a step reads one contiguous stream (the
+// hardware prefetcher follows it) and evaluates every component of 16 lanes with aligned vector
+// loads, no per-lane record gather and no transpose. A lane goes to the records only when its
+// time leaves the cached segment (a key crossed, a seek): then the cursor search of section()
+// and a copy of the record's fields into the lane's column. The Horner steps are section()'s, in
+// the same order, so the values are bitwise the same.
+template <class L, TrackClass C>
+void cached_section(const SectionArgs& a) {
+  using V = typename L::V;
+  constexpr int M = class_components(C);
+  constexpr bool kCubic = class_cubic(C);
+  constexpr int kStride = class_stride(C);
+  constexpr int kFields = segment_fields(C);
+  constexpr std::size_t kLanes = kBlockLanes;
+  constexpr std::size_t kTrackFloats = static_cast<std::size_t>(kFields) * kLanes;
+  float* const cache = a.cache;
+  const float* const times = a.times;
+  constexpr int kLinesPerRecord = (kStride * 4 + 63) / 64 + 1;
+  auto stale = [&](const float* c, std::uint32_t l) {
+    const float t = times[l];
+    return !(t >= c[kRecordLo * kLanes + l] && t < c[kRecordHi * kLanes + l]);
+  };
+  // Pass 1: the stale lanes' searches, their records' lines prefetched. No copy yet: a copy
+  // would wait for the record, and its stores would fill the store buffer and stop the other
+  // lanes' misses from overlapping (random_access: every lane of every track is stale).
+  for (std::uint32_t j = 0; j < a.count; ++j) {
+    const float* c = cache + j * kTrackFloats;
+    for (std::uint32_t l = 0; l < a.lanes; ++l) {
+      if (!stale(c, l)) continue;
+      const SectionLane& ln = a.lane[l];
+      const std::int32_t off = seek_segment(ln.records, ln.start, kStride, ln.first[j], ln.last[j],
+                                            ln.cursor[j], times[l]);
+      ln.cursor[j] = off;
+      const char* p = reinterpret_cast<const char*>(ln.records + off);
+      for (int line = 0; line < kLinesPerRecord; ++line) __builtin_prefetch(p + 64 * line);
+    }
+  }
+  // Pass 1b: the stale lanes' records into their cache columns.
+  for (std::uint32_t j = 0; j < a.count; ++j) {
+    float* c = cache + j * kTrackFloats;
+    for (std::uint32_t l = 0; l < a.lanes; ++l) {
+      if (!stale(c, l)) continue;
+      const float* r = a.lane[l].records + a.lane[l].cursor[j];
+      for (int f = 0; f < kFields; ++f) c[static_cast<std::size_t>(f) * kLanes + l] = r[f];
+    }
+  }
+  // Pass 2: the values, straight into the block's input planes.
+  for (std::uint32_t j = 0; j < a.count; ++j) {
+    const float* c = cache + j * kTrackFloats;
+    float* dst = a.block + static_cast<std::size_t>(a.plane) * a.plane_stride +
+                 static_cast<std::size_t>(j) * kLanes;
+    for (std::size_t lane = 0; lane < kLanes; lane += L::width) {
+      auto field = [&](int f) { return L::load(c + static_cast<std::size_t>(f) * kLanes + lane); };
+      // t before the first key: the first key's value
+      const V u = L::positive(L::load(times + lane) - field(kRecordKey));
+      for (int q = 0; q < M; ++q) {
+        V v = field(kRecordCoef + q);
+        if constexpr (kCubic)
+          v = v + u * (field(kRecordCoef + M + q) +
+                       u * (field(kRecordCoef + 2 * M + q) + u * field(kRecordCoef + 3 * M + q)));
+        L::store(dst + static_cast<std::size_t>(q) * a.plane_stride + lane, v);
+      }
+      if constexpr (C == TrackClass::kAxis)  // key i's axis (c0 of 0..2)
+        for (int q = 0; q < 3; ++q)
+          L::store(dst + static_cast<std::size_t>(4 + q) * a.plane_stride + lane,
+                   field(kRecordCoef + q));
+    }
+  }
+}
+
 // ---- hierarchy (SEMANTICS §3) ------------------------------------------------------------------
 
 // Column by column, so that few vectors are live at once (the AVX-512 version otherwise spills).
@@ -185,12 +256,16 @@ void hierarchy(const HierarchyArgs& a) {
 
 template <class L, class LD>
 constexpr CrowdKernelTable make_table(kernels::Isa isa) {
-  return CrowdKernelTable{isa,
-                          {&section<L, TrackClass::kScalar>, &section<L, TrackClass::kVec3>,
-                           &section<L, TrackClass::kAxis>, &section<L, TrackClass::kVec6>,
-                           &section<L, TrackClass::kVec9>, &section<L, TrackClass::kHold9>},
-                          &hierarchy<L>,
-                          &special::node<LD>};
+  return CrowdKernelTable{
+      isa,
+      {&section<L, TrackClass::kScalar>, &section<L, TrackClass::kVec3>,
+       &section<L, TrackClass::kAxis>, &section<L, TrackClass::kVec6>,
+       &section<L, TrackClass::kVec9>, &section<L, TrackClass::kHold9>},
+      {&cached_section<L, TrackClass::kScalar>, &cached_section<L, TrackClass::kVec3>,
+       &cached_section<L, TrackClass::kAxis>, &cached_section<L, TrackClass::kVec6>,
+       &cached_section<L, TrackClass::kVec9>, &cached_section<L, TrackClass::kHold9>},
+      &hierarchy<L>,
+      &special::node<LD>};
 }
 
 }  // namespace niff2::engine::bodies

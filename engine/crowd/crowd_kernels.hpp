@@ -38,7 +38,18 @@ struct SectionArgs {
   float* block = nullptr;        // block input plane 0 at the section's first slot
   std::size_t plane_stride = 0;  // floats from one input plane to the next
   std::uint8_t plane = 0;        // Section::plane
+  // cached_section only. The block's segment cache at the section's first track:
+  // [track][field][lane], segment_fields(class) fields (a record's lo, hi, k and coefficients)
+  // of each lane's current segment. Lanes from `lanes` on are neither read for a refresh nor
+  // written (their values come out 0).
+  float* cache = nullptr;
+  const float* times = nullptr;  // kBlockLanes sample times (SectionLane::t of each lane)
 };
+
+// Floats of one lane's cached segment: the record without its padding.
+constexpr int segment_fields(TrackClass c) {
+  return kRecordCoef + (class_cubic(c) ? 4 : 1) * class_components(c);
+}
 
 // A run of batched hierarchy steps (§3) over every lane of the block.
 struct HierarchyArgs {
@@ -73,6 +84,9 @@ struct SpecialArgs {
 struct CrowdKernelTable {
   kernels::Isa isa;
   void (*section[kTrackClassCount])(const SectionArgs&);
+  // The same values from the block's segment cache (SectionArgs::cache), refreshed from the
+  // records only for the lanes whose segment no longer covers their time.
+  void (*cached_section[kTrackClassCount])(const SectionArgs&);
   void (*hierarchy)(const HierarchyArgs&);
   void (*special)(const SpecialArgs&);
 };

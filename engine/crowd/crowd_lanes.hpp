@@ -32,6 +32,8 @@ struct CrowdLanes {
 
   static V load(const float* p) { return V::load_unaligned(p); }
   static void store(float* p, const V& v) { v.store_unaligned(p); }
+  // u > 0 ? u : 0, lane by lane.
+  static V positive(const V& u) { return xsimd::select(u > V(0.0f), u, V(0.0f)); }
   // ---- transposes ----
 
   // In place: r[i] lane j becomes r[j] lane i, for a width × width block.

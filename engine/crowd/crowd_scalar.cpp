@@ -16,6 +16,7 @@ struct ScalarLanes {
 
   static float load(const float* p) { return *p; }
   static void store(float* p, float v) { *p = v; }
+  static float positive(float u) { return u > 0.0f ? u : 0.0f; }
 
   template <int K>
   static void transpose_rows(const float* rows, std::size_t row_stride, float* dst,

@@ -35,10 +35,12 @@ void ScratchData::ensure(const Layout& layout) {
   chain_scratch.assign(static_cast<std::size_t>(chains) * special::kChainDoubles * kBlockLanes,
                        0.0);
   file_times.assign(static_cast<std::size_t>(files) * kBlockLanes, 0.0);
+  lane_times.assign(static_cast<std::size_t>(files) * kBlockLanes, 0.0f);
 }
 
 std::size_t ScratchData::bytes() const {
-  return (block_in.size() + rot.size() + state.size() + dummy_world.size()) * sizeof(float) +
+  return (block_in.size() + rot.size() + state.size() + dummy_world.size() + lane_times.size()) *
+             sizeof(float) +
          (chain_scratch.size() + file_times.size()) * sizeof(double);
 }
 
@@ -60,6 +62,14 @@ Kernels select_kernels(const std::string& isa) {
   return k;
 }
 
+std::size_t segment_cache_floats(const Layout& layout) {
+  std::size_t n = 0;
+  for (int c = 0; c < kTrackClassCount; ++c)
+    n += static_cast<std::size_t>(layout.track_count[c]) *
+         static_cast<std::size_t>(segment_fields(static_cast<TrackClass>(c))) * kBlockLanes;
+  return n;
+}
+
 void reset_cursors(const ClipData& clip, std::int32_t* cursors) {
   std::size_t at = 0;
   for (const TrackTable& t : clip.tracks)
@@ -79,14 +89,15 @@ namespace {
 class Block {
  public:
   Block(const Layout& layout, const LaneJob* lanes, std::uint32_t n, ScratchData& s,
-        const Kernels& k, bool stream)
+        const Kernels& k, bool stream, float* cache)
       : layout_(layout),
         lanes_(lanes),
         n_(n),
         s_(s),
         k_(k),
         sp_(plane_slots(layout.padded_slots)),
-        stream_(stream) {}
+        stream_(stream),
+        cache_(cache) {}
 
   void run() {
     tracks();
@@ -136,6 +147,18 @@ class Block {
   void tracks() {
     std::array<std::uint32_t, kTrackClassCount> base{};
     for (int c = 1; c < kTrackClassCount; ++c) base[c] = base[c - 1] + layout_.track_count[c - 1];
+    std::array<std::size_t, kTrackClassCount> cache_base{};
+    if (cache_ != nullptr) {
+      for (int c = 1; c < kTrackClassCount; ++c)
+        cache_base[c] =
+            cache_base[c - 1] +
+            static_cast<std::size_t>(layout_.track_count[c - 1]) *
+                static_cast<std::size_t>(segment_fields(static_cast<TrackClass>(c - 1))) *
+                kBlockLanes;
+      for (std::uint32_t f = 0; f < layout_.file_count; ++f)
+        for (std::uint32_t l = 0; l < kBlockLanes; ++l)
+          s_.lane_times[f * kBlockLanes + l] = l < n_ ? sample_time(lanes_[l].file_times[f]) : 0.0f;
+    }
     SectionLane lane[kBlockLanes];
     for (const Section& sec : layout_.sections) {
       const int ci = static_cast<int>(sec.cls);
@@ -156,7 +179,15 @@ class Block {
       a.block = s_.block_in.data() + static_cast<std::size_t>(sec.slot_begin) * kBlockLanes;
       a.plane_stride = static_cast<std::size_t>(sp_) * kBlockLanes;
       a.plane = sec.plane;
-      k_.crowd->section[ci](a);
+      if (cache_ != nullptr) {
+        a.cache = cache_ + cache_base[ci] +
+                  static_cast<std::size_t>(sec.track_begin) *
+                      static_cast<std::size_t>(segment_fields(sec.cls)) * kBlockLanes;
+        a.times = s_.lane_times.data() + static_cast<std::size_t>(sec.file) * kBlockLanes;
+        k_.crowd->cached_section[ci](a);
+      } else {
+        k_.crowd->section[ci](a);
+      }
     }
   }
 
@@ -244,14 +275,15 @@ class Block {
   const Kernels& k_;
   std::uint32_t sp_;  // slots a block plane (plane_slots)
   bool stream_;
+  float* cache_;  // the block's segment cache, or nullptr
 };
 
 }  // namespace
 
 void evaluate_block(const Layout& layout, const LaneJob* lanes, std::uint32_t n,
-                    ScratchData& scratch, const Kernels& k, bool stream) {
+                    ScratchData& scratch, const Kernels& k, bool stream, float* cache) {
   scratch.ensure(layout);
-  Block(layout, lanes, n, scratch, k, stream).run();
+  Block(layout, lanes, n, scratch, k, stream, cache).run();
 }
 
 }  // namespace niff2::engine

@@ -41,6 +41,7 @@ struct ScratchData {
   FloatBuffer dummy_world;            // where padding lanes write
   std::vector<double> chain_scratch;  // chains × special::kChainDoubles × kBlockLanes
   std::vector<double> file_times;     // kBlockLanes × files (Crowd's per-lane times)
+  FloatBuffer lane_times;             // files × kBlockLanes sample times (cached sections)
 
   // Grows the buffers for a layout (allocates only when they are too small).
   void ensure(const Layout& layout);
@@ -60,12 +61,21 @@ Kernels select_kernels(const std::string& isa);
 // Sets a clip's cursors to each track's first record.
 void reset_cursors(const ClipData& clip, std::int32_t* cursors);
 
+// Floats of one block's segment cache (CrowdKernelTable::cached_section) for a layout: per
+// track class, per track, segment_fields × kBlockLanes, class after class like the cursors.
+// A zero-filled cache is valid: every lane's segments are then stale (lo = hi = 0).
+std::size_t segment_cache_floats(const Layout& layout);
+
 // Evaluates lanes [0, n) (1 <= n <= kBlockLanes) of one block. Every lane's clip has `layout`.
 // Allocation-free when scratch.fits(layout).
 // `stream`: write the batched nodes' matrices with non-temporal stores (every lane's world
 // pointer must be 64-byte aligned).
+// `cache`: the block's segment cache (segment_cache_floats, 64-byte aligned), kept from one call
+// to the next for the same lanes: the tracks are then read from it instead of the records
+// (bitwise the same values). nullptr: from the records, through the cursors.
 void evaluate_block(const Layout& layout, const LaneJob* lanes, std::uint32_t n,
-                    ScratchData& scratch, const Kernels& k, bool stream = false);
+                    ScratchData& scratch, const Kernels& k, bool stream = false,
+                    float* cache = nullptr);
 
 // The float a track is sampled at for time t: the largest float <= t (so the segment chosen is
 // the one the double-precision rules choose for t, §1), with NaN and -inf to -1e30 and +inf to
