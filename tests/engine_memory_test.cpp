@@ -1,8 +1,8 @@
 // Memory budgets of the fast engine (docs/data-layout.md): a compiled clip's key data is at most
 // 2.5× the bytes of the key records it came from, and a crowd keeps at most 64 bytes of playback
-// state per node besides its segment cache, which holds at most one segment (156 bytes at most)
-// per track. The byte counts are recomputed here from the File model (record sizes of
-// niff2-anim-format.md), not taken from the engine's own statistics alone.
+// state per node besides its segment cache, which holds at most one segment and its offset (160
+// bytes at most) per track. The byte counts are recomputed here from the File model (record sizes
+// of niff2-anim-format.md), not taken from the engine's own statistics alone.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -97,7 +97,7 @@ TEST(EngineMemory, BenchmarkRigsWithinBudget) {
     report(b);
     EXPECT_LE(b.total, 2.5 * static_cast<double>(b.keys)) << name;
     EXPECT_LE(b.state, 64 * b.nodes) << name;
-    EXPECT_LE(b.cache, 156 * b.tracks) << name;
+    EXPECT_LE(b.cache, 160 * b.tracks) << name;
     EXPECT_EQ(b.split, 0u) << name;  // docs/data-layout.md "Long segments": records unchanged
   }
 }
@@ -115,7 +115,7 @@ TEST(EngineMemory, SamplesWithinBudget) {
     // with almost no keys (LMS-lod.niff: 156 bytes of STATIC records for 18 nodes).
     EXPECT_LE(b.data, 2.5 * static_cast<double>(b.keys)) << b.name;
     EXPECT_LE(b.state, 64 * b.nodes) << b.name;
-    EXPECT_LE(b.cache, 156 * b.tracks) << b.name;
+    EXPECT_LE(b.cache, 160 * b.tracks) << b.name;
     EXPECT_EQ(b.split, 0u) << b.name;
   }
 }
@@ -128,7 +128,7 @@ TEST(EngineMemory, GeneratedFilesWithinBudget) {
     const Scene scene(file, "random.niff");
     const Budget b = measure(scene, "seed " + std::to_string(seed));
     EXPECT_LE(b.state, 64 * b.nodes) << b.name;
-    EXPECT_LE(b.cache, 156 * b.tracks) << b.name;
+    EXPECT_LE(b.cache, 160 * b.tracks) << b.name;
     sum.keys += b.keys;
     sum.data += b.data;
     sum.total += b.total;

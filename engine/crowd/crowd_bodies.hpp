@@ -87,72 +87,116 @@ void section(const SectionArgs& a) {
 }
 
 // The same values as section(), from the block's segment cache: each lane's current segment of
-// each track is kept as SoA rows [field][lane], so a step reads one contiguous stream (the
-// hardware prefetcher follows it) and evaluates every component of 16 lanes with aligned vector
-// loads, no per-lane record gather and no transpose. A lane goes to the records only when its
-// time leaves the cached segment (a key crossed, a seek): then the cursor search of section()
-// and a copy of the record's fields into the lane's column. The Horner steps are section()'s, in
-// the same order, so the values are bitwise the same.
+// each track is kept as SoA rows [field][lane], so a step reads two contiguous streams (the
+// bounds of every track, then the values; the hardware prefetcher follows both) and evaluates
+// every component of 16 lanes with aligned vector loads, no per-lane record gather and no
+// transpose. A lane goes to the records only when its time leaves the cached segment (a key
+// crossed, a seek): then a search that starts from the cached segment (refresh_segment), its
+// values from the new record, and the record copied into the lane's column. The lane's cursor
+// follows (for section(), which other calls may use for the same lanes). The Horner steps are
+// section()'s, in the same order, so the values are bitwise the same.
 template <class L, TrackClass C>
 void cached_section(const SectionArgs& a) {
   using V = typename L::V;
   constexpr int M = class_components(C);
   constexpr bool kCubic = class_cubic(C);
   constexpr int kStride = class_stride(C);
-  constexpr int kFields = segment_fields(C);
+  constexpr int kValues = value_fields(C);
   constexpr std::size_t kLanes = kBlockLanes;
-  constexpr std::size_t kTrackFloats = static_cast<std::size_t>(kFields) * kLanes;
-  float* const cache = a.cache;
-  const float* const times = a.times;
+  constexpr std::size_t kBoundFloats = static_cast<std::size_t>(kBoundFields) * kLanes;
+  constexpr std::size_t kValueFloats = static_cast<std::size_t>(kValues) * kLanes;
   constexpr int kLinesPerRecord = (kStride * 4 + 63) / 64 + 1;
-  auto stale = [&](const float* c, std::uint32_t l) {
+  float* const bounds = a.bounds;
+  float* const values = a.values;
+  const float* const times = a.times;
+  const std::uint32_t lanes = a.lanes;
+  auto stale = [&](const float* b, std::uint32_t l) {
     const float t = times[l];
-    return !(t >= c[kRecordLo * kLanes + l] && t < c[kRecordHi * kLanes + l]);
+    return !(t >= b[kBoundLo * kLanes + l] && t < b[kBoundHi * kLanes + l]);
   };
-  // Pass 1: the stale lanes' searches, their records' lines prefetched. No copy yet: a copy
-  // would wait for the record, and its stores would fill the store buffer and stop the other
-  // lanes' misses from overlapping (random_access: every lane of every track is stale).
+  // Every lane in use of a track still in its cached segment (the common case: one vector
+  // compare per register of lanes).
+  auto all_current = [&](const float* b) {
+    bool current = true;
+    for (std::size_t lane = 0; lane < kLanes; lane += L::width)
+      current =
+          current && L::all_within(L::load(times + lane), L::load(b + kBoundLo * kLanes + lane),
+                                   L::load(b + kBoundHi * kLanes + lane), lane, lanes);
+    return current;
+  };
+  auto at_of = [&](const float* b, std::uint32_t l) {
+    std::int32_t at;
+    __builtin_memcpy(&at, b + kBoundAt * kLanes + l, sizeof at);
+    return at;
+  };
+  // Pass 1: the stale lanes' searches, their records' lines prefetched. Their values come from
+  // the records in pass 3, after the cache lines have been read by pass 2: a copy here would
+  // wait for the record, and its stores to cache lines not yet read would each miss, fill the
+  // store buffer and stop the other lanes' misses from overlapping.
+  bool any_stale = false;
   for (std::uint32_t j = 0; j < a.count; ++j) {
-    const float* c = cache + j * kTrackFloats;
-    for (std::uint32_t l = 0; l < a.lanes; ++l) {
-      if (!stale(c, l)) continue;
+    float* b = bounds + j * kBoundFloats;
+    if (all_current(b)) continue;
+    any_stale = true;
+    for (std::uint32_t l = 0; l < lanes; ++l) {
+      if (!stale(b, l)) continue;
       const SectionLane& ln = a.lane[l];
-      const std::int32_t off = seek_segment(ln.records, ln.start, kStride, ln.first[j], ln.last[j],
-                                            ln.cursor[j], times[l]);
+      const std::int32_t off =
+          refresh_segment(ln.start, ln.records, kStride, ln.first[j], ln.last[j], at_of(b, l),
+                          b[kBoundLo * kLanes + l], b[kBoundHi * kLanes + l], times[l]);
       ln.cursor[j] = off;
+      // The new offset now, lo and hi in pass 3 (they still mark the lane stale until then).
+      __builtin_memcpy(b + kBoundAt * kLanes + l, &off, sizeof off);
       const char* p = reinterpret_cast<const char*>(ln.records + off);
       for (int line = 0; line < kLinesPerRecord; ++line) __builtin_prefetch(p + 64 * line);
     }
   }
-  // Pass 1b: the stale lanes' records into their cache columns.
+  auto plane = [&](std::uint32_t j, int q) {
+    return a.block + static_cast<std::size_t>(a.plane + q) * a.plane_stride +
+           static_cast<std::size_t>(j) * kLanes;
+  };
+  // Pass 2: every lane's values from the cache, straight into the block's input planes (the
+  // stale lanes' are replaced in pass 3).
   for (std::uint32_t j = 0; j < a.count; ++j) {
-    float* c = cache + j * kTrackFloats;
-    for (std::uint32_t l = 0; l < a.lanes; ++l) {
-      if (!stale(c, l)) continue;
-      const float* r = a.lane[l].records + a.lane[l].cursor[j];
-      for (int f = 0; f < kFields; ++f) c[static_cast<std::size_t>(f) * kLanes + l] = r[f];
-    }
-  }
-  // Pass 2: the values, straight into the block's input planes.
-  for (std::uint32_t j = 0; j < a.count; ++j) {
-    const float* c = cache + j * kTrackFloats;
-    float* dst = a.block + static_cast<std::size_t>(a.plane) * a.plane_stride +
-                 static_cast<std::size_t>(j) * kLanes;
+    const float* c = values + j * kValueFloats;
     for (std::size_t lane = 0; lane < kLanes; lane += L::width) {
       auto field = [&](int f) { return L::load(c + static_cast<std::size_t>(f) * kLanes + lane); };
       // t before the first key: the first key's value
-      const V u = L::positive(L::load(times + lane) - field(kRecordKey));
+      const V u = L::positive(L::load(times + lane) - field(kValueKey));
       for (int q = 0; q < M; ++q) {
-        V v = field(kRecordCoef + q);
+        V v = field(kValueCoef + q);
         if constexpr (kCubic)
-          v = v + u * (field(kRecordCoef + M + q) +
-                       u * (field(kRecordCoef + 2 * M + q) + u * field(kRecordCoef + 3 * M + q)));
-        L::store(dst + static_cast<std::size_t>(q) * a.plane_stride + lane, v);
+          v = v + u * (field(kValueCoef + M + q) +
+                       u * (field(kValueCoef + 2 * M + q) + u * field(kValueCoef + 3 * M + q)));
+        L::store(plane(j, q) + lane, v);
       }
       if constexpr (C == TrackClass::kAxis)  // key i's axis (c0 of 0..2)
-        for (int q = 0; q < 3; ++q)
-          L::store(dst + static_cast<std::size_t>(4 + q) * a.plane_stride + lane,
-                   field(kRecordCoef + q));
+        for (int q = 0; q < 3; ++q) L::store(plane(j, 4 + q) + lane, field(kValueCoef + q));
+    }
+  }
+  // Pass 3: the stale lanes' values from their new records (the same operations on one lane),
+  // and the records into the lanes' cache columns, whose lines pass 2 has just read.
+  for (std::uint32_t j = 0; any_stale && j < a.count; ++j) {
+    float* b = bounds + j * kBoundFloats;
+    if (all_current(b)) continue;
+    float* c = values + j * kValueFloats;
+    for (std::uint32_t l = 0; l < lanes; ++l) {
+      if (!stale(b, l)) continue;
+      const float* r = a.lane[l].records + at_of(b, l);
+      float u = times[l] - r[kRecordKey];
+      u = u > 0.0f ? u : 0.0f;
+      const float* k = r + kRecordCoef;
+      for (int q = 0; q < M; ++q) {
+        float v = k[q];
+        if constexpr (kCubic) v = v + u * (k[M + q] + u * (k[2 * M + q] + u * k[3 * M + q]));
+        plane(j, q)[l] = v;
+      }
+      if constexpr (C == TrackClass::kAxis)
+        for (int q = 0; q < 3; ++q) plane(j, 4 + q)[l] = k[q];
+      for (int f = 0; f < kValues; ++f)
+        c[static_cast<std::size_t>(f) * kLanes + l] = r[kRecordKey + f];
+      b[kBoundLo * kLanes + l] = r[kRecordLo];
+      b[kBoundHi * kLanes + l] = r[kRecordHi];
     }
   }
 }

@@ -40,6 +40,20 @@ std::int32_t seek_segment(const float* records, const float* start, std::int32_t
   return last_not_after(start, stride, first, cur - stride, t);
 }
 
+std::int32_t refresh_segment(const float* start, const float* records, std::int32_t stride,
+                             std::int32_t first, std::int32_t last, std::int32_t at, float lo,
+                             float hi, float t) {
+  if (!(lo < hi) || at < first || at > last)  // nothing cached yet
+    return last_not_after(start, stride, first, last, t);
+  if (t >= hi) {
+    // The cached record is not the track's last (its hi is finite): the next one exists.
+    const std::int32_t next = at + stride;
+    if (t < records[next + kRecordHi]) return next;
+    return last_not_after(start, stride, next + stride, last, t);
+  }
+  return last_not_after(start, stride, first, at - stride, t);
+}
+
 const CrowdKernelTable* crowd_kernels_for(kernels::Isa isa) {
   if (!kernels::cpu_supports(isa)) return nullptr;
   switch (isa) {

@@ -38,18 +38,32 @@ struct SectionArgs {
   float* block = nullptr;        // block input plane 0 at the section's first slot
   std::size_t plane_stride = 0;  // floats from one input plane to the next
   std::uint8_t plane = 0;        // Section::plane
-  // cached_section only. The block's segment cache at the section's first track:
-  // [track][field][lane], segment_fields(class) fields (a record's lo, hi, k and coefficients)
-  // of each lane's current segment. Lanes from `lanes` on are neither read for a refresh nor
-  // written (their values come out 0).
-  float* cache = nullptr;
+  // cached_section only: the block's segment cache at the section's first track, in two parts,
+  // so that the check of every track (bounds) and the evaluation (values) each read one
+  // contiguous stream: bounds [track][kBoundFields][lane] (the lane's segment's lo, hi and its
+  // record's offset as int32 bits), values [track][value_fields][lane] (its k and coefficients).
+  // Lanes from `lanes` on are neither read for a refresh nor written (their values come out 0).
+  float* bounds = nullptr;
+  float* values = nullptr;
   const float* times = nullptr;  // kBlockLanes sample times (SectionLane::t of each lane)
 };
 
-// Floats of one lane's cached segment: the record without its padding.
+inline constexpr int kBoundLo = 0, kBoundHi = 1, kBoundAt = 2, kBoundFields = 3;
+inline constexpr int kValueKey = 0, kValueCoef = 1;  // value field f = record field kRecordKey + f
+// Floats of a record without its padding (lo, hi, k, coefficients).
 constexpr int segment_fields(TrackClass c) {
   return kRecordCoef + (class_cubic(c) ? 4 : 1) * class_components(c);
 }
+constexpr int value_fields(TrackClass c) {
+  return segment_fields(c) - kRecordKey;
+}
+
+// seek_segment for a lane of a segment cache: the segment valid at t when the cached one,
+// [lo, hi) at offset `at`, is not (lo = hi = 0: nothing cached yet, a full search). Forward
+// playback reads only the next record's hi, which is on the line the refresh copies next.
+std::int32_t refresh_segment(const float* start, const float* records, std::int32_t stride,
+                             std::int32_t first, std::int32_t last, std::int32_t at, float lo,
+                             float hi, float t);
 
 // A run of batched hierarchy steps (§3) over every lane of the block.
 struct HierarchyArgs {

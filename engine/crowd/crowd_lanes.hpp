@@ -32,6 +32,15 @@ struct CrowdLanes {
 
   static V load(const float* p) { return V::load_unaligned(p); }
   static void store(float* p, const V& v) { v.store_unaligned(p); }
+  // Whether lo <= t < hi on every lane l of the vector that is in use (lane0 + l < lanes).
+  static bool all_within(const V& t, const V& lo, const V& hi, std::size_t lane0,
+                         std::uint32_t lanes) {
+    alignas(64) static constexpr float kLane[16] = {0, 1, 2,  3,  4,  5,  6,  7,
+                                                    8, 9, 10, 11, 12, 13, 14, 15};
+    const auto unused =
+        V::load_aligned(kLane) + V(static_cast<float>(lane0)) >= V(static_cast<float>(lanes));
+    return xsimd::all(((t >= lo) & (t < hi)) | unused);
+  }
   // u > 0 ? u : 0, lane by lane.
   static V positive(const V& u) { return xsimd::select(u > V(0.0f), u, V(0.0f)); }
   // ---- transposes ----

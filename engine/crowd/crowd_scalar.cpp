@@ -17,6 +17,9 @@ struct ScalarLanes {
   static float load(const float* p) { return *p; }
   static void store(float* p, float v) { *p = v; }
   static float positive(float u) { return u > 0.0f ? u : 0.0f; }
+  static bool all_within(float t, float lo, float hi, std::size_t lane, std::uint32_t lanes) {
+    return (t >= lo && t < hi) || lane >= lanes;
+  }
 
   template <int K>
   static void transpose_rows(const float* rows, std::size_t row_stride, float* dst,

@@ -66,7 +66,8 @@ std::size_t segment_cache_floats(const Layout& layout) {
   std::size_t n = 0;
   for (int c = 0; c < kTrackClassCount; ++c)
     n += static_cast<std::size_t>(layout.track_count[c]) *
-         static_cast<std::size_t>(segment_fields(static_cast<TrackClass>(c))) * kBlockLanes;
+         static_cast<std::size_t>(kBoundFields + value_fields(static_cast<TrackClass>(c))) *
+         kBlockLanes;
   return n;
 }
 
@@ -147,14 +148,19 @@ class Block {
   void tracks() {
     std::array<std::uint32_t, kTrackClassCount> base{};
     for (int c = 1; c < kTrackClassCount; ++c) base[c] = base[c - 1] + layout_.track_count[c - 1];
-    std::array<std::size_t, kTrackClassCount> cache_base{};
+    // Where each class's tracks start in the two parts of the cache.
+    std::array<float*, kTrackClassCount> bounds{}, values{};
     if (cache_ != nullptr) {
-      for (int c = 1; c < kTrackClassCount; ++c)
-        cache_base[c] =
-            cache_base[c - 1] +
-            static_cast<std::size_t>(layout_.track_count[c - 1]) *
-                static_cast<std::size_t>(segment_fields(static_cast<TrackClass>(c - 1))) *
-                kBlockLanes;
+      float* at = cache_;
+      for (int c = 0; c < kTrackClassCount; ++c) {
+        bounds[c] = at;
+        at += static_cast<std::size_t>(layout_.track_count[c]) * kBoundFields * kBlockLanes;
+      }
+      for (int c = 0; c < kTrackClassCount; ++c) {
+        values[c] = at;
+        at += static_cast<std::size_t>(layout_.track_count[c]) *
+              static_cast<std::size_t>(value_fields(static_cast<TrackClass>(c))) * kBlockLanes;
+      }
       for (std::uint32_t f = 0; f < layout_.file_count; ++f)
         for (std::uint32_t l = 0; l < kBlockLanes; ++l)
           s_.lane_times[f * kBlockLanes + l] = l < n_ ? sample_time(lanes_[l].file_times[f]) : 0.0f;
@@ -180,9 +186,10 @@ class Block {
       a.plane_stride = static_cast<std::size_t>(sp_) * kBlockLanes;
       a.plane = sec.plane;
       if (cache_ != nullptr) {
-        a.cache = cache_ + cache_base[ci] +
-                  static_cast<std::size_t>(sec.track_begin) *
-                      static_cast<std::size_t>(segment_fields(sec.cls)) * kBlockLanes;
+        a.bounds =
+            bounds[ci] + static_cast<std::size_t>(sec.track_begin) * kBoundFields * kBlockLanes;
+        a.values = values[ci] + static_cast<std::size_t>(sec.track_begin) *
+                                    static_cast<std::size_t>(value_fields(sec.cls)) * kBlockLanes;
         a.times = s_.lane_times.data() + static_cast<std::size_t>(sec.file) * kBlockLanes;
         k_.crowd->cached_section[ci](a);
       } else {

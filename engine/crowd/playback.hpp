@@ -61,8 +61,9 @@ Kernels select_kernels(const std::string& isa);
 // Sets a clip's cursors to each track's first record.
 void reset_cursors(const ClipData& clip, std::int32_t* cursors);
 
-// Floats of one block's segment cache (CrowdKernelTable::cached_section) for a layout: per
-// track class, per track, segment_fields × kBlockLanes, class after class like the cursors.
+// Floats of one block's segment cache (CrowdKernelTable::cached_section) for a layout: the
+// bounds of every track (kBoundFields × kBlockLanes a track), then the values of every track
+// (value_fields × kBlockLanes), class after class like the cursors in both parts.
 // A zero-filled cache is valid: every lane's segments are then stale (lo = hi = 0).
 std::size_t segment_cache_floats(const Layout& layout);
 
