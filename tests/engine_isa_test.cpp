@@ -82,8 +82,10 @@ TEST(EngineIsa, CrowdBitwiseIdenticalAcrossIsas) {
   const File constrained = crowd_rigs::make_constrained_rig(5, 9, 60);
   const auto a = compile(Scene(plain, "a.niff"));
   const auto b = compile(Scene(constrained, "b.niff"));
-  auto run = [&](const std::string& isa) {
-    Crowd crowd(EngineOptions{isa, 1});
+  auto run = [&](const std::string& isa, EngineOptions::SegmentCache cache) {
+    EngineOptions options{isa, 1};
+    options.segment_cache = cache;
+    Crowd crowd(options);
     for (int i = 0; i < 37; ++i)
       crowd.add({i % 3 == 0 ? b : a, 1.7 * i, 0.5 + 0.1 * (i % 5),
                  i % 2 ? LoopMode::kLoop : LoopMode::kClamp});
@@ -94,10 +96,14 @@ TEST(EngineIsa, CrowdBitwiseIdenticalAcrossIsas) {
     }
     return all;
   };
-  const std::vector<float> scalar = run("scalar");
+  // Read through the segment cache and from the records: the same bits as well.
+  const std::vector<float> scalar = run("scalar", EngineOptions::SegmentCache::kOff);
   for (const std::string& isa : engine_test::isas()) {
-    if (isa == "scalar") continue;
-    EXPECT_EQ(first_difference(scalar, run(isa)), -1) << isa;
+    if (isa != "scalar") {
+      EXPECT_EQ(first_difference(scalar, run(isa, EngineOptions::SegmentCache::kOff)), -1) << isa;
+    }
+    EXPECT_EQ(first_difference(scalar, run(isa, EngineOptions::SegmentCache::kOn)), -1)
+        << isa << " with the segment cache";
   }
 }
 

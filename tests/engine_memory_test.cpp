@@ -60,13 +60,17 @@ Budget measure(const Scene& scene, const std::string& name) {
   b.nodes = st.nodes;
   b.split = st.split_segments;
   // The crowd's own accounting of one instance's state, minus the per-instance header.
-  Crowd one, two;
+  EngineOptions records;  // cursors, no cache (measured below)
+  records.segment_cache = EngineOptions::SegmentCache::kOff;
+  Crowd one(records), two(records);
   one.add({clip});
   two.add({clip});
   two.add({clip});
   b.state = two.state_bytes() - one.state_bytes();
   // The cache is allocated a block (16 instances) at a time.
-  Crowd block, blocks;
+  EngineOptions cached;
+  cached.segment_cache = EngineOptions::SegmentCache::kOn;
+  Crowd block(cached), blocks(cached);
   for (int i = 0; i < 16; ++i) block.add({clip});
   for (int i = 0; i < 32; ++i) blocks.add({clip});
   b.cache = (blocks.state_bytes() - block.state_bytes()) / 16 - b.state;
@@ -143,6 +147,24 @@ TEST(EngineMemory, GeneratedFilesWithinBudget) {
   // within 0.0054 of 0 (at frame 14.01), where a vector's rounding counts against its length
   // (docs/data-layout.md "Long segments"). Every other segment keeps its one record.
   EXPECT_EQ(sum.split, 1u);
+}
+
+// EngineOptions::SegmentCache::kAuto: a crowd of distinct clips keeps the cache (their records
+// outweigh it), many instances of one clip read the shared records and keep no cache.
+TEST(EngineMemory, AutoSegmentCacheOnlyWhereRecordsOutweighIt) {
+  std::vector<std::shared_ptr<const CompiledClip>> clips;
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    const File file = crowd_rigs::make_plain_rig(seed);
+    clips.push_back(compile(Scene(file, "rig.niff")));
+  }
+  const std::size_t nodes = clips[0]->node_count();
+  Crowd distinct, shared;
+  for (const auto& c : clips) distinct.add({c});
+  for (int i = 0; i < 256; ++i) shared.add({clips[0]});
+  // Distinct: a whole block's cache (16 lanes × 64 tracks × 160 B) for 4 instances.
+  EXPECT_GE(distinct.state_bytes(), 16 * nodes * 156);
+  // Shared: cursors and headers only, 4.9 B a node and 64 B an instance.
+  EXPECT_LE(shared.state_bytes(), 256 * (nodes * 8 + 128));
 }
 
 }  // namespace

@@ -173,59 +173,75 @@ struct CrowdFixture {
   }
 };
 
+// Both ways a Crowd reads its tracks (EngineOptions::segment_cache): the block's segment cache
+// and the records through cursors.
+EngineOptions with_cache(EngineOptions::SegmentCache cache) {
+  EngineOptions o;
+  o.segment_cache = cache;
+  return o;
+}
+constexpr EngineOptions::SegmentCache kCacheModes[] = {EngineOptions::SegmentCache::kOn,
+                                                       EngineOptions::SegmentCache::kOff};
+
 TEST(EnginePlayback, CrowdMatchesEvaluatorAtEachInstanceTime) {
-  const CrowdFixture fx;
-  Crowd crowd;
-  fx.fill(crowd);
-  std::vector<float> world(crowd.world_floats());
-  for (int step = 0; step < 25; ++step) {
-    crowd.advance(step == 0 ? 0 : 1.5, world);
-    for (std::size_t i = 0; i < crowd.size(); ++i) {
-      const auto& clip = fx.clips[i % 4];
-      Evaluator ev(clip);
-      std::vector<float> w(ev.world_floats());
-      const double t = crowd.time(i);
-      if (i % 3 == 0)
-        ev.evaluate(t, w);
-      else
-        ev.evaluate_looped(t, w);
-      ASSERT_EQ(crowd.node_count(i) * 16, w.size());
-      ASSERT_EQ(std::memcmp(world.data() + crowd.world_offset(i), w.data(), w.size() * 4), 0)
-          << "instance " << i << " step " << step << " time " << t;
+  for (const auto mode : kCacheModes) {
+    SCOPED_TRACE(mode == EngineOptions::SegmentCache::kOn ? "segment cache" : "records");
+    const CrowdFixture fx;
+    Crowd crowd(with_cache(mode));
+    fx.fill(crowd);
+    std::vector<float> world(crowd.world_floats());
+    for (int step = 0; step < 25; ++step) {
+      crowd.advance(step == 0 ? 0 : 1.5, world);
+      for (std::size_t i = 0; i < crowd.size(); ++i) {
+        const auto& clip = fx.clips[i % 4];
+        Evaluator ev(clip);
+        std::vector<float> w(ev.world_floats());
+        const double t = crowd.time(i);
+        if (i % 3 == 0)
+          ev.evaluate(t, w);
+        else
+          ev.evaluate_looped(t, w);
+        ASSERT_EQ(crowd.node_count(i) * 16, w.size());
+        ASSERT_EQ(std::memcmp(world.data() + crowd.world_offset(i), w.data(), w.size() * 4), 0)
+            << "instance " << i << " step " << step << " time " << t;
+      }
     }
-  }
-  // Times advanced by dt·speed from the start.
-  for (std::size_t i = 0; i < crowd.size(); ++i) {
-    const double start = -3.0 + 2.25 * static_cast<double>(i);
-    const double speed = i % 7 == 0 ? -0.75 : 0.25 + 0.125 * static_cast<double>(i % 5);
-    EXPECT_DOUBLE_EQ(crowd.time(i), start + 24 * 1.5 * speed);
+    // Times advanced by dt·speed from the start.
+    for (std::size_t i = 0; i < crowd.size(); ++i) {
+      const double start = -3.0 + 2.25 * static_cast<double>(i);
+      const double speed = i % 7 == 0 ? -0.75 : 0.25 + 0.125 * static_cast<double>(i % 5);
+      EXPECT_DOUBLE_EQ(crowd.time(i), start + 24 * 1.5 * speed);
+    }
   }
 }
 
 TEST(EnginePlayback, TbbAndCallerRangesGiveIdenticalOutput) {
-  const CrowdFixture fx;
-  Crowd a, b;
-  fx.fill(a);
-  fx.fill(b);
-  std::vector<float> wa(a.world_floats()), wb(b.world_floats());
-  std::vector<CrowdScratch> scratch;
-  scratch.push_back(b.make_scratch());
-  scratch.push_back(b.make_scratch());
-  for (int step = 0; step < 20; ++step) {
-    const double dt = step % 4 == 3 ? -2.0 : 0.75;
-    a.advance(dt, wa);
-    // b: two caller threads, then uneven sub-ranges on this thread.
-    const std::size_t n = b.size();
-    if (step % 2 == 0) {
-      std::thread t0([&] { b.advance_range(dt, 0, n / 3, wb, scratch[0]); });
-      std::thread t1([&] { b.advance_range(dt, n / 3, n, wb, scratch[1]); });
-      t0.join();
-      t1.join();
-    } else {
-      for (std::size_t i = 0; i < n; i += 7)
-        b.advance_range(dt, i, std::min(n, i + 7), wb, scratch[0]);
+  for (const auto mode : kCacheModes) {
+    SCOPED_TRACE(mode == EngineOptions::SegmentCache::kOn ? "segment cache" : "records");
+    const CrowdFixture fx;
+    Crowd a(with_cache(mode)), b(with_cache(mode));
+    fx.fill(a);
+    fx.fill(b);
+    std::vector<float> wa(a.world_floats()), wb(b.world_floats());
+    std::vector<CrowdScratch> scratch;
+    scratch.push_back(b.make_scratch());
+    scratch.push_back(b.make_scratch());
+    for (int step = 0; step < 20; ++step) {
+      const double dt = step % 4 == 3 ? -2.0 : 0.75;
+      a.advance(dt, wa);
+      // b: two caller threads, then uneven sub-ranges on this thread.
+      const std::size_t n = b.size();
+      if (step % 2 == 0) {
+        std::thread t0([&] { b.advance_range(dt, 0, n / 3, wb, scratch[0]); });
+        std::thread t1([&] { b.advance_range(dt, n / 3, n, wb, scratch[1]); });
+        t0.join();
+        t1.join();
+      } else {
+        for (std::size_t i = 0; i < n; i += 7)
+          b.advance_range(dt, i, std::min(n, i + 7), wb, scratch[0]);
+      }
+      ASSERT_TRUE(same_bits(wa, wb)) << "step " << step;
     }
-    ASSERT_TRUE(same_bits(wa, wb)) << "step " << step;
   }
 }
 
@@ -261,19 +277,22 @@ TEST(EnginePlayback, AdvanceRangeMakesNoHeapAllocation) {
             }),
             2u);
   const CrowdFixture fx;
-  Crowd crowd;
-  fx.fill(crowd);
-  std::vector<float> world(crowd.world_floats());
-  CrowdScratch scratch = crowd.make_scratch();
-  const std::size_t n = crowd.size();
-  for (int step = 0; step < 30; ++step) {
-    const double dt = step % 10 == 9 ? 37.0 : 0.5;  // forward steps and jumps
-    if (step % 5 == 4) crowd.seek(static_cast<std::size_t>(step) % n, -1.0 * step);
-    const std::size_t count = allocations_during([&] {
-      crowd.advance_range(dt, 0, n / 2, world, scratch);
-      crowd.advance_range(dt, n / 2, n, world, scratch);
-    });
-    EXPECT_EQ(count, 0u) << "step " << step;
+  for (const auto mode : kCacheModes) {
+    SCOPED_TRACE(mode == EngineOptions::SegmentCache::kOn ? "segment cache" : "records");
+    Crowd crowd(with_cache(mode));
+    fx.fill(crowd);
+    std::vector<float> world(crowd.world_floats());
+    CrowdScratch scratch = crowd.make_scratch();
+    const std::size_t n = crowd.size();
+    for (int step = 0; step < 30; ++step) {
+      const double dt = step % 10 == 9 ? 37.0 : 0.5;  // forward steps and jumps
+      if (step % 5 == 4) crowd.seek(static_cast<std::size_t>(step) % n, -1.0 * step);
+      const std::size_t count = allocations_during([&] {
+        crowd.advance_range(dt, 0, n / 2, world, scratch);
+        crowd.advance_range(dt, n / 2, n, world, scratch);
+      });
+      EXPECT_EQ(count, 0u) << "step " << step;
+    }
   }
   Evaluator ev(fx.clips[1]);
   std::vector<float> w(ev.world_floats());

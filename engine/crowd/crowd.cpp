@@ -42,8 +42,10 @@ struct CrowdData {
   struct Group {
     std::shared_ptr<const Layout> layout;
     std::vector<std::uint32_t> members;
-    std::size_t cache_floats = 0;  // a block
-    FloatBuffer cache;
+    std::size_t cache_floats = 0;        // a block
+    FloatBuffer cache;                   // every block's, or empty when the records are read
+    std::vector<const ClipData*> clips;  // distinct, and the bytes of their records
+    std::size_t clip_bytes = 0;
 
     std::uint32_t block_count() const {
       return static_cast<std::uint32_t>((members.size() + kBlockLanes - 1) / kBlockLanes);
@@ -53,27 +55,60 @@ struct CrowdData {
     }
   };
   std::vector<Group> groups;
-  // Every group's blocks, for advance(); rebuilt by the first advance() after an add().
+  // The blocks advance() runs, rebuilt by the first advance() after an add(): a group with a
+  // cache runs its own blocks (members 16b .. 16b + 15); a group without runs up to kBlockLanes
+  // members grouped by clip, so that consecutive blocks read the same clip's records (they then
+  // stay in L2).
   struct BlockRef {
     std::uint32_t group = 0;
-    std::uint32_t block = 0;
+    std::uint32_t begin = 0;  // into block_members
+    std::uint32_t count = 0;
+    std::int32_t cache_block = -1;  // the block of the group's cache, or -1
   };
   std::vector<BlockRef> blocks;
+  std::vector<std::uint32_t> block_members;
   bool blocks_dirty = false;
 
   void rebuild_blocks() {
     blocks.clear();
-    for (std::uint32_t g = 0; g < groups.size(); ++g)
-      for (std::uint32_t b = 0; b < groups[g].block_count(); ++b) blocks.push_back({g, b});
+    block_members.clear();
+    for (std::uint32_t g = 0; g < groups.size(); ++g) {
+      std::vector<std::uint32_t> m = groups[g].members;
+      const bool cached = !groups[g].cache.empty();
+      if (!cached)
+        std::stable_sort(m.begin(), m.end(), [&](std::uint32_t a, std::uint32_t b) {
+          return instances[a].clip.get() < instances[b].clip.get();
+        });
+      for (std::size_t i = 0; i < m.size(); i += kBlockLanes) {
+        const auto n = static_cast<std::uint32_t>(std::min<std::size_t>(kBlockLanes, m.size() - i));
+        blocks.push_back({g, static_cast<std::uint32_t>(block_members.size() + i), n,
+                          cached ? static_cast<std::int32_t>(i / kBlockLanes) : -1});
+      }
+      block_members.insert(block_members.end(), m.begin(), m.end());
+    }
     blocks_dirty = false;
   }
 
-  // Block b of group g, whole.
-  void run_home_block(Group& g, std::uint32_t b, double dt, float* world, ScratchData& s) {
-    const std::size_t begin = static_cast<std::size_t>(b) * kBlockLanes;
-    const auto n =
-        static_cast<std::uint32_t>(std::min<std::size_t>(kBlockLanes, g.members.size() - begin));
-    run_block(g, g.members.data() + begin, n, dt, world, s, g.block_cache(b));
+  // EngineOptions::segment_cache for group g: the cache when it is the smaller of the two things
+  // a step may read, the members' cached segments or their clips' records.
+  bool wants_cache(const Group& g) const {
+    switch (options.segment_cache) {
+      case EngineOptions::SegmentCache::kOn:
+        return true;
+      case EngineOptions::SegmentCache::kOff:
+        return false;
+      case EngineOptions::SegmentCache::kAuto:
+      default:
+        return g.clip_bytes > g.members.size() * (g.cache_floats / kBlockLanes) * sizeof(float);
+    }
+  }
+  // Sizes (or drops) g's cache after an add(). A new cache is zero-filled: every lane stale.
+  void update_cache(Group& g) {
+    if (!wants_cache(g)) {
+      FloatBuffer().swap(g.cache);
+      return;
+    }
+    g.cache.resize(g.block_count() * g.cache_floats, 0.0f);
   }
 
   tbb::enumerable_thread_specific<ScratchData> scratch;
@@ -153,8 +188,11 @@ std::size_t Crowd::add(CrowdInstance instance) {
   engine::CrowdData::Group& g = d.groups[group];
   const auto index = static_cast<std::uint32_t>(d.instances.size());
   g.members.push_back(index);
-  if (g.members.size() % engine::kBlockLanes == 1)  // a new block: its cache, every lane stale
-    g.cache.resize(g.cache.size() + g.cache_floats, 0.0f);
+  if (std::find(g.clips.begin(), g.clips.end(), &c) == g.clips.end()) {
+    g.clips.push_back(&c);
+    g.clip_bytes += c.stats.segment_bytes;
+  }
+  d.update_cache(g);
   d.blocks_dirty = true;
 
   engine::CrowdData::Instance in;
@@ -215,7 +253,8 @@ void Crowd::advance_range(double dt, std::size_t begin, std::size_t end, std::sp
   if (world.size() < d.world_floats)
     throw std::invalid_argument("Crowd::advance_range: world span too small");
   for (auto& g : d.groups) {
-    // The members in range, cut at block boundaries: a whole block runs from its cache.
+    // The members in range, cut at block boundaries: a whole block runs from its cache (without
+    // a cache, the cut changes nothing).
     auto at = static_cast<std::size_t>(std::lower_bound(g.members.begin(), g.members.end(), begin) -
                                        g.members.begin());
     const auto hi = static_cast<std::size_t>(
@@ -229,7 +268,7 @@ void Crowd::advance_range(double dt, std::size_t begin, std::size_t end, std::sp
       const std::size_t stop = std::min(block_end, hi);
       const bool whole = at == block_begin && stop == block_end;
       d.run_block(g, g.members.data() + at, static_cast<std::uint32_t>(stop - at), dt, world.data(),
-                  scratch.data(), whole ? g.block_cache(b) : nullptr);
+                  scratch.data(), whole && !g.cache.empty() ? g.block_cache(b) : nullptr);
       at = stop;
     }
   }
@@ -242,8 +281,13 @@ void Crowd::advance(double dt, std::span<float> world) {
   if (d.blocks_dirty) d.rebuild_blocks();
   auto body = [&d, dt, &world](const tbb::blocked_range<std::size_t>& r) {
     engine::ScratchData& s = d.scratch.local();
-    for (std::size_t b = r.begin(); b != r.end(); ++b)
-      d.run_home_block(d.groups[d.blocks[b].group], d.blocks[b].block, dt, world.data(), s);
+    for (std::size_t b = r.begin(); b != r.end(); ++b) {
+      const auto& blk = d.blocks[b];
+      engine::CrowdData::Group& g = d.groups[blk.group];
+      d.run_block(g, d.block_members.data() + blk.begin, blk.count, dt, world.data(), s,
+                  blk.cache_block < 0 ? nullptr
+                                      : g.block_cache(static_cast<std::uint32_t>(blk.cache_block)));
+    }
   };
   const tbb::blocked_range<std::size_t> range(0, d.blocks.size(), 1);
   if (d.arena)

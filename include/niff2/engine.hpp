@@ -110,6 +110,16 @@ struct NIFF2_API EngineOptions {
   // when the crowd's matrices exceed 2 MiB (twice a core's L2 on the reference machine).
   enum class WorldStores : std::uint8_t { kAuto, kCached, kStreaming };
   WorldStores world_stores = WorldStores::kAuto;
+  // Crowd only: whether each block of 16 instances keeps its current key segments in a segment
+  // cache of its own (docs/data-layout.md, "Segment cache"; up to 160 bytes per track and
+  // instance). A step then reads the cache as one contiguous stream and goes to the clips'
+  // records only when an instance crosses a key; without it, every step reads each instance's
+  // current records. kAuto keeps the cache for the instances of one rig when their distinct
+  // clips' records outweigh it (many distinct clips: the records would be read from all over
+  // memory), and reads the records when few clips are shared by many instances (they stay in
+  // the caches). Results are bitwise the same either way.
+  enum class SegmentCache : std::uint8_t { kAuto, kOn, kOff };
+  SegmentCache segment_cache = SegmentCache::kAuto;
 };
 
 // Per-thread scratch memory for one evaluation call (block buffers). Make one per thread with
