@@ -11,6 +11,10 @@ endif()
 option(NIFF2_BUILD_TESTS "Build GoogleTest tests" ${PROJECT_IS_TOP_LEVEL})
 option(NIFF2_BUILD_BENCH "Build Google Benchmark binaries" ${PROJECT_IS_TOP_LEVEL})
 option(NIFF2_BUILD_TOOLS "Build the niff2 command-line tool" ${PROJECT_IS_TOP_LEVEL})
+# glTF import is offline code: its own library (niff2::import), never part of niff2::engine, so
+# an engine that links the runtime needs neither tinygltf nor nlohmann-json.
+option(NIFF2_IMPORT "Build niff2::import, the glTF importer (needs tinygltf, nlohmann-json)"
+       ${NIFF2_BUILD_TOOLS})
 option(NIFF2_BUILD_FUZZ "Build libFuzzer targets (Clang only; separate build tree)" OFF)
 option(NIFF2_SANITIZE "ASan+UBSan on everything in this tree" OFF)
 option(NIFF2_SANITIZE_THREAD "ThreadSanitizer on everything in this tree" OFF)
@@ -20,8 +24,11 @@ option(NIFF2_WERROR "Treat compiler warnings as errors" OFF)
 # Packaging (docs/packaging.md). NIFF2_SHARED follows BUILD_SHARED_LIBS on the first configure.
 option(NIFF2_SHARED "Build niff2::engine as a shared library (hidden visibility, NIFF2_API exports)"
        ${BUILD_SHARED_LIBS})
-option(NIFF2_INSTALL "Generate install rules: headers, library, CMake package niff2::engine"
+option(NIFF2_INSTALL "Generate install rules: headers, libraries, CMake package niff2::engine"
        ${PROJECT_IS_TOP_LEVEL})
+if(NIFF2_BUILD_TOOLS AND NOT NIFF2_IMPORT)
+  message(FATAL_ERROR "NIFF2_BUILD_TOOLS needs NIFF2_IMPORT (niff2 import-gltf): set both or neither")
+endif()
 
 include(GNUInstallDirs)
 include(GenerateExportHeader)
@@ -61,15 +68,13 @@ add_library(niff2_warnings INTERFACE)
 target_compile_options(niff2_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
                                                 -Wno-sign-conversion $<$<BOOL:${NIFF2_WERROR}>:-Werror>)
 
-# --- the library ------------------------------------------------------------------------------
+# --- the runtime library ----------------------------------------------------------------------
 # Each room of engine/ lists its own sources in sources.cmake (baseline TUs before per-ISA TUs,
 # see docs/isa-dispatch.md for why the order matters).
 set(NIFF2_ENGINE_SOURCES "")
 set(NIFF2_ENGINE_ISA_SOURCES "")
-foreach(room format scene reference compile kernels crowd import)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/engine/${room}/sources.cmake)
-    include(${CMAKE_CURRENT_SOURCE_DIR}/engine/${room}/sources.cmake)
-  endif()
+foreach(room format scene reference compile kernels crowd)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/engine/${room}/sources.cmake)
 endforeach()
 
 # Static (default): niff2_engine is the library, niff2::engine its alias. Shared (NIFF2_SHARED):
@@ -145,15 +150,20 @@ if(NIFF2_BUILD_FUZZ)
   endforeach()
 endif()
 
-# Helpers shared by tests, fuzz targets, benchmarks and the CLI (model builders, generators).
-# Only built for them: a project that embeds niff2 gets niff2::engine alone.
+# --- offline code, apart from the runtime ------------------------------------------------------
+# niff2::import (import/): glTF → NIFF, an optional installed library on top of niff2::engine.
+if(NIFF2_IMPORT)
+  add_subdirectory(import)
+endif()
+# niff2_content (content/): what the CLI ships (the bundled biped, the generated sample) and the
+# model builder behind them; linked by the CLI, tests, fuzz targets and benchmarks, never
+# installed. niff2_testlib (testlib/): test-only helpers (tolerances, the sample folder, rigs).
+# Neither is built for a project that embeds niff2: it gets niff2::engine alone.
 if(NIFF2_BUILD_TESTS OR NIFF2_BUILD_TOOLS OR NIFF2_BUILD_BENCH OR NIFF2_BUILD_FUZZ)
-  file(GLOB NIFF2_TESTLIB_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/testlib/*.cpp)
-  add_library(niff2_testlib STATIC ${NIFF2_TESTLIB_SOURCES})
-  target_include_directories(niff2_testlib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/testlib)
-  target_link_libraries(niff2_testlib PUBLIC niff2::engine PRIVATE niff2_warnings)
-  get_filename_component(NIFF2_SHARED_DIR ${CMAKE_CURRENT_SOURCE_DIR}/../shared ABSOLUTE)
-  target_compile_definitions(niff2_testlib PRIVATE NIFF2_SHARED_DIR="${NIFF2_SHARED_DIR}")
+  add_subdirectory(content)
+endif()
+if(NIFF2_BUILD_TESTS OR NIFF2_BUILD_BENCH OR NIFF2_BUILD_FUZZ)
+  add_subdirectory(testlib)
 endif()
 
 if(NIFF2_BUILD_TOOLS)
@@ -198,11 +208,20 @@ endif()
 if(NIFF2_INSTALL)
   include(CMakePackageConfigHelpers)
   set(NIFF2_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/niff2)
+  if(TARGET niff2_import)  # niff2::import in the same package, when it is built
+    list(APPEND _niff2_installed niff2_import)
+  endif()
   install(TARGETS ${_niff2_installed} EXPORT niff2Targets
           ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
           LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
           RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-  install(DIRECTORY include/niff2 DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.hpp")
+  # Every public header; gltf_import.hpp only with the library that implements it.
+  set(_niff2_header_filter PATTERN "*.hpp")
+  if(NOT TARGET niff2_import)
+    list(APPEND _niff2_header_filter PATTERN "gltf_import.hpp" EXCLUDE)
+  endif()
+  install(DIRECTORY include/niff2 DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+          FILES_MATCHING ${_niff2_header_filter})
   install(FILES ${CMAKE_CURRENT_BINARY_DIR}/include/niff2/export.hpp
           DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/niff2)
   install(EXPORT niff2Targets NAMESPACE niff2:: DESTINATION ${NIFF2_CMAKE_DIR})

@@ -1,7 +1,7 @@
 find_package(benchmark 1.7 REQUIRED)
 file(GLOB NIFF2_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(niff2_bench ${NIFF2_BENCH_SOURCES})
-target_link_libraries(niff2_bench PRIVATE niff2::engine niff2_testlib benchmark::benchmark
+target_link_libraries(niff2_bench PRIVATE niff2::engine niff2_content niff2_testlib benchmark::benchmark
                                           niff2_warnings)
 target_include_directories(niff2_bench PRIVATE ${PROJECT_SOURCE_DIR}/engine)
 get_filename_component(NIFF2_SHARED_DIR ${PROJECT_SOURCE_DIR}/../shared ABSOLUTE)

@@ -6,7 +6,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <iterator>
 #include <optional>
 #include <sstream>
@@ -453,17 +452,16 @@ ImportResult import_memory(std::span<const std::uint8_t> bytes, const ImportOpti
 }
 
 ImportResult import_file(const std::filesystem::path& path, const ImportOptions& options) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
+  const auto bytes = read_bytes(path);  // the NIFF reader's size limit, checked before reading
+  if (!bytes) {
     ImportResult r;
     r.report.fps = options.fps;
-    r.report.issues.push_back(
-        {Severity::kError, "unreadable", path.string(), "cannot open the file"});
+    r.report.issues.push_back({Severity::kError,
+                               std::string(read_error_code_name(bytes.error().code)), path.string(),
+                               bytes.error().message});
     return r;
   }
-  const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)),
-                                        std::istreambuf_iterator<char>());
-  return import_bytes(bytes, path.parent_path(), options);
+  return import_bytes(*bytes, path.parent_path(), options);
 }
 
 std::string to_text(const ImportReport& r) {

@@ -8,7 +8,9 @@
 #
 # Checks: the consumer builds with -Wall -Wextra -Wpedantic -Werror; its compile commands carry no
 # xsimd include directory, no TBB include directory and no -m flag; the installed headers (package
-# mode) include neither xsimd nor TBB; the program prints the expected poses and exits 0.
+# mode) include neither xsimd nor TBB, the package's CMake files name neither tinygltf nor
+# nlohmann-json, and niff2::import is installed with its header or not at all; the program prints
+# the expected poses and exits 0.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 mode=${1:?mode: package, fetchcontent or subdirectory}
@@ -28,6 +30,17 @@ case $mode in
     ls "$prefix"/lib/libniff2_engine.* >/dev/null 2>&1 || fail "no libniff2_engine in $prefix/lib"
     if grep -nE '#\s*include\s*[<"](xsimd|tbb|oneapi)/' "$prefix"/include/niff2/*.hpp; then
       fail "an installed public header includes xsimd or TBB"
+    fi
+    # niff2::engine needs nothing of glTF; niff2::import comes with its header, or not at all.
+    if grep -nE 'tinygltf|nlohmann' "$prefix"/lib/cmake/niff2/*.cmake; then
+      fail "the CMake package names tinygltf or nlohmann-json"
+    fi
+    if [[ -f $prefix/lib/libniff2_import.a ]]; then
+      grep -q 'add_library(niff2::import ' "$prefix"/lib/cmake/niff2/niff2Targets.cmake ||
+        fail "libniff2_import.a installed without the niff2::import target"
+      [[ -f $prefix/include/niff2/gltf_import.hpp ]] || fail "niff2::import without gltf_import.hpp"
+    else
+      [[ ! -e $prefix/include/niff2/gltf_import.hpp ]] || fail "gltf_import.hpp without niff2::import"
     fi
     args+=(-DCMAKE_PREFIX_PATH="$prefix")
     ;;

@@ -2,10 +2,25 @@ find_package(GTest 1.12 REQUIRED)
 include(GoogleTest)
 
 # One test binary; every tests/*.cpp is a part of it.
+# The importer's and the tool's pictures' tests only when those are built (NIFF2_IMPORT,
+# NIFF2_BUILD_TOOLS).
 file(GLOB NIFF2_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+set(_optional_libraries "")
+if(TARGET niff2_import)
+  list(APPEND _optional_libraries niff2::import)
+else()
+  list(FILTER NIFF2_TEST_SOURCES EXCLUDE REGEX "/import_gltf_[^/]*\\.cpp$")
+endif()
+if(TARGET niff2_plot)
+  list(APPEND _optional_libraries niff2_plot)
+else()
+  list(FILTER NIFF2_TEST_SOURCES EXCLUDE REGEX "/plot_svg_test\\.cpp$")
+endif()
 add_executable(niff2_tests ${NIFF2_TEST_SOURCES})
-target_link_libraries(niff2_tests PRIVATE niff2::engine niff2_testlib GTest::gtest_main niff2_warnings)
-target_include_directories(niff2_tests PRIVATE ${PROJECT_SOURCE_DIR}/engine)
+target_link_libraries(niff2_tests PRIVATE niff2::engine ${_optional_libraries} niff2_content
+                                          niff2_testlib GTest::gtest_main niff2_warnings)
+# engine/ for white-box tests of engine internals, the root for import/'s internal headers.
+target_include_directories(niff2_tests PRIVATE ${PROJECT_SOURCE_DIR}/engine ${PROJECT_SOURCE_DIR})
 # Real sample files live outside the project (never copied in); tests skip when absent.
 get_filename_component(NIFF2_SHARED_DIR ${PROJECT_SOURCE_DIR}/../shared ABSOLUTE)
 target_compile_definitions(niff2_tests PRIVATE NIFF2_SHARED_DIR="${NIFF2_SHARED_DIR}")

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "../bench/crowd_rigs.hpp"
+#include "crowd_rigs.hpp"
 #include "engine_test_util.hpp"
 #include "generate.hpp"
 

@@ -9,7 +9,7 @@
 #include <variant>
 #include <vector>
 
-#include "../bench/crowd_rigs.hpp"
+#include "crowd_rigs.hpp"
 #include "engine_test_util.hpp"
 #include "generate.hpp"
 

@@ -20,7 +20,7 @@
 #include <thread>
 #include <vector>
 
-#include "../bench/crowd_rigs.hpp"
+#include "crowd_rigs.hpp"
 #include "engine_test_util.hpp"
 #include "generate.hpp"
 

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "niff2/plot.hpp"
+#include "plot.hpp"
 #include "reference/rules.hpp"
 
 namespace niff2 {
@@ -308,7 +308,7 @@ TEST(PlotSvg, EveryChannelHasItsComponents) {
   g.channels = b;
   for (int c = 0; c < kChannelCount; ++c) {
     const auto channel = static_cast<Channel>(c);
-    ASSERT_EQ(plot::channel_from_name(channel_name(channel)), channel);
+    ASSERT_EQ(channel_from_name(channel_name(channel)), channel);
     const plot::Plot p = plot::plot_channel(g, channel, {});
     ASSERT_FALSE(p.svg.empty()) << channel_name(channel) << ": " << p.error;
     const Element root = Xml(p.svg).parse();
@@ -318,7 +318,7 @@ TEST(PlotSvg, EveryChannelHasItsComponents) {
   }
   EXPECT_EQ(plot::component_names(Channel::kOrientationXY).size(), 6u);
   EXPECT_EQ(plot::component_names(Channel::kRotateAxis).size(), 4u);
-  EXPECT_FALSE(plot::channel_from_name("Rotation"));
+  EXPECT_FALSE(channel_from_name("Rotation"));
   // A single key: the range is one frame either side.
   const plot::Plot single = plot::plot_channel(g, Channel::kTranslation, {});
   EXPECT_EQ(single.from, -1);

@@ -105,6 +105,12 @@ std::string_view channel_name(Channel c) {
   return kNames[static_cast<int>(c)];
 }
 
+std::optional<Channel> channel_from_name(std::string_view name) {
+  for (int c = 0; c < kChannelCount; ++c)
+    if (channel_name(static_cast<Channel>(c)) == name) return static_cast<Channel>(c);
+  return std::nullopt;
+}
+
 std::size_t channel_record_size(Channel c) {
   static constexpr std::size_t kSizes[kChannelCount] = {40, 16, 16, 16, 56, 32, 32, 32};
   return kSizes[static_cast<int>(c)];

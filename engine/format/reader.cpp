@@ -507,6 +507,8 @@ std::string_view read_error_code_name(ReadErrorCode code) {
       return "bad-size";
     case ReadErrorCode::kNotNiff:
       return "not-niff";
+    case ReadErrorCode::kUnreadable:
+      return "unreadable";
   }
   return "unknown";
 }

@@ -2,6 +2,10 @@
 // channels to a local transform (§2, §2.1), aim frames (§4.2) and the two-bone IK solve (§6).
 // The reference evaluator (evaluate.cpp) walks the Scene's schedule and calls these; they know
 // nothing about graphs. Written to be read side by side with SEMANTICS.md.
+//
+// Not a public header, but the few declarations marked NIFF2_API are exported from a shared
+// libniff2_engine.so for the in-tree libraries above the runtime: niff2::import (import/) and
+// the tool's curve plots (tools/niff2/plot.cpp) sample channels with them.
 #pragma once
 
 #include <array>
@@ -9,6 +13,7 @@
 #include <optional>
 #include <vector>
 
+#include "niff2/export.hpp"
 #include "niff2/file.hpp"
 
 namespace niff2::reference {
@@ -50,12 +55,13 @@ Vec3 least_aligned_axis(const Vec3& a);
 
 // True when keys strictly increase (§1). An empty array counts as increasing.
 template <std::size_t N>
-bool keys_increasing(const std::vector<Key<N>>& keys);
+NIFF2_API bool keys_increasing(const std::vector<Key<N>>& keys);
 
 // Sample a key array at frame t per §1 and §8.1–8.3. Returns nullopt when the array is empty or
 // its keys do not strictly increase (the channel is then absent).
 template <std::size_t N>
-std::optional<std::array<double, N>> sample_keys(const std::vector<Key<N>>& keys, double t);
+NIFF2_API std::optional<std::array<double, N>> sample_keys(const std::vector<Key<N>>& keys,
+                                                           double t);
 
 // The index of the key whose value a clamped sample returns, or of the segment start (§8.4).
 template <std::size_t N>
@@ -69,11 +75,11 @@ Mat3 rotation_z(double angle);
 // True when the word is one of the six orders of §4.5 / SEMANTICS §2.
 bool valid_rotation_order(u32 order);
 // R = R_rank3 · R_rank2 · R_rank1 for Euler angles (x, y, z); an invalid order means XYZ.
-Mat3 euler_rotation(const Vec3& angles, u32 order);
+NIFF2_API Mat3 euler_rotation(const Vec3& angles, u32 order);
 // RotateAxis channel at t (§2, §8.4). Requires a non-empty, increasing array.
 Mat3 rotate_axis_rotation(const std::vector<RotateAxisKey>& keys, double t);
 // OrientationXY channel at t (§2). Requires a non-empty, increasing array.
-Mat3 orientation_xy_rotation(const std::vector<OrientationXYKey>& keys, double t);
+NIFF2_API Mat3 orientation_xy_rotation(const std::vector<OrientationXYKey>& keys, double t);
 
 // ---- §2 / §2.1 channels → local transform -------------------------------------------------
 

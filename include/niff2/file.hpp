@@ -145,7 +145,9 @@ inline constexpr int kChannelCount = 8;
 inline constexpr u32 channel_bit(Channel c) {
   return 1u << static_cast<int>(c);
 }
-NIFF2_API std::string_view channel_name(Channel c);    // "RotateAxis", "RotateX", ...
+NIFF2_API std::string_view channel_name(Channel c);  // "RotateAxis", "RotateX", ...
+// channel_name's inverse: "RotateAxis", ..., "ClassicalScale" → Channel; nullopt otherwise.
+NIFF2_API std::optional<Channel> channel_from_name(std::string_view name);
 NIFF2_API std::size_t channel_record_size(Channel c);  // 40, 16, 16, 16, 56, 32, 32, 32
 
 // Constraint slots, in slot order (§6.1); bit 8 + slot of use_animation_channel.

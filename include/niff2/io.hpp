@@ -8,10 +8,13 @@
 // The reader never throws, never reads past the span, and never allocates more than a small
 // constant times the input size: a count is checked against the bytes left before anything is
 // reserved.
+//
+//   auto result = niff2::read_file("walk.nif");  // from disk, size checked before reading
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
+#include <filesystem>
 #include <span>
 #include <string>
 #include <string_view>
@@ -31,6 +34,7 @@ enum class ReadErrorCode {
   kFileSizeMismatch,  // FileHeader.file_size differs from the input length
   kBadSize,           // a size field is smaller than its structure or not a multiple of 4
   kNotNiff,           // the input does not start with a NIFF FileHeader
+  kUnreadable,        // the file cannot be opened or read (missing, a directory, no permission)
 };
 NIFF2_API std::string_view read_error_code_name(ReadErrorCode code);  // "truncated", ...
 
@@ -66,6 +70,17 @@ struct NIFF2_API ReadOptions {
 };
 
 NIFF2_API Result<File> read_file(std::span<const std::uint8_t> bytes,
+                                 const ReadOptions& options = {});
+
+// The bytes of a file on disk, with the size limit checked before they are read: a regular file
+// larger than options.max_input_bytes is refused from its size alone; anything else (a pipe, a
+// device such as /dev/zero) is read until the limit is passed by one byte, then refused. Errors
+// have offset 0 and an empty path: kTooLarge over the limit, kUnreadable when the file cannot be
+// opened or read (the message gives the system's reason, e.g. "No such file or directory").
+NIFF2_API Result<std::vector<std::uint8_t>> read_bytes(const std::filesystem::path& path,
+                                                       const ReadOptions& options = {});
+// read_bytes, then read_file on the bytes.
+NIFF2_API Result<File> read_file(const std::filesystem::path& path,
                                  const ReadOptions& options = {});
 
 // Serialise a model. For a model the reader produced, the output equals the input byte for byte.

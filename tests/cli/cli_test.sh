@@ -101,6 +101,45 @@ expect_out "diagnostic line form" '^error keys-not-increasing .*badkeys\.niff:0x
 check "validate --json" 1 "$niff2" validate --json "$tmp/badkeys.niff"
 expect_out "JSON diagnostics" '"code": ?"keys-not-increasing"'
 
+# Unreadable inputs (issue 14, items 4 and 5): every one gets the diagnostic form
+# `error <code> <file>:0x0 : <message>` and exit 2, `validate` goes on with the other files, and
+# the size limit (1 GiB) is checked before reading: from the size of a regular file, by a read
+# that stops past the limit for anything else. A timeout turns a read without a bound into a
+# failure instead of a hang.
+expect_err() {  # expect_err NAME GREP_PATTERN (on the last command's stderr)
+  if grep -qE "$2" "$tmp/err"; then echo "ok   $1"; else
+    echo "FAIL $1: stderr lacks /$2/"; head -5 "$tmp/err" | sed 's/^/  | /'
+    failures=$((failures + 1))
+  fi
+}
+mkdir -p "$tmp/adir"
+check "info on a directory" 2 "$niff2" info "$tmp/adir"
+expect_err "directory: diagnostic form" "^error unreadable $tmp/adir:0x0 : cannot read the file: Is a directory\$"
+check "info on a missing file" 2 "$niff2" info "$tmp/nope.niff"
+expect_err "missing: diagnostic form" "^error unreadable $tmp/nope.niff:0x0 : cannot open the file: No such file or directory\$"
+check "validate a directory and a good file" 2 "$niff2" validate "$tmp/adir" "$tmp/demo.niff" "$tmp/nope.niff"
+expect_out "validate: the directory's line" "^error unreadable $tmp/adir:0x0 : cannot read the file: Is a directory\$"
+expect_out "validate: the missing file's line" "^error unreadable $tmp/nope.niff:0x0 : cannot open the file: No such file or directory\$"
+[[ $(wc -l <"$tmp/out") -eq 2 ]] && echo "ok   validate: the good file has no diagnostic" ||
+  { echo "FAIL validate: expected exactly two lines"; failures=$((failures + 1)); }
+check "validate --json with unreadable files" 2 "$niff2" validate --json "$tmp/adir" "$tmp/demo.niff"
+check "validate --json is JSON" 0 python3 -c '
+import json, sys
+d = json.load(open(sys.argv[1]))["diagnostics"]
+assert [(x["code"], x["file"]) for x in d] == [("unreadable", sys.argv[2])], d
+' "$tmp/out" "$tmp/adir"
+truncate -s 64G "$tmp/sparse.niff"
+check "sparse 64 GiB file: refused from its size" 2 timeout 10 "$niff2" info "$tmp/sparse.niff"
+expect_err "sparse: too-large before reading" "^error too-large $tmp/sparse.niff:0x0 : the file is 68719476736 bytes, more than the limit of 1073741824\$"
+check "/dev/zero: a bounded read" 2 timeout 60 "$niff2" info /dev/zero
+expect_err "/dev/zero: too-large" '^error too-large /dev/zero:0x0 : the input goes on past the limit of 1073741824 bytes$'
+mkfifo "$tmp/pipe.niff"
+timeout 10 sh -c 'cat "$1" >"$2"' sh "$tmp/demo.niff" "$tmp/pipe.niff" &
+check "a FIFO is read" 0 timeout 10 "$niff2" validate --strict "$tmp/pipe.niff"
+wait
+check "import-gltf: sparse input refused from its size" 2 timeout 10 "$niff2" import-gltf "$tmp/sparse.niff" "$tmp/x.niff"
+expect_out "import-gltf: too-large" 'too-large .*the file is 68719476736 bytes'
+
 # Every real sample: reads, validates clean (docs/validation.md), round-trips byte-exact.
 if [[ -d $shared/samples ]]; then
   for f in "$shared"/samples/*.nif*; do

@@ -22,7 +22,7 @@ else()
 endif()
 
 # Embedded niff2 builds only its library: no tests, benchmarks, tools or helper libraries.
-foreach(t niff2_tests niff2_bench niff2 niff2_testlib)
+foreach(t niff2_tests niff2_bench niff2 niff2_testlib niff2_content niff2_plot niff2_import)
   if(TARGET ${t})
     message(FATAL_ERROR "niff2 leaked target ${t} into a project that embeds it")
   endif()

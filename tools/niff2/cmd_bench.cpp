@@ -26,8 +26,8 @@
 #include "load.hpp"
 #include "niff2/engine.hpp"
 #include "niff2/isa.hpp"
-#include "niff2/plot.hpp"
 #include "niff2/scene.hpp"
+#include "plot.hpp"
 
 namespace {
 

@@ -14,9 +14,9 @@
 #include <string>
 
 #include "commands.hpp"
+#include "load.hpp"
 #include "niff2/gltf_import.hpp"
 #include "niff2/io.hpp"
-#include "samples.hpp"
 
 namespace {
 
@@ -97,7 +97,7 @@ void run_import(ImportCliOptions& o, int& exit_code) {
   std::size_t written = 0;
   if (result.file && !usage) {
     const auto bytes = niff2::write_file(*result.file);
-    if (!niff2::testlib::write_bytes(o.out, bytes)) {
+    if (!niff2::cli::write_bytes(o.out, bytes)) {
       std::cerr << "error unwritable " << o.out << ":0x0 : cannot write the file\n";
       exit_code = 2;
       return;
@@ -112,7 +112,8 @@ void run_import(ImportCliOptions& o, int& exit_code) {
     if (written) std::cout << "wrote " << o.out << " (" << written << " bytes)\n";
     std::cout << niff2::gltf::to_text(report);
   }
-  if (usage || has_code(report, "unreadable") || has_code(report, "gltf-parse"))
+  if (usage || has_code(report, "unreadable") || has_code(report, "too-large") ||
+      has_code(report, "gltf-parse"))
     exit_code = 2;
   else
     exit_code = report.has_errors() ? 1 : 0;

@@ -7,15 +7,15 @@
 
 #include "biped.hpp"
 #include "commands.hpp"
+#include "load.hpp"
 #include "niff2/io.hpp"
-#include "samples.hpp"
 
 namespace {
 
 void run_make_biped(const std::string& out, int& exit_code) {
   const niff2::File file = niff2::testlib::make_biped();
   const auto bytes = niff2::write_file(file);
-  if (!niff2::testlib::write_bytes(out, bytes)) {
+  if (!niff2::cli::write_bytes(out, bytes)) {
     std::cerr << "error unwritable " << out << ":0x0 : cannot write the file\n";
     exit_code = 2;
     return;

@@ -7,13 +7,12 @@
 #include "commands.hpp"
 #include "generate.hpp"
 #include "load.hpp"
-#include "samples.hpp"
 
 namespace {
 
 void run_make_sample(const std::string& out, std::size_t objs, std::size_t keys, int& exit_code) {
   const auto bytes = niff2::write_file(niff2::testlib::make_demo_file(objs, keys));
-  if (!niff2::testlib::write_bytes(out, bytes)) {
+  if (!niff2::cli::write_bytes(out, bytes)) {
     std::cerr << "error unwritable " << out << ":0x0 : cannot write the file\n";
     exit_code = 2;
     return;

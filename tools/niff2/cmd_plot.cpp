@@ -16,8 +16,7 @@
 
 #include "commands.hpp"
 #include "load.hpp"
-#include "niff2/plot.hpp"
-#include "samples.hpp"
+#include "plot.hpp"
 
 namespace {
 
@@ -40,7 +39,7 @@ std::string channel_names() {
 }
 
 void run_plot(const PlotCliOptions& o, int& exit_code) {
-  const auto channel = niff2::plot::channel_from_name(o.channel);
+  const auto channel = niff2::channel_from_name(o.channel);
   if (!channel) {
     std::cerr << "error usage: unknown channel \"" << o.channel << "\" (one of " << channel_names()
               << ")\n";
@@ -84,7 +83,7 @@ void run_plot(const PlotCliOptions& o, int& exit_code) {
     return;
   }
   const std::vector<std::uint8_t> bytes(plot.svg.begin(), plot.svg.end());
-  if (!niff2::testlib::write_bytes(o.out, bytes)) {
+  if (!niff2::cli::write_bytes(o.out, bytes)) {
     std::cerr << "error unwritable " << o.out << ":0x0 : cannot write the file\n";
     exit_code = 2;
     return;

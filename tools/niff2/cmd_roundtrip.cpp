@@ -4,7 +4,6 @@
 
 #include "commands.hpp"
 #include "load.hpp"
-#include "samples.hpp"
 
 namespace {
 
@@ -15,7 +14,7 @@ void run_roundtrip(const std::string& in, const std::string& out, int& exit_code
     return;
   }
   const auto bytes = niff2::write_file(loaded->file);
-  if (!niff2::testlib::write_bytes(out, bytes)) {
+  if (!niff2::cli::write_bytes(out, bytes)) {
     std::cerr << "error unwritable " << out << ":0x0 : cannot write the file\n";
     exit_code = 2;
     return;

@@ -6,6 +6,7 @@
 // files are still checked), else 1 when there is an error (or, with --strict, a warning), else 0.
 
 #include <algorithm>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -17,7 +18,6 @@
 #include "niff2/io.hpp"
 #include "niff2/scene.hpp"
 #include "niff2/validate.hpp"
-#include "samples.hpp"
 
 namespace {
 
@@ -49,13 +49,7 @@ void run_validate(const Options& options, int& exit_code) {
 
   for (std::size_t i = 0; i < n; ++i) {
     const std::string& path = options.files[i];
-    const auto bytes = niff2::testlib::read_bytes(path);
-    if (!bytes) {
-      all.push_back({Diagnostic::Severity::kError, "unreadable", i, 0, "", "cannot open the file"});
-      unreadable = true;
-      continue;
-    }
-    auto result = niff2::read_file(*bytes);
+    auto result = niff2::read_file(std::filesystem::path(path));
     if (!result) {
       const niff2::ReadError& e = result.error();
       all.push_back({Diagnostic::Severity::kError, std::string(niff2::read_error_code_name(e.code)),

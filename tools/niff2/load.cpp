@@ -2,10 +2,10 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 
 #include "biped.hpp"
-#include "samples.hpp"
 
 namespace niff2::cli {
 
@@ -16,12 +16,9 @@ std::string hex(std::size_t offset) {
 }
 
 std::optional<LoadedFile> load(const std::string& path) {
-  auto bytes = testlib::read_bytes(path);
-  if (!bytes) {
-    std::cerr << "error unreadable " << path << ":0x0 : cannot open the file\n";
-    return std::nullopt;
-  }
-  auto result = read_file(*bytes);
+  auto bytes = read_bytes(path);
+  Result<File> result =
+      bytes ? read_file(std::span<const std::uint8_t>(*bytes)) : Result<File>(bytes.error());
   if (!result) {
     const ReadError& e = result.error();
     std::cerr << "error " << read_error_code_name(e.code) << ' ' << path << ':' << hex(e.offset)
@@ -29,6 +26,14 @@ std::optional<LoadedFile> load(const std::string& path) {
     return std::nullopt;
   }
   return LoadedFile{path, std::move(*bytes), std::move(*result)};
+}
+
+bool write_bytes(const std::string& path, const std::vector<std::uint8_t>& bytes) {
+  std::ofstream out(path, std::ios::binary);
+  out.write(reinterpret_cast<const char*>(bytes.data()),
+            static_cast<std::streamsize>(bytes.size()));
+  out.close();
+  return static_cast<bool>(out);
 }
 
 namespace {

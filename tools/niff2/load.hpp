@@ -1,4 +1,4 @@
-// Loading files for the subcommands, with the error form of CLI.md.
+// Loading and saving files for the subcommands, with the error form of CLI.md.
 #pragma once
 
 #include <cstdint>
@@ -17,9 +17,12 @@ struct LoadedFile {
   File file;
 };
 
-// Read and decode a file; on failure print `error <code> <file>:<0xoffset> <path>: <message>`
-// to stderr and return nullopt.
+// Read and decode a file (niff2::read_file: the size is checked before reading); on failure
+// print `error <code> <file>:<0xoffset> <path>: <message>` to stderr and return nullopt.
 std::optional<LoadedFile> load(const std::string& path);
+
+// Write the bytes; false when the file cannot be written or closed.
+bool write_bytes(const std::string& path, const std::vector<std::uint8_t>& bytes);
 
 // The files named, each loaded as above; or, when none is named, the bundled biped
 // (data/biped.niff next to the tool, in the install prefix or the source tree; generated in

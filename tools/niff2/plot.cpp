@@ -1,21 +1,15 @@
 // SVG plot of a keyed channel (include/niff2/plot.hpp).
-#include "niff2/plot.hpp"
+#include "plot.hpp"
 
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdio>
 
-#include "import/svg.hpp"
 #include "reference/rules.hpp"
+#include "svg.hpp"
 
 namespace niff2::plot {
-
-std::optional<Channel> channel_from_name(std::string_view name) {
-  for (int c = 0; c < kChannelCount; ++c)
-    if (channel_name(static_cast<Channel>(c)) == name) return static_cast<Channel>(c);
-  return std::nullopt;
-}
 
 std::vector<std::string> component_names(Channel channel) {
   switch (channel) {

@@ -1,7 +1,7 @@
 // An SVG plot of one keyed channel of an AnimGroup: every component over time, sampled with the
 // reference rules (SEMANTICS §1, the raw interpolated components before any normalisation),
 // keys marked, HERMITE tangents drawn as short segments at each key, axes with tick labels and
-// a legend. `niff2 plot` writes it.
+// a legend. `niff2 plot` writes it; `niff2 bench --plot` draws its chart with plot_series.
 //
 //   auto plot = niff2::plot::plot_channel(group, niff2::Channel::kTranslation, {});
 //   if (plot.svg.empty()) report(plot.error); else write(plot.svg);
@@ -18,24 +18,21 @@
 #include <string_view>
 #include <vector>
 
-#include "niff2/export.hpp"  // NIFF2_API: exported from a shared niff2 (docs/packaging.md)
 #include "niff2/file.hpp"
 
 namespace niff2::plot {
 
-// "RotateAxis", ..., "ClassicalScale" → Channel (channel_name's inverse); nullopt otherwise.
-NIFF2_API std::optional<Channel> channel_from_name(std::string_view name);
 // Component labels: Translation → x, y, z; RotateAxis → axis_x, axis_y, axis_z, angle;
 // RotateX/Y/Z → angle; OrientationXY → x_axis_x ... y_axis_z.
-NIFF2_API std::vector<std::string> component_names(Channel channel);
+std::vector<std::string> component_names(Channel channel);
 
-struct NIFF2_API PlotOptions {
+struct PlotOptions {
   std::optional<double> from, to;  // frames; default the channel's first and last key
   double width = 960, height = 540;
   std::string title;  // default "AnimGroup <name>: <channel>"
 };
 
-struct NIFF2_API Plot {
+struct Plot {
   std::string svg;    // empty on error
   std::string error;  // why there is no plot: no keys, keys not increasing, bad range
   double from = 0, to = 0;
@@ -45,21 +42,21 @@ struct NIFF2_API Plot {
   std::size_t tangents = 0;    // tangent segments
 };
 
-NIFF2_API Plot plot_channel(const AnimGroup& group, Channel channel, const PlotOptions& options);
+Plot plot_channel(const AnimGroup& group, Channel channel, const PlotOptions& options);
 
 // A line chart of measured series (`niff2 bench --plot`): one polyline with a marker at each
 // point per series, a legend, the y axis from 0. Element classes: one `polyline.series` and one
 // `circle.point` per point (attributes data-series, data-x, data-y), `g.legend`.
-struct NIFF2_API Series {
+struct Series {
   std::string name;
   std::vector<double> x, y;  // the same length; points that are not finite are left out
 };
-struct NIFF2_API ChartOptions {
+struct ChartOptions {
   std::string title, x_label, y_label;
   bool log2_x = false;  // x on a log-2 scale (x > 0), ticks at the points' x values
   double width = 960, height = 540;
 };
 // Plot::components is the number of series drawn, Plot::samples the most points of one.
-NIFF2_API Plot plot_series(const std::vector<Series>& series, const ChartOptions& options);
+Plot plot_series(const std::vector<Series>& series, const ChartOptions& options);
 
 }  // namespace niff2::plot

@@ -1,5 +1,5 @@
 // The SVG writer (svg.hpp).
-#include "import/svg.hpp"
+#include "svg.hpp"
 
 #include <cmath>
 #include <cstdio>

@@ -1,0 +1,163 @@
+// read_bytes / read_file from a path (engine/format/file_io.cpp): every unreadable input is an
+// error value, and the size limit holds before the bytes are read, for regular files (by their
+// size) and for pipes and devices (by a read that stops one byte past the limit).
+
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "generate.hpp"
+#include "niff2/io.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using niff2::ReadErrorCode;
+
+class ReadPathTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("niff2_file_io_test_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override {
+    std::error_code ec;
+    fs::permissions(dir_ / "locked.nif", fs::perms::owner_all, ec);
+    fs::remove_all(dir_, ec);
+  }
+  fs::path write(const std::string& name, const std::vector<std::uint8_t>& bytes) {
+    const fs::path p = dir_ / name;
+    std::ofstream out(p, std::ios::binary);
+    out.write(reinterpret_cast<const char*>(bytes.data()),
+              static_cast<std::streamsize>(bytes.size()));
+    return p;
+  }
+  // A FIFO fed by a thread with `bytes` (joined by the caller through the returned thread).
+  std::thread feed_fifo(const fs::path& p, std::vector<std::uint8_t> bytes) {
+    EXPECT_EQ(::mkfifo(p.c_str(), 0600), 0);
+    return std::thread([p, bytes = std::move(bytes)] {
+      std::ofstream out(p, std::ios::binary);  // blocks until the reader opens the FIFO
+      out.write(reinterpret_cast<const char*>(bytes.data()),
+                static_cast<std::streamsize>(bytes.size()));
+    });
+  }
+  fs::path dir_;
+};
+
+std::vector<std::uint8_t> pattern(std::size_t n) {
+  std::vector<std::uint8_t> bytes(n);
+  for (std::size_t i = 0; i < n; ++i) bytes[i] = static_cast<std::uint8_t>(i * 7 + i / 251);
+  return bytes;
+}
+
+TEST_F(ReadPathTest, RegularFileReadsLikeTheBytes) {
+  const auto bytes = niff2::write_file(niff2::testlib::make_demo_file());
+  const fs::path p = write("demo.niff", bytes);
+  const auto read = niff2::read_bytes(p);
+  ASSERT_TRUE(read) << read.error().message;
+  EXPECT_EQ(*read, bytes);
+  const auto file = niff2::read_file(p);
+  ASSERT_TRUE(file) << file.error().message;
+  EXPECT_EQ(niff2::write_file(*file), bytes);
+  // A reader error inside the file keeps its code, offset and path.
+  const fs::path cut = write("cut.niff", {bytes.begin(), bytes.begin() + 100});
+  const auto truncated = niff2::read_file(cut);
+  ASSERT_FALSE(truncated);
+  EXPECT_EQ(truncated.error().code, ReadErrorCode::kTruncated);
+  EXPECT_FALSE(truncated.error().path.empty());
+}
+
+TEST_F(ReadPathTest, EmptyFileIsReadAsNoBytes) {
+  const auto read = niff2::read_bytes(write("empty.nif", {}));
+  ASSERT_TRUE(read) << read.error().message;
+  EXPECT_TRUE(read->empty());
+}
+
+TEST_F(ReadPathTest, MissingFileIsUnreadable) {
+  const auto r = niff2::read_file(dir_ / "nope.nif");
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, ReadErrorCode::kUnreadable);
+  EXPECT_EQ(niff2::read_error_code_name(r.error().code), "unreadable");
+  EXPECT_EQ(r.error().offset, 0u);
+  EXPECT_EQ(r.error().path, "");
+  EXPECT_EQ(r.error().message, "cannot open the file: No such file or directory");
+}
+
+TEST_F(ReadPathTest, DirectoryIsUnreadable) {
+  const auto r = niff2::read_file(dir_);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, ReadErrorCode::kUnreadable);
+  EXPECT_EQ(r.error().message, "cannot read the file: Is a directory");
+}
+
+TEST_F(ReadPathTest, PermissionDeniedIsUnreadable) {
+  if (::geteuid() == 0) GTEST_SKIP() << "root reads a file without read permission";
+  const fs::path p = write("locked.nif", pattern(64));
+  fs::permissions(p, fs::perms::none);
+  const auto r = niff2::read_bytes(p);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, ReadErrorCode::kUnreadable);
+  EXPECT_EQ(r.error().message, "cannot open the file: Permission denied");
+}
+
+TEST_F(ReadPathTest, RegularFileAtTheLimitIsReadOneByteOverIsNot) {
+  const niff2::ReadOptions options{.max_input_bytes = 1000};
+  const auto at = niff2::read_bytes(write("at.bin", pattern(1000)), options);
+  ASSERT_TRUE(at) << at.error().message;
+  EXPECT_EQ(*at, pattern(1000));
+  const auto over = niff2::read_bytes(write("over.bin", pattern(1001)), options);
+  ASSERT_FALSE(over);
+  EXPECT_EQ(over.error().code, ReadErrorCode::kTooLarge);
+  EXPECT_EQ(over.error().message, "the file is 1001 bytes, more than the limit of 1000");
+}
+
+// 64 GiB of holes: refused from its size, without reading (the default limit is 1 GiB).
+TEST_F(ReadPathTest, SparseFileOverTheLimitIsRefusedBeforeReading) {
+  const fs::path p = write("sparse.nif", {});
+  fs::resize_file(p, std::uintmax_t{64} << 30);
+  const auto start = std::chrono::steady_clock::now();
+  const auto r = niff2::read_file(p);
+  const auto took = std::chrono::steady_clock::now() - start;
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, ReadErrorCode::kTooLarge);
+  EXPECT_EQ(r.error().message, "the file is 68719476736 bytes, more than the limit of 1073741824");
+  EXPECT_LT(took, std::chrono::seconds(5));  // reading 64 GiB would take minutes
+}
+
+TEST_F(ReadPathTest, EndlessDeviceStopsOneBytePastTheLimit) {
+  const auto r = niff2::read_bytes("/dev/zero", {.max_input_bytes = 3 << 20});
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, ReadErrorCode::kTooLarge);
+  EXPECT_EQ(r.error().message, "the input goes on past the limit of 3145728 bytes");
+}
+
+// A pipe has no size: its bytes arrive in several reads and blocks, and are joined in order.
+TEST_F(ReadPathTest, FifoIsReadWhole) {
+  const auto bytes = pattern((5 << 20) / 2);  // 2.5 MiB: three 1 MiB blocks
+  std::thread writer = feed_fifo(dir_ / "pipe", bytes);
+  const auto r = niff2::read_bytes(dir_ / "pipe", {.max_input_bytes = 3 << 20});
+  writer.join();
+  ASSERT_TRUE(r) << r.error().message;
+  EXPECT_EQ(*r, bytes);
+}
+
+TEST_F(ReadPathTest, FifoOverTheLimitIsTooLarge) {
+  std::thread writer = feed_fifo(dir_ / "pipe", pattern(4097));
+  const auto r = niff2::read_bytes(dir_ / "pipe", {.max_input_bytes = 4096});
+  writer.join();
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, ReadErrorCode::kTooLarge);
+}
+
+}  // namespace
