@@ -32,7 +32,7 @@
 #include <string_view>
 #include <vector>
 
-#include "niff2/reference.hpp"
+#include "niff2/clip_range.hpp"
 #include "niff2/scene.hpp"
 
 #include "niff2/export.hpp"  // NIFF2_API: exported from a shared niff2 (docs/packaging.md)
