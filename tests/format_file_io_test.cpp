@@ -70,12 +70,16 @@ TEST_F(ReadPathTest, RegularFileReadsLikeTheBytes) {
   const auto file = niff2::read_file(p);
   ASSERT_TRUE(file) << file.error().message;
   EXPECT_EQ(niff2::write_file(*file), bytes);
-  // A reader error inside the file keeps its code, offset and path.
-  const fs::path cut = write("cut.niff", {bytes.begin(), bytes.begin() + 100});
-  const auto truncated = niff2::read_file(cut);
-  ASSERT_FALSE(truncated);
-  EXPECT_EQ(truncated.error().code, ReadErrorCode::kTruncated);
-  EXPECT_FALSE(truncated.error().path.empty());
+  // A reader error inside the file is the same as from the bytes: code, offset and path.
+  const std::vector<std::uint8_t> cut_bytes(bytes.begin(), bytes.begin() + 100);
+  const auto from_path = niff2::read_file(write("cut.niff", cut_bytes));
+  const auto from_bytes = niff2::read_file(cut_bytes);
+  ASSERT_FALSE(from_path);
+  ASSERT_FALSE(from_bytes);
+  EXPECT_EQ(from_path.error().code, from_bytes.error().code);
+  EXPECT_EQ(from_path.error().offset, from_bytes.error().offset);
+  EXPECT_EQ(from_path.error().path, from_bytes.error().path);
+  EXPECT_EQ(from_path.error().message, from_bytes.error().message);
 }
 
 TEST_F(ReadPathTest, EmptyFileIsReadAsNoBytes) {

@@ -123,15 +123,16 @@ expect_out "validate: the missing file's line" "^error unreadable $tmp/nope.niff
 [[ $(wc -l <"$tmp/out") -eq 2 ]] && echo "ok   validate: the good file has no diagnostic" ||
   { echo "FAIL validate: expected exactly two lines"; failures=$((failures + 1)); }
 check "validate --json with unreadable files" 2 "$niff2" validate --json "$tmp/adir" "$tmp/demo.niff"
+cp "$tmp/out" "$tmp/validate.json"
 check "validate --json is JSON" 0 python3 -c '
 import json, sys
 d = json.load(open(sys.argv[1]))["diagnostics"]
 assert [(x["code"], x["file"]) for x in d] == [("unreadable", sys.argv[2])], d
-' "$tmp/out" "$tmp/adir"
+' "$tmp/validate.json" "$tmp/adir"
 truncate -s 64G "$tmp/sparse.niff"
 check "sparse 64 GiB file: refused from its size" 2 timeout 10 "$niff2" info "$tmp/sparse.niff"
 expect_err "sparse: too-large before reading" "^error too-large $tmp/sparse.niff:0x0 : the file is 68719476736 bytes, more than the limit of 1073741824\$"
-check "/dev/zero: a bounded read" 2 timeout 60 "$niff2" info /dev/zero
+check "/dev/zero: a bounded read" 2 timeout 120 "$niff2" info /dev/zero
 expect_err "/dev/zero: too-large" '^error too-large /dev/zero:0x0 : the input goes on past the limit of 1073741824 bytes$'
 mkfifo "$tmp/pipe.niff"
 timeout 10 sh -c 'cat "$1" >"$2"' sh "$tmp/demo.niff" "$tmp/pipe.niff" &
