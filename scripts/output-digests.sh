@@ -38,11 +38,11 @@ flags=$(grep -m1 '^flags' /proc/cpuinfo 2>/dev/null || true)
 
 # The digest of a command run in the input's own folder (so no absolute path reaches the output).
 digest() {
-  local dir=$1
-  shift
+  local dir=$1 scratch=$2
+  shift 2
   local code=0
-  (cd "$dir" && "$@" >"$work/out" 2>"$work/err") || code=$?
-  { cat "$work/out"; echo "--stderr"; cat "$work/err"; echo "--exit $code"; } | sha256sum | cut -d' ' -f1
+  (cd "$dir" && "$@" >"$scratch/out" 2>"$scratch/err") || code=$?
+  { cat "$scratch/out"; echo "--stderr"; cat "$scratch/err"; echo "--exit $code"; } | sha256sum | cut -d' ' -f1
 }
 
 inputs=()  # "label<TAB>directory<TAB>file name"
@@ -63,30 +63,46 @@ else
   echo "output-digests: SKIPPING the real files: $shared/samples is missing"
 fi
 
-out=$work/digests
-: >"$out"
-status=0
-for entry in "${inputs[@]}"; do
-  IFS=$'\t' read -r label dir name <<<"$entry"
-  fast=""
+# One input's four digest lines, into $work/res/<index> (inputs run two at a time).
+digest_input() {
+  local index=$1 label dir name isa d fast="" code rt scratch
+  IFS=$'\t' read -r label dir name <<<"${inputs[$index]}"
+  scratch=$work/run$index
+  mkdir -p "$scratch"
   for isa in "${isas[@]}"; do
-    d=$(NIFF2_FORCE_ISA=$isa digest "$dir" "$niff2" sample "$name" "${frame_args[@]}")
+    d=$(NIFF2_FORCE_ISA=$isa digest "$dir" "$scratch" "$niff2" sample "$name" "${frame_args[@]}")
     if [[ -z $fast ]]; then
       fast=$d
     elif [[ $d != "$fast" ]]; then
       echo "output-digests: $label: sample with NIFF2_FORCE_ISA=$isa differs from ${isas[0]}" >&2
-      status=1
+      echo "isa-mismatch" >"$scratch/failed"
     fi
   done
-  echo "$fast  sample-fast $label" >>"$out"
-  echo "$(digest "$dir" "$niff2" sample "$name" "${frame_args[@]}" --engine reference)  sample-reference $label" >>"$out"
-  echo "$(digest "$dir" "$niff2" validate --json "$name")  validate-json $label" >>"$out"
-  rm -f "$work/rt.out"
-  code=0
-  (cd "$dir" && "$niff2" roundtrip "$name" "$work/rt.out" >/dev/null 2>&1) || code=$?
-  rt=$({ [[ -f $work/rt.out ]] && cat "$work/rt.out"; echo "--exit $code"; } | sha256sum | cut -d' ' -f1)
-  echo "$rt  roundtrip $label" >>"$out"
+  {
+    echo "$fast  sample-fast $label"
+    echo "$(digest "$dir" "$scratch" "$niff2" sample "$name" "${frame_args[@]}" --engine reference)  sample-reference $label"
+    echo "$(digest "$dir" "$scratch" "$niff2" validate --json "$name")  validate-json $label"
+    code=0
+    (cd "$dir" && "$niff2" roundtrip "$name" "$scratch/rt.out" >/dev/null 2>&1) || code=$?
+    rt=$({ [[ -f $scratch/rt.out ]] && cat "$scratch/rt.out"; echo "--exit $code"; } | sha256sum | cut -d' ' -f1)
+    echo "$rt  roundtrip $label"
+  } >"$work/res/$(printf '%05d' "$index")"
+}
+
+mkdir -p "$work/res"
+jobs_running=0
+for index in "${!inputs[@]}"; do
+  digest_input "$index" &
+  if ((++jobs_running >= 2)); then
+    wait -n
+    ((jobs_running--))
+  fi
 done
+wait
+out=$work/digests
+cat "$work/res"/* >"$out"
+status=0
+if compgen -G "$work/run*/failed" >/dev/null; then status=1; fi
 
 case $mode in
   record)
