@@ -23,6 +23,7 @@
 
 #include "niff2/engine.hpp"
 #include "niff2/reference.hpp"
+#include "niff2/scene.hpp"
 
 namespace niff2::engine {
 
@@ -149,19 +150,12 @@ struct BatchedNode {
   friend bool operator==(const BatchedNode&, const BatchedNode&) = default;
 };
 
-enum class SpecialKind : std::uint8_t {
-  kOrdinary,  // constraints and/or billboard (evaluate.cpp ordinary())
-  kJoint0,    // solves the chain
-  kJoint1,
-  kEffector,
-  kParentFrame,  // broken chain: the parent's state
-  kRootFrame,    // no chain: the scene root's state
-};
-
 inline constexpr std::int32_t kNoSlot = -1;
 
 struct SpecialNode {
-  SpecialKind kind = SpecialKind::kOrdinary;
+  // kOrdinary: constraints and/or billboard (evaluate.cpp ordinary()); kJoint0 solves the chain;
+  // kParentFrame takes the parent's state, kRootFrame the scene root's.
+  IkMode kind = IkMode::kOrdinary;
   std::uint8_t flags = 0;  // LocalFlags
   bool billboard = false;
   std::uint32_t node = 0;

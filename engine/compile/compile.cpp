@@ -940,9 +940,9 @@ struct Compiler {
         sp.parent_slot = parent_slot(n);
         sp.flags = spec[v].flags;
         sp.target.fill(kNoSlot);
+        sp.kind = n.ik;
         switch (n.ik) {
           case IkMode::kOrdinary:
-            sp.kind = SpecialKind::kOrdinary;
             for (int c = 0; c < kConstraintCount; ++c)
               sp.target[static_cast<std::size_t>(c)] = active_target(n, static_cast<Constraint>(c));
             sp.billboard = n.billboard.enabled;
@@ -950,22 +950,12 @@ struct Compiler {
             sp.upper_slot = slot_or_none(n.billboard.upper);
             break;
           case IkMode::kJoint0:
-            sp.kind = SpecialKind::kJoint0;
-            sp.chain = n.chain;
-            break;
           case IkMode::kJoint1:
-            sp.kind = SpecialKind::kJoint1;
-            sp.chain = n.chain;
-            break;
           case IkMode::kEffector:
-            sp.kind = SpecialKind::kEffector;
             sp.chain = n.chain;
             break;
           case IkMode::kParentFrame:
-            sp.kind = SpecialKind::kParentFrame;
-            break;
           case IkMode::kRootFrame:
-            sp.kind = SpecialKind::kRootFrame;
             break;
         }
         layout.special.push_back(sp);

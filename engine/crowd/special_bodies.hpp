@@ -515,20 +515,20 @@ void write_states(const SpecialArgs& a, std::uint32_t slot, const St<P>* chunk, 
 template <class P>
 St<P> evaluate(const Lanes<P>& x, const SpecialArgs& a, const SpecialNode& sn) {
   switch (sn.kind) {
-    case SpecialKind::kOrdinary:
+    case IkMode::kOrdinary:
       return ordinary(x, sn);
-    case SpecialKind::kJoint0:
+    case IkMode::kJoint0:
       return joint0(x, sn, a.layout->chains[sn.chain]);
-    case SpecialKind::kJoint1:
+    case IkMode::kJoint1:
       return chain_tail(x, sn.chain, false);
-    case SpecialKind::kEffector: {
+    case IkMode::kEffector: {
       St<P> s = chain_tail(x, sn.chain, true);
       s.Q = s.L = mul(s.Q, x.local_rotation(sn.flags, sn.slot));
       return s;
     }
-    case SpecialKind::kParentFrame:
+    case IkMode::kParentFrame:
       return x.read(sn.parent_slot);
-    case SpecialKind::kRootFrame:
+    case IkMode::kRootFrame:
     default: {
       St<P> s;
       const typename P::D zero(0.0), one(1.0);

@@ -2,6 +2,7 @@
 #include "kernels/kernels.hpp"
 
 #include "kernels/kernels_isa.hpp"
+#include "niff2/file.hpp"
 
 namespace niff2::kernels {
 
@@ -38,9 +39,9 @@ std::array<double, 4> segment_polynomial(std::uint32_t type, double k0, double k
   std::array<double, 4> c = {p0, 0, 0, 0};
   const double d = k1 - k0;
   if (!(d > 0)) return c;
-  if (type == static_cast<std::uint32_t>(Interpolation::kLinear)) {
+  if (type == interp::kLinear) {
     c[1] = (p1 - p0) / d;
-  } else if (type == static_cast<std::uint32_t>(Interpolation::kHermite)) {
+  } else if (type == interp::kHermite) {
     // h00·p0 + h01·p1 + d·(h10·v0 + h11·v1) expanded in u = τ·d.
     c[1] = v0;
     c[2] = (3.0 * (p1 - p0) / d - 2.0 * v0 - v1) / d;

@@ -72,9 +72,6 @@ class PlaneSet {
 
 // ---- segment cubics (SEMANTICS §1) ---------------------------------------------------------
 
-// interpolation_type of a key (SEMANTICS §1); other values hold like CONST (§8.2).
-enum class Interpolation : std::uint32_t { kConst = 0, kFull = 1, kLinear = 2, kHermite = 3 };
-
 // One component of one key segment [k0, k1) as a cubic in local time u = t - k0:
 // value(u) = c[0] + u*(c[1] + u*(c[2] + u*c[3])).
 struct SegmentCubic {
@@ -82,9 +79,10 @@ struct SegmentCubic {
   std::array<float, 4> c{};
 };
 
-// The cubic of segment i for `type` (the type of key i), keys k0 < k1, values p0, p1 and
-// per-frame differentials v0 (key i's) and v1 (key i+1's). Computed in double precision and
-// rounded once per coefficient. An unknown type, or k1 <= k0, gives the constant p0.
+// The cubic of segment i for `type` (key i's interpolation_type, niff2::interp), keys k0 < k1,
+// values p0, p1 and per-frame differentials v0 (key i's) and v1 (key i+1's). Computed in double
+// precision and rounded once per coefficient. CONST, FULL, an unknown type (§8.2), or k1 <= k0,
+// give the constant p0.
 SegmentCubic make_segment_cubic(std::uint32_t type, double k0, double k1, double p0, double p1,
                                 double v0, double v1);
 
