@@ -64,18 +64,6 @@ struct LocalSpec {
   const std::vector<OrientationXYKey>* oxy = nullptr;
 };
 
-template <std::size_t N>
-bool increasing(const std::vector<Key<N>>& keys) {
-  for (std::size_t i = 1; i < keys.size(); ++i)
-    if (!(keys[i - 1].key < keys[i].key)) return false;
-  return true;
-}
-
-template <std::size_t N>
-bool present(const ChannelBlock& cb, Channel c, const std::vector<Key<N>>& keys) {
-  return (cb.use_animation_channel & channel_bit(c)) != 0 && !keys.empty() && increasing(keys);
-}
-
 template <std::size_t A, std::size_t B>
 bool same_frames(const std::vector<Key<A>>& a, const std::vector<Key<B>>& b) {
   if (a.size() != b.size()) return false;
@@ -107,37 +95,41 @@ void choose_merge(LocalSpec& s) {
   }
 }
 
-LocalSpec channel_spec(const AnimGroup& g) {
+// The channel path: the channels reference::local_sources chose, as tracks.
+LocalSpec channel_spec(const AnimGroup& g, const reference::LocalSources& sources) {
   const ChannelBlock& cb = *g.channels;
   LocalSpec s;
   s.source = Source::kChannels;
   s.group = &g;
-  if (present(cb, Channel::kTranslation, cb.translation)) {
+  if (sources.translation) {
     s.translation = &cb.translation;
     s.flags |= kHasT;
   }
-  if (present(cb, Channel::kRotateAxis, cb.rotate_axis)) {
-    s.rot = RotationKind::kAxis;
-    s.axis = &cb.rotate_axis;
-  } else if (present(cb, Channel::kOrientationXY, cb.orientation_xy)) {
-    s.rot = RotationKind::kOxy;
-    s.oxy = &cb.orientation_xy;
-  } else {
-    const Channel axes[3] = {Channel::kRotateX, Channel::kRotateY, Channel::kRotateZ};
-    const std::vector<AngleKey>* keys[3] = {&cb.rotate_x, &cb.rotate_y, &cb.rotate_z};
-    for (int k = 0; k < 3; ++k) {
-      if (present(cb, axes[k], *keys[k])) {
-        s.angle[k] = keys[k];
-        s.rot = RotationKind::kEuler;
-      }
+  switch (sources.rotation) {
+    case reference::RotationSource::kRotateAxis:
+      s.rot = RotationKind::kAxis;
+      s.axis = &cb.rotate_axis;
+      break;
+    case reference::RotationSource::kOrientationXY:
+      s.rot = RotationKind::kOxy;
+      s.oxy = &cb.orientation_xy;
+      break;
+    case reference::RotationSource::kEuler: {
+      const std::vector<AngleKey>* keys[3] = {&cb.rotate_x, &cb.rotate_y, &cb.rotate_z};
+      for (std::size_t k = 0; k < 3; ++k)
+        if (sources.euler_axes[k]) s.angle[k] = keys[k];
+      s.rot = RotationKind::kEuler;
+      s.euler_order = euler_order_of(g.rot_order);
+      break;
     }
-    if (s.rot == RotationKind::kEuler) s.euler_order = euler_order_of(g.rot_order);
+    case reference::RotationSource::kNone:
+      break;
   }
   if (s.rot != RotationKind::kNone) s.flags |= kHasR;
-  if (present(cb, Channel::kUniqueScale, cb.unique_scale)) {
+  if (sources.scale == reference::ScaleSource::kUnique) {
     s.unique_scale = &cb.unique_scale;
     s.flags |= kHasU;
-  } else if (present(cb, Channel::kClassicalScale, cb.classical_scale)) {
+  } else if (sources.scale == reference::ScaleSource::kClassical) {
     s.classical_scale = &cb.classical_scale;
     s.flags |= kHasC;
   }
@@ -146,25 +138,18 @@ LocalSpec channel_spec(const AnimGroup& g) {
   return s;
 }
 
-LocalSpec niff1_spec(const AnimGroup& g) {
-  LocalSpec s;                      // identity unless a record list below applies
-  if (g.records.empty()) return s;  // anim_num = 0
-  for (const AnimRecord& r : g.records)
-    if (!reference::record_matches(r, g.anim_type)) return s;  // bad-anim-record (§2.1, §8.7)
-  switch (g.anim_type) {
-    case static_cast<u32>(AnimType::kStatic):
-    case static_cast<u32>(AnimType::kFull):
+// The NIFF 1.0 path: one 9-component track of the records (t, Euler angles, classical scale).
+LocalSpec niff1_spec(const AnimGroup& g, reference::Niff1Source source) {
+  LocalSpec s;
+  switch (source) {
+    case reference::Niff1Source::kStatic:
+    case reference::Niff1Source::kFull:
       s.source = Source::kNiff1Hold;
       break;
-    case static_cast<u32>(AnimType::kKey): {
-      for (std::size_t i = 1; i < g.records.size(); ++i)
-        if (!(std::get<AnimKeyBody>(g.records[i - 1].body).key <
-              std::get<AnimKeyBody>(g.records[i].body).key))
-          return s;  // §8.1: non-increasing KEY records evaluate to identity
+    case reference::Niff1Source::kKey:
       s.source = Source::kNiff1Key;
       break;
-    }
-    default:  // BILLBOARD_OBJ: t = 0, R = I, scale 1 (the aim frame is the node's special step)
+    case reference::Niff1Source::kNone:
       return s;
   }
   s.group = &g;
@@ -174,19 +159,27 @@ LocalSpec niff1_spec(const AnimGroup& g) {
   return s;
 }
 
-// reference::sample_local's path choice.
+// A BILLBOARD_OBJ group's local transform is the identity: its aim frame is the node's special
+// step.
 LocalSpec local_spec(const AnimGroup* g) {
-  if (g == nullptr) return {};
-  if (g->channels && (g->channels->use_animation_channel & 0xffu) != 0) return channel_spec(*g);
-  return niff1_spec(*g);
+  const reference::LocalSources sources = reference::local_sources(g);
+  switch (sources.path) {
+    case reference::LocalPath::kChannels:
+      return channel_spec(*g, sources);
+    case reference::LocalPath::kNiff1:
+      return niff1_spec(*g, sources.niff1);
+    case reference::LocalPath::kBillboard:
+    case reference::LocalPath::kIdentity:
+      break;
+  }
+  return {};
 }
 
-// SEMANTICS §6: s_k is the Joint's UniqueScale when that channel has more than one key (and
-// contributes, i.e. the group is on the channel path and the channel is present).
+// SEMANTICS §6: s_k is the Joint's UniqueScale when that channel feeds its transform and has
+// more than one key.
 bool joint_scaled(const AnimGroup* g) {
-  if (!g || !g->channels || g->channels->unique_scale.size() <= 1) return false;
-  if ((g->channels->use_animation_channel & 0xffu) == 0) return false;
-  return present(*g->channels, Channel::kUniqueScale, g->channels->unique_scale);
+  return reference::local_sources(g).scale == reference::ScaleSource::kUnique &&
+         g->channels->unique_scale.size() > 1;
 }
 
 LocalSpec joint_spec(const AnimGroup* g) {

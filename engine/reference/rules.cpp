@@ -88,67 +88,138 @@ Vec3 least_aligned_axis(const Vec3& a) {
 namespace {
 
 // §2: a channel is present when its bit is set, it has keys (else channel-count-mismatch, treated
-// as absent) and the keys strictly increase (§8.1). Returns the sample, or nullopt when absent.
-template <std::size_t N>
-std::optional<std::array<double, N>> sample_channel(const ChannelBlock& cb, Channel c,
-                                                    const std::vector<Key<N>>& keys, double t) {
-  if ((cb.use_animation_channel & channel_bit(c)) == 0) return std::nullopt;
-  return sample_keys(keys, t);  // nullopt for an empty or non-increasing array
-}
-
+// as absent) and the keys strictly increase (§8.1).
 template <std::size_t N>
 bool channel_present(const ChannelBlock& cb, Channel c, const std::vector<Key<N>>& keys) {
   return (cb.use_animation_channel & channel_bit(c)) != 0 && !keys.empty() && keys_increasing(keys);
 }
 
-void set_used(LocalTransform& out, Channel c) {
-  out.channel_used[static_cast<std::size_t>(c)] = true;
+// §2.1: bits 0–7 all clear, or no NIFF2 block, selects the NIFF 1.0 path.
+bool on_channel_path(const AnimGroup& g) {
+  return g.channels && (g.channels->use_animation_channel & 0xffu) != 0;
 }
+
+LocalSources channel_sources(const ChannelBlock& cb) {
+  LocalSources s;
+  s.path = LocalPath::kChannels;
+  s.translation = channel_present(cb, Channel::kTranslation, cb.translation);
+  if (channel_present(cb, Channel::kRotateAxis, cb.rotate_axis)) {
+    s.rotation = RotationSource::kRotateAxis;
+  } else if (channel_present(cb, Channel::kOrientationXY, cb.orientation_xy)) {
+    s.rotation = RotationSource::kOrientationXY;
+  } else {
+    s.euler_axes = {channel_present(cb, Channel::kRotateX, cb.rotate_x),
+                    channel_present(cb, Channel::kRotateY, cb.rotate_y),
+                    channel_present(cb, Channel::kRotateZ, cb.rotate_z)};
+    if (s.euler_axes[0] || s.euler_axes[1] || s.euler_axes[2]) s.rotation = RotationSource::kEuler;
+  }
+  if (channel_present(cb, Channel::kUniqueScale, cb.unique_scale))
+    s.scale = ScaleSource::kUnique;
+  else if (channel_present(cb, Channel::kClassicalScale, cb.classical_scale))
+    s.scale = ScaleSource::kClassical;
+  return s;
+}
+
+// §2.1, §8.7: the records a NIFF 1.0 group's anim_type selects, when they all fit it.
+LocalSources niff1_sources(const AnimGroup& g) {
+  LocalSources s;
+  s.path = LocalPath::kNiff1;
+  if (g.records.empty()) return s;  // anim_num = 0
+  for (const AnimRecord& r : g.records)
+    if (!record_matches(r, g.anim_type)) return s;  // bad-anim-record
+  switch (g.anim_type) {
+    case static_cast<u32>(AnimType::kStatic):
+      s.niff1 = Niff1Source::kStatic;
+      break;
+    case static_cast<u32>(AnimType::kFull):
+      s.niff1 = Niff1Source::kFull;
+      break;
+    case static_cast<u32>(AnimType::kKey):
+      for (std::size_t i = 1; i < g.records.size(); ++i)
+        if (!(std::get<AnimKeyBody>(g.records[i - 1].body).key <
+              std::get<AnimKeyBody>(g.records[i].body).key))
+          return s;  // §8.1: non-increasing KEY records evaluate to identity
+      s.niff1 = Niff1Source::kKey;
+      break;
+    default:  // BILLBOARD_OBJ (record_matches rejected every other type)
+      s.path = LocalPath::kBillboard;
+      break;
+  }
+  return s;
+}
+
+}  // namespace
+
+bool LocalSources::uses(Channel c) const {
+  if (path != LocalPath::kChannels) return false;
+  switch (c) {
+    case Channel::kTranslation:
+      return translation;
+    case Channel::kRotateAxis:
+      return rotation == RotationSource::kRotateAxis;
+    case Channel::kOrientationXY:
+      return rotation == RotationSource::kOrientationXY;
+    case Channel::kRotateX:
+      return rotation == RotationSource::kEuler && euler_axes[0];
+    case Channel::kRotateY:
+      return rotation == RotationSource::kEuler && euler_axes[1];
+    case Channel::kRotateZ:
+      return rotation == RotationSource::kEuler && euler_axes[2];
+    case Channel::kUniqueScale:
+      return scale == ScaleSource::kUnique;
+    case Channel::kClassicalScale:
+      return scale == ScaleSource::kClassical;
+  }
+  return false;
+}
+
+LocalSources local_sources(const AnimGroup* group) {
+  if (group == nullptr) return LocalSources{};  // no AnimGroup: identity
+  if (on_channel_path(*group)) return channel_sources(*group->channels);
+  return niff1_sources(*group);
+}
+
+namespace {
 
 Vec3 vec3(const std::array<double, 3>& a) {
   return {a[0], a[1], a[2]};
 }
 
-LocalTransform sample_channels(const ChannelBlock& cb, u32 rot_order, double t) {
+// The sample of a channel local_sources found present (so sample_keys has a value).
+template <std::size_t N>
+std::array<double, N> sample_present(const std::vector<Key<N>>& keys, double t) {
+  return *sample_keys(keys, t);
+}
+
+LocalTransform sample_channels(const LocalSources& s, const ChannelBlock& cb, u32 rot_order,
+                               double t) {
   LocalTransform out;
   out.path = LocalPath::kChannels;
+  for (int c = 0; c < kChannelCount; ++c)
+    out.channel_used[static_cast<std::size_t>(c)] = s.uses(static_cast<Channel>(c));
 
-  if (const auto v = sample_channel(cb, Channel::kTranslation, cb.translation, t)) {
-    out.t = vec3(*v);
-    set_used(out, Channel::kTranslation);
-  }
-
-  // Rotation precedence (§2): RotateAxis > OrientationXY > RotateX/Y/Z.
-  if (channel_present(cb, Channel::kRotateAxis, cb.rotate_axis)) {
-    out.R = rotate_axis_rotation(cb.rotate_axis, t);
-    set_used(out, Channel::kRotateAxis);
-  } else if (channel_present(cb, Channel::kOrientationXY, cb.orientation_xy)) {
-    out.R = orientation_xy_rotation(cb.orientation_xy, t);
-    set_used(out, Channel::kOrientationXY);
-  } else {
-    // Three independent scalar curves; an absent one is angle 0, combined by the order word.
-    Vec3 angles{0, 0, 0};
-    bool any = false;
-    const Channel axes[3] = {Channel::kRotateX, Channel::kRotateY, Channel::kRotateZ};
-    const std::vector<AngleKey>* keys[3] = {&cb.rotate_x, &cb.rotate_y, &cb.rotate_z};
-    for (std::size_t k = 0; k < 3; ++k) {
-      if (const auto v = sample_channel(cb, axes[k], *keys[k], t)) {
-        angles[k] = (*v)[0];
-        set_used(out, axes[k]);
-        any = true;
-      }
+  if (s.translation) out.t = vec3(sample_present(cb.translation, t));
+  switch (s.rotation) {
+    case RotationSource::kRotateAxis:
+      out.R = rotate_axis_rotation(cb.rotate_axis, t);
+      break;
+    case RotationSource::kOrientationXY:
+      out.R = orientation_xy_rotation(cb.orientation_xy, t);
+      break;
+    case RotationSource::kEuler: {
+      // Three independent scalar curves; an absent one is angle 0, combined by the order word.
+      Vec3 angles{0, 0, 0};
+      const std::vector<AngleKey>* keys[3] = {&cb.rotate_x, &cb.rotate_y, &cb.rotate_z};
+      for (std::size_t k = 0; k < 3; ++k)
+        if (s.euler_axes[k]) angles[k] = sample_present(*keys[k], t)[0];
+      out.R = euler_rotation(angles, rot_order);
+      break;
     }
-    if (any) out.R = euler_rotation(angles, rot_order);
+    case RotationSource::kNone:
+      break;
   }
-
-  // Scale precedence (§2): UniqueScale > ClassicalScale.
-  if (const auto u = sample_channel(cb, Channel::kUniqueScale, cb.unique_scale, t)) {
-    out.u = vec3(*u);
-    set_used(out, Channel::kUniqueScale);
-  } else if (const auto c = sample_channel(cb, Channel::kClassicalScale, cb.classical_scale, t)) {
-    out.c = vec3(*c);
-    set_used(out, Channel::kClassicalScale);
-  }
+  if (s.scale == ScaleSource::kUnique) out.u = vec3(sample_present(cb.unique_scale, t));
+  if (s.scale == ScaleSource::kClassical) out.c = vec3(sample_present(cb.classical_scale, t));
   return out;
 }
 
@@ -176,19 +247,13 @@ LocalTransform from_values(const Niff1Values& v, u32 rot_order) {
   return out;
 }
 
-// §2.1 KEY: segment search over `key` exactly as in §1, interpolated by record i's type.
+// §2.1 KEY (increasing keys): segment search over `key` exactly as in §1, interpolated by record
+// i's type.
 LocalTransform sample_niff1_key(const std::vector<AnimRecord>& records, u32 rot_order, double t) {
   const std::size_t n = records.size();
   auto body = [&](std::size_t i) -> const AnimKeyBody& {
     return std::get<AnimKeyBody>(records[i].body);
   };
-  for (std::size_t i = 1; i < n; ++i)
-    if (!(body(i - 1).key < body(i).key)) {
-      LocalTransform identity;  // §8.1: non-increasing KEY records evaluate to identity
-      identity.path = LocalPath::kNiff1;
-      return identity;
-    }
-
   // §1 clamping and segment search (as segment_index, on the records' keys).
   std::size_t i = 0;
   if (!(t > static_cast<double>(body(0).key))) {
@@ -239,19 +304,13 @@ LocalTransform sample_niff1_key(const std::vector<AnimRecord>& records, u32 rot_
   return from_values(out, rot_order);
 }
 
-LocalTransform sample_niff1(const AnimGroup& g, double t) {
-  LocalTransform identity;
-  identity.path = LocalPath::kNiff1;
-  const std::size_t n = g.records.size();
-  if (n == 0) return identity;  // anim_num = 0
-  for (const AnimRecord& r : g.records)
-    if (!record_matches(r, g.anim_type)) return identity;  // bad-anim-record (§2.1, §8.7)
-
-  switch (g.anim_type) {
-    case static_cast<u32>(AnimType::kStatic):
+LocalTransform sample_niff1(Niff1Source source, const AnimGroup& g, double t) {
+  switch (source) {
+    case Niff1Source::kStatic:
       return from_values(values_of(std::get<AnimTransform>(g.records[0].body)), g.rot_order);
-    case static_cast<u32>(AnimType::kFull): {
+    case Niff1Source::kFull: {
       // Record clamp(floor(t), 0, anim_num − 1); a t that is not a number gives record 0.
+      const std::size_t n = g.records.size();
       std::size_t i = 0;
       if (t >= static_cast<double>(n - 1))
         i = n - 1;
@@ -259,18 +318,24 @@ LocalTransform sample_niff1(const AnimGroup& g, double t) {
         i = static_cast<std::size_t>(std::floor(t));
       return from_values(values_of(std::get<AnimTransform>(g.records[i].body)), g.rot_order);
     }
-    case static_cast<u32>(AnimType::kKey):
+    case Niff1Source::kKey:
       return sample_niff1_key(g.records, g.rot_order, t);
-    default: {  // kBillboardObj (record_matches rejected every other type)
-      // t = 0, scale 1, R = I here: the caller builds the aim frame from the links (§8.6).
-      const auto& bb = std::get<AnimBillboardBody>(g.records[0].body);
-      LocalTransform out;
-      out.path = LocalPath::kBillboard;
-      out.lookat_obj = bb.lookat_obj;
-      out.upper_obj = bb.upper_obj;
-      return out;
-    }
+    case Niff1Source::kNone:
+      break;
   }
+  LocalTransform identity;
+  identity.path = LocalPath::kNiff1;
+  return identity;
+}
+
+// t = 0, scale 1, R = I here: the caller builds the aim frame from the links (§8.6).
+LocalTransform billboard_links(const AnimGroup& g) {
+  const auto& bb = std::get<AnimBillboardBody>(g.records[0].body);
+  LocalTransform out;
+  out.path = LocalPath::kBillboard;
+  out.lookat_obj = bb.lookat_obj;
+  out.upper_obj = bb.upper_obj;
+  return out;
 }
 
 }  // namespace
@@ -292,11 +357,18 @@ bool record_matches(const AnimRecord& r, u32 anim_type) {
 }
 
 LocalTransform sample_local(const AnimGroup* group, double t) {
-  if (group == nullptr) return LocalTransform{};  // no AnimGroup: identity
-  // §2.1: bits 0–7 all clear, or no NIFF2 block, selects the NIFF 1.0 path.
-  if (group->channels && (group->channels->use_animation_channel & 0xffu) != 0)
-    return sample_channels(*group->channels, group->rot_order, t);
-  return sample_niff1(*group, t);
+  const LocalSources sources = local_sources(group);
+  switch (sources.path) {
+    case LocalPath::kChannels:
+      return sample_channels(sources, *group->channels, group->rot_order, t);
+    case LocalPath::kNiff1:
+      return sample_niff1(sources.niff1, *group, t);
+    case LocalPath::kBillboard:
+      return billboard_links(*group);
+    case LocalPath::kIdentity:
+      break;
+  }
+  return LocalTransform{};
 }
 
 }  // namespace niff2::reference

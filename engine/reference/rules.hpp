@@ -84,6 +84,40 @@ enum class LocalPath {
   kBillboard,  // NIFF 1.0 BILLBOARD_OBJ: rotation is an aim frame the caller builds (§8.6)
 };
 
+// The channel that feeds the rotation after §2 precedence: RotateAxis > OrientationXY >
+// RotateX/Y/Z (kEuler: any of the three; an absent axis is angle 0).
+enum class RotationSource : std::uint8_t { kNone, kEuler, kRotateAxis, kOrientationXY };
+// The channel that feeds the scale after §2 precedence: UniqueScale > ClassicalScale.
+enum class ScaleSource : std::uint8_t { kNone, kUnique, kClassical };
+// The NIFF 1.0 records that feed t, R (Euler angles by rot_order) and the classical scale.
+enum class Niff1Source : std::uint8_t {
+  kNone,    // identity: anim_num = 0, a bad-anim-record (§8.7) or non-increasing KEY keys (§8.1)
+  kStatic,  // record 0
+  kFull,    // record clamp(floor(t), 0, anim_num − 1)
+  kKey,     // KEY records, interpolated (§2.1)
+};
+
+// Which inputs feed a node's local transform (§2, §2.1): the one statement of presence (bit set,
+// keys present, keys strictly increasing: §2, §8.1), precedence and the NIFF 1.0 path choice.
+// The reference samples it, the compiler compiles it, the Scene queries it. A part whose source
+// is kNone (or false) takes its default: t = 0, R = I, scale 1.
+struct LocalSources {
+  LocalPath path = LocalPath::kIdentity;
+  // kChannels:
+  bool translation = false;
+  RotationSource rotation = RotationSource::kNone;
+  std::array<bool, 3> euler_axes{};  // kEuler: RotateX, RotateY, RotateZ present
+  ScaleSource scale = ScaleSource::kNone;
+  // kNiff1:
+  Niff1Source niff1 = Niff1Source::kNone;
+
+  // Whether channel c feeds the transform (always false off the channel path).
+  bool uses(Channel c) const;
+};
+
+// The choice for a node's AnimGroup (nullptr: identity).
+LocalSources local_sources(const AnimGroup* group);
+
 struct LocalTransform {
   Vec3 t{0, 0, 0};
   Mat3 R;  // rotation from the node's own channels: R_loc of §4.2

@@ -13,6 +13,7 @@
 #include <utility>
 #include <variant>
 
+#include "reference/rules.hpp"
 #include "scene/cycle_breaking.hpp"
 #include "scene/graph.hpp"
 
@@ -80,15 +81,6 @@ const std::vector<E>& elements_or_empty(const ElementList<E>* list) {
   return list ? list->elements : kEmpty;
 }
 
-// A channel is present (§2, §8.1): its bit is set, it has keys, and they strictly increase.
-template <std::size_t N>
-bool channel_present(const ChannelBlock& cb, Channel c, const std::vector<Key<N>>& keys) {
-  if ((cb.use_animation_channel & channel_bit(c)) == 0 || keys.empty()) return false;
-  for (std::size_t i = 1; i < keys.size(); ++i)
-    if (!(keys[i - 1].key < keys[i].key)) return false;
-  return true;
-}
-
 std::size_t node_offset(const File& f, NodeList l, u32 i) {
   switch (l) {
     case NodeList::kObj:
@@ -101,10 +93,6 @@ std::size_t node_offset(const File& f, NodeList l, u32 i) {
       return f.effectors()->elements[i].offset;
   }
   return 0;
-}
-
-bool on_niff1_path(const AnimGroup& g) {
-  return !g.channels || (g.channels->use_animation_channel & 0xffu) == 0;
 }
 
 bool has_bit(const AnimGroup& g, Constraint c) {
@@ -545,26 +533,19 @@ class Builder {
       }
     }
     // §2.1, §8.6: a BILLBOARD_OBJ group on the NIFF 1.0 path.
-    if (on_niff1_path(group) && group.anim_type == static_cast<u32>(AnimType::kBillboardObj) &&
-        !group.records.empty()) {
-      bool all_match = true;
-      for (const AnimRecord& r : group.records)
-        if (r.tag != tag::kAnimBillboardObj || !std::holds_alternative<AnimBillboardBody>(r.body))
-          all_match = false;
-      if (all_match) {
-        const auto& body = std::get<AnimBillboardBody>(group.records[0].body);
-        const u32 obj_count = static_cast<u32>(count(f.objs()));
-        info.billboard = true;
-        auto link = [&](u32 index, const char* what) -> u32 {
-          if (index < obj_count) return index;
-          report("constraint-target-out-of-range", fi, group.records[0].offset, path + "/Anim[0]",
-                 std::string("billboard ") + what + " Obj " + std::to_string(index) + " of " +
-                     std::to_string(obj_count));
-          return kNone;
-        };
-        info.lookat = link(body.lookat_obj, "look-at");
-        info.upper = link(body.upper_obj, "upper");
-      }
+    if (reference::local_sources(&group).path == reference::LocalPath::kBillboard) {
+      const auto& body = std::get<AnimBillboardBody>(group.records[0].body);
+      const u32 obj_count = static_cast<u32>(count(f.objs()));
+      info.billboard = true;
+      auto link = [&](u32 index, const char* what) -> u32 {
+        if (index < obj_count) return index;
+        report("constraint-target-out-of-range", fi, group.records[0].offset, path + "/Anim[0]",
+               std::string("billboard ") + what + " Obj " + std::to_string(index) + " of " +
+                   std::to_string(obj_count));
+        return kNone;
+      };
+      info.lookat = link(body.lookat_obj, "look-at");
+      info.upper = link(body.upper_obj, "upper");
     }
     return info;
   }
@@ -661,18 +642,16 @@ ScaleModes scale_modes(const SceneNode& n) {
   ScaleModes m;
   if (!n.group) return m;
   const AnimGroup& g = *n.group;
-  bool unique_channel = false;
-  if (g.channels) {
-    const ChannelBlock& cb = *g.channels;
-    unique_channel = channel_present(cb, Channel::kUniqueScale, cb.unique_scale);
-    const bool counts_unique =
-        unique_channel && (n.ref.list != NodeList::kJoint || cb.unique_scale.size() > 1);
-    m.unique = counts_unique || has_bit(g, Constraint::kUniqueScale);
-    m.classical =
-        (channel_present(cb, Channel::kClassicalScale, cb.classical_scale) && !unique_channel) ||
-        has_bit(g, Constraint::kClassicalScale);
-  }
-  if (on_niff1_path(g) && !g.records.empty() &&
+  const reference::LocalSources sources = reference::local_sources(&g);
+  // A Joint's UniqueScale counts only with more than one key (§6).
+  const bool counts_unique =
+      sources.scale == reference::ScaleSource::kUnique &&
+      (n.ref.list != NodeList::kJoint || g.channels->unique_scale.size() > 1);
+  m.unique = counts_unique || has_bit(g, Constraint::kUniqueScale);
+  m.classical = sources.scale == reference::ScaleSource::kClassical ||
+                has_bit(g, Constraint::kClassicalScale);
+  // Judged on the declared anim_type: records that do not fit it still count as classical.
+  if (sources.path == reference::LocalPath::kNiff1 && !g.records.empty() &&
       (g.anim_type == static_cast<u32>(AnimType::kStatic) ||
        g.anim_type == static_cast<u32>(AnimType::kFull) ||
        g.anim_type == static_cast<u32>(AnimType::kKey)))
