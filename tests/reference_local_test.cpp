@@ -494,5 +494,66 @@ TEST(ReferenceLocal, Niff1Billboard) {
   expect_identity(bad);
 }
 
+// ---- local_sources: the choice sample_local samples ------------------------------------------
+
+TEST(ReferenceLocalSources, PrecedenceAndPresence) {
+  // Every channel keyed; RotateY's keys do not increase, so RotateX/Y/Z would be X and Z.
+  AnimGroup g = channel_group(0xffu);
+  ChannelBlock& cb = *g.channels;
+  cb.translation = {k3(interp::kConst, 0, {1, 2, 3})};
+  cb.rotate_x = {k1(interp::kConst, 0, 1.f)};
+  cb.rotate_y = {k1(interp::kConst, 2, 1.f), k1(interp::kConst, 1, 1.f)};
+  cb.rotate_z = {k1(interp::kConst, 0, 1.f)};
+  cb.unique_scale = {k3(interp::kConst, 0, {2, 2, 2})};
+  cb.classical_scale = {k3(interp::kConst, 0, {3, 3, 3})};
+  LocalSources s = local_sources(&g);
+  EXPECT_EQ(s.path, LocalPath::kChannels);
+  EXPECT_TRUE(s.translation);
+  EXPECT_EQ(s.rotation, RotationSource::kEuler);  // RotateAxis and OrientationXY have no keys
+  EXPECT_EQ(s.euler_axes, (std::array<bool, 3>{true, false, true}));
+  EXPECT_EQ(s.scale, ScaleSource::kUnique);
+  cb.orientation_xy.resize(1);
+  EXPECT_EQ(local_sources(&g).rotation, RotationSource::kOrientationXY);
+  cb.rotate_axis.resize(1);
+  s = local_sources(&g);
+  EXPECT_EQ(s.rotation, RotationSource::kRotateAxis);
+  EXPECT_FALSE(s.uses(Channel::kRotateX));
+  cb.unique_scale.clear();  // bit set, no keys: absent
+  EXPECT_EQ(local_sources(&g).scale, ScaleSource::kClassical);
+}
+
+TEST(ReferenceLocalSources, UsesIsWhatSampleLocalSamples) {
+  AnimGroup g = channel_group(bits({Channel::kTranslation, Channel::kRotateZ,
+                                    Channel::kOrientationXY, Channel::kClassicalScale}));
+  g.channels->translation = {k3(interp::kConst, 0, {1, 2, 3})};
+  g.channels->rotate_z = {k1(interp::kConst, 0, 1.f)};
+  g.channels->classical_scale = {k3(interp::kConst, 0, {3, 3, 3})};
+  const LocalSources s = local_sources(&g);
+  u32 used = 0;
+  for (int c = 0; c < kChannelCount; ++c)
+    if (s.uses(static_cast<Channel>(c))) used |= 1u << c;
+  EXPECT_EQ(used, used_bits(sample_local(&g, 0.0)));
+  EXPECT_EQ(used, bits({Channel::kTranslation, Channel::kRotateZ, Channel::kClassicalScale}));
+}
+
+TEST(ReferenceLocalSources, Niff1Choices) {
+  EXPECT_EQ(local_sources(nullptr).path, LocalPath::kIdentity);
+  AnimGroup g;  // no NIFF2 block: the NIFF 1.0 path
+  g.anim_type = static_cast<u32>(AnimType::kStatic);
+  EXPECT_EQ(local_sources(&g).path, LocalPath::kNiff1);
+  EXPECT_EQ(local_sources(&g).niff1, Niff1Source::kNone);  // anim_num = 0
+  g.records = {static_record(0, transform({1, 1, 1}, {0, 0, 0}, {1, 1, 1}))};
+  EXPECT_EQ(local_sources(&g).niff1, Niff1Source::kStatic);
+  EXPECT_FALSE(local_sources(&g).uses(Channel::kTranslation));
+  g.anim_type = static_cast<u32>(AnimType::kFull);  // a STATIC record under FULL: bad-anim-record
+  EXPECT_EQ(local_sources(&g).niff1, Niff1Source::kNone);
+  g.anim_type = static_cast<u32>(AnimType::kKey);
+  g.records = {key_record(0, 5, interp1::kLinear, transform({0, 0, 0}, {0, 0, 0}, {1, 1, 1})),
+               key_record(1, 5, interp1::kLinear, transform({1, 0, 0}, {0, 0, 0}, {1, 1, 1}))};
+  EXPECT_EQ(local_sources(&g).niff1, Niff1Source::kNone);  // keys 5, 5 do not increase
+  std::get<AnimKeyBody>(g.records[1].body).key = 6;
+  EXPECT_EQ(local_sources(&g).niff1, Niff1Source::kKey);
+}
+
 }  // namespace
 }  // namespace niff2::reference
