@@ -86,7 +86,7 @@ static_assert(class_stride(TrackClass::kHold9) >= kRecordCoef + 9);
 enum InputPlane : std::uint8_t {
   kPlaneT = 0,      // translation x y z
   kPlaneEuler = 3,  // Euler angles about X, Y, Z
-  kPlaneScale = 6,  // UniqueScale (kHasU) or ClassicalScale (kHasC): never both
+  kPlaneScale = 6,  // UniqueScale (kHasUniqueScale) or ClassicalScale (kHasClassicalScale)
   kPlaneAux = 9,    // RotateAxis: axis xyz, angle, key i's axis xyz (9..15) |
                     // OrientationXY: X xyz, Y xyz (9..14)
 };
@@ -105,10 +105,10 @@ inline constexpr int kStateFloats = 27;
 
 // Local-transform flags of a slot: which inputs it has (the others take their defaults).
 enum LocalFlags : std::uint8_t {
-  kHasT = 1,  // translation planes written (else t = 0)
-  kHasR = 2,  // rotation planes written (else R = I)
-  kHasU = 4,  // unique scale in the scale planes (else 1)
-  kHasC = 8,  // classical scale in the scale planes (else 1)
+  kHasTranslation = 1,     // translation planes written (else t = 0)
+  kHasRotation = 2,        // rotation planes written (else R = I)
+  kHasUniqueScale = 4,     // unique scale in the scale planes (else 1)
+  kHasClassicalScale = 8,  // classical scale in the scale planes (else 1)
 };
 
 // Hierarchy flags of a batched node (BatchedNode::flags, above the LocalFlags bits).
@@ -175,7 +175,7 @@ struct ChainLayout {
   std::int32_t joint0_slot = kNoSlot;
   std::int32_t joint1_slot = kNoSlot;  // kNoSlot: one-joint chain
   std::int32_t effector_slot = kNoSlot;
-  std::uint8_t effector_flags = 0;   // LocalFlags of the effector (kHasT: its own goal)
+  std::uint8_t effector_flags = 0;   // LocalFlags of the effector (kHasTranslation: its own goal)
   std::int32_t goal_slot = kNoSlot;  // the Effector's active PositionConstraint target
   PlaneSource plane = PlaneSource::kRootZ;
   std::int32_t plane_slot = kNoSlot;

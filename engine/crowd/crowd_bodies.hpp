@@ -117,10 +117,10 @@ void hierarchy(const HierarchyArgs& a) {
     // no branch on a node's flags, which change from node to node in exported rigs and would
     // mispredict.
     auto src = [&](std::uint8_t flag) { return (b.flags & flag) != 0 ? b.slot : cslot; };
-    const float* t_in = in_planes + src(kHasT) * kLanes;
-    const float* u_in = in_planes + src(kHasU) * kLanes;
-    const float* c_in = in_planes + src(kHasC) * kLanes;
-    const float* r_in = rot_planes + src(kHasR) * kLanes;
+    const float* t_in = in_planes + src(kHasTranslation) * kLanes;
+    const float* u_in = in_planes + src(kHasUniqueScale) * kLanes;
+    const float* c_in = in_planes + src(kHasClassicalScale) * kLanes;
+    const float* r_in = rot_planes + src(kHasRotation) * kLanes;
     const bool parent_lq = (b.flags & kParentLinearIsQ) != 0;
     const bool own_lq = (b.flags & kLinearIsQ) != 0;
     const int l_parent = parent_lq ? kStateQ : kStateL;  // where L_p is stored

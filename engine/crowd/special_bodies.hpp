@@ -250,7 +250,7 @@ class Lanes {
     Mat<P> r;
     const D zero(0.0), one(1.0);
     for (int k = 0; k < 9; ++k)  // + 0: one sign of zero on every ISA (bodies::hierarchy)
-      r.m[k] = (flags & kHasR) ? rotation(slot, k) + zero : ((k % 4 == 0) ? one : zero);
+      r.m[k] = (flags & kHasRotation) ? rotation(slot, k) + zero : ((k % 4 == 0) ? one : zero);
     return r;
   }
 
@@ -302,10 +302,10 @@ St<P> ordinary(const Lanes<P>& x, const SpecialNode& sn) {
   using D = typename P::D;
   auto target = [&](Constraint c) { return sn.target[static_cast<std::size_t>(c)]; };
   const St<P> parent = x.read(sn.parent_slot);
-  const Vec<P> t = x.input3(sn.flags, kHasT, kPlaneT, sn.slot, 0.0);
+  const Vec<P> t = x.input3(sn.flags, kHasTranslation, kPlaneT, sn.slot, 0.0);
   const Mat<P> r_loc = x.local_rotation(sn.flags, sn.slot);
-  const Vec<P> u = x.input3(sn.flags, kHasU, kPlaneScale, sn.slot, 1.0);
-  const Vec<P> c = x.input3(sn.flags, kHasC, kPlaneScale, sn.slot, 1.0);
+  const Vec<P> u = x.input3(sn.flags, kHasUniqueScale, kPlaneScale, sn.slot, 1.0);
+  const Vec<P> c = x.input3(sn.flags, kHasClassicalScale, kPlaneScale, sn.slot, 1.0);
   St<P> s;
   s.p = add(mul(parent.L, hadamard(parent.sigma, t)), parent.p);
   if (target(Constraint::kPosition) != kNoSlot) s.p = x.read_p(target(Constraint::kPosition));
@@ -375,7 +375,7 @@ St<P> joint0(const Lanes<P>& x, const SpecialNode& sn, const ChainLayout& cl) {
   const std::uint32_t ch = sn.chain;
   const St<P> root = x.read(cl.root_slot);
   const Vec<P> ones{{one, one, one}};
-  const Vec<P> s0 = cl.joint0_scaled ? x.input3(kHasU, kHasU, kPlaneScale,
+  const Vec<P> s0 = cl.joint0_scaled ? x.input3(kHasUniqueScale, kHasUniqueScale, kPlaneScale,
                                                 static_cast<std::uint32_t>(cl.joint0_slot), 1.0)
                                      : ones;
   const D a = P::max0(x.chain_param(ch, 0) * s0.v[0]);
@@ -383,12 +383,13 @@ St<P> joint0(const Lanes<P>& x, const SpecialNode& sn, const ChainLayout& cl) {
   D b = zero;
   if (cl.joint1_slot != kNoSlot) {
     if (cl.joint1_scaled)
-      s1 = x.input3(kHasU, kHasU, kPlaneScale, static_cast<std::uint32_t>(cl.joint1_slot), 1.0);
+      s1 = x.input3(kHasUniqueScale, kHasUniqueScale, kPlaneScale,
+                    static_cast<std::uint32_t>(cl.joint1_slot), 1.0);
     b = P::max0(x.chain_param(ch, 1) * s1.v[0]);
   }
   const Vec<P> goal = cl.goal_slot != kNoSlot
                           ? x.read_p(cl.goal_slot)
-                          : x.input3(cl.effector_flags, kHasT, kPlaneT,
+                          : x.input3(cl.effector_flags, kHasTranslation, kPlaneT,
                                      static_cast<std::uint32_t>(cl.effector_slot), 0.0);
   // rules_ik.cpp solve_two_bone().
   const Vec<P>& p = root.p;

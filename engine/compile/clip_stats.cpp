@@ -1,0 +1,68 @@
+// Step 8 of compile: the clip's figures (compile_steps.hpp, niff2::ClipStats).
+//
+// Invariant: every figure is counted from the finished tables, so the stats describe the clip
+// exactly as playback reads it.
+#include <algorithm>
+#include <variant>
+
+#include "compile/compile_steps.hpp"
+
+namespace niff2::engine {
+
+namespace {
+
+std::size_t group_key_bytes(const AnimGroup& g) {
+  std::size_t bytes = 0;
+  if (g.channels) {
+    const ChannelBlock& cb = *g.channels;
+    for (int c = 0; c < kChannelCount; ++c)
+      bytes += cb.key_count(static_cast<Channel>(c)) * channel_record_size(static_cast<Channel>(c));
+  }
+  for (const AnimRecord& r : g.records) {
+    if (std::holds_alternative<AnimTransform>(r.body))
+      bytes += 52;
+    else if (std::holds_alternative<AnimKeyBody>(r.body))
+      bytes += 64;
+    else if (std::holds_alternative<AnimBillboardBody>(r.body))
+      bytes += 20;
+    else
+      bytes += 12 + std::get<AnimRawBody>(r.body).bytes.size();
+  }
+  return bytes;
+}
+
+}  // namespace
+
+std::size_t scene_key_record_bytes(const Scene& scene) {
+  std::vector<const AnimGroup*> groups;
+  for (const SceneNode& n : scene.nodes())
+    if (n.group) groups.push_back(n.group);
+  std::sort(groups.begin(), groups.end());
+  groups.erase(std::unique(groups.begin(), groups.end()), groups.end());
+  std::size_t bytes = 0;
+  for (const AnimGroup* g : groups) bytes += group_key_bytes(*g);
+  return bytes;
+}
+
+ClipStats clip_stats(const Layout& layout, const ClipData& data, std::size_t key_record_bytes,
+                     const SplitBudget& budget) {
+  ClipStats stats;
+  stats.nodes = layout.node_count;
+  stats.batched_nodes = layout.batched.size();
+  stats.special_nodes = layout.special.size();
+  stats.key_record_bytes = key_record_bytes;
+  stats.split_segments = budget.split;
+  stats.unsplit_segments = budget.unsplit;
+  for (const TrackTable& t : data.tracks) {
+    stats.tracks += t.first.size();
+    stats.segments += t.start.size();  // one start per record
+    stats.segment_bytes += (t.records.size() + t.start.size()) * sizeof(float);
+    stats.track_bytes += (t.first.size() + t.last.size()) * sizeof(std::int32_t);
+  }
+  stats.layout_bytes = layout.bytes() + data.chains.size() * sizeof(ChainParams) +
+                       data.ranges.size() * sizeof(ClipRange);
+  stats.instance_state_bytes = stats.tracks * sizeof(std::int32_t);
+  return stats;
+}
+
+}  // namespace niff2::engine

@@ -1,0 +1,42 @@
+// The steps of compile after the per-node ones (local_spec, roles): each fills its part of the
+// Layout and ClipData, in the order compile.cpp runs them.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "compile/clip_data.hpp"
+#include "compile/local_spec.hpp"
+#include "compile/record_writer.hpp"
+#include "niff2/scene.hpp"
+
+namespace niff2::engine {
+
+// Which slot holds which node, and each node's LocalSpec.
+struct SlotAssignment {
+  std::vector<LocalSpec> spec;       // per node
+  std::vector<std::uint32_t> slot;   // per node
+  std::vector<NodeId> node_of_slot;  // per slot
+};
+
+// slots.cpp: one slot per node, nodes with the same inputs neighbours; the layout's counts.
+SlotAssignment assign_slots(const Scene& scene, Layout& layout);
+
+// sections.cpp: every track each slot's roles need, in sections of consecutive slots, and the
+// record tables; then the runs of slots that share one rotation kernel call.
+void build_sections(const Scene& scene, const SlotAssignment& slots, SplitBudget& budget,
+                    Layout& layout, ClipData& data);
+void build_rotations(const SlotAssignment& slots, Layout& layout);
+
+// schedule.cpp: the hierarchy levels (batched and special nodes), then the IK chains' wiring.
+void build_schedule(const Scene& scene, const SlotAssignment& slots, Layout& layout);
+void build_chains(const Scene& scene, const SlotAssignment& slots, Layout& layout, ClipData& data);
+
+// clip_stats.cpp: key record bytes of every AnimGroup a node uses, each group counted once; and
+// the clip's figures once every table is built.
+std::size_t scene_key_record_bytes(const Scene& scene);
+ClipStats clip_stats(const Layout& layout, const ClipData& data, std::size_t key_record_bytes,
+                     const SplitBudget& budget);
+
+}  // namespace niff2::engine

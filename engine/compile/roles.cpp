@@ -1,0 +1,175 @@
+// Step 4 of compile: roles and their tracks (roles.hpp).
+#include "compile/roles.hpp"
+
+namespace niff2::engine {
+
+namespace {
+
+constexpr TrackClass kRoleClass[kRoleCount] = {
+    TrackClass::kVec3,   TrackClass::kVec3,   TrackClass::kVec3, TrackClass::kScalar,
+    TrackClass::kScalar, TrackClass::kScalar, TrackClass::kVec3, TrackClass::kVec6,
+    TrackClass::kVec9,   TrackClass::kVec9,   TrackClass::kAxis, TrackClass::kVec6,
+    TrackClass::kVec9,   TrackClass::kHold9};
+
+// The key frames of a track.
+template <std::size_t N>
+std::vector<u32> frames_of(const std::vector<Key<N>>& keys) {
+  std::vector<u32> f;
+  for (const auto& k : keys) f.push_back(k.key);
+  return f;
+}
+
+const std::vector<AngleKey>* first_angle(const LocalSpec& s) {
+  for (const auto* a : s.angle)
+    if (a) return a;
+  return nullptr;
+}
+
+void append_angles(const LocalSpec& s, std::size_t n, std::vector<Component>& components) {
+  for (const auto* a : s.angle) {
+    if (a)
+      append_components(*a, components);
+    else
+      append_zero(n, components);
+  }
+}
+
+}  // namespace
+
+TrackClass role_class(Role r) {
+  return kRoleClass[r];
+}
+
+std::uint8_t role_plane(Role r) {
+  switch (r) {
+    case kRoleTranslation:
+    case kRoleTranslationEuler:
+    case kRoleTranslationEulerUniqueScale:
+    case kRoleTranslationEulerClassicalScale:
+    case kRoleNiff1Key:
+    case kRoleNiff1Hold:
+      return kPlaneT;
+    case kRoleUniqueScale:
+    case kRoleClassicalScale:
+      return kPlaneScale;
+    case kRoleRotateX:
+    case kRoleEuler:
+      return kPlaneEuler;
+    case kRoleRotateY:
+      return kPlaneEuler + 1;
+    case kRoleRotateZ:
+      return kPlaneEuler + 2;
+    case kRoleRotateAxis:
+    case kRoleOrientationXY:
+    default:
+      return kPlaneAux;
+  }
+}
+
+std::vector<Measure> role_measures(Role r) {
+  constexpr Measure kV = Measure::kValue, kA = Measure::kAngle, kD = Measure::kDirection;
+  switch (r) {
+    case kRoleRotateX:
+    case kRoleRotateY:
+    case kRoleRotateZ:
+      return {kA};
+    case kRoleEuler:
+      return {kA, kA, kA};
+    case kRoleTranslationEuler:
+      return {kV, kV, kV, kA, kA, kA};
+    case kRoleTranslationEulerUniqueScale:
+    case kRoleTranslationEulerClassicalScale:
+    case kRoleNiff1Key:
+      return {kV, kV, kV, kA, kA, kA, kV, kV, kV};
+    case kRoleRotateAxis:
+      return {kD, kD, kD, kA};
+    case kRoleOrientationXY:
+      return {kD, kD, kD, kD, kD, kD};
+    default:
+      return {};  // translations and scales: kValue
+  }
+}
+
+bool has_role(const LocalSpec& s, Role r) {
+  if (s.source == Source::kNiff1Key) return r == kRoleNiff1Key;
+  if (s.source == Source::kNiff1Hold) return r == kRoleNiff1Hold;
+  if (s.source != Source::kChannels) return false;
+  const bool full = s.merge == Merge::kTranslationEuler || s.merge == Merge::kTranslationEulerScale;
+  switch (r) {
+    case kRoleTranslation:
+      return !full && (s.flags & kHasTranslation);
+    case kRoleUniqueScale:
+      return s.merge != Merge::kTranslationEulerScale && (s.flags & kHasUniqueScale);
+    case kRoleClassicalScale:
+      return s.merge != Merge::kTranslationEulerScale && (s.flags & kHasClassicalScale);
+    case kRoleRotateX:
+    case kRoleRotateY:
+    case kRoleRotateZ:
+      return s.rotation == RotationKind::kEuler && s.merge == Merge::kNone;
+    case kRoleEuler:
+      return s.merge == Merge::kEuler;
+    case kRoleTranslationEuler:
+      return s.merge == Merge::kTranslationEuler;
+    case kRoleTranslationEulerUniqueScale:
+      return s.merge == Merge::kTranslationEulerScale && (s.flags & kHasUniqueScale);
+    case kRoleTranslationEulerClassicalScale:
+      return s.merge == Merge::kTranslationEulerScale && (s.flags & kHasClassicalScale);
+    case kRoleRotateAxis:
+      return s.rotation == RotationKind::kAxis;
+    case kRoleOrientationXY:
+      return s.rotation == RotationKind::kOxy;
+    default:
+      return false;
+  }
+}
+
+TrackRange write_track(const LocalSpec& s, Role r, RecordWriter& w) {
+  std::vector<Component> components;
+  switch (r) {
+    case kRoleTranslation:
+      append_components(*s.translation, components);
+      return w.add(frames_of(*s.translation), components);
+    case kRoleUniqueScale:
+      append_components(*s.unique_scale, components);
+      return w.add(frames_of(*s.unique_scale), components);
+    case kRoleClassicalScale:
+      append_components(*s.classical_scale, components);
+      return w.add(frames_of(*s.classical_scale), components);
+    case kRoleRotateX:
+    case kRoleRotateY:
+    case kRoleRotateZ: {
+      const auto& keys = *s.angle[r - kRoleRotateX];
+      append_components(keys, components);
+      return w.add(frames_of(keys), components);
+    }
+    case kRoleEuler: {
+      const std::vector<u32> frames = frames_of(*first_angle(s));
+      append_angles(s, frames.size(), components);
+      return w.add(frames, components);
+    }
+    case kRoleTranslationEuler:
+    case kRoleTranslationEulerUniqueScale:
+    case kRoleTranslationEulerClassicalScale: {
+      const std::vector<u32> frames = frames_of(*s.translation);
+      append_components(*s.translation, components);
+      append_angles(s, frames.size(), components);
+      if (r == kRoleTranslationEulerUniqueScale) append_components(*s.unique_scale, components);
+      if (r == kRoleTranslationEulerClassicalScale)
+        append_components(*s.classical_scale, components);
+      return w.add(frames, components);
+    }
+    case kRoleRotateAxis:
+      append_components(*s.rotate_axis, components);
+      return w.add(frames_of(*s.rotate_axis), components);
+    case kRoleOrientationXY:
+      append_components(*s.orientation_xy, components);
+      return w.add(frames_of(*s.orientation_xy), components);
+    case kRoleNiff1Key:
+      return w.add_niff1_key(*s.group);
+    case kRoleNiff1Hold:
+    default:
+      return w.add_niff1_hold(*s.group);
+  }
+}
+
+}  // namespace niff2::engine

@@ -1,0 +1,48 @@
+// Step 4 of compile: the roles a track plays for a slot, and each role's track.
+//
+// Invariant: for every slot, the tracks of the roles has_role grants write each input plane the
+// slot's LocalFlags name exactly once (a merged track in place of the single-channel tracks it
+// merges), so the kernels read every input they need and nothing else.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "compile/clip_data.hpp"
+#include "compile/local_spec.hpp"
+#include "compile/record_writer.hpp"
+#include "compile/segment_conditioning.hpp"
+
+namespace niff2::engine {
+
+enum Role : int {
+  kRoleTranslation,
+  kRoleUniqueScale,
+  kRoleClassicalScale,
+  kRoleRotateX,
+  kRoleRotateY,
+  kRoleRotateZ,
+  kRoleEuler,                           // Merge::kEuler
+  kRoleTranslationEuler,                // Merge::kTranslationEuler
+  kRoleTranslationEulerUniqueScale,     // Merge::kTranslationEulerScale with a UniqueScale
+  kRoleTranslationEulerClassicalScale,  // Merge::kTranslationEulerScale with a ClassicalScale
+  kRoleRotateAxis,
+  kRoleOrientationXY,
+  kRoleNiff1Key,
+  kRoleNiff1Hold,
+  kRoleCount
+};
+
+// The class of a role's track.
+TrackClass role_class(Role r);
+// The first input plane a role's track writes (clip_data.hpp, InputPlane).
+std::uint8_t role_plane(Role r);
+// How each component of a role's track is judged when the writer splits segments.
+std::vector<Measure> role_measures(Role r);
+// Whether a node with spec s needs a track of role r.
+bool has_role(const LocalSpec& s, Role r);
+// The track of role r for a node with spec s (has_role(s, r); for RotateX/Y/Z the axis is
+// present) written by w.
+TrackRange write_track(const LocalSpec& s, Role r, RecordWriter& w);
+
+}  // namespace niff2::engine

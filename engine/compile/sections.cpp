@@ -1,0 +1,123 @@
+// Step 6 of compile: tracks in sections, and rotation runs (compile_steps.hpp).
+//
+// Invariant: track track_begin + i of a section feeds slot slot_begin + i, every slot of a
+// section has the section's role and file, and one track is written per (AnimGroup, role): the
+// nodes that share a group share its records.
+#include <algorithm>
+#include <array>
+#include <map>
+#include <utility>
+
+#include "compile/compile_steps.hpp"
+#include "compile/roles.hpp"
+
+namespace niff2::engine {
+
+namespace {
+
+// The record tables being written, and the tracks already in them.
+class TrackWriter {
+ public:
+  explicit TrackWriter(SplitBudget& budget) : budget_(budget) {}
+
+  // The track of role r for a node with spec s: [first, last] record offsets.
+  TrackRange track_for(const LocalSpec& s, Role r) {
+    const TrackClass track_class = role_class(r);
+    RecordWriter w(track_class, records_[static_cast<int>(track_class)], budget_, role_measures(r));
+    if (r >= kRoleRotateX && r <= kRoleRotateZ && s.angle[r - kRoleRotateX] == nullptr) {
+      // An absent axis beside present ones: one constant 0 track shared by the whole clip.
+      if (zero_angle_.first < 0) {
+        std::vector<Component> zero;
+        append_zero(1, zero);
+        zero_angle_ = w.add({0}, zero);
+      }
+      return zero_angle_;
+    }
+    const auto key = std::make_pair(static_cast<const void*>(s.group), static_cast<int>(r));
+    if (auto it = written_.find(key); it != written_.end()) return it->second;
+    const TrackRange range = write_track(s, r, w);
+    written_.emplace(key, range);
+    return range;
+  }
+
+  const std::vector<float>& records(int track_class) const { return records_[track_class]; }
+
+ private:
+  SplitBudget& budget_;
+  std::array<std::vector<float>, kTrackClassCount> records_;
+  std::map<std::pair<const void*, int>, TrackRange> written_;
+  TrackRange zero_angle_{-1, -1};
+};
+
+}  // namespace
+
+void build_sections(const Scene& scene, const SlotAssignment& slots, SplitBudget& budget,
+                    Layout& layout, ClipData& data) {
+  TrackWriter writer(budget);
+  std::array<std::vector<std::int32_t>, kTrackClassCount> first, last;
+  auto node_at = [&](std::uint32_t s) { return slots.node_of_slot[s]; };
+  for (int r = 0; r < kRoleCount; ++r) {
+    const Role role = static_cast<Role>(r);
+    const TrackClass track_class = role_class(role);
+    const int ci = static_cast<int>(track_class);
+    std::uint32_t s = 0;
+    while (s < layout.slot_count) {
+      const NodeId v = node_at(s);
+      if (!has_role(slots.spec[v], role)) {
+        ++s;
+        continue;
+      }
+      Section section;
+      section.cls = track_class;
+      section.file = static_cast<std::uint16_t>(scene.node(v).ref.file);
+      section.track_begin = static_cast<std::uint32_t>(first[ci].size());
+      section.slot_begin = s;
+      section.plane = role_plane(role);
+      while (s < layout.slot_count && has_role(slots.spec[node_at(s)], role) &&
+             scene.node(node_at(s)).ref.file == section.file) {
+        const auto [f, l] = writer.track_for(slots.spec[node_at(s)], role);
+        first[ci].push_back(f);
+        last[ci].push_back(l);
+        ++s;
+      }
+      section.count = static_cast<std::uint32_t>(s - section.slot_begin);
+      layout.sections.push_back(section);
+    }
+  }
+  for (int ci = 0; ci < kTrackClassCount; ++ci) {
+    const std::vector<float>& records = writer.records(ci);
+    layout.track_count[ci] = static_cast<std::uint32_t>(first[ci].size());
+    TrackTable& t = data.tracks[ci];
+    if (!records.empty()) {
+      t.records.assign(records.size() + kRecordPadding, 0.0f);
+      std::copy(records.begin(), records.end(), t.records.begin());
+    }
+    t.first = std::move(first[ci]);
+    t.last = std::move(last[ci]);
+    const std::size_t stride = static_cast<std::size_t>(class_stride(static_cast<TrackClass>(ci)));
+    t.start.resize(records.size() / stride);
+    for (std::size_t r = 0; r < t.start.size(); ++r) t.start[r] = records[r * stride + kRecordLo];
+  }
+}
+
+void build_rotations(const SlotAssignment& slots, Layout& layout) {
+  std::uint32_t s = 0;
+  while (s < layout.slot_count) {
+    const LocalSpec& a = slots.spec[slots.node_of_slot[s]];
+    if (a.rotation == RotationKind::kNone) {
+      ++s;
+      continue;
+    }
+    RotationRun run;
+    run.kind = a.rotation;
+    run.euler_order = a.euler_order;
+    run.slot_begin = s;
+    while (s < layout.slot_count && slots.spec[slots.node_of_slot[s]].rotation == a.rotation &&
+           slots.spec[slots.node_of_slot[s]].euler_order == a.euler_order)
+      ++s;
+    run.count = s - run.slot_begin;
+    layout.rotations.push_back(run);
+  }
+}
+
+}  // namespace niff2::engine

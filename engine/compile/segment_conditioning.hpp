@@ -1,0 +1,39 @@
+// Step 2 of compile: whether one float record can hold a piece of a key segment's cubic.
+//
+// Invariant: a piece is well_conditioned when the rounding bound of its float Horner cubic stays
+// within 1e-4 times each component's scale everywhere on the piece (Measure), so that a record
+// meets §7's tolerance wherever the reference does; the record writer halves the pieces that are
+// not.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+namespace niff2::engine {
+
+// c0 + u(c1 + u(c2 + u c3)), u from the segment's key.
+using Polynomial = std::array<double, 4>;
+
+// The cubic about a new origin: p(at + w) as c0 + w(c1 + w(c2 + w c3)).
+Polynomial shifted(const Polynomial& p, double at);
+
+// How a component's rounding is judged (well_conditioned).
+enum class Measure : std::uint8_t {
+  kValue,      // translations, scales: against §7's max(1, |p|)
+  kAngle,      // radians: a rotation's entries move by its absolute error, so against 1, or
+               // for a large angle against |θ|/60 (splitting cannot beat its own rounding)
+  kDirection,  // x, y, z (three in a row) of a vector §2 normalises: against its length
+};
+
+// Whether each component's cubic on the piece [a, b] of its segment, re-expanded about a, keeps
+// its rounding bound within the tolerance everywhere on the piece. The bound is largest where a
+// cubic's terms are large against its value: near the ends of a long segment with large
+// tangents, on a cubic from a large value to near 0, and on a vector §2 normalises whose length
+// shrinks (its rounding must be small against its length however short). Components past the
+// end of measures are kValue.
+bool well_conditioned(const std::vector<Polynomial>& polys, std::span<const Measure> measures,
+                      double a, double b);
+
+}  // namespace niff2::engine
