@@ -37,7 +37,7 @@ Vec3 hadamard(const Vec3& a, const Vec3& b);  // component-wise product ⊙
 
 inline constexpr double kEpsilon = 1e-6;  // ε of SEMANTICS.md
 
-// Helpers shared by the rules below (added with rules.cpp).
+// Helpers shared by the rules below.
 // The unit axis x̂ (0), ŷ (1) or ẑ (2).
 Vec3 unit_axis(int i);
 // GS(v, a) = n(v − (v·a)a) for a unit a, or nullopt when the residual |v − (v·a)a| is shorter
