@@ -1,7 +1,7 @@
 // Long HERMITE segments whose tangent terms d·|v| dwarf their key values. One float cubic per
 // segment rounds to about ε·d·|v| near the segment's ends, where the reference is exact; compile
 // stores such a segment as pieces that each keep their terms near their values
-// (compile.cpp, well_conditioned), within a per-clip budget of extra records.
+// (segment_conditioning.cpp, well_conditioned), within a per-clip budget of extra records.
 #include <gtest/gtest.h>
 
 #include <cmath>
