@@ -205,9 +205,9 @@ TEST(ReferenceRotation, AxisRotationsAreRightHanded) {
 TEST(ReferenceRotation, ValidOrders) {
   for (u32 o : {rot_order::kXYZ, rot_order::kXZY, rot_order::kYXZ, rot_order::kYZX, rot_order::kZXY,
                 rot_order::kZYX})
-    EXPECT_TRUE(valid_rotation_order(o));
+    EXPECT_TRUE(is_rotation_order(o));
   for (u32 o : {0u, 0x00010201u, 0x00030303u, 0x01010203u, 0x00000102u})
-    EXPECT_FALSE(valid_rotation_order(o));
+    EXPECT_FALSE(is_rotation_order(o));
 }
 
 // All three angles 90°. With Rx: x→x, y→z, z→−y; Ry: x→−z, y→y, z→x; Rz: x→y, y→−x, z→z, apply

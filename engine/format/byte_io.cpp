@@ -64,11 +64,4 @@ u32 Cursor::peek_u32(std::size_t offset) const {
   return load_be32(input_.data() + offset);
 }
 
-void ByteWriter::patch(std::size_t at, u32 v) {
-  out_[at] = static_cast<std::uint8_t>(v >> 24);
-  out_[at + 1] = static_cast<std::uint8_t>(v >> 16);
-  out_[at + 2] = static_cast<std::uint8_t>(v >> 8);
-  out_[at + 3] = static_cast<std::uint8_t>(v);
-}
-
 }  // namespace niff2::format

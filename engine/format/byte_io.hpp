@@ -95,8 +95,7 @@ class ByteWriter {
   void bytes(const Bytes& b) { out_.insert(out_.end(), b.begin(), b.end()); }
   void size_word(std::size_t n) { u32_word(static_cast<u32>(n)); }
   std::size_t size() const { return out_.size(); }
-  // Overwrite the word at a position already written.
-  void patch(std::size_t at, u32 v);
+  void reserve(std::size_t n) { out_.reserve(n); }
   Bytes& data() { return out_; }
 
  private:

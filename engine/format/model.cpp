@@ -98,6 +98,20 @@ int header_field_of_list(u32 list_tag) {
   return -1;
 }
 
+bool is_rotation_order(u32 word) {
+  switch (word) {
+    case rot_order::kXYZ:
+    case rot_order::kXZY:
+    case rot_order::kYXZ:
+    case rot_order::kYZX:
+    case rot_order::kZXY:
+    case rot_order::kZYX:
+      return true;
+    default:
+      return false;
+  }
+}
+
 std::string_view channel_name(Channel c) {
   static constexpr std::string_view kNames[kChannelCount] = {
       "RotateAxis",    "RotateX",     "RotateY",     "RotateZ",

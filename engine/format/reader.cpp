@@ -11,6 +11,7 @@
 #include <utility>
 
 #include "format/byte_io.hpp"
+#include "format/layout.hpp"
 #include "niff2/io.hpp"
 
 namespace niff2 {
@@ -142,10 +143,10 @@ Obj read_obj(Cursor c) {
 
 AnimRecord read_anim_record(Cursor& group, std::size_t i) {
   PathScope scope(group.path(), indexed("Anim", i));
-  group.need(12, "Anim record head");
+  group.need(format::kAnimRecordHeadBytes, "Anim record head");
   const std::size_t at = group.pos();
   const u32 size = group.peek_u32(at + 8);
-  if (size < 12 || size % 4 != 0) {
+  if (size < format::kAnimRecordHeadBytes || size % 4 != 0) {
     group.fail(ReadErrorCode::kBadSize, at + 8,
                "anim_size " + std::to_string(size) + " is not a multiple of 4 of at least 12");
   }
@@ -163,16 +164,17 @@ AnimRecord read_anim_record(Cursor& group, std::size_t i) {
     t.scale = read_vec3(c);
     return t;
   };
-  if ((r.tag == tag::kAnimStatic || r.tag == tag::kAnimFull) && size >= 52) {
+  if ((r.tag == tag::kAnimStatic || r.tag == tag::kAnimFull) &&
+      size >= format::kAnimTransformRecordBytes) {
     r.body = transform();
-  } else if (r.tag == tag::kAnimKey && size >= 64) {
+  } else if (r.tag == tag::kAnimKey && size >= format::kAnimKeyRecordBytes) {
     AnimKeyBody k;
     k.key = c.u32_word();
     k.next_key = c.u32_word();
     k.interpolation = c.u32_word();
     k.transform = transform();
     r.body = k;
-  } else if (r.tag == tag::kAnimBillboardObj && size >= 20) {
+  } else if (r.tag == tag::kAnimBillboardObj && size >= format::kAnimBillboardRecordBytes) {
     AnimBillboardBody b;
     b.lookat_obj = c.u32_word();
     b.upper_obj = c.u32_word();

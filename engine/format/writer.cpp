@@ -1,17 +1,20 @@
 // The writer: File → bytes. Placement words (counts, block sizes, list and element sizes) are
-// derived from the model; descriptive words are written as stored (see file.hpp). So for a
-// model the reader produced the output is the input, and for a model built in code one call to
-// finalize_sizes() makes every descriptive word agree with the layout.
+// derived from the model by the layout sizes (layout.hpp, which the validator judges files by);
+// descriptive words are written as stored (see file.hpp). So for a model the reader produced
+// the output is the input, and for a model built in code one call to finalize_sizes() makes
+// every descriptive word agree with the layout.
 
 #include <type_traits>
 
 #include "format/byte_io.hpp"
+#include "format/layout.hpp"
 #include "niff2/io.hpp"
 
 namespace niff2 {
 namespace {
 
 using format::ByteWriter;
+using format::element_bytes;
 
 void write_vec3(ByteWriter& w, const Vec3f& v) {
   for (Float32 f : v) w.f32(f);
@@ -49,13 +52,9 @@ Bytes scene_neb(const SceneList& s) {
 
 void write_scene(ByteWriter& w, const SceneList& s) {
   const Bytes neb = scene_neb(s);
-  const std::size_t size =
-      44 +
-      4 * (s.obj_links.size() + s.env_links.size() + s.cam_links.size() + s.light_links.size()) +
-      neb.size() + s.ueb.size() + s.tail.size();
   w.u32_word(tag::kSceneList);
   w.u32_word(s.header_size);
-  w.size_word(size);
+  w.size_word(format::scene_list_bytes(s));
   w.u32_word(s.cfg);
   w.u32_word(s.name_index);
   w.size_word(s.obj_links.size());
@@ -136,10 +135,9 @@ void write_transform(ByteWriter& w, const AnimTransform& t) {
 }
 
 void write_record(ByteWriter& w, const AnimRecord& r) {
-  const std::size_t start = w.size();
   w.u32_word(r.tag);
   w.u32_word(r.index);
-  w.u32_word(0);  // anim_size, patched below
+  w.size_word(format::anim_record_bytes(r));
   std::visit(
       [&w](const auto& body) {
         using T = std::decay_t<decltype(body)>;
@@ -159,7 +157,6 @@ void write_record(ByteWriter& w, const AnimRecord& r) {
       },
       r.body);
   w.bytes(r.tail);
-  w.patch(start + 8, static_cast<u32>(w.size() - start));
 }
 
 template <std::size_t N>
@@ -200,8 +197,6 @@ Bytes anim_group_neb(const AnimGroup& g) {
 }
 
 void write_element(ByteWriter& w, const AnimGroup& g) {
-  ByteWriter records;
-  for (const auto& r : g.records) write_record(records, r);
   const Bytes neb = anim_group_neb(g);
   w.u32_word(g.tag);
   w.u32_word(g.index);
@@ -215,7 +210,7 @@ void write_element(ByteWriter& w, const AnimGroup& g) {
   w.u32_word(g.rot_order);
   w.size_word(neb.size());
   w.size_word(g.ueb.size());
-  w.bytes(records.data());
+  for (const auto& r : g.records) write_record(w, r);
   w.bytes(neb);
   w.bytes(g.ueb);
   w.bytes(g.tail);
@@ -286,29 +281,15 @@ void write_element(ByteWriter& w, const Effector& e) {
 }
 
 template <class E>
-Bytes element_bytes(const E& e) {
-  ByteWriter w;
-  write_element(w, e);
-  return std::move(w.data());
-}
-
-template <class E>
 void write_element_list(ByteWriter& w, u32 list_tag_word, const ElementList<E>& list) {
-  std::vector<Bytes> elements;
-  elements.reserve(list.elements.size());
-  std::size_t total = 24 + 4 * list.elements.size() + list.frame.trailer.size();
-  for (const auto& e : list.elements) {
-    elements.push_back(element_bytes(e));
-    total += elements.back().size();
-  }
   w.u32_word(list_tag_word);
   w.u32_word(list.frame.header_size);
-  w.size_word(total);
+  w.size_word(format::element_list_bytes(list));
   w.size_word(list.elements.size());
   w.u32_word(list.frame.neb_size);
   w.u32_word(list.frame.ueb_size);
-  for (const auto& e : elements) w.size_word(e.size());
-  for (const auto& e : elements) w.bytes(e);
+  for (const auto& e : list.elements) w.size_word(element_bytes(e));
+  for (const auto& e : list.elements) write_element(w, e);
   w.bytes(list.frame.trailer);
 }
 
@@ -328,21 +309,19 @@ void write_list(ByteWriter& w, const List& list) {
       list);
 }
 
-std::size_t header_bytes(const FileHeader& h) {
-  return 100 + (h.niff2_list_num_byte ? 36 : 0) + h.neb_extra.size() + h.ueb.size() + h.tail.size();
-}
-
 }  // namespace
 
 std::vector<std::uint8_t> write_file(const File& file) {
   const FileHeader& h = file.header;
+  const std::size_t size = format::file_bytes(file);
   ByteWriter w;
+  w.reserve(size);
   w.u32_word(h.version);
-  w.u32_word(0);  // file_size, patched below
+  w.size_word(size);
   w.u32_word(h.header_tag);
-  w.size_word(header_bytes(h));
+  w.size_word(format::file_header_bytes(h));
   for (u32 n : h.list_num_byte) w.u32_word(n);
-  w.size_word((h.niff2_list_num_byte ? 36 : 0) + h.neb_extra.size());
+  w.size_word(format::file_header_nintendo_block_bytes(h));
   w.size_word(h.ueb.size());
   if (h.niff2_list_num_byte)
     for (u32 n : *h.niff2_list_num_byte) w.u32_word(n);
@@ -350,14 +329,11 @@ std::vector<std::uint8_t> write_file(const File& file) {
   w.bytes(h.ueb);
   w.bytes(h.tail);
   for (const auto& list : file.lists) write_list(w, list);
-  w.patch(4, static_cast<u32>(w.size()));
   return std::move(w.data());
 }
 
 std::size_t written_size(const List& list) {
-  ByteWriter w;
-  write_list(w, list);
-  return w.size();
+  return format::list_bytes(list);
 }
 
 void finalize_sizes(File& file) {
@@ -372,10 +348,8 @@ void finalize_sizes(File& file) {
       }
       if constexpr (std::is_same_v<E, Name>) {
         e.header_size = 16;
-        e.size_word = static_cast<u32>(16 + e.text.size());
-      } else {
-        e.size_word = static_cast<u32>(element_bytes(e).size());
       }
+      e.size_word = static_cast<u32>(element_bytes(e));
     }
     list.frame.header_size = static_cast<u32>(24 + 4 * list.elements.size());
   };

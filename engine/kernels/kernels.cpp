@@ -2,6 +2,7 @@
 #include "kernels/kernels.hpp"
 
 #include "kernels/kernels_isa.hpp"
+#include "niff2/file.hpp"
 
 namespace niff2::kernels {
 
@@ -84,14 +85,11 @@ std::uint32_t euler_order_word(EulerOrder order) {
 }
 
 EulerOrder euler_order_from_word(std::uint32_t word, bool* valid) {
+  if (valid) *valid = is_rotation_order(word);
   for (int i = 0; i < kEulerOrderCount; ++i) {
     const auto order = static_cast<EulerOrder>(i);
-    if (euler_order_word(order) == word) {
-      if (valid) *valid = true;
-      return order;
-    }
+    if (euler_order_word(order) == word) return order;
   }
-  if (valid) *valid = false;
   return EulerOrder::kXYZ;
 }
 

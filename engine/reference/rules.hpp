@@ -66,8 +66,6 @@ std::size_t segment_index(const std::vector<Key<N>>& keys, double t);
 Mat3 rotation_x(double angle);
 Mat3 rotation_y(double angle);
 Mat3 rotation_z(double angle);
-// True when the word is one of the six orders of §4.5 / SEMANTICS §2.
-bool valid_rotation_order(u32 order);
 // R = R_rank3 · R_rank2 · R_rank1 for Euler angles (x, y, z); an invalid order means XYZ.
 Mat3 euler_rotation(const Vec3& angles, u32 order);
 // RotateAxis channel at t (§2, §8.4). Requires a non-empty, increasing array.

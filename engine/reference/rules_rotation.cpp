@@ -22,24 +22,10 @@ Mat3 rotation_z(double angle) {
   return Mat3::from_columns({c, s, 0}, {-s, c, 0}, {0, 0, 1});
 }
 
-bool valid_rotation_order(u32 order) {
-  switch (order) {
-    case rot_order::kXYZ:
-    case rot_order::kXZY:
-    case rot_order::kYXZ:
-    case rot_order::kYZX:
-    case rot_order::kZXY:
-    case rot_order::kZYX:
-      return true;
-    default:
-      return false;
-  }
-}
-
 // §2: byte 2 is the rank of X, byte 1 of Y, byte 0 of Z; rank 1 is applied first and
 // R = R_rank3 · R_rank2 · R_rank1. A word that is not one of the six orders evaluates as XYZ.
 Mat3 euler_rotation(const Vec3& angles, u32 order) {
-  if (!valid_rotation_order(order)) order = rot_order::kXYZ;
+  if (!is_rotation_order(order)) order = rot_order::kXYZ;
   const Mat3 axis_rotation[3] = {rotation_x(angles[0]), rotation_y(angles[1]),
                                  rotation_z(angles[2])};
   const u32 rank[3] = {(order >> 16) & 0xffu, (order >> 8) & 0xffu, order & 0xffu};

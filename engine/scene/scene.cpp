@@ -59,19 +59,12 @@ Diagnostic::Severity severity_of(std::string_view code) {
   return Diagnostic::Severity::kError;
 }
 
-std::string hex(std::size_t v) {
-  char buf[24];
-  std::snprintf(buf, sizeof buf, "0x%08zx", v);
-  return buf;
+std::string hex(u32 word) {
+  return hex_word(word);
 }
 
 std::string group_path(u32 index) {
   return "AnimList/AnimGroup[" + std::to_string(index) + "]";
-}
-
-// The offset of a word inside a block read from bytes; 0 for a model built in code.
-std::size_t field_offset(std::size_t block, std::size_t delta) {
-  return block == 0 ? 0 : block + delta;
 }
 
 template <class E>

@@ -33,11 +33,4 @@ namespace niff2 {
 // Each Diagnostic's `file` is `file_index`. Never throws on any model the reader produces.
 NIFF2_API std::vector<Diagnostic> validate_file(const File& file, std::size_t file_index = 0);
 
-// "error" / "warning".
-NIFF2_API std::string_view severity_name(Diagnostic::Severity severity);
-
-// The text form of shared/spec/CLI.md:
-// `<severity> <code> <file>:<0xoffset> <path>: <message>`.
-NIFF2_API std::string to_text(const Diagnostic& d, std::string_view file_name);
-
 }  // namespace niff2

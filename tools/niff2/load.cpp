@@ -5,14 +5,13 @@
 #include <iostream>
 
 #include "biped.hpp"
+#include "niff2/diagnostic.hpp"
 #include "samples.hpp"
 
 namespace niff2::cli {
 
 std::string hex(std::size_t offset) {
-  char buf[24];
-  std::snprintf(buf, sizeof buf, "0x%zx", offset);
-  return buf;
+  return hex_offset(offset);
 }
 
 std::optional<LoadedFile> load(const std::string& path) {
