@@ -1,6 +1,6 @@
 // read_file alone, on arbitrary bytes. It must return a File or a ReadError and never crash,
 // throw or trip ASan/UBSan. A ReadError must be well formed (io.hpp, docs/validation.md):
-//   - its code is one of the five ReadErrorCodes (read_error_code_name is not "unknown");
+//   - its code is one of the five read_error codes (is_read_error_code);
 //   - its offset lies in the input (0 <= offset <= size: a truncation is reported at the end);
 //   - its message is not empty, and its path is not empty except for kTooLarge (the input limit
 //     and out-of-memory are about the whole input, everything else names a structure);
@@ -19,8 +19,8 @@
 namespace {
 
 [[noreturn]] void fail(const char* what, const niff2::ReadError& e) {
-  std::fprintf(stderr, "fuzz_read: %s (code %d, offset %zu, path \"%s\", message \"%s\")\n", what,
-               static_cast<int>(e.code), e.offset, e.path.c_str(), e.message.c_str());
+  std::fprintf(stderr, "fuzz_read: %s (code %s, offset %zu, path \"%s\", message \"%s\")\n", what,
+               e.code.c_str(), e.offset, e.path.c_str(), e.message.c_str());
   std::abort();
 }
 
@@ -30,14 +30,13 @@ niff2::u32 be32(std::span<const std::uint8_t> in, std::size_t at) {
 }
 
 void check_error(const niff2::ReadError& e, std::span<const std::uint8_t> in) {
-  if (niff2::read_error_code_name(e.code) == "unknown") fail("unknown error code", e);
+  if (!niff2::is_read_error_code(e.code)) fail("unknown error code", e);
   if (e.offset > in.size()) fail("offset past the end of the input", e);
   if (e.message.empty()) fail("empty message", e);
-  if (e.path.empty() && e.code != niff2::ReadErrorCode::kTooLarge) fail("empty path", e);
-  if (e.code == niff2::ReadErrorCode::kNotNiff && (in.size() < 12 || be32(in, 8) == 0))
+  if (e.path.empty() && e.code != niff2::read_error::kTooLarge) fail("empty path", e);
+  if (e.code == niff2::read_error::kNotNiff && (in.size() < 12 || be32(in, 8) == 0))
     fail("not-niff for a header_tag of 0", e);
-  if (e.code == niff2::ReadErrorCode::kFileSizeMismatch &&
-      (in.size() < 8 || be32(in, 4) == in.size()))
+  if (e.code == niff2::read_error::kFileSizeMismatch && (in.size() < 8 || be32(in, 4) == in.size()))
     fail("file-size-mismatch for a right file_size", e);
 }
 
@@ -57,7 +56,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       std::abort();
     }
     check_error(limited.error(), input);
-    if (limited.error().code != niff2::ReadErrorCode::kTooLarge || limited.error().offset != 0)
+    if (limited.error().code != niff2::read_error::kTooLarge || limited.error().offset != 0)
       fail("an input over max_input_bytes is not too-large at 0", limited.error());
   }
   return 0;

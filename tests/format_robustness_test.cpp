@@ -172,8 +172,7 @@ TEST(FormatRobustness, TruncationAtEveryOffsetIsAnError) {
       ASSERT_FALSE(r.ok()) << "cut at " << n;
       // Below 16 bytes the FileHeader cannot be placed; from there on file_size no longer
       // matches, which also catches a cut that falls exactly on a list boundary.
-      EXPECT_EQ(r.error().code,
-                n < 16 ? ReadErrorCode::kTruncated : ReadErrorCode::kFileSizeMismatch)
+      EXPECT_EQ(r.error().code, n < 16 ? read_error::kTruncated : read_error::kFileSizeMismatch)
           << "cut at " << n;
     }
   }
@@ -190,7 +189,7 @@ TEST(FormatRobustness, TruncationWithFileSizePatchedFailsInsideAStructure) {
       const auto at = std::find(boundaries.begin(), boundaries.end(), n);
       if (at == boundaries.end()) {
         ASSERT_FALSE(r.ok()) << "cut at " << n;
-        EXPECT_EQ(r.error().code, ReadErrorCode::kTruncated) << "cut at " << n;
+        EXPECT_EQ(r.error().code, read_error::kTruncated) << "cut at " << n;
       } else {
         // A cut between two lists is a well-formed file with fewer lists.
         ASSERT_TRUE(r.ok()) << "cut at list boundary " << n;
@@ -214,7 +213,7 @@ TEST(FormatRobustness, CutListHeadHasAPath) {
     testlib::store_be32(b, 4, static_cast<u32>(b.size()));
     const auto r = read_file(b);
     ASSERT_FALSE(r.ok());
-    EXPECT_EQ(r.error().code, ReadErrorCode::kTruncated);
+    EXPECT_EQ(r.error().code, read_error::kTruncated);
     EXPECT_EQ(r.error().offset, 136u);
     EXPECT_EQ(r.error().path, extra >= 4 ? "ObjList" : "List");
   }
@@ -408,7 +407,7 @@ TEST(FormatRobustness, OversizedCountsFailAsTruncatedWithoutLargeAllocations) {
     std::optional<Result<File>> r;
     const AllocStats stats = count_allocations([&] { r.emplace(read_file(c.bytes)); });
     ASSERT_FALSE(r->ok());
-    EXPECT_EQ(r->error().code, ReadErrorCode::kTruncated) << r->error().message;
+    EXPECT_EQ(r->error().code, read_error::kTruncated) << r->error().message;
     EXPECT_EQ(r->error().path, c.path) << r->error().message;
     EXPECT_LE(stats.largest, allocation_bound(c.bytes.size()));
     EXPECT_LE(stats.total, allocation_bound(c.bytes.size()));
@@ -449,7 +448,7 @@ TEST(FormatRobustness, ElementCountFittingOnlyTheSizeArrayAllocatesLittle) {
     const AllocStats stats = count_allocations([&] { r.emplace(read_file(bytes)); });
     SCOPED_TRACE(c.path);
     ASSERT_FALSE(r->ok());
-    EXPECT_EQ(r->error().code, ReadErrorCode::kTruncated);
+    EXPECT_EQ(r->error().code, read_error::kTruncated);
     EXPECT_EQ(r->error().path, c.path);
     EXPECT_LE(stats.largest, allocation_bound(bytes.size()));
     EXPECT_LE(stats.total, allocation_bound(bytes.size()));
@@ -472,13 +471,13 @@ TEST(FormatRobustness, MaxInputBytesIsHonoured) {
   EXPECT_TRUE(read_file(b, ReadOptions{856}).ok());
   const auto r = read_file(b, ReadOptions{855});
   ASSERT_FALSE(r.ok());
-  EXPECT_EQ(r.error().code, ReadErrorCode::kTooLarge);
+  EXPECT_EQ(r.error().code, read_error::kTooLarge);
   EXPECT_EQ(r.error().offset, 0u);
   EXPECT_FALSE(read_file(b, ReadOptions{0}).ok());
   // The limit is checked before anything else: bytes that are not NIFF at all.
   const ByteVec junk(1000, 0xee);
-  EXPECT_EQ(read_file(junk, ReadOptions{999}).error().code, ReadErrorCode::kTooLarge);
-  EXPECT_EQ(read_file(junk).error().code, ReadErrorCode::kNotNiff);
+  EXPECT_EQ(read_file(junk, ReadOptions{999}).error().code, read_error::kTooLarge);
+  EXPECT_EQ(read_file(junk).error().code, read_error::kNotNiff);
 }
 
 }  // namespace

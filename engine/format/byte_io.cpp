@@ -13,13 +13,14 @@ std::string PathStack::str() const {
   return s;
 }
 
-void Cursor::fail(ReadErrorCode code, std::size_t offset, std::string message) const {
-  throw ReadFailure{ReadError{code, offset, path_.str(), std::move(message)}};
+void Cursor::fail(std::string_view code, std::size_t offset, std::string message) const {
+  throw ReadFailure{ReadError{Diagnostic::Severity::kError, std::string(code), 0, offset,
+                              path_.str(), std::move(message)}};
 }
 
 void Cursor::need(std::uint64_t n, const char* what) const {
   if (n > remaining()) {
-    fail(ReadErrorCode::kTruncated, pos_,
+    fail(read_error::kTruncated, pos_,
          std::string(what) + " needs " + std::to_string(n) + " bytes, " +
              std::to_string(remaining()) + " left");
   }
@@ -28,7 +29,7 @@ void Cursor::need(std::uint64_t n, const char* what) const {
 void Cursor::need_records(std::uint64_t count, std::uint64_t record_size, const char* what) const {
   // count < 2^32 and record_size is small, so the product fits in 64 bits.
   if (count * record_size > remaining()) {
-    fail(ReadErrorCode::kTruncated, pos_,
+    fail(read_error::kTruncated, pos_,
          std::string(what) + ": " + std::to_string(count) + " records of " +
              std::to_string(record_size) + " bytes do not fit in the " +
              std::to_string(remaining()) + " bytes left");
@@ -59,7 +60,7 @@ Cursor Cursor::take(std::uint64_t n, const char* what) {
 
 u32 Cursor::peek_u32(std::size_t offset) const {
   if (offset < pos_ || offset + 4 > end_) {
-    fail(ReadErrorCode::kTruncated, offset, "word outside its block");
+    fail(read_error::kTruncated, offset, "word outside its block");
   }
   return load_be32(input_.data() + offset);
 }

@@ -56,7 +56,7 @@ class Cursor {
   std::size_t end() const { return end_; }
   std::size_t remaining() const { return end_ - pos_; }
 
-  [[noreturn]] void fail(ReadErrorCode code, std::size_t offset, std::string message) const;
+  [[noreturn]] void fail(std::string_view code, std::size_t offset, std::string message) const;
 
   // Fail unless n more bytes are available; `what` names the structure for the message.
   void need(std::uint64_t n, const char* what) const;

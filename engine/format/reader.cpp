@@ -147,7 +147,7 @@ AnimRecord read_anim_record(Cursor& group, std::size_t i) {
   const std::size_t at = group.pos();
   const u32 size = group.peek_u32(at + 8);
   if (size < format::kAnimRecordHeadBytes || size % 4 != 0) {
-    group.fail(ReadErrorCode::kBadSize, at + 8,
+    group.fail(read_error::kBadSize, at + 8,
                "anim_size " + std::to_string(size) + " is not a multiple of 4 of at least 12");
   }
   Cursor c = group.take(size, "Anim record");
@@ -217,7 +217,7 @@ ChannelBlock read_channel_block(Cursor& nb) {
   for (int c = 0; c < kChannelCount; ++c)
     key_bytes += std::uint64_t{counts[c]} * channel_record_size(static_cast<Channel>(c));
   if (key_bytes > nb.remaining()) {
-    nb.fail(ReadErrorCode::kTruncated, nb.pos(),
+    nb.fail(read_error::kTruncated, nb.pos(),
             "key arrays need " + std::to_string(key_bytes) + " bytes, the block has " +
                 std::to_string(nb.remaining()) + " after its 148-byte fixed part");
   }
@@ -361,7 +361,7 @@ ListT read_element_list(Cursor c, std::string_view element_name, std::size_t min
   for (u32 i = 0; i < count; ++i) {
     PathScope scope(c.path(), indexed(element_name, i));
     if (sizes[i] % 4 != 0) {
-      c.fail(ReadErrorCode::kBadSize, list.frame.offset + 24 + 4 * std::size_t{i},
+      c.fail(read_error::kBadSize, list.frame.offset + 24 + 4 * std::size_t{i},
              "element size " + std::to_string(sizes[i]) + " is not a multiple of 4");
     }
     list.elements.push_back(read_element(c.take(sizes[i], "element")));
@@ -418,7 +418,7 @@ File read_file_or_throw(std::span<const std::uint8_t> in, const ReadOptions& opt
   PathStack path;
   Cursor all(in, 0, in.size(), path);
   if (in.size() > options.max_input_bytes) {
-    all.fail(ReadErrorCode::kTooLarge, 0,
+    all.fail(read_error::kTooLarge, 0,
              "input of " + std::to_string(in.size()) + " bytes exceeds the limit of " +
                  std::to_string(options.max_input_bytes));
   }
@@ -431,15 +431,15 @@ File read_file_or_throw(std::span<const std::uint8_t> in, const ReadOptions& opt
     file.header.header_tag = all.peek_u32(8);
     const u32 header_bytes = all.peek_u32(12);
     if (file.header.header_tag != tag::kFileHeader) {
-      all.fail(ReadErrorCode::kNotNiff, 8, "header_tag is not TAG_HEADER (0): not a NIFF file");
+      all.fail(read_error::kNotNiff, 8, "header_tag is not TAG_HEADER (0): not a NIFF file");
     }
     if (file_size != in.size()) {
-      all.fail(ReadErrorCode::kFileSizeMismatch, 4,
+      all.fail(read_error::kFileSizeMismatch, 4,
                "file_size says " + std::to_string(file_size) + " bytes, the input has " +
                    std::to_string(in.size()));
     }
     if (header_bytes < 100 || header_bytes % 4 != 0) {
-      all.fail(ReadErrorCode::kBadSize, 12,
+      all.fail(read_error::kBadSize, 12,
                "file_header_num_byte " + std::to_string(header_bytes) +
                    " is not a multiple of 4 of at least 100");
     }
@@ -472,7 +472,7 @@ File read_file_or_throw(std::span<const std::uint8_t> in, const ReadOptions& opt
     const u32 t = all.peek_u32(at);
     const u32 size = all.peek_u32(at + 8);
     if (size < 12 || size % 4 != 0) {
-      all.fail(ReadErrorCode::kBadSize, at + 8,
+      all.fail(read_error::kBadSize, at + 8,
                "list size " + std::to_string(size) + " is not a multiple of 4 of at least 12");
     }
     all.need(size, "list");
@@ -493,24 +493,17 @@ Result<File> read_file(std::span<const std::uint8_t> bytes, const ReadOptions& o
   } catch (const format::ReadFailure& f) {
     return f.error;
   } catch (const std::bad_alloc&) {
-    return ReadError{ReadErrorCode::kTooLarge, 0, "", "out of memory while reading"};
+    return ReadError{Diagnostic::Severity::kError, std::string(read_error::kTooLarge), 0, 0, "",
+                     "out of memory while reading"};
   }
 }
 
-std::string_view read_error_code_name(ReadErrorCode code) {
-  switch (code) {
-    case ReadErrorCode::kTooLarge:
-      return "too-large";
-    case ReadErrorCode::kTruncated:
-      return "truncated";
-    case ReadErrorCode::kFileSizeMismatch:
-      return "file-size-mismatch";
-    case ReadErrorCode::kBadSize:
-      return "bad-size";
-    case ReadErrorCode::kNotNiff:
-      return "not-niff";
-  }
-  return "unknown";
+bool is_read_error_code(std::string_view code) {
+  for (std::string_view known :
+       {read_error::kTooLarge, read_error::kTruncated, read_error::kFileSizeMismatch,
+        read_error::kBadSize, read_error::kNotNiff})
+    if (code == known) return true;
+  return false;
 }
 
 }  // namespace niff2

@@ -1,7 +1,7 @@
 // Reading and writing NIFF bytes.
 //
 //   auto result = niff2::read_file(bytes);
-//   if (!result) report(result.error());        // code, byte offset, path, message
+//   if (!result) report(result.error());        // a Diagnostic: code, byte offset, path, message
 //   niff2::File& file = *result;
 //   std::vector<std::uint8_t> out = niff2::write_file(file);   // == bytes
 //
@@ -19,27 +19,31 @@
 #include <variant>
 #include <vector>
 
+#include "niff2/diagnostic.hpp"
 #include "niff2/file.hpp"
 
 #include "niff2/export.hpp"  // NIFF2_API: exported from a shared niff2 (docs/packaging.md)
 
 namespace niff2 {
 
-enum class ReadErrorCode {
-  kTooLarge,          // input larger than ReadOptions::max_input_bytes
-  kTruncated,         // a structure runs past the end of the input or of its enclosing block
-  kFileSizeMismatch,  // FileHeader.file_size differs from the input length
-  kBadSize,           // a size field is smaller than its structure or not a multiple of 4
-  kNotNiff,           // the input does not start with a NIFF FileHeader
-};
-NIFF2_API std::string_view read_error_code_name(ReadErrorCode code);  // "truncated", ...
+// Why read_file (or a checked write) failed: a Diagnostic of severity error whose offset is the
+// byte offset in the input where the problem was found, whose path names the structure (e.g.
+// "AnimList/AnimGroup[3]/RotateX[2]"), and whose code is one of read_error below.
+using ReadError = Diagnostic;
 
-struct NIFF2_API ReadError {
-  ReadErrorCode code = ReadErrorCode::kTruncated;
-  std::size_t offset = 0;  // byte offset in the input where the problem was found
-  std::string path;        // e.g. "AnimList/AnimGroup[3]/RotateX[2]"
-  std::string message;
-};
+namespace read_error {
+inline constexpr std::string_view kTooLarge = "too-large";  // input over max_input_bytes
+// A structure runs past the end of the input or of its enclosing block.
+inline constexpr std::string_view kTruncated = "truncated";
+// FileHeader.file_size differs from the input length.
+inline constexpr std::string_view kFileSizeMismatch = "file-size-mismatch";
+// A size field is smaller than its structure or not a multiple of 4.
+inline constexpr std::string_view kBadSize = "bad-size";
+// The input does not start with a NIFF FileHeader.
+inline constexpr std::string_view kNotNiff = "not-niff";
+}  // namespace read_error
+// One of the read_error codes.
+NIFF2_API bool is_read_error_code(std::string_view code);
 
 // Either a value or a ReadError.
 template <class T>

@@ -100,9 +100,8 @@ int main() {
   const std::vector<std::uint8_t> bytes = niff2::write_file(model);
   auto read = niff2::read_file(bytes);
   if (!read) {
-    std::printf("read failed: %s at %zu: %s\n",
-                std::string(niff2::read_error_code_name(read.error().code)).c_str(),
-                read.error().offset, read.error().message.c_str());
+    std::printf("read failed: %s at %zu: %s\n", read.error().code.c_str(), read.error().offset,
+                read.error().message.c_str());
     return 1;
   }
   const niff2::File& file = *read;

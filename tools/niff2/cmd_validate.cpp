@@ -57,9 +57,8 @@ void run_validate(const Options& options, int& exit_code) {
     }
     auto result = niff2::read_file(*bytes);
     if (!result) {
-      const niff2::ReadError& e = result.error();
-      all.push_back({Diagnostic::Severity::kError, std::string(niff2::read_error_code_name(e.code)),
-                     i, e.offset, e.path, e.message});
+      all.push_back(result.error());
+      all.back().file = i;
       unreadable = true;
       continue;
     }

@@ -23,8 +23,8 @@ std::optional<LoadedFile> load(const std::string& path) {
   auto result = read_file(*bytes);
   if (!result) {
     const ReadError& e = result.error();
-    std::cerr << "error " << read_error_code_name(e.code) << ' ' << path << ':' << hex(e.offset)
-              << ' ' << e.path << ": " << e.message << '\n';
+    std::cerr << "error " << e.code << ' ' << path << ':' << hex(e.offset) << ' ' << e.path << ": "
+              << e.message << '\n';
     return std::nullopt;
   }
   return LoadedFile{path, std::move(*bytes), std::move(*result)};
