@@ -480,5 +480,30 @@ TEST(FormatRobustness, MaxInputBytesIsHonoured) {
   EXPECT_EQ(read_file(junk).error().code, read_error::kNotNiff);
 }
 
+// The writer refuses a model its 32-bit size words cannot describe, before writing anything; a
+// smaller limit stands in for 4 GiB here (the same comparison), and the default is the format's.
+TEST(FormatWrite, RefusesAModelOverTheSizeLimit) {
+  File f;
+  f.header.niff2_list_num_byte = std::array<u32, kNiff2ListCount>{};
+  NameList names;
+  Name n;
+  n.set("a name");
+  names.elements = {n};
+  f.lists = {std::move(names)};
+  finalize_sizes(f);
+  const std::vector<std::uint8_t> bytes = write_file(f);
+  const auto exact = try_write_file(f, WriteOptions{bytes.size()});
+  ASSERT_TRUE(exact.ok());
+  EXPECT_EQ(*exact, bytes);
+  const auto over = try_write_file(f, WriteOptions{bytes.size() - 1});
+  ASSERT_FALSE(over.ok());
+  EXPECT_EQ(over.error().code, read_error::kTooLarge);
+  EXPECT_EQ(over.error().severity, Diagnostic::Severity::kError);
+  EXPECT_EQ(over.error().path, "FileHeader");
+  EXPECT_EQ(WriteOptions{}.max_output_bytes, std::size_t{0xffffffffu});
+  // A limit above what the size words hold is the format's limit still.
+  EXPECT_TRUE(try_write_file(f, WriteOptions{std::size_t{1} << 40}).ok());
+}
+
 }  // namespace
 }  // namespace niff2

@@ -4,6 +4,9 @@
 // the output is the input, and for a model built in code one call to finalize_sizes() makes
 // every descriptive word agree with the layout.
 
+#include <algorithm>
+#include <stdexcept>
+#include <string>
 #include <type_traits>
 
 #include "format/byte_io.hpp"
@@ -309,11 +312,9 @@ void write_list(ByteWriter& w, const List& list) {
       list);
 }
 
-}  // namespace
-
-std::vector<std::uint8_t> write_file(const File& file) {
+// The bytes of a model whose `size` fits its size words.
+std::vector<std::uint8_t> write_sized(const File& file, std::size_t size) {
   const FileHeader& h = file.header;
-  const std::size_t size = format::file_bytes(file);
   ByteWriter w;
   w.reserve(size);
   w.u32_word(h.version);
@@ -330,6 +331,30 @@ std::vector<std::uint8_t> write_file(const File& file) {
   w.bytes(h.tail);
   for (const auto& list : file.lists) write_list(w, list);
   return std::move(w.data());
+}
+
+}  // namespace
+
+Result<std::vector<std::uint8_t>> try_write_file(const File& file, const WriteOptions& options) {
+  const std::size_t size = format::file_bytes(file);
+  const std::size_t limit = std::min<std::size_t>(options.max_output_bytes, 0xffffffffu);
+  if (size > limit)
+    return ReadError{
+        Diagnostic::Severity::kError,
+        std::string(read_error::kTooLarge),
+        0,
+        0,
+        "FileHeader",
+        "the file would be " + std::to_string(size) + " bytes, over the limit of " +
+            std::to_string(limit) +
+            (limit == 0xffffffffu ? " that the format's 32-bit size words describe" : "")};
+  return write_sized(file, size);
+}
+
+std::vector<std::uint8_t> write_file(const File& file) {
+  auto result = try_write_file(file);
+  if (!result) throw std::length_error("niff2::write_file: " + result.error().message);
+  return std::move(*result);
 }
 
 std::size_t written_size(const List& list) {

@@ -72,7 +72,20 @@ struct NIFF2_API ReadOptions {
 NIFF2_API Result<File> read_file(std::span<const std::uint8_t> bytes,
                                  const ReadOptions& options = {});
 
-// Serialise a model. For a model the reader produced, the output equals the input byte for byte.
+struct NIFF2_API WriteOptions {
+  // Every size word of the format is 32 bits (the FileHeader's file_size among them): a file
+  // longer than this cannot be described. A smaller limit refuses smaller files.
+  std::size_t max_output_bytes = 0xffffffffu;
+};
+
+// Serialise a model, or refuse it: error too-large (offset 0, path "FileHeader") when the file
+// would be longer than options.max_output_bytes, checked before anything is written.
+NIFF2_API Result<std::vector<std::uint8_t>> try_write_file(const File& file,
+                                                           const WriteOptions& options = {});
+
+// Serialise a model that fits the format (any model the reader produced does: the output equals
+// the input byte for byte). One that does not is refused with std::length_error, never written
+// with truncated size words; use try_write_file for a model built from untrusted sizes.
 NIFF2_API std::vector<std::uint8_t> write_file(const File& file);
 
 // Recompute every descriptive word that a model built in code leaves to the library: element
