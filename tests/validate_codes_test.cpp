@@ -19,6 +19,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <limits>
 #include <ostream>
 #include <string>
 #include <tuple>
@@ -630,4 +631,78 @@ TEST(ValidateCodes, BadNameIsAWarning) {
 }
 
 }  // namespace
+// ---- values the evaluator cannot use (S§8.26) and key frames past float precision -------------
+
+constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+constexpr float kInf = std::numeric_limits<float>::infinity();
+
+TEST(ValidateCodes, NonFiniteKeyValueAndDifferential) {
+  File f = base_model();
+  channels(f, 0).rotate_x[1].value[0] = Float32(kNaN);            // RotateX[1] at 0x2cc, value +8
+  channels(f, 0).translation[0].differential[2] = Float32(kInf);  // Translation[0] 0x2dc, +8+12+8
+  const File r = reread(f);
+  EXPECT_EQ(diags(r), (std::vector<D>{
+                          {E, "non-finite-value", 0x2d4, "AnimList/AnimGroup[0]/RotateX[1]"},
+                          {E, "non-finite-value", 0x2f8, "AnimList/AnimGroup[0]/Translation[0]"}}));
+  EXPECT_EQ(validate_file(r)[0].message, "value[0] is NaN; the evaluator needs a finite number");
+  EXPECT_EQ(validate_file(r)[1].message,
+            "differential[2] is +inf; the evaluator needs a finite number");
+}
+
+TEST(ValidateCodes, NonFiniteNiffOneRecordTransform) {
+  File f = base_model();
+  // Anim[0] at 0x32c: head 12, key, next_key, interpolation, then the transform at +24:
+  // translate +0, rotate +12, expand_flag +24, scale +28.
+  std::get<AnimKeyBody>(group(f, 1).records[0].body).transform.scale[1] = Float32(-kInf);
+  std::get<AnimKeyBody>(group(f, 1).records[1].body).transform.rotate[0] = Float32(kNaN);
+  EXPECT_EQ(diags(reread(f)),
+            (std::vector<D>{{E, "non-finite-value", 0x364, "AnimList/AnimGroup[1]/Anim[0]"},
+                            {E, "non-finite-value", 0x390, "AnimList/AnimGroup[1]/Anim[1]"}}));
+}
+
+TEST(ValidateCodes, NonFiniteJointLengthAndResplaneAxis) {
+  File f = base_model();
+  Joint joint;  // JointList at 0x4a8: header 24 + 4, Joint[0] at 0x4c4
+  joint.length = Float32(kNaN);
+  joint.resplane_axis[2] = Float32(kInf);
+  f.find<JointList>()->elements = {joint};
+  finalize_sizes(f);
+  EXPECT_EQ(diags(reread(f)),
+            (std::vector<D>{{E, "non-finite-value", 0x4d8, "JointList/Joint[0]"},
+                            {E, "non-finite-value", 0x4e4, "JointList/Joint[0]"}}));
+}
+
+TEST(ValidateCodes, KeyBeyondFloatPrecisionIsAWarningOncePerArray) {
+  File f = base_model();
+  channels(f, 0).rotate_x[0].key = kLargestExactFloatFrame;  // 2^24 itself is exact: fine
+  channels(f, 0).rotate_x[1].key = kLargestExactFloatFrame + 1;
+  const File clean_edge = reread(f);
+  EXPECT_EQ(diags(clean_edge), (std::vector<D>{{W, "key-beyond-float-precision", 0x2d0,
+                                                "AnimList/AnimGroup[0]/RotateX[1]"}}));
+  EXPECT_TRUE(has_keys_beyond_float_precision(clean_edge));
+
+  File g = base_model();
+  auto& records = group(g, 1).records;
+  std::get<AnimKeyBody>(records[0].body).next_key = 4294967295u;
+  std::get<AnimKeyBody>(records[1].body).key = 4294967295u;  // Anim[1] at 0x36c, key at +12
+  EXPECT_EQ(
+      diags(reread(g)),
+      (std::vector<D>{{W, "key-beyond-float-precision", 0x378, "AnimList/AnimGroup[1]/Anim[1]"}}));
+  EXPECT_TRUE(has_keys_beyond_float_precision(g));
+  EXPECT_FALSE(has_keys_beyond_float_precision(base_model()));
+}
+
+TEST(ValidateCodes, UnknownVersionIsAWarning) {
+  for (u32 known : {0x02000200u, 0x02010200u, 0x03000200u, 0x03000100u, 0x05000100u, 0xff000200u})
+    EXPECT_TRUE(is_known_version(known)) << std::hex << known;
+  for (u32 unknown : {0xffffffffu, 0x02000120u, 0x00000098u, 0x02000300u})
+    EXPECT_FALSE(is_known_version(unknown)) << std::hex << unknown;
+  File f = base_model();
+  f.header.version = 0xffffffff;
+  EXPECT_EQ(diags(f), (std::vector<D>{{W, "unknown-version", 0, "FileHeader"}}));
+  EXPECT_EQ(validate_file(f)[0].message,
+            "version 0xffffffff is NIFF ff.ff, neither 1.00 nor 2.00; read with the NIFF 1.0 "
+            "layout unless it says 2.xx");
+}
+
 }  // namespace niff2

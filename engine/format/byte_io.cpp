@@ -66,3 +66,15 @@ u32 Cursor::peek_u32(std::size_t offset) const {
 }
 
 }  // namespace niff2::format
+
+namespace niff2 {
+
+bool is_read_error_code(std::string_view code) {
+  for (std::string_view known :
+       {read_error::kTooLarge, read_error::kTruncated, read_error::kFileSizeMismatch,
+        read_error::kBadSize, read_error::kNotNiff})
+    if (code == known) return true;
+  return false;
+}
+
+}  // namespace niff2

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "niff2/file.hpp"
@@ -20,6 +21,11 @@ struct ReadFailure {
 
 inline u32 load_be32(const std::uint8_t* p) {
   return (u32{p[0]} << 24) | (u32{p[1]} << 16) | (u32{p[2]} << 8) | u32{p[3]};
+}
+
+// "AnimGroup[3]": a path segment naming an element of a list or an array.
+inline std::string indexed(std::string_view name, std::uint64_t index) {
+  return std::string(name) + "[" + std::to_string(index) + "]";
 }
 
 // Where the reader is: a stack of path segments ("AnimList", "AnimGroup[3]", "RotateX[2]").

@@ -98,6 +98,11 @@ int header_field_of_list(u32 list_tag) {
   return -1;
 }
 
+bool is_known_version(u32 version) {
+  const u32 niff_version = version & 0xffffu;
+  return niff_version == 0x0100 || niff_version == 0x0200;
+}
+
 bool is_rotation_order(u32 word) {
   switch (word) {
     case rot_order::kXYZ:

@@ -18,12 +18,9 @@ namespace niff2 {
 namespace {
 
 using format::Cursor;
+using format::indexed;
 using format::PathScope;
 using format::PathStack;
-
-std::string indexed(std::string_view name, std::size_t i) {
-  return std::string(name) + "[" + std::to_string(i) + "]";
-}
 
 std::vector<u32> read_words(Cursor& c, u32 count, const char* what) {
   c.need_records(count, 4, what);
@@ -496,14 +493,6 @@ Result<File> read_file(std::span<const std::uint8_t> bytes, const ReadOptions& o
     return ReadError{Diagnostic::Severity::kError, std::string(read_error::kTooLarge), 0, 0, "",
                      "out of memory while reading"};
   }
-}
-
-bool is_read_error_code(std::string_view code) {
-  for (std::string_view known :
-       {read_error::kTooLarge, read_error::kTruncated, read_error::kFileSizeMismatch,
-        read_error::kBadSize, read_error::kNotNiff})
-    if (code == known) return true;
-  return false;
 }
 
 }  // namespace niff2

@@ -2,12 +2,14 @@
 // records and NIFF 2.0 key arrays, the channel bits and their forbidden combinations
 // (niff2-anim-format.md §4 to §7; S§1, S§2, S§8.1 to S§8.7, S§8.25).
 
+#include <cmath>
 #include <string>
 #include <variant>
 #include <vector>
 
 #include "format/layout.hpp"
 #include "format/validator.hpp"
+#include "niff2/validate.hpp"
 
 namespace niff2::format {
 namespace {
@@ -32,7 +34,47 @@ const char* record_tag_name(u32 t) {
   }
 }
 
+std::string beyond_float_message(u32 key) {
+  return "key " + decimal(key) +
+         " is above 2^24 = 16777216, where a float no longer holds every "
+         "integer frame: near it the fast engine's result can differ from the reference "
+         "engine's, which is the one to trust";
+}
+
+// "NaN", "+inf" or "-inf".
+std::string non_finite_name(float value) {
+  if (std::isnan(value)) return "NaN";
+  return value > 0 ? "+inf" : "-inf";
+}
+
 }  // namespace
+
+template <std::size_t N>
+void Validator::finite(const std::array<Float32, N>& values, std::size_t offset,
+                       const std::string& path, const char* field) {
+  for (std::size_t i = 0; i < N; ++i) {
+    const float value = values[i];
+    if (std::isfinite(value)) continue;
+    error("non-finite-value", field_offset(offset, 4 * i), path,
+          std::string(field) + "[" + decimal(i) + "] is " + non_finite_name(value) +
+              "; the evaluator needs a finite number");
+  }
+}
+
+// §5.2: translate, rotate, expand_flag, scale.
+void Validator::check_values(const AnimTransform& transform, std::size_t offset,
+                             const std::string& path) {
+  finite(transform.translate, offset, path, "translate");
+  finite(transform.rotate, field_offset(offset, 12), path, "rotate");
+  finite(transform.scale, field_offset(offset, 28), path, "scale");
+}
+
+// §9.4: joint_length at 0x14, resplane_axis at 0x18.
+void Validator::check_values(const Joint& joint, const std::string& path) {
+  finite(std::array<Float32, 1>{joint.length}, field_offset(joint.offset, 0x14), path,
+         "joint_length");
+  finite(joint.resplane_axis, field_offset(joint.offset, 0x18), path, "resplane_axis");
+}
 
 // ---- AnimGroup (§4, §5, §6, §7) -------------------------------------------------------------
 void Validator::check(const AnimGroup& g, std::size_t i, const std::string& list_path) {
@@ -139,13 +181,23 @@ void Validator::check_records(const AnimGroup& g, const std::string& path) {
       }
       keys.push_back({j, k});
     }
+    if (const auto* transform = std::get_if<AnimTransform>(&r.body))
+      check_values(*transform, field_offset(r.offset, 12), rpath);
+    if (const auto* key_body = std::get_if<AnimKeyBody>(&r.body))
+      check_values(key_body->transform, field_offset(r.offset, 24), rpath);
     if (const auto* billboard = std::get_if<AnimBillboardBody>(&r.body))
       check_billboard_targets(*billboard, r.offset, rpath);
   }
   // S§1, S§8.1: KEY records' keys strictly increase; next_key names the following key.
+  bool beyond_float_reported = false;
   for (std::size_t n = 0; n < keys.size(); ++n) {
     const AnimRecord& r = g.records[keys[n].record];
     const std::string rpath = path + "/" + indexed("Anim", keys[n].record);
+    if (keys[n].body->key > kLargestExactFloatFrame && !beyond_float_reported) {
+      beyond_float_reported = true;
+      warning("key-beyond-float-precision", field_offset(r.offset, 0x0c), rpath,
+              beyond_float_message(keys[n].body->key));
+    }
     if (n > 0 && keys[n].body->key <= keys[n - 1].body->key)
       error("keys-not-increasing", field_offset(r.offset, 0x0c), rpath,
             "key " + decimal(keys[n].body->key) + " follows key " + decimal(keys[n - 1].body->key));
@@ -165,6 +217,7 @@ void Validator::check_keys(const std::vector<Key<N>>& keys, Channel c, std::size
                            const std::string& path) {
   const std::size_t rs = channel_record_size(c);
   const std::string name(channel_name(c));
+  bool beyond_float_reported = false;  // once per key array: the first such key
   for (std::size_t k = 0; k < keys.size(); ++k) {
     const std::string kpath = path + "/" + indexed(name, k);
     const std::size_t key_at = array_at == 0 ? 0 : array_at + rs * k;
@@ -172,6 +225,13 @@ void Validator::check_keys(const std::vector<Key<N>>& keys, Channel c, std::size
       error("bad-interpolation", key_at, kpath,
             "interpolation_type " + decimal(keys[k].interpolation) +
                 " is not CONST (0), FULL (1), LINEAR (2) or HERMITE (3)");
+    finite(keys[k].value, field_offset(key_at, 8), kpath, "value");
+    finite(keys[k].differential, field_offset(key_at, 8 + 4 * N), kpath, "differential");
+    if (keys[k].key > kLargestExactFloatFrame && !beyond_float_reported) {
+      beyond_float_reported = true;
+      warning("key-beyond-float-precision", field_offset(key_at, 4), kpath,
+              beyond_float_message(keys[k].key));
+    }
     if (k > 0 && keys[k].key <= keys[k - 1].key)  // S§1
       error("keys-not-increasing", key_at == 0 ? 0 : key_at + 4, kpath,
             "key " + decimal(keys[k].key) + " follows key " + decimal(keys[k - 1].key));

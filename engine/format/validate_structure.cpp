@@ -77,6 +77,11 @@ void Validator::check_lists() {
 void Validator::check_header() {
   const FileHeader& h = file_.header;
   const std::string path = "FileHeader";
+  if (!is_known_version(h.version))
+    warning("unknown-version", 0, path,
+            "version " + hex_word(h.version) + " is NIFF " + hex_word(h.version).substr(6, 2) +
+                "." + hex_word(h.version).substr(8, 2) +
+                ", neither 1.00 nor 2.00; read with the NIFF 1.0 layout unless it says 2.xx");
   if (h.header_tag != tag::kFileHeader)
     error("bad-tag", 8, path,
           "header_tag is " + hex_word(h.header_tag) + ", expected TAG_HEADER 0");
@@ -380,6 +385,7 @@ void Validator::check(const Joint& j, std::size_t i, const std::string& list_pat
   size_word(j.size_word, element_bytes(j), "joint_size", field_offset(j.offset, 8), path);
   check_links(j, path);
   node_tail(j, path);
+  check_values(j, path);
 }
 
 void Validator::check(const Effector& e, std::size_t i, const std::string& list_path) {

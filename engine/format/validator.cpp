@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <utility>
+#include <variant>
 
 #include "niff2/validate.hpp"
 
@@ -50,6 +51,28 @@ void Validator::warning(std::string code, std::size_t offset, std::string path,
 }
 
 }  // namespace format
+
+bool has_keys_beyond_float_precision(const File& file) {
+  const AnimList* anims = file.anims();
+  if (!anims) return false;
+  auto beyond = [](const auto& keys) {
+    for (const auto& k : keys)
+      if (k.key > kLargestExactFloatFrame) return true;
+    return false;
+  };
+  for (const AnimGroup& g : anims->elements) {
+    for (const AnimRecord& r : g.records)
+      if (const auto* k = std::get_if<AnimKeyBody>(&r.body); k && k->key > kLargestExactFloatFrame)
+        return true;
+    if (!g.channels) continue;
+    const ChannelBlock& b = *g.channels;
+    if (beyond(b.rotate_axis) || beyond(b.rotate_x) || beyond(b.rotate_y) || beyond(b.rotate_z) ||
+        beyond(b.orientation_xy) || beyond(b.translation) || beyond(b.unique_scale) ||
+        beyond(b.classical_scale))
+      return true;
+  }
+  return false;
+}
 
 std::vector<Diagnostic> validate_file(const File& file, std::size_t file_index) {
   return format::Validator(file, file_index).run();

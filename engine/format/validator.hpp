@@ -10,12 +10,14 @@
 // ("S§"). docs/validation.md lists every code.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "format/byte_io.hpp"
 #include "niff2/diagnostic.hpp"
 #include "niff2/file.hpp"
 
@@ -23,11 +25,6 @@ namespace niff2::format {
 
 inline std::string decimal(std::uint64_t value) {
   return std::to_string(value);
-}
-
-// "Obj[2]": an element of a path.
-inline std::string indexed(std::string_view name, std::uint64_t index) {
-  return std::string(name) + "[" + decimal(index) + "]";
 }
 
 class Validator {
@@ -81,6 +78,12 @@ class Validator {
                   const std::string& path);
   void check_channels(const ChannelBlock& channels, const std::string& path);
   void check_conflicts(u32 use, std::size_t offset, const std::string& path);
+  // S§8.26: NaN and ±infinity in the floats the evaluator reads.
+  template <std::size_t N>
+  void finite(const std::array<Float32, N>& values, std::size_t offset, const std::string& path,
+              const char* field);
+  void check_values(const AnimTransform& transform, std::size_t offset, const std::string& path);
+  void check_values(const Joint& joint, const std::string& path);
 
   // ---- links (validate_links.cpp)
   void link(u32 value, std::size_t limit, std::string_view list, std::size_t offset,

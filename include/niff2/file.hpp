@@ -178,6 +178,12 @@ struct NIFF2_API ExternalRef {
 
 // ---------------------------------------------------------------------------------------------
 // FileHeader (§2.1).
+
+// The version word's NIFF version (bits 15..0) is one this library implements: 1.00 (0x0100) or
+// 2.00 (0x0200). Maker and tool codes (bits 31..16) are free. Files of other versions are read
+// with the NIFF 1.0 layout (2.xx: NIFF 2.0) and validate_file warns (unknown-version).
+NIFF2_API bool is_known_version(u32 version);
+
 struct NIFF2_API FileHeader {
   u32 version = 0x02000200;  // maker 0x02, tool 0x00, NIFF 2.00
   u32 header_tag = tag::kFileHeader;

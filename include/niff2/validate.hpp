@@ -29,6 +29,15 @@
 
 namespace niff2 {
 
+// Key frames above this (2^24) are past where a float holds every integer frame. The fast engine
+// keeps frame numbers in float, so near such keys its result can differ from the reference
+// engine's, which is the one to trust; validate_file warns (key-beyond-float-precision).
+inline constexpr u32 kLargestExactFloatFrame = 1u << 24;
+
+// True when any key of any AnimGroup (a NIFF 2.0 key or a NIFF 1.0 KEY record) is above
+// kLargestExactFloatFrame.
+NIFF2_API bool has_keys_beyond_float_precision(const File& file);
+
 // Every format-level diagnostic of `file`, sorted by offset (ties keep the order of the checks).
 // Each Diagnostic's `file` is `file_index`. Never throws on any model the reader produces.
 NIFF2_API std::vector<Diagnostic> validate_file(const File& file, std::size_t file_index = 0);

@@ -18,6 +18,7 @@
 #include "niff2/engine.hpp"
 #include "niff2/reference.hpp"
 #include "niff2/scene.hpp"
+#include "niff2/validate.hpp"
 
 namespace niff2 {
 namespace {
@@ -61,6 +62,11 @@ void run_sample(const SampleOptions& options, int& exit_code) {
   const Scene scene(std::move(scene_files));
 
   const bool fast = options.engine == "fast";
+  if (fast)  // it keeps frames in float: say where, and that the reference engine is to be trusted
+    for (const cli::LoadedFile& l : loaded)
+      if (has_keys_beyond_float_precision(l.file))
+        for (const Diagnostic& d : validate_file(l.file))
+          if (d.code == "key-beyond-float-precision") std::cerr << to_text(d, l.path) << '\n';
   std::optional<Evaluator> evaluator;
   std::vector<float> fast_world;
   if (fast) {
