@@ -456,9 +456,8 @@ ImportResult import_file(const std::filesystem::path& path, const ImportOptions&
   if (!bytes) {
     ImportResult r;
     r.report.fps = options.fps;
-    r.report.issues.push_back({Severity::kError,
-                               std::string(read_error_code_name(bytes.error().code)), path.string(),
-                               bytes.error().message});
+    r.report.issues.push_back(
+        {Severity::kError, bytes.error().code, path.string(), bytes.error().message});
     return r;
   }
   return import_bytes(*bytes, path.parent_path(), options);

@@ -11,18 +11,16 @@
 #include <utility>
 
 #include "format/byte_io.hpp"
+#include "format/layout.hpp"
 #include "niff2/io.hpp"
 
 namespace niff2 {
 namespace {
 
 using format::Cursor;
+using format::indexed;
 using format::PathScope;
 using format::PathStack;
-
-std::string indexed(std::string_view name, std::size_t i) {
-  return std::string(name) + "[" + std::to_string(i) + "]";
-}
 
 std::vector<u32> read_words(Cursor& c, u32 count, const char* what) {
   c.need_records(count, 4, what);
@@ -142,11 +140,11 @@ Obj read_obj(Cursor c) {
 
 AnimRecord read_anim_record(Cursor& group, std::size_t i) {
   PathScope scope(group.path(), indexed("Anim", i));
-  group.need(12, "Anim record head");
+  group.need(format::kAnimRecordHeadBytes, "Anim record head");
   const std::size_t at = group.pos();
   const u32 size = group.peek_u32(at + 8);
-  if (size < 12 || size % 4 != 0) {
-    group.fail(ReadErrorCode::kBadSize, at + 8,
+  if (size < format::kAnimRecordHeadBytes || size % 4 != 0) {
+    group.fail(read_error::kBadSize, at + 8,
                "anim_size " + std::to_string(size) + " is not a multiple of 4 of at least 12");
   }
   Cursor c = group.take(size, "Anim record");
@@ -163,16 +161,17 @@ AnimRecord read_anim_record(Cursor& group, std::size_t i) {
     t.scale = read_vec3(c);
     return t;
   };
-  if ((r.tag == tag::kAnimStatic || r.tag == tag::kAnimFull) && size >= 52) {
+  if ((r.tag == tag::kAnimStatic || r.tag == tag::kAnimFull) &&
+      size >= format::kAnimTransformRecordBytes) {
     r.body = transform();
-  } else if (r.tag == tag::kAnimKey && size >= 64) {
+  } else if (r.tag == tag::kAnimKey && size >= format::kAnimKeyRecordBytes) {
     AnimKeyBody k;
     k.key = c.u32_word();
     k.next_key = c.u32_word();
     k.interpolation = c.u32_word();
     k.transform = transform();
     r.body = k;
-  } else if (r.tag == tag::kAnimBillboardObj && size >= 20) {
+  } else if (r.tag == tag::kAnimBillboardObj && size >= format::kAnimBillboardRecordBytes) {
     AnimBillboardBody b;
     b.lookat_obj = c.u32_word();
     b.upper_obj = c.u32_word();
@@ -215,7 +214,7 @@ ChannelBlock read_channel_block(Cursor& nb) {
   for (int c = 0; c < kChannelCount; ++c)
     key_bytes += std::uint64_t{counts[c]} * channel_record_size(static_cast<Channel>(c));
   if (key_bytes > nb.remaining()) {
-    nb.fail(ReadErrorCode::kTruncated, nb.pos(),
+    nb.fail(read_error::kTruncated, nb.pos(),
             "key arrays need " + std::to_string(key_bytes) + " bytes, the block has " +
                 std::to_string(nb.remaining()) + " after its 148-byte fixed part");
   }
@@ -359,7 +358,7 @@ ListT read_element_list(Cursor c, std::string_view element_name, std::size_t min
   for (u32 i = 0; i < count; ++i) {
     PathScope scope(c.path(), indexed(element_name, i));
     if (sizes[i] % 4 != 0) {
-      c.fail(ReadErrorCode::kBadSize, list.frame.offset + 24 + 4 * std::size_t{i},
+      c.fail(read_error::kBadSize, list.frame.offset + 24 + 4 * std::size_t{i},
              "element size " + std::to_string(sizes[i]) + " is not a multiple of 4");
     }
     list.elements.push_back(read_element(c.take(sizes[i], "element")));
@@ -416,7 +415,7 @@ File read_file_or_throw(std::span<const std::uint8_t> in, const ReadOptions& opt
   PathStack path;
   Cursor all(in, 0, in.size(), path);
   if (in.size() > options.max_input_bytes) {
-    all.fail(ReadErrorCode::kTooLarge, 0,
+    all.fail(read_error::kTooLarge, 0,
              "input of " + std::to_string(in.size()) + " bytes exceeds the limit of " +
                  std::to_string(options.max_input_bytes));
   }
@@ -429,15 +428,15 @@ File read_file_or_throw(std::span<const std::uint8_t> in, const ReadOptions& opt
     file.header.header_tag = all.peek_u32(8);
     const u32 header_bytes = all.peek_u32(12);
     if (file.header.header_tag != tag::kFileHeader) {
-      all.fail(ReadErrorCode::kNotNiff, 8, "header_tag is not TAG_HEADER (0): not a NIFF file");
+      all.fail(read_error::kNotNiff, 8, "header_tag is not TAG_HEADER (0): not a NIFF file");
     }
     if (file_size != in.size()) {
-      all.fail(ReadErrorCode::kFileSizeMismatch, 4,
+      all.fail(read_error::kFileSizeMismatch, 4,
                "file_size says " + std::to_string(file_size) + " bytes, the input has " +
                    std::to_string(in.size()));
     }
     if (header_bytes < 100 || header_bytes % 4 != 0) {
-      all.fail(ReadErrorCode::kBadSize, 12,
+      all.fail(read_error::kBadSize, 12,
                "file_header_num_byte " + std::to_string(header_bytes) +
                    " is not a multiple of 4 of at least 100");
     }
@@ -470,7 +469,7 @@ File read_file_or_throw(std::span<const std::uint8_t> in, const ReadOptions& opt
     const u32 t = all.peek_u32(at);
     const u32 size = all.peek_u32(at + 8);
     if (size < 12 || size % 4 != 0) {
-      all.fail(ReadErrorCode::kBadSize, at + 8,
+      all.fail(read_error::kBadSize, at + 8,
                "list size " + std::to_string(size) + " is not a multiple of 4 of at least 12");
     }
     all.need(size, "list");
@@ -491,26 +490,9 @@ Result<File> read_file(std::span<const std::uint8_t> bytes, const ReadOptions& o
   } catch (const format::ReadFailure& f) {
     return f.error;
   } catch (const std::bad_alloc&) {
-    return ReadError{ReadErrorCode::kTooLarge, 0, "", "out of memory while reading"};
+    return ReadError{Diagnostic::Severity::kError, std::string(read_error::kTooLarge), 0, 0, "",
+                     "out of memory while reading"};
   }
-}
-
-std::string_view read_error_code_name(ReadErrorCode code) {
-  switch (code) {
-    case ReadErrorCode::kTooLarge:
-      return "too-large";
-    case ReadErrorCode::kTruncated:
-      return "truncated";
-    case ReadErrorCode::kFileSizeMismatch:
-      return "file-size-mismatch";
-    case ReadErrorCode::kBadSize:
-      return "bad-size";
-    case ReadErrorCode::kNotNiff:
-      return "not-niff";
-    case ReadErrorCode::kUnreadable:
-      return "unreadable";
-  }
-  return "unknown";
 }
 
 }  // namespace niff2

@@ -8,18 +8,13 @@
 #include <string>
 #include <variant>
 
+#include "niff2/diagnostic.hpp"
 #include "reference/rules.hpp"
 #include "scene/scene_building.hpp"
 
 namespace niff2::scene_detail {
 
 namespace {
-
-std::string hex(std::size_t v) {
-  char buf[24];
-  std::snprintf(buf, sizeof buf, "0x%08zx", v);
-  return buf;
-}
 
 std::string group_path(u32 index) {
   return "AnimList/AnimGroup[" + std::to_string(index) + "]";
@@ -143,13 +138,13 @@ SlotResolution TargetResolver::resolve_slot(std::size_t fi, const ChannelBlock& 
   if (t.kind == kNone || t.index == kNone)
     return fail(
         SlotState::kOutOfRange, "constraint-target-out-of-range", target_offset,
-        "exactly one of kind " + hex(t.kind) + " and index " + hex(t.index) + " is 0xffffffff");
+        "exactly one of kind " + hex_word(t.kind) + " and index " + hex_word(t.index) + " is 0xffffffff");
   std::optional<NodeList> list;
   for (int l = 0; l < kNodeListCount; ++l)
     if (t.kind == node_list_tag(static_cast<NodeList>(l))) list = static_cast<NodeList>(l);
   if (!list)
     return fail(SlotState::kOutOfRange, "constraint-target-out-of-range", target_offset,
-                "target kind " + hex(t.kind) + " is not a node list tag");
+                "target kind " + hex_word(t.kind) + " is not a node list tag");
   std::size_t n = 0;
   switch (*list) {
     case NodeList::kObj:
