@@ -15,7 +15,7 @@
 #include <cstring>
 
 #include "crowd/crowd_kernels.hpp"
-#include "crowd/special_bodies.hpp"
+#include "crowd/special_nodes.hpp"
 
 namespace niff2::engine::bodies {
 
