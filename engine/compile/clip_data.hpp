@@ -23,6 +23,7 @@
 
 #include "niff2/engine.hpp"
 #include "niff2/reference.hpp"
+#include "reference/rule_bodies.hpp"
 
 namespace niff2::engine {
 
@@ -174,7 +175,7 @@ struct SpecialNode {
   friend bool operator==(const SpecialNode&, const SpecialNode&) = default;
 };
 
-enum class PlaneSource : std::uint8_t { kRootZ, kUpVector, kPreferredAxis };
+using reference::PlaneSource;  // the IK rule's own (reference/rule_bodies.hpp)
 
 struct ChainLayout {
   std::uint32_t root_slot = 0;  // the ChainRoot's slot

@@ -55,7 +55,7 @@ struct HierarchyArgs {
 };
 
 // One special node (SpecialNode) for every lane of a block, in double precision
-// (special_bodies.hpp).
+// (special_nodes.hpp).
 struct SpecialArgs {
   const SpecialNode* node = nullptr;
   const Layout* layout = nullptr;

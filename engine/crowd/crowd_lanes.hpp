@@ -18,6 +18,7 @@
 #include <xsimd/xsimd.hpp>
 
 #include "compile/clip_data.hpp"
+#include "reference/rule_bodies.hpp"
 
 namespace niff2::engine {
 
@@ -172,12 +173,14 @@ struct CrowdLanes {
   static void store_fence() { _mm_sfence(); }
 };
 
-// Doubles for the special nodes (special_bodies.hpp).
+// Doubles for the special nodes (special_block.hpp, special_nodes.hpp): the number policy of
+// the rule bodies (reference/vector_bodies.hpp) plus loads and stores.
 template <class Arch>
 struct DoubleLanes {
   using D = xsimd::batch<double, Arch>;
   using M = xsimd::batch_bool<double, Arch>;
   static constexpr std::size_t width = D::size;
+  static constexpr reference::bodies::Angles kAngles = reference::bodies::Angles::kFromCosine;
   static constexpr bool kAvx512 = std::is_same_v<Arch, xsimd::avx512f>;
   static constexpr bool kAvx2 = std::is_same_v<Arch, xsimd::avx2>;
 

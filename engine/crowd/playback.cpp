@@ -1,7 +1,7 @@
 // Block evaluation (playback.hpp): tracks (every lane, into the block's planes), rotation kernels,
 // then the schedule level by level: one batched SIMD hierarchy pass per level, then its special
 // nodes (constraints, billboards, IK, root/parent frames), each in one double-precision SIMD call
-// over the lanes (special_bodies.hpp). Baseline TU.
+// over the lanes (special_nodes.hpp). Baseline TU.
 #include "crowd/playback.hpp"
 
 #include <algorithm>

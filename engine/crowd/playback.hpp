@@ -9,7 +9,7 @@
 
 #include "compile/clip_data.hpp"
 #include "crowd/crowd_kernels.hpp"
-#include "crowd/special_nodes.hpp"
+#include "crowd/special_block.hpp"
 #include "kernels/kernels.hpp"
 
 namespace niff2::engine {

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "niff2/file.hpp"
+#include "reference/rule_bodies.hpp"
 
 namespace niff2::reference {
 
@@ -119,13 +120,13 @@ struct AimSpec {
 
 // The frame R_cns of §4.2 (with the degenerate fallbacks of §4.2 and §8.15) for a node at world
 // position p with reference rotation q_ref = Q_p. Rows of the table: X|Y, X|Z, Y|Z, Z|Y, Z|none
-// (X|none and Y|none use the reference axes).
+// (X|none and Y|none use the reference axes). The rule itself is bodies::aim_frame
+// (rule_bodies.hpp), which the engine shares.
 Mat3 aim_frame(const AimSpec& spec, const Vec3& p, const Mat3& q_ref);
 
 // ---- §6 two-bone IK --------------------------------------------------------------------------
 
-enum class PlaneSource { kRootZ, kUpVector, kPreferredAxis };
-
+// PlaneSource: rule_bodies.hpp.
 struct IkInput {
   Vec3 root_position;  // p: the ChainRoot's world origin
   Mat3 root_rotation;  // Q_C
@@ -146,6 +147,7 @@ struct IkSolution {
   Vec3 tip;              // q
 };
 
+// The rule itself is bodies::solve_two_bone (rule_bodies.hpp), which the engine shares.
 IkSolution solve_two_bone(const IkInput& in);
 
 }  // namespace niff2::reference
