@@ -19,15 +19,12 @@
 #include <memory>
 #include <vector>
 
-#include <xsimd/memory/xsimd_aligned_allocator.hpp>
-
+#include "kernels/kernels.hpp"
 #include "niff2/engine.hpp"
 #include "niff2/reference.hpp"
 #include "reference/rule_bodies.hpp"
 
 namespace niff2::engine {
-
-using FloatBuffer = std::vector<float, xsimd::aligned_allocator<float, 64>>;
 
 // Instances evaluated together; also the lane count of every block plane.
 inline constexpr std::uint32_t kBlockLanes = 16;
@@ -241,7 +238,7 @@ struct ChainParams {
 inline constexpr std::size_t kRecordPadding = 16;
 
 struct TrackTable {
-  FloatBuffer records;              // AoS, class_stride floats a record, then the padding
+  kernels::FloatBuffer records;     // AoS, class_stride floats a record, then the padding
   std::vector<std::int32_t> first;  // per track: offset of its first record
   std::vector<std::int32_t> last;   // per track: offset of its last record
   // Per record: its lo, contiguous per track, for the binary search of a jump (2 cache lines for

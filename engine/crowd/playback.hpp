@@ -35,10 +35,10 @@ struct ScratchData {
   std::uint32_t nodes = 0;
   std::uint32_t chains = 0;
   std::uint32_t files = 0;
-  FloatBuffer block_in;               // kInputPlanes × plane_slots(padded_slots) × kBlockLanes
-  FloatBuffer rot;                    // kRotationPlanes × plane_slots(padded_slots) × kBlockLanes
-  FloatBuffer state;                  // (padded_slots + 1) × kStateFloats × kBlockLanes
-  FloatBuffer dummy_world;            // where padding lanes write
+  kernels::FloatBuffer block_in;      // kInputPlanes × plane_slots(padded_slots) × kBlockLanes
+  kernels::FloatBuffer rot;           // kRotationPlanes × plane_slots(padded_slots) × kBlockLanes
+  kernels::FloatBuffer state;         // (padded_slots + 1) × kStateFloats × kBlockLanes
+  kernels::FloatBuffer dummy_world;   // where padding lanes write
   std::vector<double> chain_scratch;  // chains × special::kChainDoubles × kBlockLanes
   std::vector<double> file_times;     // kBlockLanes × files (Crowd's per-lane times)
 
