@@ -78,14 +78,14 @@ namespace {
 
 class Block {
  public:
-  Block(const Layout& layout, const LaneJob* lanes, std::uint32_t n, ScratchData& s,
-        const Kernels& k, bool stream)
+  Block(const Layout& layout, const LaneJob* lanes, std::uint32_t lane_count, ScratchData& scratch,
+        const Kernels& kernels, bool stream)
       : layout_(layout),
         lanes_(lanes),
-        n_(n),
-        s_(s),
-        k_(k),
-        sp_(plane_slots(layout.padded_slots)),
+        lane_count_(lane_count),
+        scratch_(scratch),
+        kernels_(kernels),
+        plane_slots_(plane_slots(layout.padded_slots)),
         stream_(stream) {}
 
   void run() {
@@ -95,39 +95,39 @@ class Block {
     init_root();
     float* world[kBlockLanes];
     for (std::uint32_t l = 0; l < kBlockLanes; ++l)
-      world[l] = l < n_ ? lanes_[l].world : s_.dummy_world.data();
+      world[l] = l < lane_count_ ? lanes_[l].world : scratch_.dummy_world.data();
     const ChainParams* chain_params[kBlockLanes];
     for (std::uint32_t l = 0; l < kBlockLanes; ++l)
-      chain_params[l] = lanes_[l < n_ ? l : 0].clip->chains.data();
+      chain_params[l] = lanes_[l < lane_count_ ? l : 0].clip->chains.data();
     SpecialArgs special;
     special.layout = &layout_;
-    special.lanes = n_;
-    special.plane_slots = sp_;
-    special.in = s_.block_in.data();
-    special.rot = s_.rot.data();
-    special.state = s_.state.data();
+    special.lanes = lane_count_;
+    special.plane_slots = plane_slots_;
+    special.in = scratch_.block_in.data();
+    special.rot = scratch_.rot.data();
+    special.state = scratch_.state.data();
     special.world = world;
     special.chain_params = chain_params;
-    special.chain_scratch = s_.chain_scratch.data();
+    special.chain_scratch = scratch_.chain_scratch.data();
     special.kappa = layout_.needs_kappa;
     for (const Level& lv : layout_.levels) {
       if (lv.batched_end > lv.batched_begin) {
         HierarchyArgs a;
         a.nodes = layout_.batched.data() + lv.batched_begin;
         a.count = lv.batched_end - lv.batched_begin;
-        a.plane_slots = sp_;
+        a.plane_slots = plane_slots_;
         a.constant_slot = layout_.padded_slots;
-        a.in = s_.block_in.data();
-        a.rot = s_.rot.data();
-        a.state = s_.state.data();
+        a.in = scratch_.block_in.data();
+        a.rot = scratch_.rot.data();
+        a.state = scratch_.state.data();
         a.world = world;
         a.stream = stream_;
         a.kappa = layout_.needs_kappa;
-        k_.crowd->hierarchy(a);
+        kernels_.crowd->hierarchy(a);
       }
       for (std::uint32_t i = lv.special_begin; i < lv.special_end; ++i) {
         special.node = &layout_.special[i];
-        k_.crowd->special(special);
+        kernels_.crowd->special(special);
       }
     }
   }
@@ -139,7 +139,7 @@ class Block {
     SectionLane lane[kBlockLanes];
     for (const Section& sec : layout_.sections) {
       const int ci = static_cast<int>(sec.cls);
-      for (std::uint32_t l = 0; l < n_; ++l) {
+      for (std::uint32_t l = 0; l < lane_count_; ++l) {
         const LaneJob& job = lanes_[l];
         const TrackTable& table = job.clip->tracks[ci];
         lane[l].records = table.records.data();
@@ -151,20 +151,21 @@ class Block {
       }
       SectionArgs a;
       a.count = sec.count;
-      a.lanes = n_;
+      a.lanes = lane_count_;
       a.lane = lane;
-      a.block = s_.block_in.data() + static_cast<std::size_t>(sec.slot_begin) * kBlockLanes;
-      a.plane_stride = static_cast<std::size_t>(sp_) * kBlockLanes;
+      a.block = scratch_.block_in.data() + static_cast<std::size_t>(sec.slot_begin) * kBlockLanes;
+      a.plane_stride = static_cast<std::size_t>(plane_slots_) * kBlockLanes;
       a.plane = sec.plane;
-      k_.crowd->section[ci](a);
+      kernels_.crowd->section[ci](a);
     }
   }
 
   const float* in_plane(int q, std::uint32_t slot) const {
-    return s_.block_in.data() + (static_cast<std::size_t>(q) * sp_ + slot) * kBlockLanes;
+    return scratch_.block_in.data() +
+           (static_cast<std::size_t>(q) * plane_slots_ + slot) * kBlockLanes;
   }
   float* rot_plane(int r, std::uint32_t slot) {
-    return s_.rot.data() + (static_cast<std::size_t>(r) * sp_ + slot) * kBlockLanes;
+    return scratch_.rot.data() + (static_cast<std::size_t>(r) * plane_slots_ + slot) * kBlockLanes;
   }
 
   void rotations() {
@@ -181,7 +182,7 @@ class Block {
           a.order = static_cast<kernels::EulerOrder>(run.euler_order);
           for (int i = 0; i < 3; ++i) a.angle[i] = euler_in(i);
           std::copy(r, r + 9, a.r);
-          k_.math->euler(a);
+          kernels_.math->euler(a);
           break;
         }
         case RotationKind::kAxis: {
@@ -191,7 +192,7 @@ class Block {
           a.angle = aux_in(3);
           for (int i = 0; i < 3; ++i) a.fallback_axis[i] = aux_in(4 + i);
           std::copy(r, r + 9, a.r);
-          k_.math->rotate_axis(a);
+          kernels_.math->rotate_axis(a);
           break;
         }
         case RotationKind::kOxy: {
@@ -200,7 +201,7 @@ class Block {
           for (int i = 0; i < 3; ++i) a.x[i] = aux_in(i);
           for (int i = 0; i < 3; ++i) a.y[i] = aux_in(3 + i);
           std::copy(r, r + 9, a.r);
-          k_.math->orthonormalize_xy(a);
+          kernels_.math->orthonormalize_xy(a);
           break;
         }
         case RotationKind::kNone:
@@ -210,7 +211,7 @@ class Block {
   }
 
   float* state_of(std::uint32_t slot) {
-    return s_.state.data() + static_cast<std::size_t>(slot) * kStateFloats * kBlockLanes;
+    return scratch_.state.data() + static_cast<std::size_t>(slot) * kStateFloats * kBlockLanes;
   }
 
   // The constant slot (the last of each plane, never written by tracks or rotation runs):
@@ -218,12 +219,12 @@ class Block {
   void init_constants() {
     const std::uint32_t c = layout_.padded_slots;
     for (int q = 0; q < 3; ++q) {
-      std::fill_n(
-          s_.block_in.data() + (static_cast<std::size_t>(kPlaneT + q) * sp_ + c) * kBlockLanes,
-          kBlockLanes, 0.0f);
-      std::fill_n(
-          s_.block_in.data() + (static_cast<std::size_t>(kPlaneScale + q) * sp_ + c) * kBlockLanes,
-          kBlockLanes, 1.0f);
+      std::fill_n(scratch_.block_in.data() +
+                      (static_cast<std::size_t>(kPlaneT + q) * plane_slots_ + c) * kBlockLanes,
+                  kBlockLanes, 0.0f);
+      std::fill_n(scratch_.block_in.data() +
+                      (static_cast<std::size_t>(kPlaneScale + q) * plane_slots_ + c) * kBlockLanes,
+                  kBlockLanes, 1.0f);
     }
     for (int r = 0; r < kRotationPlanes; ++r)
       std::fill_n(rot_plane(r, c), kBlockLanes, r % 4 == 0 ? 1.0f : 0.0f);
@@ -239,10 +240,10 @@ class Block {
 
   const Layout& layout_;
   const LaneJob* lanes_;
-  std::uint32_t n_;
-  ScratchData& s_;
-  const Kernels& k_;
-  std::uint32_t sp_;  // slots a block plane (plane_slots)
+  std::uint32_t lane_count_;
+  ScratchData& scratch_;
+  const Kernels& kernels_;
+  std::uint32_t plane_slots_;  // slots from one block plane to the next (plane_slots())
   bool stream_;
 };
 
