@@ -12,20 +12,13 @@
 #include <cstdint>
 
 #include "crowd/crowd_kernels.hpp"
-#include "reference/vector_bodies.hpp"
+#include "reference/rule_bodies.hpp"
 
 namespace niff2::engine::special {
 
 using reference::bodies::Mat;
+using reference::bodies::NodeState;
 using reference::bodies::Vec;
-
-// §3: what each node keeps.
-template <class P>
-struct NodeState {
-  Vec<P> p;
-  Mat<P> Q, L;
-  Vec<P> sigma, kappa;
-};
 
 // Doubles kept per lane for a solved chain (Joint1 and the Effector read them), at these offsets.
 inline constexpr int kChainKnee = 0;        // k (3)

@@ -1,9 +1,10 @@
 // The special nodes of a block (constraints, billboards, IK, root and parent frames), all lanes at
 // once in double precision: engine/reference/evaluate.cpp's ordinary(), joint0(), joint1() and
-// effector() on the block's double lanes (special_block.hpp), with the rules themselves, the aim
-// frame of §4.2 and the two-bone solve of §6, shared with the reference
-// (reference/rule_bodies.hpp). Which constraints and links a node has is structure (Layout), so
-// those choices are branches; everything data-dependent inside the rules is a select.
+// effector() on the block's double lanes (special_block.hpp), with the rules themselves (the §3
+// composition with the §4 constraints, the aim frame of §4.2, the two-bone solve of §6) shared
+// with the reference (reference/rule_bodies.hpp). Which constraints and links a node has is
+// structure (Layout), so those choices are branches; everything data-dependent inside the rules is
+// a select.
 //
 // P is a lane policy of doubles (special_block.hpp); every function here is a template on it
 // (ODR rule of crowd_bodies.hpp).
@@ -17,94 +18,47 @@
 
 namespace niff2::engine::special {
 
-using reference::bodies::AimInput;
+using reference::bodies::ConstraintTargets;
+using reference::bodies::LocalInputs;
 using reference::bodies::TwoBoneInput;
 using reference::bodies::TwoBoneSolution;
 
-// §3 composition with the §4 constraints in the order position, rotation, scale, and the §8.6
-// billboard frame.
+// evaluate.cpp ordinary(): the node's inputs and its active targets from the block, composed by
+// the shared rule body.
 template <class P>
 NodeState<P> ordinary(const LaneChunk<P>& lanes, const SpecialNode& special) {
-  using D = typename P::D;
   auto target = [&](Constraint c) { return special.target[static_cast<std::size_t>(c)]; };
-  const NodeState<P> parent = lanes.read(special.parent_slot);
-  const Vec<P> t = lanes.input3(special.flags, kHasT, kPlaneT, special.slot, 0.0);
-  const Mat<P> r_loc = lanes.local_rotation(special.flags, special.slot);
-  const Vec<P> u = lanes.input3(special.flags, kHasU, kPlaneScale, special.slot, 1.0);
-  const Vec<P> c = lanes.input3(special.flags, kHasC, kPlaneScale, special.slot, 1.0);
-  NodeState<P> s;
-  s.p = add(mul(parent.L, hadamard(parent.sigma, t)), parent.p);
-  if (target(Constraint::kPosition) != kNoSlot)
-    s.p = lanes.read_position(target(Constraint::kPosition));
+  auto target_slot = [&](Constraint c) { return static_cast<std::uint32_t>(target(c)); };
+  LocalInputs<P> local;
+  local.t = lanes.input3(special.flags, kHasT, kPlaneT, special.slot, 0.0);
+  local.R = lanes.local_rotation(special.flags, special.slot);
+  local.u = lanes.input3(special.flags, kHasU, kPlaneScale, special.slot, 1.0);
+  local.c = lanes.input3(special.flags, kHasC, kPlaneScale, special.slot, 1.0);
 
-  // Rotation (§4.2): a constraint frame R_cns gives Q = R_cns·R_loc, L = Q·diag(c).
-  bool constrained = true;
-  Mat<P> r_cns;
-  if (target(Constraint::kOrientation) != kNoSlot) {
-    r_cns = lanes.read(static_cast<std::uint32_t>(target(Constraint::kOrientation))).Q;
-  } else {
-    // In priority order Direction (aims X) > UpVector (Y) > PreferredAxis (Z); a third is
-    // ignored (rotation-constraint-conflict).
-    const Constraint kAims[3] = {Constraint::kDirection, Constraint::kUpVector,
-                                 Constraint::kPreferredAxis};
-    AimInput<P> aim;
-    int aims = 0;
-    for (int axis = 0; axis < 3 && aims < 2; ++axis) {
-      const std::int32_t slot = target(kAims[axis]);
-      if (slot == kNoSlot) continue;
-      if (aims == 0) {
-        aim.primary = axis;
-        aim.primary_target = lanes.read_position(slot);
-      } else {
-        aim.secondary = axis;
-        aim.secondary_target = lanes.read_position(slot);
-      }
-      ++aims;
-    }
-    if (aims > 0) {
-      r_cns = aim_frame(aim, s.p, parent.Q);
-    } else if (special.billboard) {  // §8.6: row Z | Y, or Z | none without the upper Obj
-      aim.primary = 2;
-      aim.primary_target_valid = special.lookat_slot != kNoSlot;
-      if (aim.primary_target_valid) aim.primary_target = lanes.read_position(special.lookat_slot);
-      if (special.upper_slot != kNoSlot) {
-        aim.secondary = 1;
-        aim.secondary_target = lanes.read_position(special.upper_slot);
-      }
-      r_cns = aim_frame(aim, s.p, parent.Q);
-    } else {
-      constrained = false;
-    }
+  ConstraintTargets<P> targets;
+  targets.has_position = target(Constraint::kPosition) != kNoSlot;
+  if (targets.has_position) targets.position = lanes.read_position(target(Constraint::kPosition));
+  targets.has_orientation = target(Constraint::kOrientation) != kNoSlot;
+  if (targets.has_orientation)
+    targets.orientation = lanes.read(target_slot(Constraint::kOrientation)).Q;
+  const Constraint kAims[3] = {Constraint::kDirection, Constraint::kUpVector,
+                               Constraint::kPreferredAxis};
+  for (int axis = 0; axis < 3; ++axis) {
+    targets.has_aim[axis] = target(kAims[axis]) != kNoSlot;
+    if (targets.has_aim[axis]) targets.aim_target[axis] = lanes.read_position(target(kAims[axis]));
   }
-  Mat<P> base;  // L before the node's own classical scale
-  if (constrained) {
-    s.Q = mul(r_cns, r_loc);
-    base = s.Q;  // classical shear from the ancestors is dropped
-  } else {
-    s.Q = mul(parent.Q, r_loc);
-    base = mul(parent.L, r_loc);
-  }
-  s.L = mul_diagonal(base, c);
-
-  // Scale.
-  s.sigma = hadamard(parent.sigma, u);
-  s.kappa = hadamard(parent.kappa, c);
-  if (target(Constraint::kUniqueScale) != kNoSlot)
-    s.sigma = lanes.read(static_cast<std::uint32_t>(target(Constraint::kUniqueScale))).sigma;
-  if (target(Constraint::kClassicalScale) != kNoSlot) {
-    const NodeState<P> scale_target =
-        lanes.read(static_cast<std::uint32_t>(target(Constraint::kClassicalScale)));
-    const D zero(0.0), one(1.0);
-    Vec<P> ratio;
-    for (int i = 0; i < 3; ++i) {
-      const auto z = parent.kappa.v[i] == zero;
-      ratio.v[i] =
-          P::select(z, zero, scale_target.kappa.v[i] / P::select(z, one, parent.kappa.v[i]));
-    }
-    s.L = mul_diagonal(base, ratio);
-    s.kappa = scale_target.kappa;  // §8.14, also where κ_p has a 0
-  }
-  return s;
+  targets.billboard = special.billboard;
+  targets.has_lookat = special.lookat_slot != kNoSlot;
+  if (targets.has_lookat) targets.lookat = lanes.read_position(special.lookat_slot);
+  targets.has_upper = special.upper_slot != kNoSlot;
+  if (targets.has_upper) targets.upper = lanes.read_position(special.upper_slot);
+  targets.has_unique_scale = target(Constraint::kUniqueScale) != kNoSlot;
+  if (targets.has_unique_scale)
+    targets.unique_scale = lanes.read(target_slot(Constraint::kUniqueScale)).sigma;
+  targets.has_classical_scale = target(Constraint::kClassicalScale) != kNoSlot;
+  if (targets.has_classical_scale)
+    targets.classical_scale = lanes.read(target_slot(Constraint::kClassicalScale)).kappa;
+  return constrained_state(lanes.read(special.parent_slot), local, targets);
 }
 
 // §6, evaluate.cpp joint0(): the whole chain is solved when its Joint0 comes up; keeps what

@@ -3,10 +3,10 @@
 // §7: clip ranges and looping.
 #include <algorithm>
 #include <cmath>
-#include <optional>
 #include <variant>
 
 #include "niff2/reference.hpp"
+#include "reference/reference_doubles.hpp"
 #include "reference/rules.hpp"
 
 namespace niff2 {
@@ -70,11 +70,6 @@ struct State {
   Vec3 kappa{1, 1, 1};
 };
 
-// W·x for W = [L·diag(σ) | p].
-Vec3 transform_point(const State& s, const Vec3& x) {
-  return s.L * hadamard(s.sigma, x) + s.p;
-}
-
 NodePose to_pose(const State& s) {
   NodePose out;
   for (int col = 0; col < 3; ++col) {
@@ -100,6 +95,22 @@ Vec3 vec3(const Vec3f& v) {
   return {static_cast<double>(static_cast<float>(v[0])),
           static_cast<double>(static_cast<float>(v[1])),
           static_cast<double>(static_cast<float>(v[2]))};
+}
+
+using reference::from_bodies;
+using reference::to_bodies;
+
+bodies::NodeState<ReferenceDoubles> to_bodies(const State& s) {
+  return {to_bodies(s.p), to_bodies(s.Q), to_bodies(s.L), to_bodies(s.sigma), to_bodies(s.kappa)};
+}
+State from_bodies(const bodies::NodeState<ReferenceDoubles>& s) {
+  State out;
+  out.p = from_bodies(s.p);
+  out.Q = from_bodies(s.Q);
+  out.L = from_bodies(s.L);
+  out.sigma = from_bodies(s.sigma);
+  out.kappa = from_bodies(s.kappa);
+  return out;
 }
 
 struct ChainSolution {
@@ -159,10 +170,9 @@ class Evaluator {
     return slot.active() ? &states_[slot.target] : nullptr;
   }
 
-  // §3 composition with the §4 constraints in the order position, rotation, scale, and the §8.6
-  // billboard frame.
+  // §3 composition with the §4 constraints and the §8.6 billboard frame: the node's inputs and
+  // its active targets, composed by the rule body the engine shares (rule_bodies.hpp).
   State ordinary(const SceneNode& n) const {
-    const State& parent = parent_state(n);
     LocalTransform local = sample_local(n.group, frame_of(n));
     if (n.billboard.enabled) {  // §2.1: t = 0, scale 1, the rotation is an aim frame
       local.t = {0, 0, 0};
@@ -170,69 +180,47 @@ class Evaluator {
       local.u = {1, 1, 1};
       local.c = {1, 1, 1};
     }
-    State s;
-    // Position.
-    s.p = transform_point(parent, local.t);
-    if (const State* target = active_target(n, Constraint::kPosition)) s.p = target->p;
+    bodies::LocalInputs<ReferenceDoubles> inputs;
+    inputs.t = to_bodies(local.t);
+    inputs.R = to_bodies(local.R);
+    inputs.u = to_bodies(local.u);
+    inputs.c = to_bodies(local.c);
 
-    // Rotation (§4.2): a constraint frame R_cns gives Q = R_cns·R_loc, L = Q·diag(c).
-    std::optional<Mat3> r_cns;
-    if (const State* orient = active_target(n, Constraint::kOrientation)) {
-      r_cns = orient->Q;
-    } else {
-      struct Aim {
-        Axis axis;
-        Vec3 target;
-      };
-      std::vector<Aim> aims;  // in priority order Direction > UpVector > PreferredAxis
-      const std::pair<Constraint, Axis> kAims[3] = {{Constraint::kDirection, Axis::kX},
-                                                    {Constraint::kUpVector, Axis::kY},
-                                                    {Constraint::kPreferredAxis, Axis::kZ}};
-      for (const auto& [c, axis] : kAims)
-        if (const State* target = active_target(n, c)) aims.push_back({axis, target->p});
-      if (!aims.empty()) {
-        AimSpec spec;
-        spec.primary = aims[0].axis;
-        spec.primary_target = aims[0].target;
-        if (aims.size() > 1) {  // a third one is ignored (rotation-constraint-conflict)
-          spec.secondary = aims[1].axis;
-          spec.secondary_target = aims[1].target;
-        }
-        r_cns = aim_frame(spec, s.p, parent.Q);
-      } else if (n.billboard.enabled) {  // §8.6: row Z | Y, or Z | none without the upper Obj
-        AimSpec spec;
-        spec.primary = Axis::kZ;
-        spec.primary_target_valid = n.billboard.lookat != kNoNode;
-        if (spec.primary_target_valid) spec.primary_target = states_[n.billboard.lookat].p;
-        if (n.billboard.upper != kNoNode) {
-          spec.secondary = Axis::kY;
-          spec.secondary_target = states_[n.billboard.upper].p;
-        }
-        r_cns = aim_frame(spec, s.p, parent.Q);
+    bodies::ConstraintTargets<ReferenceDoubles> targets;
+    if (const State* target = active_target(n, Constraint::kPosition)) {
+      targets.has_position = true;
+      targets.position = to_bodies(target->p);
+    }
+    if (const State* target = active_target(n, Constraint::kOrientation)) {
+      targets.has_orientation = true;
+      targets.orientation = to_bodies(target->Q);
+    }
+    const Constraint kAims[3] = {Constraint::kDirection, Constraint::kUpVector,
+                                 Constraint::kPreferredAxis};
+    for (std::size_t axis = 0; axis < 3; ++axis) {
+      if (const State* target = active_target(n, kAims[axis])) {
+        targets.has_aim[axis] = true;
+        targets.aim_target[axis] = to_bodies(target->p);
       }
     }
-    Mat3 base;  // L before the node's own classical scale
-    if (r_cns) {
-      s.Q = *r_cns * local.R;
-      base = s.Q;  // classical shear from the ancestors is dropped
-    } else {
-      s.Q = parent.Q * local.R;
-      base = parent.L * local.R;
+    targets.billboard = n.billboard.enabled;
+    if (n.billboard.lookat != kNoNode) {
+      targets.has_lookat = true;
+      targets.lookat = to_bodies(states_[n.billboard.lookat].p);
     }
-    s.L = base * Mat3::diagonal(local.c);
-
-    // Scale.
-    s.sigma = hadamard(parent.sigma, local.u);
-    s.kappa = hadamard(parent.kappa, local.c);
-    if (const State* target = active_target(n, Constraint::kUniqueScale)) s.sigma = target->sigma;
+    if (n.billboard.upper != kNoNode) {
+      targets.has_upper = true;
+      targets.upper = to_bodies(states_[n.billboard.upper].p);
+    }
+    if (const State* target = active_target(n, Constraint::kUniqueScale)) {
+      targets.has_unique_scale = true;
+      targets.unique_scale = to_bodies(target->sigma);
+    }
     if (const State* target = active_target(n, Constraint::kClassicalScale)) {
-      Vec3 c{};
-      for (std::size_t i = 0; i < 3; ++i)
-        c[i] = parent.kappa[i] == 0 ? 0 : target->kappa[i] / parent.kappa[i];
-      s.L = base * Mat3::diagonal(c);
-      s.kappa = target->kappa;  // §8.14, also where κ_p has a 0
+      targets.has_classical_scale = true;
+      targets.classical_scale = to_bodies(target->kappa);
     }
-    return s;
+    return from_bodies(bodies::constrained_state(to_bodies(parent_state(n)), inputs, targets));
   }
 
   // s_k of §6: the Joint's UniqueScale when that channel has more than one key, else (1,1,1).

@@ -1,7 +1,7 @@
 // The reference's number policy for the rule bodies (vector_bodies.hpp, rule_bodies.hpp): plain
 // doubles with the standard library's functions, the §6 angles taken by acos, cos and sin; and
 // the conversions between rules.hpp's Vec3 and Mat3 and the bodies' Vec and Mat. Included only
-// by the reference's baseline TUs (rules_aim.cpp, rules_ik.cpp).
+// by the reference's baseline TUs (rules_aim.cpp, rules_ik.cpp, evaluate.cpp).
 #pragma once
 
 #include <algorithm>

@@ -1,7 +1,8 @@
-// The aim frame of SEMANTICS.md §4.2 (with the degenerate fallbacks of §4.2 and §8.15) and the
-// two-bone IK solve of §6 (§8.22, §8.23), written once on a number policy N (vector_bodies.hpp):
-// the reference evaluates them on plain doubles (rules_aim.cpp, rules_ik.cpp), the engine on
-// vectors of doubles, one block lane a vector lane (crowd/special_nodes.hpp). Every
+// The aim frame of SEMANTICS.md §4.2 (with the degenerate fallbacks of §4.2 and §8.15), the §3
+// composition with the §4 constraints and §8.6 billboards, and the two-bone IK solve of §6
+// (§8.22, §8.23), written once on a number policy N (vector_bodies.hpp): the reference evaluates
+// them on plain doubles (rules_aim.cpp, rules_ik.cpp, evaluate.cpp), the engine on vectors of
+// doubles, one block lane a vector lane (crowd/special_nodes.hpp). Every
 // data-dependent branch of the rules (degenerate aims, Gram-Schmidt fallbacks, reach cases) is a
 // select, so both run the same operations in the same order; what the caller knows as structure
 // (which targets exist, the plane source) stays a branch.
@@ -91,6 +92,118 @@ Mat<N> aim_frame(const AimInput<N>& in, const Vec<N>& p, const Mat<N>& q_ref) {
   cols[is] = b.v;
   cols[it] = third;
   return from_columns(cols[0], cols[1], cols[2]);
+}
+
+// ---- §3 with the §4 constraints -----------------------------------------------------------------
+
+// §3: what each node keeps.
+template <class N>
+struct NodeState {
+  Vec<N> p;
+  Mat<N> Q, L;
+  Vec<N> sigma, kappa;
+};
+
+// A node's own inputs (§2): translation, rotation R_loc, unique and classical scale.
+template <class N>
+struct LocalInputs {
+  Vec<N> t;
+  Mat<N> R;
+  Vec<N> u, c;
+};
+
+// What a node's active constraint targets and billboard links give (each read only when present).
+template <class N>
+struct ConstraintTargets {
+  bool has_position = false;
+  Vec<N> position{};  // the PositionConstraint target's p
+  bool has_orientation = false;
+  Mat<N> orientation{};  // the OrientationConstraint target's Q
+  // Direction (aims X), UpVector (Y), PreferredAxis (Z): the targets' p.
+  bool has_aim[3] = {false, false, false};
+  Vec<N> aim_target[3]{};
+  bool billboard = false;  // §8.6 (without an aim constraint)
+  bool has_lookat = false, has_upper = false;
+  Vec<N> lookat{}, upper{};  // the linked Objs' p
+  bool has_unique_scale = false;
+  Vec<N> unique_scale{};  // the UniqueScaleConstraint target's σ
+  bool has_classical_scale = false;
+  Vec<N> classical_scale{};  // the ClassicalScaleConstraint target's κ
+};
+
+// §3 composition with the §4 constraints in the order position, rotation, scale, and the §8.6
+// billboard frame.
+template <class N>
+NodeState<N> constrained_state(const NodeState<N>& parent, const LocalInputs<N>& local,
+                               const ConstraintTargets<N>& targets) {
+  using D = typename N::D;
+  NodeState<N> s;
+  // Position.
+  s.p = add(mul(parent.L, hadamard(parent.sigma, local.t)), parent.p);
+  if (targets.has_position) s.p = targets.position;
+
+  // Rotation (§4.2): a constraint frame R_cns gives Q = R_cns·R_loc, L = Q·diag(c).
+  bool constrained = true;
+  Mat<N> r_cns;
+  if (targets.has_orientation) {
+    r_cns = targets.orientation;
+  } else {
+    // In priority order Direction > UpVector > PreferredAxis; a third is ignored
+    // (rotation-constraint-conflict).
+    AimInput<N> aim;
+    int aims = 0;
+    for (int axis = 0; axis < 3 && aims < 2; ++axis) {
+      if (!targets.has_aim[axis]) continue;
+      if (aims == 0) {
+        aim.primary = axis;
+        aim.primary_target = targets.aim_target[axis];
+      } else {
+        aim.secondary = axis;
+        aim.secondary_target = targets.aim_target[axis];
+      }
+      ++aims;
+    }
+    if (aims > 0) {
+      r_cns = aim_frame(aim, s.p, parent.Q);
+    } else if (targets.billboard) {  // §8.6: row Z | Y, or Z | none without the upper Obj
+      aim.primary = 2;
+      aim.primary_target_valid = targets.has_lookat;
+      if (targets.has_lookat) aim.primary_target = targets.lookat;
+      if (targets.has_upper) {
+        aim.secondary = 1;
+        aim.secondary_target = targets.upper;
+      }
+      r_cns = aim_frame(aim, s.p, parent.Q);
+    } else {
+      constrained = false;
+    }
+  }
+  Mat<N> base;  // L before the node's own classical scale
+  if (constrained) {
+    s.Q = mul(r_cns, local.R);
+    base = s.Q;  // classical shear from the ancestors is dropped
+  } else {
+    s.Q = mul(parent.Q, local.R);
+    base = mul(parent.L, local.R);
+  }
+  s.L = mul_diagonal(base, local.c);
+
+  // Scale.
+  s.sigma = hadamard(parent.sigma, local.u);
+  s.kappa = hadamard(parent.kappa, local.c);
+  if (targets.has_unique_scale) s.sigma = targets.unique_scale;
+  if (targets.has_classical_scale) {
+    const D zero(0.0), one(1.0);
+    Vec<N> ratio;  // κ_T / κ_p, 0 where κ_p is 0
+    for (int i = 0; i < 3; ++i) {
+      const auto z = parent.kappa.v[i] == zero;
+      ratio.v[i] =
+          N::select(z, zero, targets.classical_scale.v[i] / N::select(z, one, parent.kappa.v[i]));
+    }
+    s.L = mul_diagonal(base, ratio);
+    s.kappa = targets.classical_scale;  // §8.14, also where κ_p has a 0
+  }
+  return s;
 }
 
 // ---- §6 two-bone IK ----------------------------------------------------------------------------
