@@ -13,13 +13,14 @@ std::string PathStack::str() const {
   return s;
 }
 
-void Cursor::fail(ReadErrorCode code, std::size_t offset, std::string message) const {
-  throw ReadFailure{ReadError{code, offset, path_.str(), std::move(message)}};
+void Cursor::fail(std::string_view code, std::size_t offset, std::string message) const {
+  throw ReadFailure{ReadError{Diagnostic::Severity::kError, std::string(code), 0, offset,
+                              path_.str(), std::move(message)}};
 }
 
 void Cursor::need(std::uint64_t n, const char* what) const {
   if (n > remaining()) {
-    fail(ReadErrorCode::kTruncated, pos_,
+    fail(read_error::kTruncated, pos_,
          std::string(what) + " needs " + std::to_string(n) + " bytes, " +
              std::to_string(remaining()) + " left");
   }
@@ -28,7 +29,7 @@ void Cursor::need(std::uint64_t n, const char* what) const {
 void Cursor::need_records(std::uint64_t count, std::uint64_t record_size, const char* what) const {
   // count < 2^32 and record_size is small, so the product fits in 64 bits.
   if (count * record_size > remaining()) {
-    fail(ReadErrorCode::kTruncated, pos_,
+    fail(read_error::kTruncated, pos_,
          std::string(what) + ": " + std::to_string(count) + " records of " +
              std::to_string(record_size) + " bytes do not fit in the " +
              std::to_string(remaining()) + " bytes left");
@@ -59,16 +60,21 @@ Cursor Cursor::take(std::uint64_t n, const char* what) {
 
 u32 Cursor::peek_u32(std::size_t offset) const {
   if (offset < pos_ || offset + 4 > end_) {
-    fail(ReadErrorCode::kTruncated, offset, "word outside its block");
+    fail(read_error::kTruncated, offset, "word outside its block");
   }
   return load_be32(input_.data() + offset);
 }
 
-void ByteWriter::patch(std::size_t at, u32 v) {
-  out_[at] = static_cast<std::uint8_t>(v >> 24);
-  out_[at + 1] = static_cast<std::uint8_t>(v >> 16);
-  out_[at + 2] = static_cast<std::uint8_t>(v >> 8);
-  out_[at + 3] = static_cast<std::uint8_t>(v);
+}  // namespace niff2::format
+
+namespace niff2 {
+
+bool is_read_error_code(std::string_view code) {
+  for (std::string_view known :
+       {read_error::kTooLarge, read_error::kTruncated, read_error::kFileSizeMismatch,
+        read_error::kBadSize, read_error::kNotNiff, read_error::kUnreadable})
+    if (code == known) return true;
+  return false;
 }
 
-}  // namespace niff2::format
+}  // namespace niff2

@@ -2,6 +2,10 @@
 // channels to a local transform (§2, §2.1), aim frames (§4.2) and the two-bone IK solve (§6).
 // The reference evaluator (evaluate.cpp) walks the Scene's schedule and calls these; they know
 // nothing about graphs. Written to be read side by side with SEMANTICS.md.
+//
+// Not a public header, but the few declarations marked NIFF2_API are exported from a shared
+// libniff2_engine.so for the in-tree libraries above the runtime: niff2::import (import/) and
+// the tool's curve plots (tools/niff2/plot.cpp) sample channels with them.
 #pragma once
 
 #include <array>
@@ -9,7 +13,9 @@
 #include <optional>
 #include <vector>
 
+#include "niff2/export.hpp"
 #include "niff2/file.hpp"
+#include "reference/rule_bodies.hpp"
 
 namespace niff2::reference {
 
@@ -37,7 +43,7 @@ Vec3 hadamard(const Vec3& a, const Vec3& b);  // component-wise product ⊙
 
 inline constexpr double kEpsilon = 1e-6;  // ε of SEMANTICS.md
 
-// Helpers shared by the rules below (added with rules.cpp).
+// Helpers shared by the rules below.
 // The unit axis x̂ (0), ŷ (1) or ẑ (2).
 Vec3 unit_axis(int i);
 // GS(v, a) = n(v − (v·a)a) for a unit a, or nullopt when the residual |v − (v·a)a| is shorter
@@ -50,12 +56,13 @@ Vec3 least_aligned_axis(const Vec3& a);
 
 // True when keys strictly increase (§1). An empty array counts as increasing.
 template <std::size_t N>
-bool keys_increasing(const std::vector<Key<N>>& keys);
+NIFF2_API bool keys_increasing(const std::vector<Key<N>>& keys);
 
 // Sample a key array at frame t per §1 and §8.1–8.3. Returns nullopt when the array is empty or
 // its keys do not strictly increase (the channel is then absent).
 template <std::size_t N>
-std::optional<std::array<double, N>> sample_keys(const std::vector<Key<N>>& keys, double t);
+NIFF2_API std::optional<std::array<double, N>> sample_keys(const std::vector<Key<N>>& keys,
+                                                           double t);
 
 // The index of the key whose value a clamped sample returns, or of the segment start (§8.4).
 template <std::size_t N>
@@ -66,14 +73,12 @@ std::size_t segment_index(const std::vector<Key<N>>& keys, double t);
 Mat3 rotation_x(double angle);
 Mat3 rotation_y(double angle);
 Mat3 rotation_z(double angle);
-// True when the word is one of the six orders of §4.5 / SEMANTICS §2.
-bool valid_rotation_order(u32 order);
 // R = R_rank3 · R_rank2 · R_rank1 for Euler angles (x, y, z); an invalid order means XYZ.
-Mat3 euler_rotation(const Vec3& angles, u32 order);
+NIFF2_API Mat3 euler_rotation(const Vec3& angles, u32 order);
 // RotateAxis channel at t (§2, §8.4). Requires a non-empty, increasing array.
 Mat3 rotate_axis_rotation(const std::vector<RotateAxisKey>& keys, double t);
 // OrientationXY channel at t (§2). Requires a non-empty, increasing array.
-Mat3 orientation_xy_rotation(const std::vector<OrientationXYKey>& keys, double t);
+NIFF2_API Mat3 orientation_xy_rotation(const std::vector<OrientationXYKey>& keys, double t);
 
 // ---- §2 / §2.1 channels → local transform -------------------------------------------------
 
@@ -83,6 +88,40 @@ enum class LocalPath {
   kNiff1,      // NIFF 1.0 STATIC / FULL / KEY records (or anim_num = 0: identity)
   kBillboard,  // NIFF 1.0 BILLBOARD_OBJ: rotation is an aim frame the caller builds (§8.6)
 };
+
+// The channel that feeds the rotation after §2 precedence: RotateAxis > OrientationXY >
+// RotateX/Y/Z (kEuler: any of the three; an absent axis is angle 0).
+enum class RotationSource : std::uint8_t { kNone, kEuler, kRotateAxis, kOrientationXY };
+// The channel that feeds the scale after §2 precedence: UniqueScale > ClassicalScale.
+enum class ScaleSource : std::uint8_t { kNone, kUnique, kClassical };
+// The NIFF 1.0 records that feed t, R (Euler angles by rot_order) and the classical scale.
+enum class Niff1Source : std::uint8_t {
+  kNone,    // identity: anim_num = 0, a bad-anim-record (§8.7) or non-increasing KEY keys (§8.1)
+  kStatic,  // record 0
+  kFull,    // record clamp(floor(t), 0, anim_num − 1)
+  kKey,     // KEY records, interpolated (§2.1)
+};
+
+// Which inputs feed a node's local transform (§2, §2.1): the one statement of presence (bit set,
+// keys present, keys strictly increasing: §2, §8.1), precedence and the NIFF 1.0 path choice.
+// The reference samples it, the compiler compiles it, the Scene queries it. A part whose source
+// is kNone (or false) takes its default: t = 0, R = I, scale 1.
+struct LocalSources {
+  LocalPath path = LocalPath::kIdentity;
+  // kChannels:
+  bool translation = false;
+  RotationSource rotation = RotationSource::kNone;
+  std::array<bool, 3> euler_axes{};  // kEuler: RotateX, RotateY, RotateZ present
+  ScaleSource scale = ScaleSource::kNone;
+  // kNiff1:
+  Niff1Source niff1 = Niff1Source::kNone;
+
+  // Whether channel c feeds the transform (always false off the channel path).
+  bool uses(Channel c) const;
+};
+
+// The choice for a node's AnimGroup (nullptr: identity).
+LocalSources local_sources(const AnimGroup* group);
 
 struct LocalTransform {
   Vec3 t{0, 0, 0};
@@ -119,13 +158,13 @@ struct AimSpec {
 
 // The frame R_cns of §4.2 (with the degenerate fallbacks of §4.2 and §8.15) for a node at world
 // position p with reference rotation q_ref = Q_p. Rows of the table: X|Y, X|Z, Y|Z, Z|Y, Z|none
-// (X|none and Y|none use the reference axes).
+// (X|none and Y|none use the reference axes). The rule itself is bodies::aim_frame
+// (rule_bodies.hpp), which the engine shares.
 Mat3 aim_frame(const AimSpec& spec, const Vec3& p, const Mat3& q_ref);
 
 // ---- §6 two-bone IK --------------------------------------------------------------------------
 
-enum class PlaneSource { kRootZ, kUpVector, kPreferredAxis };
-
+// PlaneSource: rule_bodies.hpp.
 struct IkInput {
   Vec3 root_position;  // p: the ChainRoot's world origin
   Mat3 root_rotation;  // Q_C
@@ -146,6 +185,7 @@ struct IkSolution {
   Vec3 tip;              // q
 };
 
+// The rule itself is bodies::solve_two_bone (rule_bodies.hpp), which the engine shares.
 IkSolution solve_two_bone(const IkInput& in);
 
 }  // namespace niff2::reference
