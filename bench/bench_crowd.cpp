@@ -166,8 +166,12 @@ void bm_crowd(benchmark::State& state, const ClipSet* set, std::size_t instances
 // stores. The crowd's own arithmetic, hierarchy and record misses come on top: the ratio
 // crowd / floor says how far the engine is from what the memory system alone allows.
 void bm_memory_floor(benchmark::State& state, std::size_t instances) {
-  // The crowd's figures, not assumed: its segment cache per instance.
-  Crowd probe;
+  // The crowd's figures, not assumed: its segment cache per instance (crowd_distinct keeps one;
+  // crowd_shared's instances read their shared clips' records instead, EngineOptions::
+  // segment_cache kAuto, so its floor is what a cached crowd_shared would move).
+  EngineOptions cached;
+  cached.segment_cache = EngineOptions::SegmentCache::kOn;
+  Crowd probe(cached);
   const auto clip = shared_clips().clips[0];
   for (int i = 0; i < 32; ++i) probe.add({clip});
   const std::size_t before = probe.state_bytes();
