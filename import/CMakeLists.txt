@@ -37,9 +37,14 @@ set_target_properties(niff2_import PROPERTIES
 # "import/gltf_*.hpp" from the project root, "reference/rules.hpp" from engine/.
 target_include_directories(niff2_import PRIVATE ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/engine)
 # niff2::engine brings include/ and C++20. In the build tree it is whichever form the linking
-# target needs (see the white-box note in the top-level CMakeLists.txt); installed, the
-# package's niff2::engine.
+# target needs (see the white-box note in the top-level CMakeLists.txt); installed, the target
+# the package exports as niff2::engine (the .a or the .so).
+if(NIFF2_SHARED)
+  set(_engine_exported niff2_engine_shared)
+else()
+  set(_engine_exported niff2_engine)
+endif()
 target_link_libraries(niff2_import
-  PUBLIC $<BUILD_INTERFACE:niff2::engine> $<INSTALL_INTERFACE:niff2::engine>
+  PUBLIC $<BUILD_INTERFACE:niff2::engine> $<INSTALL_INTERFACE:${_engine_exported}>
   PRIVATE $<BUILD_INTERFACE:niff2_warnings>)
 target_compile_options(niff2_import PRIVATE -ffp-contract=off)

@@ -32,7 +32,7 @@ case $mode in
       fail "an installed public header includes xsimd or TBB"
     fi
     # niff2::engine needs nothing of glTF; niff2::import comes with its header, or not at all.
-    if grep -nE 'tinygltf|nlohmann' "$prefix"/lib/cmake/niff2/*.cmake; then
+    if grep -nE 'tinygltf|nlohmann' "$prefix"/lib/cmake/niff2/*.cmake | grep -vE '^[^:]+:[0-9]+: *#'; then
       fail "the CMake package names tinygltf or nlohmann-json"
     fi
     if [[ -f $prefix/lib/libniff2_import.a ]]; then
