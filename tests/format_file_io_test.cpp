@@ -20,7 +20,7 @@
 namespace {
 
 namespace fs = std::filesystem;
-using niff2::ReadErrorCode;
+namespace read_error = niff2::read_error;
 
 class ReadPathTest : public ::testing::Test {
  protected:
@@ -91,8 +91,8 @@ TEST_F(ReadPathTest, EmptyFileIsReadAsNoBytes) {
 TEST_F(ReadPathTest, MissingFileIsUnreadable) {
   const auto r = niff2::read_file(dir_ / "nope.nif");
   ASSERT_FALSE(r);
-  EXPECT_EQ(r.error().code, ReadErrorCode::kUnreadable);
-  EXPECT_EQ(niff2::read_error_code_name(r.error().code), "unreadable");
+  EXPECT_EQ(r.error().code, read_error::kUnreadable);
+  EXPECT_EQ(r.error().code, "unreadable");
   EXPECT_EQ(r.error().offset, 0u);
   EXPECT_EQ(r.error().path, "");
   EXPECT_EQ(r.error().message, "cannot open the file: No such file or directory");
@@ -101,7 +101,7 @@ TEST_F(ReadPathTest, MissingFileIsUnreadable) {
 TEST_F(ReadPathTest, DirectoryIsUnreadable) {
   const auto r = niff2::read_file(dir_);
   ASSERT_FALSE(r);
-  EXPECT_EQ(r.error().code, ReadErrorCode::kUnreadable);
+  EXPECT_EQ(r.error().code, read_error::kUnreadable);
   EXPECT_EQ(r.error().message, "cannot read the file: Is a directory");
 }
 
@@ -111,7 +111,7 @@ TEST_F(ReadPathTest, PermissionDeniedIsUnreadable) {
   fs::permissions(p, fs::perms::none);
   const auto r = niff2::read_bytes(p);
   ASSERT_FALSE(r);
-  EXPECT_EQ(r.error().code, ReadErrorCode::kUnreadable);
+  EXPECT_EQ(r.error().code, read_error::kUnreadable);
   EXPECT_EQ(r.error().message, "cannot open the file: Permission denied");
 }
 
@@ -122,7 +122,7 @@ TEST_F(ReadPathTest, RegularFileAtTheLimitIsReadOneByteOverIsNot) {
   EXPECT_EQ(*at, pattern(1000));
   const auto over = niff2::read_bytes(write("over.bin", pattern(1001)), options);
   ASSERT_FALSE(over);
-  EXPECT_EQ(over.error().code, ReadErrorCode::kTooLarge);
+  EXPECT_EQ(over.error().code, read_error::kTooLarge);
   EXPECT_EQ(over.error().message, "the file is 1001 bytes, more than the limit of 1000");
 }
 
@@ -134,7 +134,7 @@ TEST_F(ReadPathTest, SparseFileOverTheLimitIsRefusedBeforeReading) {
   const auto r = niff2::read_file(p);
   const auto took = std::chrono::steady_clock::now() - start;
   ASSERT_FALSE(r);
-  EXPECT_EQ(r.error().code, ReadErrorCode::kTooLarge);
+  EXPECT_EQ(r.error().code, read_error::kTooLarge);
   EXPECT_EQ(r.error().message, "the file is 68719476736 bytes, more than the limit of 1073741824");
   EXPECT_LT(took, std::chrono::seconds(5));  // reading 64 GiB would take minutes
 }
@@ -142,7 +142,7 @@ TEST_F(ReadPathTest, SparseFileOverTheLimitIsRefusedBeforeReading) {
 TEST_F(ReadPathTest, EndlessDeviceStopsOneBytePastTheLimit) {
   const auto r = niff2::read_bytes("/dev/zero", {.max_input_bytes = 3 << 20});
   ASSERT_FALSE(r);
-  EXPECT_EQ(r.error().code, ReadErrorCode::kTooLarge);
+  EXPECT_EQ(r.error().code, read_error::kTooLarge);
   EXPECT_EQ(r.error().message, "the input goes on past the limit of 3145728 bytes");
 }
 
@@ -161,7 +161,7 @@ TEST_F(ReadPathTest, FifoOverTheLimitIsTooLarge) {
   const auto r = niff2::read_bytes(dir_ / "pipe", {.max_input_bytes = 4096});
   writer.join();
   ASSERT_FALSE(r);
-  EXPECT_EQ(r.error().code, ReadErrorCode::kTooLarge);
+  EXPECT_EQ(r.error().code, read_error::kTooLarge);
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "niff2/file.hpp"
@@ -20,6 +21,11 @@ struct ReadFailure {
 
 inline u32 load_be32(const std::uint8_t* p) {
   return (u32{p[0]} << 24) | (u32{p[1]} << 16) | (u32{p[2]} << 8) | u32{p[3]};
+}
+
+// "AnimGroup[3]": a path segment naming an element of a list or an array.
+inline std::string indexed(std::string_view name, std::uint64_t index) {
+  return std::string(name) + "[" + std::to_string(index) + "]";
 }
 
 // Where the reader is: a stack of path segments ("AnimList", "AnimGroup[3]", "RotateX[2]").
@@ -56,7 +62,7 @@ class Cursor {
   std::size_t end() const { return end_; }
   std::size_t remaining() const { return end_ - pos_; }
 
-  [[noreturn]] void fail(ReadErrorCode code, std::size_t offset, std::string message) const;
+  [[noreturn]] void fail(std::string_view code, std::size_t offset, std::string message) const;
 
   // Fail unless n more bytes are available; `what` names the structure for the message.
   void need(std::uint64_t n, const char* what) const;
@@ -95,8 +101,7 @@ class ByteWriter {
   void bytes(const Bytes& b) { out_.insert(out_.end(), b.begin(), b.end()); }
   void size_word(std::size_t n) { u32_word(static_cast<u32>(n)); }
   std::size_t size() const { return out_.size(); }
-  // Overwrite the word at a position already written.
-  void patch(std::size_t at, u32 v);
+  void reserve(std::size_t n) { out_.reserve(n); }
   Bytes& data() { return out_; }
 
  private:

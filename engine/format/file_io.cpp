@@ -16,26 +16,27 @@ namespace niff2 {
 namespace {
 
 // Every error of a file as a whole: offset 0, no path inside the file.
-ReadError file_error(ReadErrorCode code, std::string message) {
+ReadError file_error(std::string_view code, std::string message) {
   ReadError e;
-  e.code = code;
+  e.severity = Diagnostic::Severity::kError;
+  e.code = std::string(code);
   e.message = std::move(message);
   return e;
 }
 
 ReadError unreadable(const char* what, int error_number) {
-  return file_error(ReadErrorCode::kUnreadable,
+  return file_error(read_error::kUnreadable,
                     std::string(what) + ": " + std::strerror(error_number));
 }
 
 ReadError too_large(std::uintmax_t size, std::size_t limit) {
-  return file_error(ReadErrorCode::kTooLarge, "the file is " + std::to_string(size) +
-                                                  " bytes, more than the limit of " +
-                                                  std::to_string(limit));
+  return file_error(read_error::kTooLarge, "the file is " + std::to_string(size) +
+                                               " bytes, more than the limit of " +
+                                               std::to_string(limit));
 }
 
 ReadError stream_too_large(std::size_t limit) {
-  return file_error(ReadErrorCode::kTooLarge,
+  return file_error(read_error::kTooLarge,
                     "the input goes on past the limit of " + std::to_string(limit) + " bytes");
 }
 

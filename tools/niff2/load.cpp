@@ -6,13 +6,12 @@
 #include <iostream>
 
 #include "biped.hpp"
+#include "niff2/diagnostic.hpp"
 
 namespace niff2::cli {
 
 std::string hex(std::size_t offset) {
-  char buf[24];
-  std::snprintf(buf, sizeof buf, "0x%zx", offset);
-  return buf;
+  return hex_offset(offset);
 }
 
 std::optional<LoadedFile> load(const std::string& path) {
@@ -21,8 +20,8 @@ std::optional<LoadedFile> load(const std::string& path) {
       bytes ? read_file(std::span<const std::uint8_t>(*bytes)) : Result<File>(bytes.error());
   if (!result) {
     const ReadError& e = result.error();
-    std::cerr << "error " << read_error_code_name(e.code) << ' ' << path << ':' << hex(e.offset)
-              << ' ' << e.path << ": " << e.message << '\n';
+    std::cerr << "error " << e.code << ' ' << path << ':' << hex(e.offset) << ' ' << e.path << ": "
+              << e.message << '\n';
     return std::nullopt;
   }
   return LoadedFile{path, std::move(*bytes), std::move(*result)};
