@@ -641,7 +641,7 @@ TEST(ValidateCodes, NonFiniteKeyValueAndDifferential) {
   channels(f, 0).rotate_x[1].value[0] = Float32(kNaN);            // RotateX[1] at 0x2cc, value +8
   channels(f, 0).translation[0].differential[2] = Float32(kInf);  // Translation[0] 0x2dc, +8+12+8
   const File r = reread(f);
-  EXPECT_EQ(diags(r), (std::vector<D>{
+  ASSERT_EQ(diags(r), (std::vector<D>{
                           {E, "non-finite-value", 0x2d4, "AnimList/AnimGroup[0]/RotateX[1]"},
                           {E, "non-finite-value", 0x2f8, "AnimList/AnimGroup[0]/Translation[0]"}}));
   EXPECT_EQ(validate_file(r)[0].message, "value[0] is NaN; the evaluator needs a finite number");
@@ -699,7 +699,7 @@ TEST(ValidateCodes, UnknownVersionIsAWarning) {
     EXPECT_FALSE(is_known_version(unknown)) << std::hex << unknown;
   File f = base_model();
   f.header.version = 0xffffffff;
-  EXPECT_EQ(diags(f), (std::vector<D>{{W, "unknown-version", 0, "FileHeader"}}));
+  ASSERT_EQ(diags(f), (std::vector<D>{{W, "unknown-version", 0, "FileHeader"}}));
   EXPECT_EQ(validate_file(f)[0].message,
             "version 0xffffffff is NIFF ff.ff, neither 1.00 nor 2.00; read with the NIFF 1.0 "
             "layout unless it says 2.xx");
