@@ -19,14 +19,13 @@
 #include <memory>
 #include <vector>
 
-#include <xsimd/memory/xsimd_aligned_allocator.hpp>
-
+#include "kernels/kernels.hpp"
 #include "niff2/engine.hpp"
 #include "niff2/reference.hpp"
+#include "niff2/scene.hpp"
+#include "reference/rule_bodies.hpp"
 
 namespace niff2::engine {
-
-using FloatBuffer = std::vector<float, xsimd::aligned_allocator<float, 64>>;
 
 // Instances evaluated together; also the lane count of every block plane.
 inline constexpr std::uint32_t kBlockLanes = 16;
@@ -85,7 +84,7 @@ static_assert(class_stride(TrackClass::kHold9) >= kRecordCoef + 9);
 enum InputPlane : std::uint8_t {
   kPlaneT = 0,      // translation x y z
   kPlaneEuler = 3,  // Euler angles about X, Y, Z
-  kPlaneScale = 6,  // UniqueScale (kHasU) or ClassicalScale (kHasC): never both
+  kPlaneScale = 6,  // UniqueScale (kHasUniqueScale) or ClassicalScale (kHasClassicalScale)
   kPlaneAux = 9,    // RotateAxis: axis xyz, angle, key i's axis xyz (9..15) |
                     // OrientationXY: X xyz, Y xyz (9..14)
 };
@@ -104,10 +103,10 @@ inline constexpr int kStateFloats = 27;
 
 // Local-transform flags of a slot: which inputs it has (the others take their defaults).
 enum LocalFlags : std::uint8_t {
-  kHasT = 1,  // translation planes written (else t = 0)
-  kHasR = 2,  // rotation planes written (else R = I)
-  kHasU = 4,  // unique scale in the scale planes (else 1)
-  kHasC = 8,  // classical scale in the scale planes (else 1)
+  kHasTranslation = 1,     // translation planes written (else t = 0)
+  kHasRotation = 2,        // rotation planes written (else R = I)
+  kHasUniqueScale = 4,     // unique scale in the scale planes (else 1)
+  kHasClassicalScale = 8,  // classical scale in the scale planes (else 1)
 };
 
 // Hierarchy flags of a batched node (BatchedNode::flags, above the LocalFlags bits).
@@ -149,19 +148,12 @@ struct BatchedNode {
   friend bool operator==(const BatchedNode&, const BatchedNode&) = default;
 };
 
-enum class SpecialKind : std::uint8_t {
-  kOrdinary,  // constraints and/or billboard (evaluate.cpp ordinary())
-  kJoint0,    // solves the chain
-  kJoint1,
-  kEffector,
-  kParentFrame,  // broken chain: the parent's state
-  kRootFrame,    // no chain: the scene root's state
-};
-
 inline constexpr std::int32_t kNoSlot = -1;
 
 struct SpecialNode {
-  SpecialKind kind = SpecialKind::kOrdinary;
+  // kOrdinary: constraints and/or billboard (evaluate.cpp ordinary()); kJoint0 solves the chain;
+  // kParentFrame takes the parent's state, kRootFrame the scene root's.
+  IkMode kind = IkMode::kOrdinary;
   std::uint8_t flags = 0;  // LocalFlags
   bool billboard = false;
   std::uint32_t node = 0;
@@ -174,14 +166,14 @@ struct SpecialNode {
   friend bool operator==(const SpecialNode&, const SpecialNode&) = default;
 };
 
-enum class PlaneSource : std::uint8_t { kRootZ, kUpVector, kPreferredAxis };
+using reference::PlaneSource;  // the IK rule's own (reference/rule_bodies.hpp)
 
 struct ChainLayout {
   std::uint32_t root_slot = 0;  // the ChainRoot's slot
   std::int32_t joint0_slot = kNoSlot;
   std::int32_t joint1_slot = kNoSlot;  // kNoSlot: one-joint chain
   std::int32_t effector_slot = kNoSlot;
-  std::uint8_t effector_flags = 0;   // LocalFlags of the effector (kHasT: its own goal)
+  std::uint8_t effector_flags = 0;   // LocalFlags of the effector (kHasTranslation: its own goal)
   std::int32_t goal_slot = kNoSlot;  // the Effector's active PositionConstraint target
   PlaneSource plane = PlaneSource::kRootZ;
   std::int32_t plane_slot = kNoSlot;
@@ -240,7 +232,7 @@ struct ChainParams {
 inline constexpr std::size_t kRecordPadding = 16;
 
 struct TrackTable {
-  FloatBuffer records;              // AoS, class_stride floats a record, then the padding
+  kernels::FloatBuffer records;     // AoS, class_stride floats a record, then the padding
   std::vector<std::int32_t> first;  // per track: offset of its first record
   std::vector<std::int32_t> last;   // per track: offset of its last record
   // Per record: its lo, contiguous per track, for the binary search of a jump (2 cache lines for

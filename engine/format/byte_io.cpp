@@ -72,7 +72,7 @@ namespace niff2 {
 bool is_read_error_code(std::string_view code) {
   for (std::string_view known :
        {read_error::kTooLarge, read_error::kTruncated, read_error::kFileSizeMismatch,
-        read_error::kBadSize, read_error::kNotNiff})
+        read_error::kBadSize, read_error::kNotNiff, read_error::kUnreadable})
     if (code == known) return true;
   return false;
 }

@@ -1,5 +1,6 @@
 list(APPEND NIFF2_ENGINE_SOURCES
   ${CMAKE_CURRENT_LIST_DIR}/byte_io.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/file_io.cpp
   ${CMAKE_CURRENT_LIST_DIR}/diagnostic_text.cpp
   ${CMAKE_CURRENT_LIST_DIR}/layout.cpp
   ${CMAKE_CURRENT_LIST_DIR}/model.cpp

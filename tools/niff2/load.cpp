@@ -2,11 +2,11 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 
 #include "biped.hpp"
 #include "niff2/diagnostic.hpp"
-#include "samples.hpp"
 
 namespace niff2::cli {
 
@@ -15,12 +15,9 @@ std::string hex(std::size_t offset) {
 }
 
 std::optional<LoadedFile> load(const std::string& path) {
-  auto bytes = testlib::read_bytes(path);
-  if (!bytes) {
-    std::cerr << "error unreadable " << path << ":0x0 : cannot open the file\n";
-    return std::nullopt;
-  }
-  auto result = read_file(*bytes);
+  auto bytes = read_bytes(path);
+  Result<File> result =
+      bytes ? read_file(std::span<const std::uint8_t>(*bytes)) : Result<File>(bytes.error());
   if (!result) {
     const ReadError& e = result.error();
     std::cerr << "error " << e.code << ' ' << path << ':' << hex(e.offset) << ' ' << e.path << ": "
@@ -28,6 +25,14 @@ std::optional<LoadedFile> load(const std::string& path) {
     return std::nullopt;
   }
   return LoadedFile{path, std::move(*bytes), std::move(*result)};
+}
+
+bool write_bytes(const std::string& path, const std::vector<std::uint8_t>& bytes) {
+  std::ofstream out(path, std::ios::binary);
+  out.write(reinterpret_cast<const char*>(bytes.data()),
+            static_cast<std::streamsize>(bytes.size()));
+  out.close();
+  return static_cast<bool>(out);
 }
 
 namespace {
