@@ -3,31 +3,19 @@
 // Invariant: every figure is counted from the finished tables, so the stats describe the clip
 // exactly as playback reads it.
 #include <algorithm>
-#include <variant>
 
 #include "compile/compile_steps.hpp"
+#include "format/layout.hpp"
 
 namespace niff2::engine {
 
 namespace {
 
+// A group's key arrays and Anim records as the file holds them (format/layout.hpp), without the
+// bytes a record carries past its layout.
 std::size_t group_key_bytes(const AnimGroup& g) {
-  std::size_t bytes = 0;
-  if (g.channels) {
-    const ChannelBlock& cb = *g.channels;
-    for (int c = 0; c < kChannelCount; ++c)
-      bytes += cb.key_count(static_cast<Channel>(c)) * channel_record_size(static_cast<Channel>(c));
-  }
-  for (const AnimRecord& r : g.records) {
-    if (std::holds_alternative<AnimTransform>(r.body))
-      bytes += 52;
-    else if (std::holds_alternative<AnimKeyBody>(r.body))
-      bytes += 64;
-    else if (std::holds_alternative<AnimBillboardBody>(r.body))
-      bytes += 20;
-    else
-      bytes += 12 + std::get<AnimRawBody>(r.body).bytes.size();
-  }
+  std::size_t bytes = g.channels ? format::key_array_bytes(*g.channels) : 0;
+  for (const AnimRecord& r : g.records) bytes += format::anim_record_body_end(r);
   return bytes;
 }
 
