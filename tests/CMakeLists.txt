@@ -11,17 +11,33 @@ get_filename_component(NIFF2_SHARED_DIR ${PROJECT_SOURCE_DIR}/../shared ABSOLUTE
 target_compile_definitions(niff2_tests PRIVATE NIFF2_SHARED_DIR="${NIFF2_SHARED_DIR}")
 gtest_discover_tests(niff2_tests DISCOVERY_MODE PRE_TEST NO_PRETTY_VALUES
                      PROPERTIES ENVIRONMENT "NIFF2_SHARED_DIR=${NIFF2_SHARED_DIR}")
+# Skipped (with what does not run) when ../shared is absent; a failure with
+# NIFF2_REQUIRE_SAMPLES=1 (.ci/run). The real-file tests themselves skip or fail the same way.
+add_test(NAME niff2_shared_samples
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/require_present.sh "../shared/samples (real files)"
+                 ${NIFF2_SHARED_DIR}/samples/OyajiGirl.niff ${NIFF2_SHARED_DIR}/samples/walk.nif
+                 ${NIFF2_SHARED_DIR}/samples/kirikobu.niff)
+set_tests_properties(niff2_shared_samples PROPERTIES SKIP_RETURN_CODE 77)
 
 # The whole suite again on lower CPUs, so the SSE2 and AVX2 paths run on this AVX-512 host.
 find_program(NIFF2_QEMU_X86_64 qemu-x86_64)
-if(NIFF2_QEMU_X86_64 AND NOT NIFF2_SANITIZE AND NOT NIFF2_SANITIZE_THREAD AND NOT NIFF2_BUILD_FUZZ
+if(NOT NIFF2_SANITIZE AND NOT NIFF2_SANITIZE_THREAD AND NOT NIFF2_BUILD_FUZZ
    AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
-  foreach(cpu Nehalem Haswell)
-    add_test(NAME niff2_tests_qemu_${cpu}
-             COMMAND ${NIFF2_QEMU_X86_64} -cpu ${cpu} $<TARGET_FILE:niff2_tests>)
-    set_tests_properties(niff2_tests_qemu_${cpu} PROPERTIES
-                         ENVIRONMENT "NIFF2_SHARED_DIR=${NIFF2_SHARED_DIR}" TIMEOUT 1800)
-  endforeach()
+  if(NIFF2_QEMU_X86_64)
+    foreach(cpu Nehalem Haswell)
+      add_test(NAME niff2_tests_qemu_${cpu}
+               COMMAND ${NIFF2_QEMU_X86_64} -cpu ${cpu} $<TARGET_FILE:niff2_tests>)
+      set_tests_properties(niff2_tests_qemu_${cpu} PROPERTIES
+                           ENVIRONMENT "NIFF2_SHARED_DIR=${NIFF2_SHARED_DIR}" TIMEOUT 1800)
+    endforeach()
+  else()
+    # Without qemu the lower-CPU runs would vanish from the list: a skip that says so instead,
+    # and a failure with NIFF2_REQUIRE_SAMPLES=1 (.ci/run).
+    add_test(NAME niff2_tests_qemu_missing
+             COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/require_present.sh
+                     "qemu-x86_64 (the SSE2 and AVX2 runs niff2_tests_qemu_Nehalem, _Haswell)")
+    set_tests_properties(niff2_tests_qemu_missing PROPERTIES SKIP_RETURN_CODE 77)
+  endif()
 endif()
 
 # The command line, end to end (exit codes and output forms of shared/spec/CLI.md).

@@ -20,7 +20,7 @@ class EngineDifferential : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(EngineDifferential, EverySampleMatchesReference) {
   const auto files = testlib::shared_files("samples");
-  if (files.empty()) GTEST_SKIP() << "no shared/samples folder (set NIFF2_SHARED_DIR)";
+  NIFF2_SAMPLES_OR_SKIP(files);
   for (const auto& path : files) {
     SCOPED_TRACE(path.filename().string());
     const auto file = engine_test::load_file(path);
@@ -35,7 +35,7 @@ TEST_P(EngineDifferential, EverySampleMatchesReference) {
 
 TEST_P(EngineDifferential, AllSamplesAsOneSceneMatchReference) {
   const auto paths = testlib::shared_files("samples");
-  if (paths.empty()) GTEST_SKIP() << "no shared/samples folder (set NIFF2_SHARED_DIR)";
+  NIFF2_SAMPLES_OR_SKIP(paths);
   std::vector<File> files;
   for (const auto& p : paths) files.push_back(*engine_test::load_file(p));
   std::vector<SceneFile> sf;

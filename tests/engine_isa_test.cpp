@@ -67,7 +67,7 @@ TEST(EngineIsa, GeneratedFilesBitwiseIdenticalAcrossIsas) {
 TEST(EngineIsa, SamplesBitwiseIdenticalAcrossIsas) {
   if (engine_test::isas().size() < 2) GTEST_SKIP() << "this CPU runs only the scalar ISA";
   const auto files = testlib::shared_files("samples");
-  if (files.empty()) GTEST_SKIP() << "no shared/samples folder (set NIFF2_SHARED_DIR)";
+  NIFF2_SAMPLES_OR_SKIP(files);
   for (const auto& path : files) {
     const auto file = engine_test::load_file(path);
     ASSERT_TRUE(file.has_value());

@@ -95,7 +95,7 @@ TEST(EngineMemory, BenchmarkRigsWithinBudget) {
 
 TEST(EngineMemory, SamplesWithinBudget) {
   const auto files = testlib::shared_files("samples");
-  if (files.empty()) GTEST_SKIP() << "no shared/samples folder (set NIFF2_SHARED_DIR)";
+  NIFF2_SAMPLES_OR_SKIP(files);
   for (const auto& path : files) {
     const auto file = engine_test::load_file(path);
     ASSERT_TRUE(file.has_value());

@@ -141,7 +141,9 @@ TEST(EnginePlayback, CursorsMatchFreshEvaluation) {
   }
   const File rig = crowd_rigs::make_constrained_rig(2, 32, 240);
   expect_cursors_match_fresh(Scene(rig, "rig.niff"), "constrained rig");
-  for (const auto& path : testlib::shared_files("samples")) {
+  const auto samples = testlib::shared_files("samples");
+  NIFF2_SAMPLES_OR_SKIP(samples);
+  for (const auto& path : samples) {
     const auto file = engine_test::load_file(path);
     ASSERT_TRUE(file.has_value());
     expect_cursors_match_fresh(Scene(*file, path.string()), path.filename().string());

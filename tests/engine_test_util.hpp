@@ -6,11 +6,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <optional>
 #include <sstream>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "niff2/engine.hpp"
@@ -30,6 +32,24 @@ inline std::optional<File> load_file(const std::filesystem::path& path) {
   if (!result) return std::nullopt;
   return std::move(*result);
 }
+
+// NIFF2_REQUIRE_SAMPLES=1 (set by .ci/run): a test that needs ../shared/samples fails without
+// it instead of skipping, so a CI run without the real files is red, not silently green.
+inline bool samples_required() {
+  const char* value = std::getenv("NIFF2_REQUIRE_SAMPLES");
+  return value != nullptr && std::string_view(value) == "1";
+}
+
+// The files of shared/samples (testlib::shared_files). With none, the calling test skips with a
+// message, or fails when NIFF2_REQUIRE_SAMPLES=1. A macro because GTEST_SKIP and FAIL return
+// from the test body.
+#define NIFF2_SAMPLES_OR_SKIP(files)                                                       \
+  do {                                                                                     \
+    if (!(files).empty()) break;                                                           \
+    if (::niff2::engine_test::samples_required())                                          \
+      FAIL() << "no shared/samples folder, and NIFF2_REQUIRE_SAMPLES=1 requires it";       \
+    GTEST_SKIP() << "no shared/samples folder (set NIFF2_SHARED_DIR): real files skipped"; \
+  } while (false)
 
 // The ISAs this CPU runs, by name ("scalar", "sse2", ...).
 inline std::vector<std::string> isas() {
