@@ -3,6 +3,7 @@
 //
 //   niff2_gen_corpus <out_dir> [count=20] [first_seed=1]
 //   niff2_gen_corpus --gltf <out_dir>
+//   niff2_gen_corpus --files <out_dir> [count=8] [first_seed=1]
 //
 // NIFF: valid files from testlib/generate.hpp (minimal NIFF2 and NIFF1, two demo scenes, `count`
 // random files for seeds first_seed, first_seed+1, ...) and malformed variants of the demo file
@@ -14,6 +15,11 @@
 // off integer frames, a matrix node, unsupported parts (mesh, skin, camera, morph weights, a
 // second animation, extensions), and damaged ones (two parents, a cycle, a bad sampler, an
 // external buffer URI, a truncated GLB).
+//
+// --files: inputs of fuzz_scene_files_vs_reference (scene_files.hpp), each a random scene file
+// and one to three random library files whose first Objs are named Ext0, Ext1, Ext2, so that
+// the scene's external targets (lib<i>.niff / Ext<j>) resolve; every file has its own key
+// range and so its own loop.
 
 #include <cstdint>
 #include <cstdio>
@@ -26,6 +32,7 @@
 #include "import_gltf_support.hpp"
 #include "niff2/io.hpp"
 #include "samples.hpp"
+#include "scene_files.hpp"
 
 namespace {
 
@@ -43,6 +50,23 @@ Bytes cut(const Bytes& b, std::size_t n) {
   Bytes c(b.begin(), b.begin() + static_cast<std::ptrdiff_t>(n));
   niff2::testlib::store_be32(c, 4, static_cast<u32>(n));
   return c;
+}
+
+// A random file whose first three Objs are named Ext0, Ext1, Ext2 (generate.hpp's external
+// target names).
+niff2::File library_file(std::uint64_t seed) {
+  niff2::File file = niff2::testlib::make_random_file(seed);
+  auto* objs = file.find<niff2::ObjList>();
+  auto* names = file.find<niff2::NameList>();
+  if (!objs || !names) return file;
+  for (std::size_t i = 0; i < objs->elements.size() && i < 3; ++i) {
+    niff2::Name name;
+    name.set("Ext" + std::to_string(i));
+    objs->elements[i].name_index = static_cast<u32>(names->elements.size());
+    names->elements.push_back(std::move(name));
+  }
+  niff2::finalize_sizes(file);
+  return file;
 }
 
 // The glTF seeds; `emit(name, bytes)` is called twice per document (.gltf and .glb).
@@ -190,6 +214,29 @@ int main(int argc, char** argv) {
       total += bytes.size();
     });
     std::printf("wrote %zu files, %zu bytes, to %s\n", written, total, dir.c_str());
+    return ok ? 0 : 1;
+  }
+  if (argc >= 3 && argc <= 5 && std::string(argv[1]) == "--files") {
+    const fs::path dir(argv[2]);
+    const unsigned long count = argc > 3 ? std::strtoul(argv[3], nullptr, 10) : 8;
+    const std::uint64_t first_seed = argc > 4 ? std::strtoull(argv[4], nullptr, 10) : 1;
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    bool ok = true;
+    std::size_t total = 0;
+    for (std::uint64_t seed = first_seed; seed < first_seed + count; ++seed) {
+      std::vector<Bytes> files = {niff2::write_file(niff2::testlib::make_random_file(seed))};
+      for (std::uint64_t lib = 0; lib < 1 + seed % 3; ++lib)
+        files.push_back(niff2::write_file(library_file(1000 + 10 * seed + lib)));
+      const Bytes joined = niff2::fuzz::join_files(files);
+      const fs::path path = dir / ("random_" + std::to_string(seed) + ".niffs");
+      if (!niff2::testlib::write_bytes(path, joined)) {
+        std::fprintf(stderr, "gen_corpus: cannot write %s\n", path.c_str());
+        ok = false;
+      }
+      total += joined.size();
+    }
+    std::printf("wrote %lu files, %zu bytes, to %s\n", count, total, dir.c_str());
     return ok ? 0 : 1;
   }
   if (argc < 2 || argc > 4) {

@@ -18,6 +18,9 @@
 #include "samples.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size);
+// A target may define this to print what it counted over the replay (how many inputs reached
+// which check); a weak reference, so the other targets need not.
+extern "C" void niff2_fuzz_replay_summary() __attribute__((weak));
 
 namespace {
 
@@ -79,5 +82,6 @@ int main(int argc, char** argv) {
     }
   }
   std::printf("replayed %zu input%s\n", ran, ran == 1 ? "" : "s");
+  if (niff2_fuzz_replay_summary) niff2_fuzz_replay_summary();
   return ok ? 0 : 1;
 }

@@ -1,0 +1,540 @@
+// The fast engine against reference::evaluate on a Scene of one or more files, shared by
+// fuzz_fast_vs_reference (one file) and fuzz_scene_files_vs_reference (several files with
+// external references between them). For every Scene:
+//   1. the Scene's diagnostics are well formed (diagnostic_check.hpp); compile() and every
+//      evaluation run without a crash, an exception or a sanitizer report;
+//   2. every ISA this CPU runs gives matrices bitwise identical to "scalar" (engine.hpp, NaNs
+//      by their bits too), for the Evaluator (plain, looped, one frame per file) and for a
+//      Crowd, at every frame;
+//   3. every node that is in range at a frame (below), at frames before the first key, on and
+//      between keys (fractional) and after the last, plain and looped, in a non-monotonic order
+//      (so the Evaluator's cursors move both ways), and with a different frame per file when
+//      there are several: the Evaluator and a Crowd (three instances in one block: the clip
+//      clamped, the clip looped, and a second clip of the same rig) agree with
+//      reference::evaluate to SEMANTICS §7's 1e-4·max(1, |ref|) per matrix entry (the rule of
+//      testlib/tolerance.hpp, as in tests/engine_test_util.hpp compare()).
+// A mismatch aborts with the worst entry on stderr.
+//
+// "In range" (SEMANTICS §7: "on well-conditioned inputs") is decided per node and per frame, so
+// that one bad channel or one unstable frame leaves the rest of the input compared:
+//   a. every float the node's own evaluation reads (its AnimGroup's record transforms, key
+//      values and differentials; a Joint's length and resplane axis) is finite with
+//      |x| <= 1e4, as in fuzz_scene_eval.cpp; floats of AnimGroups no node uses do not count;
+//   b. every key frame of the node's AnimGroup (NIFF 2.0 keys, NIFF 1.0 KEY records, FULL
+//      frames) is <= 2^20, so it and the probe frames (multiples of 1/8) are exact in float;
+//      and, for the whole clip, compile() kept no piece longer than a frame whole that its
+//      rounding check failed (ClipStats::unsplit_segments == 0: budget, RotateAxis,
+//      docs/data-layout.md "Long segments"); a second clip with unsplit pieces only loses the
+//      Crowd instance that plays it;
+//   c. the reference is stable at that node and frame: with every nonzero input float x moved
+//      by ±2^-22·|x| (two sign patterns; 2 to 4 float ulps of x whatever its size), each of the
+//      node's reference entries moves by at most half the tolerance (kPerturbation,
+//      kStableExcess) and stays finite. This rules out where float and double legitimately part
+//      (cancellation between large translations, IK at full extension, aim vectors of nearly
+//      coincident nodes, scales near 0): the fast engine rounds its inputs and intermediates by
+//      a few float ulps, so a reference that moves by under half the tolerance there leaves the
+//      fast engine inside it. The perturbation is relative so that short vectors and small
+//      scales get ulps too, not thousands of them (an absolute 2^-22 is 2,000 ulps at 1e-3);
+//   d. no reference world entry of the node at that frame, or of a node it depends on, is
+//      nonzero and under 2^-102 in magnitude. Below float's normal range (2^-126) a float has
+//      fewer than 24 significant bits, too few for §7's relative tolerance once a later
+//      division (a ClassicalScaleConstraint's κ_T ⊘ κ_p) carries the rounding into values of
+//      order 1 (tests/engine_subnormal_test.cpp shows this is the whole error). The 2^24 margin
+//      covers the products such an entry goes through before the engine stores it.
+// a, b and d pass to every node that depends on the node (Scene::dependencies(), and every node
+// of an IK chain on every other), since its result is computed from the node's; c is measured
+// on the node's own result, which already carries its inputs' sensitivity.
+//
+// Checks 1 and 2 run on every input, in range or not. The counters (Tally) say how much of a
+// corpus was compared; the replay prints them, and with NIFF2_FUZZ_VERBOSE set each input
+// prints its own.
+#pragma once
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <memory>
+#include <span>
+#include <string>
+#include <string_view>
+#include <variant>
+#include <vector>
+
+#include "diagnostic_check.hpp"
+#include "niff2/engine.hpp"
+#include "niff2/io.hpp"
+#include "niff2/isa.hpp"
+#include "niff2/reference.hpp"
+#include "niff2/scene.hpp"
+#include "tolerance.hpp"
+
+namespace niff2::fuzz {
+
+using reference::NodePose;
+
+constexpr float kMaxValue = 1e4f;
+constexpr u32 kMaxFrame = 1u << 20;
+constexpr double kPerturbation = 0x1p-22;
+constexpr double kStableExcess = 0.5;
+
+// How much of a corpus reached the comparison with the reference.
+struct Tally {
+  std::size_t inputs = 0;       // every input
+  std::size_t read = 0;         // a Scene was built (the reader accepted a file)
+  std::size_t compared = 0;     // at least one node at one frame compared with the reference
+  std::size_t node_frames = 0;  // nodes × frames × (plain, looped, ...) of read inputs
+  std::size_t node_frames_compared = 0;  // of those, compared
+};
+inline Tally tally;
+
+inline void print_tally(const char* target) {
+  const auto percent = [](std::size_t a, std::size_t b) {
+    return b ? 100.0 * static_cast<double>(a) / static_cast<double>(b) : 0.0;
+  };
+  std::printf(
+      "%s: %zu inputs, %zu read, %zu compared with the reference (%.1f %% of the inputs, "
+      "%.1f %% of those read); node-frames compared %zu of %zu (%.1f %%)\n",
+      target, tally.inputs, tally.read, tally.compared, percent(tally.compared, tally.inputs),
+      percent(tally.compared, tally.read), tally.node_frames_compared, tally.node_frames,
+      percent(tally.node_frames_compared, tally.node_frames));
+}
+
+inline bool verbose() {
+  static const bool on = std::getenv("NIFF2_FUZZ_VERBOSE") != nullptr;
+  return on;
+}
+
+// ---- a and b, per node -------------------------------------------------------------------
+
+inline bool moderate(float x) {
+  return std::isfinite(x) && std::fabs(x) <= kMaxValue;
+}
+
+template <class Channels, class F>  // Channels: [const] ChannelBlock
+void for_each_key_array(Channels& c, F&& f) {
+  f(c.rotate_axis);
+  f(c.rotate_x);
+  f(c.rotate_y);
+  f(c.rotate_z);
+  f(c.orientation_xy);
+  f(c.translation);
+  f(c.unique_scale);
+  f(c.classical_scale);
+}
+
+// Calls f(Float32&) on every float of one AnimGroup the evaluator reads.
+template <class Group, class F>
+void for_each_group_float(Group& g, F&& f) {
+  auto transform = [&](auto& t) {
+    for (auto* v : {&t.translate, &t.rotate, &t.scale})
+      for (auto& x : *v) f(x);
+  };
+  for (auto& r : g.records) {
+    if (auto* t = std::get_if<AnimTransform>(&r.body)) transform(*t);
+    if (auto* k = std::get_if<AnimKeyBody>(&r.body)) transform(k->transform);
+  }
+  if (!g.channels) return;
+  for_each_key_array(*g.channels, [&](auto& keys) {
+    for (auto& k : keys) {
+      for (auto& v : k.value) f(v);
+      for (auto& d : k.differential) f(d);
+    }
+  });
+}
+
+template <class Joint, class F>
+void for_each_joint_float(Joint& j, F&& f) {
+  f(j.length);
+  for (auto& x : j.resplane_axis) f(x);
+}
+
+// Calls f(Float32&) on every float the evaluator may read in a file (condition c moves them).
+template <class F>
+void for_each_float(File& file, F&& f) {
+  for (auto& list : file.lists) {
+    if (auto* anims = std::get_if<AnimList>(&list)) {
+      for (auto& g : anims->elements) for_each_group_float(g, f);
+    } else if (auto* joints = std::get_if<JointList>(&list)) {
+      for (auto& j : joints->elements) for_each_joint_float(j, f);
+    }
+  }
+}
+
+inline bool group_in_range(const AnimGroup& g) {
+  if (g.anim_type == static_cast<u32>(AnimType::kFull) && g.records.size() > kMaxFrame)
+    return false;
+  bool ok = true;
+  for (const auto& r : g.records)
+    if (const auto* k = std::get_if<AnimKeyBody>(&r.body); k && k->key > kMaxFrame) ok = false;
+  if (g.channels)
+    for_each_key_array(*g.channels, [&](const auto& keys) {
+      for (const auto& k : keys) ok = ok && k.key <= kMaxFrame;
+    });
+  for_each_group_float(g, [&](const Float32& x) { ok = ok && moderate(x); });
+  return ok;
+}
+
+// Each node only as good as every node it depends on (a dependency, or the rest of its IK
+// chain). Iterates to a fixed point; the dependencies sorted by evaluation order of their
+// target make that one pass in most scenes.
+class Spreader {
+ public:
+  explicit Spreader(const Scene& scene) : scene_(scene) {
+    std::vector<std::size_t> position(scene.nodes().size(), 0);
+    for (std::size_t i = 0; i < scene.order().size(); ++i) position[scene.order()[i]] = i;
+    edges_.assign(scene.dependencies().begin(), scene.dependencies().end());
+    std::stable_sort(edges_.begin(), edges_.end(), [&](const Dependency& a, const Dependency& b) {
+      return position[a.to] < position[b.to];
+    });
+  }
+  void spread(std::vector<char>& ok) const {
+    const std::size_t n = ok.size();
+    for (bool changed = true; changed;) {
+      changed = false;
+      for (const Dependency& d : edges_) {
+        if (d.from < n && d.to < n && !ok[d.from] && ok[d.to]) {
+          ok[d.to] = 0;
+          changed = true;
+        }
+      }
+      for (const IkChain& c : scene_.chains()) {
+        bool all = c.chain_root >= n || ok[c.chain_root];
+        for (NodeId id : c.reached) all = all && (id >= n || ok[id]);
+        if (all) continue;
+        if (c.chain_root < n && ok[c.chain_root]) ok[c.chain_root] = 0, changed = true;
+        for (NodeId id : c.reached)
+          if (id < n && ok[id]) ok[id] = 0, changed = true;
+      }
+    }
+  }
+
+ private:
+  const Scene& scene_;
+  std::vector<Dependency> edges_;
+};
+
+// Conditions a and b of each node, spread to its dependents.
+inline std::vector<char> nodes_in_range(const Scene& scene, const Spreader& spreader) {
+  std::vector<char> ok(scene.nodes().size(), 1);
+  for (std::size_t n = 0; n < ok.size(); ++n) {
+    const SceneNode& node = scene.nodes()[n];
+    if (node.group && !group_in_range(*node.group)) ok[n] = 0;
+    if (node.ref.list == NodeList::kJoint) {
+      const JointList* joints = scene.file(node.ref.file).joints();
+      if (joints && node.ref.index < joints->elements.size())
+        for_each_joint_float(joints->elements[node.ref.index],
+                             [&](const Float32& x) { ok[n] = ok[n] && moderate(x); });
+    }
+  }
+  spreader.spread(ok);
+  return ok;
+}
+
+// ---- c and d, per node and frame ---------------------------------------------------------
+
+// Every nonzero float moved by ±kPerturbation·|x|, the sign from a hash of its position.
+inline File perturbed(const File& file, std::uint64_t pattern) {
+  File out = file;
+  std::uint64_t i = 0;
+  for_each_float(out, [&](Float32& x) {
+    std::uint64_t h = (++i + pattern * 0x9e3779b97f4a7c15ull) * 0xbf58476d1ce4e5b9ull;
+    h ^= h >> 31;
+    const double sign = (h & 1) ? 1.0 : -1.0;
+    const double v = static_cast<float>(x);
+    x = Float32(static_cast<float>(v + sign * kPerturbation * std::fabs(v)));
+  });
+  return out;
+}
+
+// Clears stable[n] where node n's reference moved by more than kStableExcess tolerances (or
+// is not finite) between a and b.
+inline void keep_stable(const std::vector<NodePose>& a, const std::vector<NodePose>& b,
+                        std::vector<char>& stable) {
+  for (std::size_t n = 0; n < a.size(); ++n) {
+    for (std::size_t k = 0; k < 16 && stable[n]; ++k) {
+      const double r = a[n].world[k];
+      const double p = b[n].world[k];
+      if (!std::isfinite(r) || !std::isfinite(p) ||
+          !(std::abs(p - r) / (1e-4 * std::max(1.0, std::abs(r))) <= kStableExcess))
+        stable[n] = 0;
+    }
+  }
+}
+
+// Condition d: clears ok[n] where a nonzero world entry is under 2^-102 (float's smallest
+// normal 2^-126, with a margin of 2^24 for the products it goes through): it may have come from
+// float values with fewer than 24 significant bits, so whatever the fast engine derives from
+// them is only that precise (corpus regress_denormal_world.niff: a classical scale key of
+// −164·2^-149 gives obj0 entries of −56.87 and 153.82 steps of 2^-149, which float holds as −57
+// and 154; the chain root's ClassicalScaleConstraint divides by that scale, so its column is
+// 1.0022 and 1.0011 times the reference's). The caller spreads it to the dependents.
+inline void keep_in_float_range(const std::vector<NodePose>& poses, std::vector<char>& ok) {
+  for (std::size_t n = 0; n < poses.size(); ++n)
+    for (double x : poses[n].world)
+      if (x != 0 && std::fabs(x) < 0x1p-102) ok[n] = 0;
+}
+
+// ---- comparisons -------------------------------------------------------------------------
+
+struct Worst {
+  double excess = 0;  // |fast − ref| / (1e-4·max(1, |ref|)); <= 1 passes
+  std::size_t node = 0, entry = 0;
+  double fast = 0, ref = 0;
+};
+
+// The nodes with mask[n] set; returns how many were compared.
+inline std::size_t compare(const std::vector<NodePose>& ref, std::span<const float> fast,
+                           const std::vector<char>& mask, Worst& worst) {
+  std::size_t compared = 0;
+  for (std::size_t n = 0; n < ref.size(); ++n) {
+    if (!mask[n]) continue;
+    ++compared;
+    for (std::size_t k = 0; k < 16; ++k) {
+      const double r = ref[n].world[k];
+      const double f = fast[n * 16 + k];
+      const double e = testlib::tolerance_excess(f, r);
+      if (e > worst.excess) worst = {e, n, k, f, r};
+    }
+  }
+  return compared;
+}
+
+[[noreturn]] inline void mismatch(const char* target, const char* what, double frame,
+                                  const Worst& w) {
+  std::fprintf(stderr,
+               "%s: %s at frame %.17g: node %zu entry %zu: fast %.9g reference %.17g (%.3g "
+               "times the tolerance)\n",
+               target, what, frame, w.node, w.entry, w.fast, w.ref, w.excess);
+  std::abort();
+}
+
+// Bit for bit, NaNs included (engine.hpp: identical whichever ISA runs them).
+inline void check_same_bits(const char* target, std::string_view isa, const char* what,
+                            std::span<const float> a, std::span<const float> scalar, double frame) {
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (std::bit_cast<std::uint32_t>(a[i]) != std::bit_cast<std::uint32_t>(scalar[i])) {
+      std::fprintf(stderr,
+                   "%s: %s: %.*s differs from scalar at frame %.17g, float %zu: %.9g (0x%08x) vs "
+                   "%.9g (0x%08x)\n",
+                   target, what, static_cast<int>(isa.size()), isa.data(), frame, i,
+                   static_cast<double>(a[i]), std::bit_cast<std::uint32_t>(a[i]),
+                   static_cast<double>(scalar[i]), std::bit_cast<std::uint32_t>(scalar[i]));
+      std::abort();
+    }
+  }
+}
+
+// Probe frames on multiples of 1/8 (exact in float), deliberately out of order: fixed ones,
+// then for each file before, inside and after its clip range.
+inline std::vector<double> probe_frames(std::span<const File> files) {
+  std::vector<double> out = {-7.5, 0.5, -1, 0, 0.25, 1, 1.5, 3, 12.125, 10.5, 7.75};
+  for (const File& file : files) {
+    const ClipRange r = clip_range(file);
+    const double len = r.end - r.start;
+    for (double x : {1.0, 0.375, 0.0, 0.125, 0.5, 0.875})
+      out.push_back(r.start + std::floor(x * len * 8) / 8);
+    out.push_back(r.end + 0.5);
+    out.push_back(r.end + 100);
+    out.push_back(r.start + 0.25);
+  }
+  return out;
+}
+
+// One frame per file, different for each (Evaluator::evaluate(span)), all multiples of 1/8.
+inline std::vector<double> staggered_frames(std::size_t files, double t) {
+  std::vector<double> out(files);
+  for (std::size_t f = 0; f < files; ++f) out[f] = t - 1.5 * static_cast<double>(f);
+  return out;
+}
+
+// The engine of one ISA: an Evaluator and a Crowd of three instances (clip clamped, clip
+// looped, second clip clamped).
+struct IsaEngine {
+  std::string isa;
+  Evaluator evaluator;
+  Crowd crowd;
+  CrowdScratch scratch;
+  std::vector<float> world, worlds;
+
+  IsaEngine(std::string name, const std::shared_ptr<const CompiledClip>& clip,
+            const std::shared_ptr<const CompiledClip>& second)
+      : isa(std::move(name)),
+        evaluator(clip, EngineOptions{isa}),
+        crowd(EngineOptions{isa}),
+        world(evaluator.world_floats()) {
+    crowd.add({clip, 0, 1, LoopMode::kClamp});
+    crowd.add({clip, 0, 1, LoopMode::kLoop});
+    crowd.add({second, 0, 1, LoopMode::kClamp});
+    worlds.resize(crowd.world_floats());
+    scratch = crowd.make_scratch();
+  }
+  std::span<const float> instance(std::size_t i) const {
+    return std::span<const float>(worlds).subspan(crowd.world_offset(i), world.size());
+  }
+  void advance_crowd(double t) {
+    for (std::size_t k = 0; k < crowd.size(); ++k) crowd.seek(k, t);
+    crowd.advance_range(0, 0, crowd.size(), worlds, scratch);
+  }
+};
+
+struct NamedFile {
+  File file;
+  std::string name;
+};
+
+// The whole check on a Scene of `files`; sizes[i] is the byte size file i was read from.
+inline void check_fast_vs_reference(const char* target, std::span<const NamedFile> named,
+                                    std::span<const std::size_t> sizes) {
+  std::vector<File> files;
+  std::vector<SceneFile> scene_files;
+  files.reserve(named.size());
+  for (const NamedFile& f : named) files.push_back(f.file);
+  for (std::size_t i = 0; i < files.size(); ++i) scene_files.push_back({&files[i], named[i].name});
+  const Scene scene(scene_files);
+  for (std::size_t f = 0; f < files.size(); ++f) {
+    std::vector<Diagnostic> own;
+    for (const Diagnostic& d : scene.diagnostics())
+      if (d.file == f) own.push_back(d);
+    check_diagnostics(target, own, f, sizes[f], /*validator=*/false);
+  }
+  for (const Diagnostic& d : scene.diagnostics())
+    if (d.file >= files.size()) diagnostic_failure(target, "wrong file index", d);
+  ++tally.read;
+
+  const auto clip = compile(scene);
+  if (clip->node_count() != scene.nodes().size()) {
+    std::fprintf(stderr, "%s: %zu compiled nodes for %zu scene nodes\n", target, clip->node_count(),
+                 scene.nodes().size());
+    std::abort();
+  }
+
+  // A second file set of the same rig (its floats moved as in condition c) for the Crowd's
+  // third instance, and one more for condition c.
+  std::vector<File> files_a, files_b;
+  for (const File& f : files) {
+    files_a.push_back(perturbed(f, 1));
+    files_b.push_back(perturbed(f, 2));
+  }
+  std::vector<SceneFile> scene_files_a = scene_files, scene_files_b = scene_files;
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    scene_files_a[i].file = &files_a[i];
+    scene_files_b[i].file = &files_b[i];
+  }
+  const Scene scene_a(scene_files_a);
+  const Scene scene_b(scene_files_b);
+  const auto clip_a = compile(scene_a);
+
+  // Check 2 (and the engines check 3 compares): every ISA, scalar first.
+  std::vector<IsaEngine> engines;
+  engines.reserve(supported_isa_names().size() + 1);
+  engines.emplace_back("scalar", clip, clip_a);
+  for (std::string_view isa : supported_isa_names())
+    if (isa != "scalar") engines.emplace_back(std::string(isa), clip, clip_a);
+  const bool several_files = files.size() > 1;
+  auto run_all = [&](auto&& evaluate, const char* what, double t, auto&& output) {
+    for (IsaEngine& e : engines) evaluate(e);
+    for (std::size_t i = 1; i < engines.size(); ++i)
+      check_same_bits(target, engines[i].isa, what, output(engines[i]), output(engines[0]), t);
+  };
+
+  const std::vector<double> frames = probe_frames(files);
+  const std::size_t node_count = scene.nodes().size();
+  const Spreader spreader(scene);
+  const std::vector<char> in_range = nodes_in_range(scene, spreader);
+  const bool clip_in_range = clip->stats().unsplit_segments == 0;
+  const bool second_in_range = clip_a->stats().unsplit_segments == 0;
+  const auto world_of = [](IsaEngine& e) { return std::span<const float>(e.world); };
+
+  std::size_t compared_here = 0, node_frames_here = 0;
+  for (double t : frames) {
+    // The reference and its stability (c) and float range (d) at this frame.
+    const std::vector<double> looped = reference::looped_frames(scene, t);
+    const std::vector<double> staggered = staggered_frames(files.size(), t);
+    const auto plain_ref = reference::evaluate(scene, t);
+    const auto looped_ref = reference::evaluate(scene, looped);
+    const auto plain_a = reference::evaluate(scene_a, t);
+    std::vector<char> plain_mask(node_count, 0), looped_mask(node_count, 0),
+        staggered_mask(node_count, 0);
+    std::vector<NodePose> staggered_ref;
+    if (clip_in_range) {
+      plain_mask = in_range;
+      looped_mask = in_range;
+      keep_stable(plain_ref, plain_a, plain_mask);
+      keep_stable(plain_ref, reference::evaluate(scene_b, t), plain_mask);
+      keep_stable(looped_ref, reference::evaluate(scene_a, reference::looped_frames(scene_a, t)),
+                  looped_mask);
+      keep_stable(looped_ref, reference::evaluate(scene_b, reference::looped_frames(scene_b, t)),
+                  looped_mask);
+      std::vector<char> normal(node_count, 1);
+      keep_in_float_range(plain_ref, normal);
+      keep_in_float_range(looped_ref, normal);
+      keep_in_float_range(plain_a, normal);
+      if (several_files) {
+        staggered_ref = reference::evaluate(scene, staggered);
+        staggered_mask = in_range;
+        keep_stable(staggered_ref, reference::evaluate(scene_a, staggered), staggered_mask);
+        keep_stable(staggered_ref, reference::evaluate(scene_b, staggered), staggered_mask);
+        keep_in_float_range(staggered_ref, normal);
+      }
+      spreader.spread(normal);
+      for (std::size_t n = 0; n < node_count; ++n) {
+        plain_mask[n] = plain_mask[n] && normal[n];
+        looped_mask[n] = looped_mask[n] && normal[n];
+        staggered_mask[n] = staggered_mask[n] && normal[n];
+      }
+    }
+
+    Worst w;
+    std::size_t compared = 0;
+    IsaEngine& fast = engines.back();  // the best ISA; the others are bitwise identical to it
+    run_all([&](IsaEngine& e) { e.evaluator.evaluate(t, e.world); }, "Evaluator::evaluate", t,
+            world_of);
+    compared += compare(plain_ref, fast.world, plain_mask, w);
+    if (w.excess > 1) mismatch(target, "Evaluator::evaluate", t, w);
+
+    run_all([&](IsaEngine& e) { e.evaluator.evaluate_looped(t, e.world); },
+            "Evaluator::evaluate_looped", t, world_of);
+    w = {};
+    compared += compare(looped_ref, fast.world, looped_mask, w);
+    if (w.excess > 1) mismatch(target, "Evaluator::evaluate_looped", t, w);
+
+    if (several_files) {
+      run_all([&](IsaEngine& e) { e.evaluator.evaluate(staggered, e.world); },
+              "Evaluator::evaluate, a frame per file", t, world_of);
+      w = {};
+      compared += compare(staggered_ref, fast.world, staggered_mask, w);
+      if (w.excess > 1) mismatch(target, "Evaluator::evaluate, a frame per file", t, w);
+    }
+
+    for (IsaEngine& e : engines) e.advance_crowd(t);
+    for (std::size_t i = 1; i < engines.size(); ++i)
+      for (std::size_t k = 0; k < engines[i].crowd.size(); ++k)
+        check_same_bits(target, engines[i].isa, "Crowd", engines[i].instance(k),
+                        engines[0].instance(k), t);
+    w = {};
+    compare(plain_ref, fast.instance(0), plain_mask, w);
+    if (w.excess > 1) mismatch(target, "Crowd, clamped instance", t, w);
+    w = {};
+    compare(looped_ref, fast.instance(1), looped_mask, w);
+    if (w.excess > 1) mismatch(target, "Crowd, looped instance", t, w);
+    if (second_in_range) {
+      w = {};
+      compare(plain_a, fast.instance(2), plain_mask, w);
+      if (w.excess > 1) mismatch(target, "Crowd, instance of the second clip", t, w);
+    }
+    compared_here += compared;
+    node_frames_here += node_count * (several_files ? 3 : 2);
+  }
+  tally.node_frames += node_frames_here;
+  tally.node_frames_compared += compared_here;
+  if (compared_here > 0) ++tally.compared;
+  if (verbose())
+    std::fprintf(stderr, "%s: %zu files, %zu nodes: %zu of %zu node-frames compared\n", target,
+                 files.size(), node_count, compared_here, node_frames_here);
+}
+
+}  // namespace niff2::fuzz
