@@ -254,6 +254,33 @@ TEST(EnginePlayback, StreamingAndCachedStoresGiveIdenticalOutput) {
   }
 }
 
+// kAuto (the default) streams once the matrices exceed 2 MiB and the span is 64-byte aligned
+// (engine.hpp): a crowd that large, on an aligned span, gives what ordinary stores give.
+TEST(EnginePlayback, AutoStoresOnALargeCrowdGiveIdenticalOutput) {
+  const CrowdFixture fx;
+  EngineOptions cached;
+  cached.world_stores = EngineOptions::WorldStores::kCached;
+  Crowd a(cached), b;  // b: EngineOptions{} is kAuto
+  ASSERT_EQ(EngineOptions{}.world_stores, EngineOptions::WorldStores::kAuto);
+  for (int i = 0; i < 12; ++i) {
+    fx.fill(a);
+    fx.fill(b);
+  }
+  const std::size_t n = b.world_floats();
+  ASSERT_GT(n * sizeof(float), std::size_t{2} << 20) << "the crowd must be over kAuto's 2 MiB";
+  struct Free {
+    void operator()(float* p) const { std::free(p); }
+  };
+  std::unique_ptr<float, Free> pb(
+      static_cast<float*>(std::aligned_alloc(64, (n * 4 + 63) / 64 * 64)));
+  std::vector<float> wa(n);
+  for (int step = 0; step < 3; ++step) {
+    a.advance(1.25, wa);
+    b.advance(1.25, std::span<float>(pb.get(), n));
+    ASSERT_EQ(std::memcmp(wa.data(), pb.get(), n * 4), 0) << "step " << step;
+  }
+}
+
 #if NIFF2_COUNT_MALLOC
 TEST(EnginePlayback, AdvanceRangeMakesNoHeapAllocation) {
   // The counter sees allocations that do happen.
