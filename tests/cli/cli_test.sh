@@ -120,5 +120,32 @@ if [[ -d $shared/thirdparty/blend2niff ]]; then
   check "validate --strict blend2niff" 1 "$niff2" validate --strict "$shared"/thirdparty/blend2niff/2_static_object.nif
 fi
 
+# ---- The default (fast) engine's `sample` JSON against `--engine reference` -------------------
+# Every entry within SEMANTICS §7's tolerance (tests/cli/sample_within_tolerance.py).
+sample_matches_reference() {  # sample_matches_reference NAME FILE SAMPLE_ARGS...
+  local name=$1 file=$2
+  shift 2
+  if "$niff2" sample "$file" "$@" >"$tmp/fast.json" 2>"$tmp/err" &&
+    "$niff2" sample --engine reference "$file" "$@" >"$tmp/reference.json" 2>>"$tmp/err" &&
+    python3 "$(dirname "$0")/sample_within_tolerance.py" "$tmp/fast.json" "$tmp/reference.json" \
+      >"$tmp/out" 2>>"$tmp/err"; then
+    echo "ok   $name: $(cat "$tmp/out")"
+  else
+    echo "FAIL $name"; sed 's/^/  | /' "$tmp/err" | head -5
+    failures=$((failures + 1))
+  fi
+}
+sample_matches_reference "fast sample = reference, generated" "$tmp/demo.niff" \
+  --frame -3 --frame 0 --frame 12.5 --frame 1000
+sample_matches_reference "fast sample = reference, generated, looped" "$tmp/demo.niff" \
+  --frame -3 --frame 12.5 --frame 1000 --loop
+if [[ -d $shared/samples ]]; then
+  for f in "$shared"/samples/*.nif*; do
+    sample_matches_reference "fast sample = reference, $(basename "$f")" "$f" \
+      --frame 0 --frame 7.25 --frame 240 --loop
+  done
+fi
+# ---- end of the fast-engine block ----------------------------------------------------------
+
 echo "$failures failure(s)"
 [[ $failures -eq 0 ]]
