@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "../bench/crowd_rigs.hpp"
 #include "engine_test_util.hpp"
 #include "generate.hpp"
 #include "samples.hpp"
@@ -60,6 +61,23 @@ TEST_P(EngineDifferential, RandomFilesMatchReference) {
     const Scene scene(file, "random.niff");
     const auto worst = differential(scene, probe_frames(scene), GetParam());
     EXPECT_LE(worst.excess, 1.0) << "seed " << seed << ": " << worst.where;
+  }
+}
+
+// The rigs niff2_bench times against the reference (docs/performance.md): the speed rows only
+// mean something if the results agree.
+TEST_P(EngineDifferential, BenchmarkRigsMatchReference) {
+  for (const auto& [name, file] :
+       {std::pair{std::string("plain rig"), crowd_rigs::make_plain_rig(1)},
+        std::pair{std::string("plain rig, 2 keys"), crowd_rigs::make_plain_rig(2, 2)},
+        std::pair{std::string("constrained rig"), crowd_rigs::make_constrained_rig(3)},
+        std::pair{std::string("constrained rig, long clip"),
+                  crowd_rigs::make_constrained_rig(4, 32, 2400)}}) {
+    const Scene scene(file, name);
+    std::vector<double> frames = probe_frames(scene);
+    for (double t = 0; t <= clip_range(file).end; t += 9.7) frames.push_back(t);
+    const auto worst = differential(scene, frames, GetParam());
+    EXPECT_LE(worst.excess, 1.0) << name << ": " << worst.where;
   }
 }
 
