@@ -1,5 +1,5 @@
-// Deep and wide graphs with a time budget (issue 6, resource limits). Every stage a file goes
-// through, on graphs a crafted file can ask for:
+// Deep and wide graphs (issue 6, resource limits). Every stage a file goes through, on graphs a
+// crafted file can ask for:
 //
 //   graph_<stage>/<shape>/<nodes>   stage: read, scene, reference, compile, fast
 //     chain     Obj[i] is the child of Obj[i-1]: one hierarchy chain, <nodes> deep
@@ -9,15 +9,22 @@
 //     ladder    Obj[i] position-constrained to Obj[i+1] and orientation-constrained to Obj[i-1]:
 //               one strongly connected component that takes n-1 breaks (§5)
 //
-// The fastest of three runs of each stage must stay under 50 ms + 4 µs per node: linear or
-// n log n work passes with a wide margin for a loaded CI machine, quadratic work at 100,000 nodes
-// takes far longer (the ladder's scene build once took 3.8 s at 10,000 nodes and grew with n²:
-// about an hour at 100,000). A run over the budget is reported as an error and makes niff2_bench
-// exit non-zero, which is how the ctest niff2_graph_budget (bench/CMakeLists.txt) fails.
+// The claim held here is that no stage grows faster than about n log n: the CPU time per node
+// at 100,000 nodes may be at most kMaxPerNodeGrowth times that at 10,000 nodes. A quadratic
+// step makes it 10 times (the ladder's scene build once took 3.8 s at 10,000 nodes and grew
+// with n²: about an hour at 100,000). CPU time of the process, not wall time, and a ratio, not
+// an absolute budget, so a loaded machine (another build beside the test) cannot make it fail;
+// the absolute times are reported as the benchmark's times and counters only. Each measurement
+// runs the stage often enough to cover 100,000 nodes (10 times at 10,000), the best of three
+// counts. A ratio over the limit is reported as an error and makes niff2_bench exit non-zero,
+// which is how the ctest niff2_graph_budget (bench/CMakeLists.txt) fails.
 #include <benchmark/benchmark.h>
 
-#include <chrono>
+#include <time.h>
+
+#include <algorithm>
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -32,10 +39,25 @@
 namespace {
 
 using namespace niff2;
-using Clock = std::chrono::steady_clock;
+// n log n from 10,000 to 100,000 nodes is 1.25 times per node; the rest is room for caches
+// (10,000 nodes' data fits in L2, 100,000 nodes' does not) and allocator effects.
+constexpr double kMaxPerNodeGrowth = 4;
+constexpr double kNodesPerMeasurement = 100000;
 
-constexpr double kBudgetNsPerNode = 4000;
-constexpr double kBudgetFixedNs = 50e6;
+// CPU time of the whole process (every thread's work, none of the other processes').
+double cpu_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e9 + static_cast<double>(ts.tv_nsec);
+}
+
+// Best CPU ns per node of each benchmark (by stage and shape name) at each size, so that the
+// 100,000-node run can be held against the 10,000-node one (benchmarks run in registration
+// order, sizes ascending).
+std::map<std::string, std::map<u32, double>>& per_node_ns() {
+  static std::map<std::string, std::map<u32, double>> table;
+  return table;
+}
 
 enum class Shape { kChain, kChildren, kStar, kRing, kLadder };
 
@@ -115,7 +137,7 @@ Graph& graph(Shape shape, u32 n) {
 
 enum class Stage { kRead, kScene, kReference, kCompile, kFast };
 
-void bm_graph(benchmark::State& state, Stage stage, Shape shape) {
+void bm_graph(benchmark::State& state, Stage stage, Shape shape, const std::string& name) {
   const u32 n = static_cast<u32>(state.range(0));
   Graph& g = graph(shape, n);
   std::vector<float> world;
@@ -124,9 +146,7 @@ void bm_graph(benchmark::State& state, Stage stage, Shape shape) {
     evaluator = std::make_unique<Evaluator>(g.clip);
     world.resize(evaluator->world_floats());
   }
-  double best_ns = 1e300;
-  for (auto _ : state) {
-    const auto t0 = Clock::now();
+  const auto run_stage = [&] {
     switch (stage) {
       case Stage::kRead:
         benchmark::DoNotOptimize(read_file(g.bytes).ok());
@@ -147,15 +167,30 @@ void bm_graph(benchmark::State& state, Stage stage, Shape shape) {
         benchmark::DoNotOptimize(world.data());
         break;
     }
-    best_ns =
-        std::min(best_ns, std::chrono::duration<double, std::nano>(Clock::now() - t0).count());
+  };
+  const int repeats = std::max(1, static_cast<int>(kNodesPerMeasurement / n));
+  double best_cpu_ns = 1e300;
+  for (auto _ : state) {
+    const double t0 = cpu_ns();
+    for (int r = 0; r < repeats; ++r) run_stage();
+    best_cpu_ns = std::min(best_cpu_ns, (cpu_ns() - t0) / repeats);
   }
-  state.counters["ns_per_node"] = best_ns / n;
+  const double ns_per_node = best_cpu_ns / n;
+  state.counters["cpu_ns_per_node"] = ns_per_node;
   state.counters["nodes"] = n;
-  const double budget_ns = kBudgetFixedNs + kBudgetNsPerNode * n;
-  if (best_ns > budget_ns) {
-    const std::string message = "over the time budget: " + std::to_string(best_ns / 1e6) +
-                                " ms, budget " + std::to_string(budget_ns / 1e6) + " ms";
+  state.counters["repeats"] = repeats;
+  per_node_ns()[name][n] = ns_per_node;
+  if (n != 100000) return;
+  const auto& sizes = per_node_ns()[name];
+  const auto smaller = sizes.find(10000);
+  if (smaller == sizes.end()) return;  // run alone (--benchmark_filter): nothing to hold it to
+  const double growth = ns_per_node / smaller->second;
+  state.counters["per_node_growth"] = growth;
+  if (growth > kMaxPerNodeGrowth) {
+    const std::string message =
+        "CPU time per node grew " + std::to_string(growth) + " times from 10,000 to 100,000 " +
+        "nodes (" + std::to_string(smaller->second) + " to " + std::to_string(ns_per_node) +
+        " ns; limit " + std::to_string(kMaxPerNodeGrowth) + ", a quadratic step gives 10)";
     niff2_bench::report_budget_failure(state, message);
   }
 }
@@ -174,13 +209,12 @@ void register_graph_benchmarks() {
        {Shape::kChain, Shape::kChildren, Shape::kStar, Shape::kRing, Shape::kLadder})
     for (const StageName& s : stages) {
       const std::string name = std::string("graph_") + s.name + "/" + shape_name(shape);
-      benchmark::RegisterBenchmark(name.c_str(), bm_graph, s.stage, shape)
+      benchmark::RegisterBenchmark(name.c_str(), bm_graph, s.stage, shape, name)
           ->Arg(1000)
           ->Arg(10000)
           ->Arg(100000)
           ->Unit(benchmark::kMillisecond)
-          ->Iterations(3)
-          ->UseRealTime();
+          ->Iterations(3);
     }
 }
 
