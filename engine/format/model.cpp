@@ -98,11 +98,36 @@ int header_field_of_list(u32 list_tag) {
   return -1;
 }
 
+bool is_known_version(u32 version) {
+  const u32 niff_version = version & 0xffffu;
+  return niff_version == 0x0100 || niff_version == 0x0200;
+}
+
+bool is_rotation_order(u32 word) {
+  switch (word) {
+    case rot_order::kXYZ:
+    case rot_order::kXZY:
+    case rot_order::kYXZ:
+    case rot_order::kYZX:
+    case rot_order::kZXY:
+    case rot_order::kZYX:
+      return true;
+    default:
+      return false;
+  }
+}
+
 std::string_view channel_name(Channel c) {
   static constexpr std::string_view kNames[kChannelCount] = {
       "RotateAxis",    "RotateX",     "RotateY",     "RotateZ",
       "OrientationXY", "Translation", "UniqueScale", "ClassicalScale"};
   return kNames[static_cast<int>(c)];
+}
+
+std::optional<Channel> channel_from_name(std::string_view name) {
+  for (int c = 0; c < kChannelCount; ++c)
+    if (channel_name(static_cast<Channel>(c)) == name) return static_cast<Channel>(c);
+  return std::nullopt;
 }
 
 std::size_t channel_record_size(Channel c) {
