@@ -141,7 +141,9 @@ TEST(EnginePlayback, CursorsMatchFreshEvaluation) {
   }
   const File rig = crowd_rigs::make_constrained_rig(2, 32, 240);
   expect_cursors_match_fresh(Scene(rig, "rig.niff"), "constrained rig");
-  for (const auto& path : testlib::shared_files("samples")) {
+  const auto samples = testlib::shared_files("samples");
+  NIFF2_SAMPLES_OR_SKIP(samples);
+  for (const auto& path : samples) {
     const auto file = engine_test::load_file(path);
     ASSERT_TRUE(file.has_value());
     expect_cursors_match_fresh(Scene(*file, path.string()), path.filename().string());
@@ -246,6 +248,33 @@ TEST(EnginePlayback, StreamingAndCachedStoresGiveIdenticalOutput) {
       static_cast<float*>(std::aligned_alloc(64, (n * 4 + 63) / 64 * 64)));
   std::vector<float> wa(n);
   for (int step = 0; step < 5; ++step) {
+    a.advance(1.25, wa);
+    b.advance(1.25, std::span<float>(pb.get(), n));
+    ASSERT_EQ(std::memcmp(wa.data(), pb.get(), n * 4), 0) << "step " << step;
+  }
+}
+
+// kAuto (the default) streams once the matrices exceed 2 MiB and the span is 64-byte aligned
+// (engine.hpp): a crowd that large, on an aligned span, gives what ordinary stores give.
+TEST(EnginePlayback, AutoStoresOnALargeCrowdGiveIdenticalOutput) {
+  const CrowdFixture fx;
+  EngineOptions cached;
+  cached.world_stores = EngineOptions::WorldStores::kCached;
+  Crowd a(cached), b;  // b: EngineOptions{} is kAuto
+  ASSERT_EQ(EngineOptions{}.world_stores, EngineOptions::WorldStores::kAuto);
+  for (int i = 0; i < 12; ++i) {
+    fx.fill(a);
+    fx.fill(b);
+  }
+  const std::size_t n = b.world_floats();
+  ASSERT_GT(n * sizeof(float), std::size_t{2} << 20) << "the crowd must be over kAuto's 2 MiB";
+  struct Free {
+    void operator()(float* p) const { std::free(p); }
+  };
+  std::unique_ptr<float, Free> pb(
+      static_cast<float*>(std::aligned_alloc(64, (n * 4 + 63) / 64 * 64)));
+  std::vector<float> wa(n);
+  for (int step = 0; step < 3; ++step) {
     a.advance(1.25, wa);
     b.advance(1.25, std::span<float>(pb.get(), n));
     ASSERT_EQ(std::memcmp(wa.data(), pb.get(), n * 4), 0) << "step " << step;
