@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <optional>
 #include <sstream>
 #include <utility>
@@ -138,6 +139,29 @@ std::string frame_text(double v) {
   return s == "-0" ? "0" : s;
 }
 
+std::string channel_path(std::size_t animation, std::size_t channel) {
+  return "animations[" + std::to_string(animation) + "].channels[" + std::to_string(channel) + "]";
+}
+
+std::string node_text(std::size_t node, const std::string& name) {
+  return "nodes[" + std::to_string(node) + "]" + (name.empty() ? "" : " \"" + name + "\"");
+}
+
+// Whether every key value and differential is a finite float (a glTF curve may reach values
+// beyond float32's range, which a NIFF key would hold as infinity).
+bool keys_are_finite(const Resampled& r) {
+  auto finite = [](const auto& keys) {
+    for (const auto& k : keys)
+      for (std::size_t c = 0; c < k.value.size(); ++c)
+        if (!std::isfinite(static_cast<float>(k.value[c])) ||
+            !std::isfinite(static_cast<float>(k.differential[c])))
+          return false;
+    return true;
+  };
+  return finite(r.vec3) && finite(r.orientation) && finite(r.euler[0]) && finite(r.euler[1]) &&
+         finite(r.euler[2]);
+}
+
 std::string fmt(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.3g", v);
@@ -237,7 +261,10 @@ void world_check(const File& file, const SourceModel& src, const std::vector<Nod
       for (int c = 0; c < 4; ++c)
         for (int r = 0; r < 3; ++r) {
           const auto k = static_cast<std::size_t>(c * 4 + r);
-          const double e = std::abs(w[k] - world[i][k]);
+          // A matrix that is not finite cannot be compared: its error is infinite.
+          const double e = std::isfinite(w[k]) && std::isfinite(world[i][k])
+                               ? std::abs(w[k] - world[i][k])
+                               : std::numeric_limits<double>::infinity();
           if (e > report.max_world_error) {
             report.max_world_error = e;
             report.world_error_frame = t;
@@ -247,6 +274,24 @@ void world_check(const File& file, const SourceModel& src, const std::vector<Nod
     }
   }
   report.world_samples = frames.size();
+}
+
+// An error that is not finite measures nothing: the import is not usable as it stands.
+void report_non_finite_errors(ImportReport& report) {
+  for (const ChannelReport& c : report.channels)
+    if (!std::isfinite(c.max_error))
+      report.issues.push_back({Severity::kError, "non-finite-error",
+                               channel_path(report.animation.value_or(0), c.gltf_channel),
+                               "the error of the " + c.path + " of " +
+                                   node_text(c.node, c.node_name) + " is " + fmt(c.max_error) +
+                                   " (at frame " + frame_text(c.max_error_frame) + ")"});
+  if (!std::isfinite(report.max_world_error))
+    report.issues.push_back(
+        {Severity::kError, "non-finite-error",
+         "nodes[" + std::to_string(report.world_error_node) + "]",
+         "the world check's error is " + fmt(report.max_world_error) + " at frame " +
+             frame_text(report.world_error_frame) +
+             ": a world matrix is not finite (the scales of the hierarchy overflow)"});
 }
 
 void check_output(const File& file, ImportReport& report) {
@@ -302,9 +347,7 @@ ImportResult import_source(std::span<const std::uint8_t> bytes,
     const double last = ch.curve.times.back() * options.fps;
     if (last > options.max_frame) {
       report.issues.push_back(
-          {Severity::kError, "frame-range",
-           "animations[" + std::to_string(*src.animation) + "].channels[" +
-               std::to_string(ch.gltf_channel) + "]",
+          {Severity::kError, "frame-range", channel_path(*src.animation, ch.gltf_channel),
            "the channel ends at frame " + frame_text(last) + "; the import handles up to frame " +
                frame_text(options.max_frame) +
                " (a lower fps or a higher max_frame); it keeps its rest value"});
@@ -348,6 +391,24 @@ ImportResult import_source(std::span<const std::uint8_t> bytes,
       const FrameCurve* c = curves[i].path[p];
       const auto path = static_cast<Path>(p);
       const bool rotation = path == Path::kRotation;
+      const Target target = !rotation ? Target::kVec3
+                            : euler   ? Target::kEuler
+                                      : Target::kOrientationXY;
+      std::optional<Resampled> resampled;
+      const SourceChannel* sc = nullptr;
+      if (c) {
+        for (std::size_t k = 0; k < frame_curves.size(); ++k)
+          if (&frame_curves[k] == c) sc = channel_of[k];
+        resampled = resample(*c, target, options.tolerance, options.samples_per_frame);
+        if (!keys_are_finite(*resampled)) {
+          report.issues.push_back(
+              {Severity::kError, "value-range", channel_path(*src.animation, sc->gltf_channel),
+               std::string("the ") + path_name(path) + " of " + node_text(i, node.name) +
+                   " reaches values a NIFF key (float32) cannot hold; it keeps its rest value"});
+          curves[i].path[p] = nullptr;
+          c = nullptr;
+        }
+      }
       if (!c) {  // rest value: one CONST key at frame 0
         if (path == Path::kTranslation) {
           b.translation = {constant_vec3(node.translation)};
@@ -371,10 +432,7 @@ ImportResult import_source(std::span<const std::uint8_t> bytes,
         continue;
       }
       animated = true;
-      const Target target = !rotation ? Target::kVec3
-                            : euler   ? Target::kEuler
-                                      : Target::kOrientationXY;
-      Resampled r = resample(*c, target, options.tolerance, options.samples_per_frame);
+      Resampled& r = *resampled;
       if (path == Path::kTranslation) {
         b.translation = std::move(r.vec3);
         r.report.channel = "Translation";
@@ -394,9 +452,6 @@ ImportResult import_source(std::span<const std::uint8_t> bytes,
         }
         r.report.channel = unique ? "UniqueScale" : "ClassicalScale";
       }
-      const SourceChannel* sc = nullptr;
-      for (std::size_t k = 0; k < frame_curves.size(); ++k)
-        if (&frame_curves[k] == c) sc = channel_of[k];
       r.report.node = static_cast<u32>(i);
       r.report.node_name = node.name;
       r.report.path = path_name(path);
@@ -437,6 +492,7 @@ ImportResult import_source(std::span<const std::uint8_t> bytes,
   report.last_frame = last_frame;
   check_output(file, report);
   world_check(file, src, curves, options, report);
+  report_non_finite_errors(report);
   result.file = std::move(file);
   return result;
 }
@@ -463,7 +519,11 @@ ImportResult import_file(const std::filesystem::path& path, const ImportOptions&
   }
   const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)),
                                         std::istreambuf_iterator<char>());
-  return import_bytes(bytes, path.parent_path(), options);
+  ImportResult r = import_bytes(bytes, path.parent_path(), options);
+  // What concerns the whole input (a parse error, a version) is about this file.
+  for (Issue& i : r.report.issues)
+    if (i.path.empty()) i.path = path.string();
+  return r;
 }
 
 std::string to_text(const ImportReport& r) {

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <map>
 #include <utility>
 
@@ -102,7 +103,9 @@ ErrorScan scan(const Mapping<D>& m, const std::vector<Key<D>>& keys, const Frame
     return m.error(window, t);
   };
   auto visit = [&](double t, bool integer) {
-    const double err = error_at(t);
+    // NaN (an overflowing curve) compares false with everything: count it as infinite.
+    const double e_at = error_at(t);
+    const double err = std::isnan(e_at) ? std::numeric_limits<double>::infinity() : e_at;
     if (err > e.max) {
       e.max = err;
       e.at = t;

@@ -56,6 +56,9 @@ struct NIFF2_API ImportOptions {
   // value. Import time grows with the frames of each channel; lower it for untrusted files.
   // At most 1e6 (9.25 hours at 30 fps).
   double max_frame = 1e6;
+  // Buffer URIs name files relative to the glTF's directory; an absolute path or one that leaves
+  // the directory (.., a symbolic link) is an external-path error unless this is set.
+  bool allow_external_paths = false;
 };
 
 struct NIFF2_API Issue {

@@ -112,7 +112,8 @@ void run_import(ImportCliOptions& o, int& exit_code) {
     if (written) std::cout << "wrote " << o.out << " (" << written << " bytes)\n";
     std::cout << niff2::gltf::to_text(report);
   }
-  if (usage || has_code(report, "unreadable") || has_code(report, "gltf-parse"))
+  if (usage || has_code(report, "unreadable") || has_code(report, "gltf-parse") ||
+      has_code(report, "unsupported-version") || has_code(report, "external-path"))
     exit_code = 2;
   else
     exit_code = report.has_errors() ? 1 : 0;
@@ -142,6 +143,8 @@ void register_import_gltf_command(CLI::App& app, int& exit_code) {
                   "resampling target (radians; units of max(1, |value|) for translation, scale)")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+  cmd->add_flag("--allow-external-paths", o->import.allow_external_paths,
+                "read buffer files outside the glTF's directory (absolute paths, ..)");
   cmd->add_flag("--json", o->json, "print the import report as JSON");
   cmd->callback([o, &exit_code] { run_import(*o, exit_code); });
 }
