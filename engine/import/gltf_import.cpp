@@ -344,7 +344,9 @@ ImportResult import_source(std::span<const std::uint8_t> bytes,
   frame_curves.reserve(src.channels.size());
   std::vector<const SourceChannel*> channel_of;
   for (const SourceChannel& ch : src.channels) {
-    const double last = ch.curve.times.back() * options.fps;
+    // The last value is held from the integer frame at or after the last key on (times within
+    // 1e-4 frames of an integer frame are on it, as in FrameCurve).
+    const double last = std::ceil(ch.curve.times.back() * options.fps - 1e-4);
     if (last > options.max_frame) {
       report.issues.push_back(
           {Severity::kError, "frame-range", channel_path(*src.animation, ch.gltf_channel),

@@ -178,12 +178,21 @@ std::vector<Key<D>> build_keys(const FrameCurve& c, const Mapping<D>& m, double 
       return make_key<D>(static_cast<u32>(f), type, v,
                          m.derivative(static_cast<double>(f), side, v));
     };
+    // Each glTF key at its nearest frame, and the ends held: glTF holds the first value before
+    // the first key and the last after the last, so a key at floor(first) and one at
+    // ceil(last) keep those clamp regions exact at every integer frame (a first key at 37.5
+    // rounded to 38 alone would show frame 38's value from frame 37 down).
     std::vector<long> frames;
+    auto add_frame = [&frames](long f) {
+      if (frames.empty() || frames.back() != f) frames.push_back(f);
+    };
+    add_frame(static_cast<long>(std::floor(times.front() + kIntegerFrame)));
     for (double t : times) {
       const long f = std::lround(t);
       note_shift(static_cast<double>(f) - t);
-      if (frames.empty() || frames.back() != f) frames.push_back(f);
+      add_frame(f);
     }
+    add_frame(static_cast<long>(std::ceil(times.back() - kIntegerFrame)));
     for (std::size_t i = 0; i < frames.size(); ++i)
       keys[frames[i]] = key_at(frames[i], i + 1 == frames.size() ? -1 : +1);
     report.tangent_splits = c.tangent_mismatches();
