@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <string>
 
@@ -26,6 +27,12 @@ std::string issues_text(const gltf::ImportReport& r) {
   std::string s;
   for (const auto& i : r.issues) s += gltf::to_text(i) + "\n";
   return s;
+}
+
+const gltf::Issue* find_issue(const gltf::ImportReport& r, const std::string& code) {
+  for (const auto& i : r.issues)
+    if (i.code == code) return &i;
+  return nullptr;
 }
 
 // Largest |entry| difference (3×4 part) between the reference evaluator on `f` and the glTF
@@ -130,6 +137,77 @@ TEST(ImportGltfTime, ClampedEndsAreExactAsEulerAnglesToo) {
   ASSERT_TRUE(r.file) << issues_text(r.report);
   EXPECT_FALSE(r.report.has_errors()) << issues_text(r.report);
   EXPECT_LT(world_difference(*r.file, d, 30, integer_frames(-3, 120)), 2e-6);
+}
+
+// ---- item 11: an error bound ------------------------------------------------------------------
+
+// A spin of 1.08 rad between keys one 30 fps frame apart (the walk cycle's fastest joint): at
+// 30 fps every NIFF segment is one frame, refinement cannot split it, and OrientationXY's
+// component-wise interpolation cuts slerp's corner by 0.0215 rad at a quarter of each frame.
+GltfDoc fast_spin() {
+  GltfDoc d;
+  const int n = d.node("Spin");
+  std::vector<float> times, rq;
+  for (int k = 0; k <= 8; ++k) {
+    times.push_back(static_cast<float>(k / 30.0));
+    const auto q = quat(0, 0, 1, 1.08 * k);
+    rq.insert(rq.end(), q.begin(), q.end());
+  }
+  d.animate(n, "rotation", {"LINEAR", times, rq, 4});
+  return d;
+}
+
+TEST(ImportGltfTime, AtTheSourceRateAFastSpinCannotFollowSlerp) {
+  const auto r = gltf::import_bytes(fast_spin().bytes(), "", {});
+  ASSERT_TRUE(r.file) << issues_text(r.report);
+  ASSERT_EQ(r.report.channels.size(), 1u);
+  EXPECT_EQ(r.report.channels[0].refined_keys, 0u);
+  EXPECT_NEAR(r.report.channels[0].max_error, 0.0215, 5e-4);
+  EXPECT_FALSE(r.report.max_error);
+  EXPECT_EQ(r.report.fps_multiple, 1u);
+}
+
+TEST(ImportGltfTime, MaxErrorPicksTheRateThatMeetsIt) {
+  const GltfDoc d = fast_spin();
+  gltf::ImportOptions o;
+  o.max_error = 1e-3;
+  const auto r = gltf::import_bytes(d.bytes(), "", o);
+  ASSERT_TRUE(r.file) << issues_text(r.report);
+  EXPECT_FALSE(r.report.has_errors()) << issues_text(r.report);
+  // 2 frames a key leave (1.08 / 2)³-ish ≈ 2.7e-3; 3 frames ≈ 8e-4.
+  EXPECT_EQ(r.report.fps_multiple, 3u);
+  EXPECT_EQ(r.report.fps, 90);
+  EXPECT_EQ(r.report.base_fps, 30);
+  EXPECT_TRUE(r.report.max_error_met);
+  EXPECT_NE(gltf::to_text(r.report).find("max error 0.001 met at 90 fps (3 x 30 fps)"),
+            std::string::npos)
+      << gltf::to_text(r.report);
+  EXPECT_EQ(r.file->anims()->elements[0].channels->orientation_xy.back().key, 8u * 3);
+  // The bound holds by the spec's own evaluation, between frames too.
+  EXPECT_LE(world_difference(*r.file, d, 90, sub_frames(-1, 25, 32)), 1e-3);
+  EXPECT_LE(r.report.max_world_error, 1e-3);
+  EXPECT_LE(r.report.channels[0].max_error, 1e-3);
+}
+
+TEST(ImportGltfTime, MaxErrorThatNoRateMeetsIsAnError) {
+  const GltfDoc d = fast_spin();
+  gltf::ImportOptions o;
+  o.max_error = 1e-12;  // below float32 storage
+  const auto r = gltf::import_bytes(d.bytes(), "", o);
+  ASSERT_TRUE(r.file) << issues_text(r.report);  // the import with the smallest error
+  EXPECT_TRUE(r.report.has_errors());
+  EXPECT_FALSE(r.report.max_error_met);
+  const gltf::Issue* i = find_issue(r.report, "max-error");
+  ASSERT_NE(i, nullptr) << issues_text(r.report);
+  EXPECT_EQ(i->severity, gltf::Issue::Severity::kError);
+  EXPECT_EQ(r.report.fps, 30.0 * r.report.fps_multiple);
+  EXPECT_LE(r.report.fps_multiple, gltf::ImportOptions::kMaxFpsMultiple);
+  for (double bad : {0.0, -1.0, std::nan(""), std::numeric_limits<double>::infinity()}) {
+    o.max_error = bad;
+    const auto b = gltf::import_bytes(d.bytes(), "", o);
+    EXPECT_FALSE(b.file) << bad;
+    EXPECT_NE(find_issue(b.report, "bad-option"), nullptr) << bad;
+  }
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 #include <limits>
 #include <optional>
 #include <sstream>
+#include <string_view>
 #include <utility>
 
 #include "import/gltf_curves.hpp"
@@ -306,13 +307,14 @@ void check_output(const File& file, ImportReport& report) {
   for (const Diagnostic& d : scene.diagnostics()) add(d);
 }
 
-// import_bytes with base_dir, import_memory without (no file system access).
-ImportResult import_source(std::span<const std::uint8_t> bytes,
-                           const std::optional<std::filesystem::path>& base_dir,
-                           const ImportOptions& options) {
+// One import at options.fps; refinement also aims at `absolute_tolerance` (units or radians).
+ImportResult import_at_rate(std::span<const std::uint8_t> bytes,
+                            const std::optional<std::filesystem::path>& base_dir,
+                            const ImportOptions& options, double absolute_tolerance) {
   ImportResult result;
   ImportReport& report = result.report;
   report.fps = options.fps;
+  report.base_fps = options.fps;
   if (!(options.fps > 0) || !std::isfinite(options.fps) || options.fps > 1e6) {
     report.issues.push_back({Severity::kError, "bad-option", "", "fps must be in (0, 1e6]"});
     return result;
@@ -401,7 +403,8 @@ ImportResult import_source(std::span<const std::uint8_t> bytes,
       if (c) {
         for (std::size_t k = 0; k < frame_curves.size(); ++k)
           if (&frame_curves[k] == c) sc = channel_of[k];
-        resampled = resample(*c, target, options.tolerance, options.samples_per_frame);
+        resampled = resample(*c, target, std::min(options.tolerance, absolute_tolerance),
+                             options.samples_per_frame, absolute_tolerance);
         if (!keys_are_finite(*resampled)) {
           report.issues.push_back(
               {Severity::kError, "value-range", channel_path(*src.animation, sc->gltf_channel),
@@ -499,6 +502,71 @@ ImportResult import_source(std::span<const std::uint8_t> bytes,
   return result;
 }
 
+// The largest error the report states: every channel's and the world check's.
+double largest_error(const ImportReport& report) {
+  double e = report.max_world_error;
+  for (const ChannelReport& c : report.channels) e = std::max(e, c.max_error);
+  return e;
+}
+
+std::size_t count_code(const ImportReport& report, std::string_view code) {
+  return static_cast<std::size_t>(std::count_if(report.issues.begin(), report.issues.end(),
+                                                [code](const Issue& i) { return i.code == code; }));
+}
+
+// import_bytes with base_dir, import_memory without (no file system access). With max_error,
+// the import is repeated at multiples of the asked fps until its errors are within the bound.
+ImportResult import_source(std::span<const std::uint8_t> bytes,
+                           const std::optional<std::filesystem::path>& base_dir,
+                           const ImportOptions& options) {
+  constexpr double kAny = std::numeric_limits<double>::infinity();
+  if (!options.max_error) return import_at_rate(bytes, base_dir, options, kAny);
+  const double bound = *options.max_error;
+  if (!(bound > 0) || !std::isfinite(bound)) {
+    ImportResult r;
+    r.report.fps = r.report.base_fps = options.fps;
+    r.report.issues.push_back(
+        {Severity::kError, "bad-option", "", "max_error must be positive and finite"});
+    return r;
+  }
+  // A quarter of the bound for each channel's refinement: the refinement judges its samples,
+  // the bound is on the polished maximum and on world matrices, where errors of a hierarchy add.
+  const double target = bound / 4;
+  ImportOptions o = options;
+  std::optional<ImportResult> best;
+  double best_error = kAny;
+  unsigned best_multiple = 1;
+  std::size_t first_range_errors = 0;
+  for (unsigned k = 1; k <= ImportOptions::kMaxFpsMultiple && options.fps * k <= 1e6; ++k) {
+    o.fps = options.fps * k;
+    ImportResult r = import_at_rate(bytes, base_dir, o, target);
+    if (!r.file) return r;  // not imported at all: no rate changes that
+    const std::size_t range_errors = count_code(r.report, "frame-range");
+    if (k == 1) first_range_errors = range_errors;
+    if (range_errors > first_range_errors) break;  // higher rates only cut more channels
+    const double e = largest_error(r.report);
+    if (!best || e < best_error) {
+      best = std::move(r);
+      best_error = e;
+      best_multiple = k;
+    }
+    if (best_error <= bound || !std::isfinite(e)) break;  // met, or no rate helps an overflow
+  }
+  if (!best) return import_at_rate(bytes, base_dir, options, target);  // fps out of range
+  ImportReport& report = best->report;
+  report.base_fps = options.fps;
+  report.fps_multiple = best_multiple;
+  report.max_error = bound;
+  report.max_error_met = best_error <= bound;
+  if (!report.max_error_met)
+    report.issues.push_back({Severity::kError, "max-error", "",
+                             "no import rate from " + fmt(options.fps) + " to " + fmt(o.fps) +
+                                 " fps (multiples of " + fmt(options.fps) + ") meets max error " +
+                                 fmt(bound) + "; the smallest error is " + fmt(best_error) +
+                                 ", at " + fmt(report.fps) + " fps, which is written"});
+  return std::move(*best);
+}
+
 }  // namespace
 
 ImportResult import_bytes(std::span<const std::uint8_t> bytes,
@@ -564,6 +632,9 @@ std::string to_text(const ImportReport& r) {
     s << "world max error " << fmt(r.max_world_error) << " (nodes[" << r.world_error_node
       << "], frame " << frame_text(r.world_error_frame) << ") over " << r.world_samples
       << " frames\n";
+  if (r.max_error && r.max_error_met)
+    s << "max error " << fmt(*r.max_error) << " met at " << fmt(r.fps) << " fps (" << r.fps_multiple
+      << " x " << fmt(r.base_fps) << " fps)\n";
   for (const Issue& i : r.issues) s << to_text(i) << '\n';
   return s.str();
 }

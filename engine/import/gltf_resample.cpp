@@ -261,7 +261,8 @@ const char* interpolation_name(Interp i) {
 
 }  // namespace
 
-Resampled resample(const FrameCurve& c, Target target, double tolerance, int spf) {
+Resampled resample(const FrameCurve& c, Target target, double tolerance, int spf,
+                   double absolute_tolerance) {
   Resampled r;
   r.report.interpolation = interpolation_name(c.interp());
   spf = std::max(spf, 1);
@@ -292,7 +293,7 @@ Resampled resample(const FrameCurve& c, Target target, double tolerance, int spf
       for (std::size_t i = 0; i < 3; ++i) e = std::max(e, std::abs((*s)[i] - g[i]));
       return e;
     };
-    const double tol = tolerance * std::max(1.0, c.max_abs_value());
+    const double tol = std::min(tolerance * std::max(1.0, c.max_abs_value()), absolute_tolerance);
     r.vec3 = build_keys<3>(c, m, tol, spf, r.report);
     return r;
   }

@@ -19,6 +19,7 @@
 #pragma once
 
 #include <array>
+#include <limits>
 #include <vector>
 
 #include "import/gltf_curves.hpp"
@@ -34,8 +35,10 @@ struct Resampled {
   ChannelReport report;  // key counts, rounding, tangents and errors (no node fields)
 };
 
-// `tolerance`: radians for rotations; for kVec3 it is scaled by max(1, largest |value|).
-Resampled resample(const FrameCurve& curve, Target target, double tolerance, int samples_per_frame);
+// `tolerance`: radians for rotations; for kVec3 it is scaled by max(1, largest |value|), and
+// never more than `absolute_tolerance` (units).
+Resampled resample(const FrameCurve& curve, Target target, double tolerance, int samples_per_frame,
+                   double absolute_tolerance = std::numeric_limits<double>::infinity());
 
 // Keys of a constant value (a node's rest pose): one CONST key at frame 0.
 Vec3Key constant_vec3(const Vec3& v);

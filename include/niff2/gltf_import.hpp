@@ -59,6 +59,15 @@ struct NIFF2_API ImportOptions {
   // Buffer URIs name files relative to the glTF's directory; an absolute path or one that leaves
   // the directory (.., a symbolic link) is an external-path error unless this is set.
   bool allow_external_paths = false;
+  // Error bound: when set, the import is made at fps, 2·fps, 3·fps, ... (up to
+  // kMaxFpsMultiple·fps) until every channel's max error and the world max error are at most
+  // this (radians for rotation channels, units otherwise), refining each channel to a quarter
+  // of it (or `tolerance`, whichever is smaller). Keys at a multiple of the source's own rate
+  // stay on integer frames, and more frames per glTF segment let refinement follow slerp and
+  // curves. The report says which rate was chosen; when none meets the bound, the import with
+  // the smallest error is kept and the report has a max-error error.
+  std::optional<double> max_error;
+  static constexpr unsigned kMaxFpsMultiple = 16;
 };
 
 struct NIFF2_API Issue {
@@ -90,7 +99,11 @@ struct NIFF2_API ChannelReport {
 };
 
 struct NIFF2_API ImportReport {
-  double fps = 30;
+  double fps = 30;       // the import rate: base_fps · fps_multiple
+  double base_fps = 30;  // ImportOptions::fps
+  unsigned fps_multiple = 1;
+  std::optional<double> max_error;  // ImportOptions::max_error, when asked for
+  bool max_error_met = false;       // with max_error: every error of the report is within it
   std::size_t nodes = 0;
   std::size_t animated_nodes = 0;
   std::optional<std::size_t> animation;  // the glTF animation imported, if the file has one

@@ -1,12 +1,15 @@
 // `niff2 import-gltf IN.gltf|IN.glb OUT.niff [--fps 30] [--rotation orientation-xy|euler]
-//  [--scale classical|unique] [--animation N] [--tolerance T] [--json]`: glTF node hierarchy and
+//  [--scale classical|unique] [--animation N] [--tolerance T] [--max-error E]
+//  [--allow-external-paths] [--json]`: glTF node hierarchy and
 // TRS animation to NIFF 2.0 (niff2::gltf::import_file, docs/gltf-import.md), then the import
 // report: per channel the keys written and the largest resampling error, the world-matrix check
 // against a direct glTF evaluation, and every unsupported part of the input.
 //
-// Exit: 2 when IN cannot be read as glTF, an option is out of range or OUT cannot be written;
-// 1 when IN was read but has errors (a bad hierarchy: nothing written; a bad sampler: OUT is
-// written without that channel); 0 otherwise (unsupported parts are warnings).
+// Exit: 2 when IN cannot be read as glTF 2.0 (or a buffer file is refused), an option is out of
+// range or OUT cannot be written; 1 when IN was read but has errors (a bad hierarchy: nothing
+// written; a bad sampler: OUT is written without that channel; a non-finite error; --max-error
+// not met: OUT is the import with the smallest error); 0 otherwise (unsupported parts are
+// warnings).
 
 #include <iostream>
 #include <memory>
@@ -66,6 +69,11 @@ json report_json(const ImportCliOptions& o, const niff2::gltf::ImportReport& r, 
           {"output", bytes ? json(o.out) : json(nullptr)},
           {"bytes", bytes},
           {"fps", r.fps},
+          {"max_error", r.max_error ? json{{"bound", *r.max_error},
+                                           {"met", r.max_error_met},
+                                           {"fps_multiple", r.fps_multiple},
+                                           {"base_fps", r.base_fps}}
+                                    : json(nullptr)},
           {"nodes", r.nodes},
           {"animated_nodes", r.animated_nodes},
           {"animation", r.animation ? json(*r.animation) : json(nullptr)},
@@ -142,6 +150,11 @@ void register_import_gltf_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--tolerance", o->import.tolerance,
                   "resampling target (radians; units of max(1, |value|) for translation, scale)")
       ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--max-error", o->import.max_error,
+                  "largest error to accept (radians for rotations, units otherwise): the import "
+                  "rate is the smallest multiple of --fps (up to 16) that meets it; exit 1 when "
+                  "none does")
       ->check(CLI::PositiveNumber);
   cmd->add_flag("--allow-external-paths", o->import.allow_external_paths,
                 "read buffer files outside the glTF's directory (absolute paths, ..)");
