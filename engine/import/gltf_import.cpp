@@ -590,9 +590,10 @@ ImportResult import_file(const std::filesystem::path& path, const ImportOptions&
   const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)),
                                         std::istreambuf_iterator<char>());
   ImportResult r = import_bytes(bytes, path.parent_path(), options);
-  // What concerns the whole input (a parse error, a version) is about this file.
+  // What concerns the whole input (a parse error, a version) is about this file; a bad option
+  // is not.
   for (Issue& i : r.report.issues)
-    if (i.path.empty()) i.path = path.string();
+    if (i.path.empty() && i.code != "bad-option") i.path = path.string();
   return r;
 }
 

@@ -120,5 +120,31 @@ if [[ -d $shared/thirdparty/blend2niff ]]; then
   check "validate --strict blend2niff" 1 "$niff2" validate --strict "$shared"/thirdparty/blend2niff/2_static_object.nif
 fi
 
+# ---- import-gltf: versions, buffer paths, non-finite errors, file names, --max-error ----------
+# (issue 14 items 9 to 14; this block belongs to the glTF importer's owner)
+corpus=$(cd "$(dirname "$0")/../../fuzz/corpus/import_gltf" && pwd)
+echo '{"asset":{"version":"1.0"},"scenes":[{"nodes":[0]}],"nodes":[{"name":"A"}]}' >"$tmp/v1.gltf"
+check "import-gltf glTF 1.0 refused" 2 "$niff2" import-gltf "$tmp/v1.gltf" "$tmp/x.niff"
+expect_out "import-gltf glTF 1.0 message" '^error unsupported-version asset.version: .*only glTF 2.x'
+printf 'glTF\001\000\000\000\024\000\000\000\000\000\000\000\000\000\000\000' >"$tmp/v1.glb"
+check "import-gltf GLB version 1 refused" 2 "$niff2" import-gltf "$tmp/v1.glb" "$tmp/x.niff"
+expect_out "import-gltf GLB version 1 message" "unsupported-version $tmp/v1.glb: GLB header version 1"
+echo '{"asset":{"version":"2.0"},"buffers":[{"byteLength":4,"uri":"/etc/passwd"}]}' >"$tmp/abs.gltf"
+check "import-gltf absolute buffer path refused" 2 "$niff2" import-gltf "$tmp/abs.gltf" "$tmp/x.niff"
+expect_out "import-gltf absolute buffer path message" '^error external-path buffers: buffer URI "/etc/passwd" is an absolute path'
+if grep -q "mismatch\|got" "$tmp/out"; then echo "FAIL import-gltf refusal tells about /etc/passwd"; failures=$((failures + 1)); fi
+echo '{"asset":{"version":"2.0"},"buffers":[{"byteLength":4,"uri":"../../x.bin"}]}' >"$tmp/up.gltf"
+check "import-gltf .. buffer path refused" 2 "$niff2" import-gltf "$tmp/up.gltf" "$tmp/x.niff"
+printf 'not json' >"$tmp/notjson.gltf"
+check "import-gltf parse error" 2 "$niff2" import-gltf "$tmp/notjson.gltf" "$tmp/x.niff"
+expect_out "import-gltf parse error names the file" "^error gltf-parse $tmp/notjson.gltf: "
+check "import-gltf non-finite curve" 1 "$niff2" import-gltf "$corpus/regress_refinement_split_quadratic.glb" "$tmp/x.niff"
+expect_out "import-gltf non-finite curve message" '^error value-range animations\[0\]\.channels\[1\]: '
+check "import-gltf --max-error met" 0 "$niff2" import-gltf "$corpus/hierarchy_linear_step.gltf" "$tmp/x.niff" --max-error 0.01
+expect_out "import-gltf --max-error says what it chose" '^max error 0.01 met at [0-9]+ fps \([0-9]+ x 30 fps\)$'
+check "import-gltf --max-error not met" 1 "$niff2" import-gltf "$corpus/hierarchy_linear_step.gltf" "$tmp/x.niff" --max-error 1e-12
+expect_out "import-gltf --max-error not met message" '^error max-error .*: no import rate from 30 to 480 fps'
+check "import-gltf --max-error 0" 2 "$niff2" import-gltf "$corpus/hierarchy_linear_step.gltf" "$tmp/x.niff" --max-error 0
+
 echo "$failures failure(s)"
 [[ $failures -eq 0 ]]
