@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <map>
 #include <utility>
 
@@ -102,7 +103,9 @@ ErrorScan scan(const Mapping<D>& m, const std::vector<Key<D>>& keys, const Frame
     return m.error(window, t);
   };
   auto visit = [&](double t, bool integer) {
-    const double err = error_at(t);
+    // NaN (an overflowing curve) compares false with everything: count it as infinite.
+    const double e_at = error_at(t);
+    const double err = std::isnan(e_at) ? std::numeric_limits<double>::infinity() : e_at;
     if (err > e.max) {
       e.max = err;
       e.at = t;
@@ -175,12 +178,21 @@ std::vector<Key<D>> build_keys(const FrameCurve& c, const Mapping<D>& m, double 
       return make_key<D>(static_cast<u32>(f), type, v,
                          m.derivative(static_cast<double>(f), side, v));
     };
+    // Each glTF key at its nearest frame, and the ends held: glTF holds the first value before
+    // the first key and the last after the last, so a key at floor(first) and one at
+    // ceil(last) keep those clamp regions exact at every integer frame (a first key at 37.5
+    // rounded to 38 alone would show frame 38's value from frame 37 down).
     std::vector<long> frames;
+    auto add_frame = [&frames](long f) {
+      if (frames.empty() || frames.back() != f) frames.push_back(f);
+    };
+    add_frame(static_cast<long>(std::floor(times.front() + kIntegerFrame)));
     for (double t : times) {
       const long f = std::lround(t);
       note_shift(static_cast<double>(f) - t);
-      if (frames.empty() || frames.back() != f) frames.push_back(f);
+      add_frame(f);
     }
+    add_frame(static_cast<long>(std::ceil(times.back() - kIntegerFrame)));
     for (std::size_t i = 0; i < frames.size(); ++i)
       keys[frames[i]] = key_at(frames[i], i + 1 == frames.size() ? -1 : +1);
     report.tangent_splits = c.tangent_mismatches();
@@ -249,7 +261,8 @@ const char* interpolation_name(Interp i) {
 
 }  // namespace
 
-Resampled resample(const FrameCurve& c, Target target, double tolerance, int spf) {
+Resampled resample(const FrameCurve& c, Target target, double tolerance, int spf,
+                   double absolute_tolerance) {
   Resampled r;
   r.report.interpolation = interpolation_name(c.interp());
   spf = std::max(spf, 1);
@@ -280,7 +293,7 @@ Resampled resample(const FrameCurve& c, Target target, double tolerance, int spf
       for (std::size_t i = 0; i < 3; ++i) e = std::max(e, std::abs((*s)[i] - g[i]));
       return e;
     };
-    const double tol = tolerance * std::max(1.0, c.max_abs_value());
+    const double tol = std::min(tolerance * std::max(1.0, c.max_abs_value()), absolute_tolerance);
     r.vec3 = build_keys<3>(c, m, tol, spf, r.report);
     return r;
   }
