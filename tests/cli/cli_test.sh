@@ -26,6 +26,18 @@ expect_out() {  # expect_out NAME GREP_PATTERN (on the last command's stdout)
     failures=$((failures + 1))
   fi
 }
+expect_err() {  # expect_err NAME GREP_PATTERN (on the last command's stderr)
+  if grep -qE -- "$2" "$tmp/err"; then echo "ok   $1"; else
+    echo "FAIL $1: stderr lacks /$2/"; head -5 "$tmp/err" | sed 's/^/  | /'
+    failures=$((failures + 1))
+  fi
+}
+refuse_out() {  # refuse_out NAME GREP_PATTERN: the last command's stdout must not match
+  if grep -qE -- "$2" "$tmp/out"; then
+    echo "FAIL $1: stdout has /$2/"; grep -E -- "$2" "$tmp/out" | head -3 | sed 's/^/  | /'
+    failures=$((failures + 1))
+  else echo "ok   $1"; fi
+}
 
 # The generated sample: written, read, valid, round-trips, samples.
 check "make-sample" 0 "$niff2" make-sample "$tmp/demo.niff"
@@ -65,6 +77,49 @@ check "plot" 0 "$niff2" plot "$tmp/demo.niff" --group 0 --channel Translation --
 check "plot wrote SVG" 0 grep -q "<svg" "$tmp/c.svg"
 check "plot bad group" 2 "$niff2" plot "$tmp/demo.niff" --group 99 --channel Translation --out "$tmp/c.svg"
 check "plot bad channel" 2 "$niff2" plot "$tmp/demo.niff" --group 0 --channel Rotation --out "$tmp/c.svg"
+
+# ---- issue 14, the command line (h-cli) ------------------------------------------------------
+# Item 1: every real-valued option of every subcommand refuses NaN, ±inf, a value that overflows a
+# double and an empty value, with exit 2 and the option named. The options are found in each
+# subcommand's --help (CLI11 prints FLOAT for a double), so an option added later is covered too.
+declare -A base_args=(
+  [demo]="-n 4 --no-image"
+  [plot]="$tmp/demo.niff --group 0 --channel Translation --out $tmp/nan.svg"
+  [sample]="$tmp/demo.niff"
+  [bench]="--instances 4 --isa scalar --repetitions 1"
+  [import-gltf]="$tmp/a.gltf $tmp/nan.niff"
+)
+real_options=0
+for cmd in $("$niff2" --help | awk '/^Subcommands:/ {on = 1; next} on && NF {print $1}'); do
+  for opt in $("$niff2" "$cmd" --help | grep -oE -- '--[a-z-]+ FLOAT' | cut -d' ' -f1); do
+    real_options=$((real_options + 1))
+    for value in nan inf -inf 1e400 ''; do
+      # shellcheck disable=SC2086 # base_args are words
+      check "$cmd $opt '$value' refused" 2 timeout 20 "$niff2" "$cmd" ${base_args[$cmd]:-} "$opt" "$value"
+      expect_err "$cmd $opt '$value' names the option" "^$opt: "
+    done
+  done
+done
+# demo 5 (-s, --rate, --fps, --yaw, --pitch), plot 4, sample 1, bench 1, import-gltf 2.
+check "every real option found in --help ($real_options)" 0 test "$real_options" -ge 13
+check "demo --seconds 1e-400 (rounds to 0) still refused as zero steps" 2 \
+  "$niff2" demo -n 4 -s 1e-400 --no-image
+check "plot --width in range" 0 "$niff2" plot "$tmp/demo.niff" --group 0 --channel Translation \
+  --out "$tmp/w.svg" --width 400
+
+# Item 9, whole-number options: text, signs and fractions are named as such, not wrapped.
+check "demo -n abc" 2 "$niff2" demo -n abc --no-image
+expect_err "demo -n abc: not a whole number" '^--instances: "abc" is not a whole number'
+check "plot --group -1" 2 "$niff2" plot "$tmp/demo.niff" --group -1 --channel Translation --out "$tmp/c.svg"
+expect_err "plot --group -1: negative" '^--group: -1 is negative'
+check "demo --figures 2.5" 2 "$niff2" demo -n 4 -s 0.05 --figures 2.5 --no-image
+check "demo --seed -1" 2 "$niff2" demo -n 4 -s 0.05 --seed -1 --no-image
+check "make-sample --objs 0" 2 "$niff2" make-sample "$tmp/z.niff" --objs 0
+# Item 9: --tolerance 0 is refused with a short bound, not DBL_MAX in 300 digits.
+check "import-gltf --tolerance 0" 2 "$niff2" import-gltf "$tmp/a.gltf" "$tmp/t.niff" --tolerance 0
+expect_err "--tolerance 0: the bound" '^--tolerance: 0 is out of range: a finite number above 0'
+check "--tolerance message is short" 0 test "$(wc -c <"$tmp/err")" -lt 200
+# ---- end of issue 14 (h-cli) -------------------------------------------------------------------
 
 # Unreadable and invalid inputs, usage errors.
 check "missing file" 2 "$niff2" info "$tmp/nope.niff"

@@ -28,6 +28,7 @@
 #include "niff2/isa.hpp"
 #include "niff2/plot.hpp"
 #include "niff2/scene.hpp"
+#include "options.hpp"
 
 namespace {
 
@@ -110,19 +111,6 @@ bool write_text(const std::string& path, const std::string& text) {
 
 void run_bench(const BenchOptions& o, int& exit_code) {
   exit_code = 2;
-  if (o.repetitions < 1 || o.repetitions > 1000 || !(o.min_time > 0) || o.min_time > 600) {
-    std::cerr << "error: --repetitions must be 1..1000 and --min-time in (0, 600] seconds\n";
-    return;
-  }
-  if (o.threads < 0) {
-    std::cerr << "error: --threads must be 0 (TBB's choice) or more\n";
-    return;
-  }
-  for (std::size_t n : o.instances)
-    if (n < 1 || n > 1'000'000) {
-      std::cerr << "error: instance counts must be 1..1000000 (got " << n << ")\n";
-      return;
-    }
   const auto supported = niff2::supported_isa_names();
   std::vector<std::string> isas;
   if (o.isas.empty()) {
@@ -243,18 +231,23 @@ void register_bench_command(CLI::App& app, int& exit_code) {
       "bench", "crowd playback cost against instance count, per ISA (table, --json, --plot SVG)");
   cmd->add_option("FILE", o->files, "NIFF files played as one scene (default: the bundled biped)")
       ->check(CLI::ExistingFile);
-  cmd->add_option("--instances,-n", o->instances,
-                  "instance counts, e.g. 16,64,256 (default 16,64,256,1024,4096)")
+  niff2::cli::add_count_option(*cmd, "--instances,-n", o->instances,
+                               "instance counts, e.g. 16,64,256 (default 16,64,256,1024,4096)",
+                               {1, 1'000'000})
       ->delimiter(',');
   cmd->add_option("--isa", o->isas,
                   "ISAs to measure, e.g. sse2,avx512 (default: every one this CPU runs)")
       ->delimiter(',');
-  cmd->add_option("--threads,-t", o->threads, "TBB worker threads, 0: TBB's choice (default 1)");
-  cmd->add_option("--repetitions,-r", o->repetitions, "repetitions per point (default 5)");
-  cmd->add_option("--min-time", o->min_time,
-                  "seconds of stepping per repetition, at least (default 0.1)");
+  niff2::cli::add_count_option(*cmd, "--threads,-t", o->threads,
+                               "TBB worker threads, 0: TBB's choice (default 1)", {0, 4096});
+  niff2::cli::add_count_option(*cmd, "--repetitions,-r", o->repetitions,
+                               "repetitions per point (default 5)", {1, 1000});
+  niff2::cli::add_real_option(*cmd, "--min-time", o->min_time,
+                              "seconds of stepping per repetition, at least (default 0.1)",
+                              {0, 600, true});
   cmd->add_option("--plot", o->plot, "write an SVG chart: ns per node against instances, per ISA");
   cmd->add_option("--json", o->json, "write the points as JSON");
-  cmd->add_option("--seed", o->seed, "seed of the phases and speeds (default 1)");
+  niff2::cli::add_count_option(*cmd, "--seed", o->seed,
+                               "seed of the phases and speeds (default 1)");
   cmd->callback([o, &exit_code] { run_bench(*o, exit_code); });
 }

@@ -30,6 +30,7 @@
 #include "niff2/isa.hpp"
 #include "niff2/reference.hpp"
 #include "niff2/scene.hpp"
+#include "options.hpp"
 
 #define STB_IMAGE_WRITE_IMPLEMENTATION
 #include <stb/stb_image_write.h>
@@ -531,25 +532,24 @@ void register_demo_command(CLI::App& app, int& exit_code) {
   auto o = std::make_shared<DemoOptions>();
   cmd->add_option("FILE", o->files,
                   "NIFF files forming one scene (default: the bundled data/biped.niff)");
-  cmd->add_option("--instances,-n", o->instances, "number of instances (default 4096)")
-      ->check(CLI::Range(std::size_t{1}, std::size_t{10000000}));
-  cmd->add_option("--seconds,-s", o->seconds, "simulated seconds (default 10)")
-      ->check(CLI::Range(0.0, 1e6));
-  cmd->add_option("--rate", o->rate, "steps per simulated second (default 60)")
-      ->check(CLI::Range(1e-3, 1e6));
-  cmd->add_option("--threads,-t", o->threads, "most TBB worker threads (default: TBB's choice)")
-      ->check(CLI::Range(0, 4096));
-  cmd->add_option("--fps", o->fps,
-                  "clip frames per second (default: the file's frame_rate when above 1, else 30)")
-      ->check(CLI::Range(0.0, 1e6));
+  using niff2::cli::add_count_option;
+  using niff2::cli::add_real_option;
+  add_count_option(*cmd, "--instances,-n", o->instances, "number of instances (default 4096)",
+                   {1, 10000000});
+  add_real_option(*cmd, "--seconds,-s", o->seconds, "simulated seconds (default 10)", {0, 1e6});
+  add_real_option(*cmd, "--rate", o->rate, "steps per simulated second (default 60)", {1e-3, 1e6});
+  add_count_option(*cmd, "--threads,-t", o->threads,
+                   "most TBB worker threads (default: TBB's choice)", {0, 4096});
+  add_real_option(*cmd, "--fps", o->fps,
+                  "clip frames per second (default: the file's frame_rate when above 1, else 30)",
+                  {0, 1e6});
   cmd->add_option("--out,-o", o->out, "picture of the crowd at the last step (default crowd.png)");
   cmd->add_flag("--no-image", o->no_image, "do not write the picture");
-  cmd->add_option("--figures", o->figures, "most instances drawn in the picture (default 64)")
-      ->check(CLI::Range(std::size_t{1}, std::size_t{256}));
-  cmd->add_option("--yaw", o->yaw, "view yaw in degrees (0 front, -90 side; default -55)")
-      ->check(CLI::Range(-360.0, 360.0));
-  cmd->add_option("--pitch", o->pitch, "view pitch in degrees (default 15)")
-      ->check(CLI::Range(-89.0, 89.0));
-  cmd->add_option("--seed", o->seed, "seed of the phases and speeds (default 1)");
+  add_count_option(*cmd, "--figures", o->figures,
+                   "most instances drawn in the picture (default 64)", {1, 256});
+  add_real_option(*cmd, "--yaw", o->yaw, "view yaw in degrees (0 front, -90 side; default -55)",
+                  {-360, 360});
+  add_real_option(*cmd, "--pitch", o->pitch, "view pitch in degrees (default 15)", {-89, 89});
+  add_count_option(*cmd, "--seed", o->seed, "seed of the phases and speeds (default 1)");
   cmd->callback([o, &exit_code] { run_demo(*o, exit_code); });
 }

@@ -16,6 +16,7 @@
 #include "commands.hpp"
 #include "niff2/gltf_import.hpp"
 #include "niff2/io.hpp"
+#include "options.hpp"
 #include "samples.hpp"
 
 namespace {
@@ -126,9 +127,9 @@ void register_import_gltf_command(CLI::App& app, int& exit_code) {
   auto o = std::make_shared<ImportCliOptions>();
   cmd->add_option("IN", o->in, ".gltf or .glb file")->required();
   cmd->add_option("OUT", o->out, "NIFF file to write")->required();
-  cmd->add_option("--fps", o->import.fps, "frames per glTF second (key = time * fps)")
-      ->capture_default_str()
-      ->check(CLI::Range(1e-3, 1e6));
+  niff2::cli::add_real_option(*cmd, "--fps", o->import.fps,
+                              "frames per glTF second (key = time * fps)", {1e-3, 1e6})
+      ->capture_default_str();
   cmd->add_option("--rotation", o->rotation, "rotation channel: OrientationXY or RotateX/Y/Z")
       ->capture_default_str()
       ->check(CLI::IsMember({"orientation-xy", "euler"}));
@@ -136,12 +137,14 @@ void register_import_gltf_command(CLI::App& app, int& exit_code) {
                   "scale channel: ClassicalScale (exact for glTF) or UniqueScale")
       ->capture_default_str()
       ->check(CLI::IsMember({"classical", "unique"}));
-  cmd->add_option("--animation", o->import.animation, "index of the glTF animation to import")
+  niff2::cli::add_count_option(*cmd, "--animation", o->import.animation,
+                               "index of the glTF animation to import")
       ->capture_default_str();
-  cmd->add_option("--tolerance", o->import.tolerance,
-                  "resampling target (radians; units of max(1, |value|) for translation, scale)")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+  niff2::cli::add_real_option(
+      *cmd, "--tolerance", o->import.tolerance,
+      "resampling target (radians; units of max(1, |value|) for translation, scale)",
+      niff2::cli::RealRange::above(0))
+      ->capture_default_str();
   cmd->add_flag("--json", o->json, "print the import report as JSON");
   cmd->callback([o, &exit_code] { run_import(*o, exit_code); });
 }

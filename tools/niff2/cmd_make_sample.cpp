@@ -7,6 +7,7 @@
 #include "commands.hpp"
 #include "generate.hpp"
 #include "load.hpp"
+#include "options.hpp"
 #include "samples.hpp"
 
 namespace {
@@ -31,7 +32,7 @@ void register_make_sample_command(CLI::App& app, int& exit_code) {
   auto objs = std::make_shared<std::size_t>(8);
   auto keys = std::make_shared<std::size_t>(9);
   cmd->add_option("OUT", *out, "output file")->required();
-  cmd->add_option("--objs", *objs, "number of Objs (at least 1)")->check(CLI::Range(1, 100000));
-  cmd->add_option("--keys", *keys, "keys per channel (at least 1)")->check(CLI::Range(1, 100000));
+  niff2::cli::add_count_option(*cmd, "--objs", *objs, "number of Objs (at least 1)", {1, 100000});
+  niff2::cli::add_count_option(*cmd, "--keys", *keys, "keys per channel (at least 1)", {1, 100000});
   cmd->callback([=, &exit_code] { run_make_sample(*out, *objs, *keys, exit_code); });
 }

@@ -17,6 +17,7 @@
 #include "commands.hpp"
 #include "load.hpp"
 #include "niff2/plot.hpp"
+#include "options.hpp"
 #include "samples.hpp"
 
 namespace {
@@ -102,16 +103,15 @@ void register_plot_command(CLI::App& app, int& exit_code) {
   auto* cmd = app.add_subcommand("plot", "Plot one channel of an AnimGroup over time as SVG");
   auto o = std::make_shared<PlotCliOptions>();
   cmd->add_option("FILE", o->file, "NIFF file")->required();
-  cmd->add_option("--group", o->group, "AnimGroup index")->required();
+  niff2::cli::add_count_option(*cmd, "--group", o->group, "AnimGroup index")->required();
   cmd->add_option("--channel", o->channel, "channel name: " + channel_names())->required();
-  cmd->add_option("--from", o->from, "first frame (default: the channel's first key)");
-  cmd->add_option("--to", o->to, "last frame (default: the channel's last key)");
+  niff2::cli::add_real_option(*cmd, "--from", o->from,
+                              "first frame (default: the channel's first key)");
+  niff2::cli::add_real_option(*cmd, "--to", o->to, "last frame (default: the channel's last key)");
   cmd->add_option("--out", o->out, "SVG file to write")->required();
-  cmd->add_option("--width", o->width, "picture width in pixels")
-      ->capture_default_str()
-      ->check(CLI::Range(320.0, 10000.0));
-  cmd->add_option("--height", o->height, "picture height in pixels")
-      ->capture_default_str()
-      ->check(CLI::Range(200.0, 10000.0));
+  niff2::cli::add_real_option(*cmd, "--width", o->width, "picture width in pixels", {320, 10000})
+      ->capture_default_str();
+  niff2::cli::add_real_option(*cmd, "--height", o->height, "picture height in pixels", {200, 10000})
+      ->capture_default_str();
   cmd->callback([o, &exit_code] { run_plot(*o, exit_code); });
 }

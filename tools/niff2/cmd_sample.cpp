@@ -18,6 +18,7 @@
 #include "niff2/engine.hpp"
 #include "niff2/reference.hpp"
 #include "niff2/scene.hpp"
+#include "options.hpp"
 
 namespace niff2 {
 namespace {
@@ -111,7 +112,7 @@ void register_sample_command(CLI::App& app, int& exit_code) {
   auto* cmd = app.add_subcommand("sample", "Evaluate FILE... at each --frame and print JSON");
   auto options = std::make_shared<niff2::SampleOptions>();
   cmd->add_option("FILE", options->files, "NIFF files forming one scene")->required();
-  cmd->add_option("--frame", options->frames, "a frame to evaluate (repeatable)")
+  niff2::cli::add_real_option(*cmd, "--frame", options->frames, "a frame to evaluate (repeatable)")
       ->required()
       ->expected(1)
       ->allow_extra_args(false)
