@@ -119,6 +119,25 @@ check "make-sample --objs 0" 2 "$niff2" make-sample "$tmp/z.niff" --objs 0
 check "import-gltf --tolerance 0" 2 "$niff2" import-gltf "$tmp/a.gltf" "$tmp/t.niff" --tolerance 0
 expect_err "--tolerance 0: the bound" '^--tolerance: 0 is out of range: a finite number above 0'
 check "--tolerance message is short" 0 test "$(wc -c <"$tmp/err")" -lt 200
+# Item 9, the smaller ones.
+check "unknown subcommand is named" 2 "$niff2" frobnicate
+expect_err "unknown subcommand message" '^error usage: unknown subcommand "frobnicate"'
+check "--version" 0 "$niff2" --version
+expect_out "--version prints the version" '^niff2 [0-9]+\.[0-9]+\.[0-9]+$'
+check "make-sample one Obj" 0 "$niff2" make-sample "$tmp/one.niff" --objs 1 --keys 1
+check "info one Obj" 0 "$niff2" info "$tmp/one.niff"
+expect_out "info: 1 element (singular)" '^  ObjList: 1 element, '
+expect_out "info: 1 key (singular)" ': 1 key, frames '
+refuse_out "info: no '1 elements'" '(^|[^0-9])1 (elements|keys|objs|bytes)'
+python3 -c "import sys; d = bytearray(open(sys.argv[1], 'rb').read()); d[0:4] = b'\xff' * 4
+open(sys.argv[2], 'wb').write(d)" "$tmp/demo.niff" "$tmp/version.niff"
+check "info unknown version" 0 "$niff2" info "$tmp/version.niff"
+expect_out "info says the version is unknown" '^version 0xffffffff .*not a NIFF version niff2 knows'
+check "demo short run" 0 "$niff2" demo -n 4 -s 0.05 --no-image
+refuse_out "demo wall time has digits" 'steps in 0\.00 s'
+check "plot --channel in any case" 0 "$niff2" plot "$tmp/demo.niff" --group 0 --channel trANSlation \
+  --out "$tmp/lc.svg"
+expect_out "plot names the channel as spelled by the format" 'AnimGroup\[0\] Translation,'
 # ---- end of issue 14 (h-cli) -------------------------------------------------------------------
 
 # Unreadable and invalid inputs, usage errors.

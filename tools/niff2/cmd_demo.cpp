@@ -478,9 +478,9 @@ void run_demo(const DemoOptions& o, int& exit_code) {
   std::cout << "throughput: " << fmt("%.1f", nodes_per_s / 1e6) << " M nodes/s, "
             << fmt("%.2f", median / node_steps) << " ns per node per step (median step / "
             << o.instances << " x " << nodes << " nodes, wall), " << steps << " steps in "
-            << fmt("%.2f", wall_s) << " s\n";
+            << fmt("%.3g", wall_s) << " s\n";
   std::cout << "cpu: " << fmt("%.2f", cpu_s * 1e9 / (node_steps * static_cast<double>(steps)))
-            << " ns per node per step (process CPU time of all threads: " << fmt("%.2f", cpu_s)
+            << " ns per node per step (process CPU time of all threads: " << fmt("%.3g", cpu_s)
             << " s, TBB spin-waits included; unlike wall time, not inflated by other load on the "
                "machine)\n";
   std::cout << "memory: clip " << human_bytes(static_cast<double>(st.compiled_bytes()))

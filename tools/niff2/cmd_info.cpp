@@ -17,6 +17,17 @@ std::string word_hex(u32 w) {
   return buf;
 }
 
+// "1 element", "3 elements".
+std::string count_of(std::size_t n, const char* noun) {
+  return std::to_string(n) + ' ' + noun + (n == 1 ? "" : "s");
+}
+
+// The NIFF revision in the version word's low half: 1.0 and 2.0 are the ones there are.
+bool known_revision(u32 version) {
+  const u32 revision = version & 0xffff;
+  return revision == 0x0100 || revision == 0x0200;
+}
+
 std::string name_of(const File& file, u32 index) {
   const NameList* names = file.names();
   if (!names || index >= names->elements.size()) return "";
@@ -77,8 +88,8 @@ void print_channel(std::string_view name, const auto& keys) {
     lo = std::min(lo, k.key);
     hi = std::max(hi, k.key);
   }
-  std::cout << "      " << name << ": " << keys.size() << " keys, frames " << lo << ".." << hi
-            << ", " << interpolation_names(keys) << '\n';
+  std::cout << "      " << name << ": " << count_of(keys.size(), "key") << ", frames " << lo << ".."
+            << hi << ", " << interpolation_names(keys) << '\n';
 }
 
 std::string target_text(const File& file, const ChannelBlock& b, int slot) {
@@ -139,8 +150,12 @@ void run_info(const std::string& path, int& exit_code) {
   std::cout << "file " << path << '\n'
             << "version " << word_hex(v) << " (maker 0x" << std::hex << (v >> 24) << ", tool 0x"
             << ((v >> 16) & 0xff) << std::dec << ", NIFF " << ((v >> 8) & 0xff) << '.' << std::hex
-            << (v & 0xff) << std::dec << (file.header.is_niff2() ? ", NIFF2" : "") << ")\n"
-            << "size " << loaded->bytes.size() << " bytes\n"
+            << (v & 0xff) << std::dec
+            << (!known_revision(v)       ? ": not a NIFF version niff2 knows (1.0 or 2.0)"
+                : file.header.is_niff2() ? ", NIFF2"
+                                         : "")
+            << ")\n"
+            << "size " << count_of(loaded->bytes.size(), "byte") << '\n'
             << "lists " << file.lists.size() << '\n';
   for (const auto& list : file.lists) {
     const std::size_t bytes = written_size(list);
@@ -153,16 +168,17 @@ void run_info(const std::string& path, int& exit_code) {
             if (l.bytes.size() >= 16) {
               const u32 n = (u32{l.bytes[12]} << 24) | (u32{l.bytes[13]} << 16) |
                             (u32{l.bytes[14]} << 8) | l.bytes[15];
-              std::cout << ": " << n << " elements";
+              std::cout << ": " << count_of(n, "element");
             }
             std::cout << " (not decoded)";
           } else if constexpr (std::is_same_v<T, SceneList>) {
-            std::cout << ": " << l.obj_links.size() << " objs, " << l.cam_links.size() << " cams, "
-                      << l.light_links.size() << " lights";
+            std::cout << ": " << count_of(l.obj_links.size(), "obj") << ", "
+                      << count_of(l.cam_links.size(), "cam") << ", "
+                      << count_of(l.light_links.size(), "light");
           } else {
-            std::cout << ": " << l.elements.size() << " elements";
+            std::cout << ": " << count_of(l.elements.size(), "element");
           }
-          std::cout << ", " << bytes << " bytes\n";
+          std::cout << ", " << count_of(bytes, "byte") << '\n';
         },
         list);
   }

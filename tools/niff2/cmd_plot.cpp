@@ -8,11 +8,13 @@
 // 1 when the channel's keys do not strictly increase (SEMANTICS §1: the channel is absent);
 // 0 otherwise.
 
+#include <cctype>
 #include <filesystem>
 #include <iostream>
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 
 #include "commands.hpp"
 #include "load.hpp"
@@ -40,8 +42,22 @@ std::string channel_names() {
   return s;
 }
 
+// The channel named `name`, in any letter case ("translation", "ROTATEX").
+std::optional<niff2::Channel> channel_named(const std::string& name) {
+  auto lower = [](std::string_view s) {
+    std::string out(s);
+    for (char& ch : out) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+    return out;
+  };
+  for (int c = 0; c < niff2::kChannelCount; ++c) {
+    const auto channel = static_cast<niff2::Channel>(c);
+    if (lower(niff2::channel_name(channel)) == lower(name)) return channel;
+  }
+  return std::nullopt;
+}
+
 void run_plot(const PlotCliOptions& o, int& exit_code) {
-  const auto channel = niff2::plot::channel_from_name(o.channel);
+  const auto channel = channel_named(o.channel);
   if (!channel) {
     std::cerr << "error usage: unknown channel \"" << o.channel << "\" (one of " << channel_names()
               << ")\n";
@@ -74,13 +90,13 @@ void run_plot(const PlotCliOptions& o, int& exit_code) {
   po.height = o.height;
   po.title = std::filesystem::path(o.file).filename().string() + ": AnimGroup[" +
              std::to_string(o.group) + "]" + (name.empty() ? "" : " \"" + name + "\"") + " " +
-             o.channel;
+             std::string(niff2::channel_name(*channel));
   const niff2::plot::Plot plot = niff2::plot::plot_channel(g, *channel, po);
   if (plot.svg.empty()) {
     const bool invalid = plot.error.find("do not strictly increase") != std::string::npos;
     std::cerr << "error " << (invalid ? "keys-not-increasing" : "usage") << ' ' << o.file
-              << ":0x0 AnimList/AnimGroup[" << o.group << "]/" << o.channel << ": " << plot.error
-              << '\n';
+              << ":0x0 AnimList/AnimGroup[" << o.group << "]/" << niff2::channel_name(*channel)
+              << ": " << plot.error << '\n';
     exit_code = invalid ? 1 : 2;
     return;
   }
@@ -90,10 +106,10 @@ void run_plot(const PlotCliOptions& o, int& exit_code) {
     exit_code = 2;
     return;
   }
-  std::cout << "wrote " << o.out << ": AnimGroup[" << o.group << "] " << o.channel << ", "
-            << plot.components << " component(s), frames " << plot.from << ".." << plot.to << ", "
-            << plot.keys << " key(s), " << plot.tangents << " tangent segment(s), " << plot.samples
-            << " samples per curve\n";
+  std::cout << "wrote " << o.out << ": AnimGroup[" << o.group << "] "
+            << niff2::channel_name(*channel) << ", " << plot.components << " component(s), frames "
+            << plot.from << ".." << plot.to << ", " << plot.keys << " key(s), " << plot.tangents
+            << " tangent segment(s), " << plot.samples << " samples per curve\n";
   exit_code = 0;
 }
 
