@@ -138,6 +138,30 @@ refuse_out "demo wall time has digits" 'steps in 0\.00 s'
 check "plot --channel in any case" 0 "$niff2" plot "$tmp/demo.niff" --group 0 --channel trANSlation \
   --out "$tmp/lc.svg"
 expect_out "plot names the channel as spelled by the format" 'AnimGroup\[0\] Translation,'
+# Item 3, CLI part: a NaN key value (RotateX[0] of AnimGroup[0], written over the generated
+# sample) makes world entries that are not finite: sample exits 1 and names the node and frame;
+# plot refuses the channel rather than draw NaN at 0.
+python3 - "$tmp/demo.niff" "$tmp/nan.niff" <<'PY2'
+import struct, sys
+d = bytearray(open(sys.argv[1], 'rb').read())
+o = struct.unpack('>I', d[12:16])[0]
+while struct.unpack('>I', d[o:o+4])[0] != 0x000c0000:
+    o += struct.unpack('>I', d[o+8:o+12])[0]
+n = struct.unpack('>I', d[o+12:o+16])[0]
+rotate_x0 = o + 24 + 4 * n + 48 + 148   # interpolation, key, value, differential
+struct.pack_into('>f', d, rotate_x0 + 8, float('nan'))
+open(sys.argv[2], 'wb').write(d)
+PY2
+for engine in fast reference; do
+  check "sample NaN key, $engine: exit 1" 1 "$niff2" sample "$tmp/nan.niff" --frame 0 --frame 5 --engine $engine
+  expect_err "sample NaN key, $engine: node and frame named" \
+    '^error non-finite-world .*nan\.niff:0x0 obj\[0\] "obj0": the world matrix at frame 5 '
+done
+check "plot NaN key refused" 1 "$niff2" plot "$tmp/nan.niff" --group 0 --channel RotateX --out "$tmp/nan.svg"
+expect_err "plot NaN key: the key named" '^error non-finite-value .*AnimGroup\[0\]/RotateX\[0\]: '
+check "plot NaN key: no picture" 1 test -e "$tmp/nan.svg"
+check "plot another channel of that group" 0 "$niff2" plot "$tmp/nan.niff" --group 0 --channel Translation --out "$tmp/t.svg"
+check "sample finite file still exits 0" 0 "$niff2" sample "$tmp/demo.niff" --frame 5
 # ---- end of issue 14 (h-cli) -------------------------------------------------------------------
 
 # Unreadable and invalid inputs, usage errors.

@@ -5,10 +5,13 @@
 //
 // Exit: 2 when FILE cannot be read, N is not an AnimGroup of the file, NAME is not a channel
 // name, the group has no keys on that channel, the range is empty or the SVG cannot be written;
-// 1 when the channel's keys do not strictly increase (SEMANTICS §1: the channel is absent);
+// 1 when the channel's keys do not strictly increase (SEMANTICS §1: the channel is absent) or a
+// key's value or differential is not finite (it has no curve to draw);
 // 0 otherwise.
 
+#include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -56,6 +59,41 @@ std::optional<niff2::Channel> channel_named(const std::string& name) {
   return std::nullopt;
 }
 
+// The first key of the channel whose value or differential is not finite: such a key has no
+// curve to draw (the plot would show it at 0).
+template <std::size_t N>
+std::optional<std::size_t> first_non_finite(const std::vector<niff2::Key<N>>& keys) {
+  auto finite = [](niff2::Float32 f) { return std::isfinite(static_cast<float>(f)); };
+  for (std::size_t i = 0; i < keys.size(); ++i)
+    if (!std::all_of(keys[i].value.begin(), keys[i].value.end(), finite) ||
+        !std::all_of(keys[i].differential.begin(), keys[i].differential.end(), finite))
+      return i;
+  return std::nullopt;
+}
+
+std::optional<std::size_t> first_non_finite(const niff2::ChannelBlock& b, niff2::Channel channel) {
+  using niff2::Channel;
+  switch (channel) {
+    case Channel::kRotateAxis:
+      return first_non_finite(b.rotate_axis);
+    case Channel::kRotateX:
+      return first_non_finite(b.rotate_x);
+    case Channel::kRotateY:
+      return first_non_finite(b.rotate_y);
+    case Channel::kRotateZ:
+      return first_non_finite(b.rotate_z);
+    case Channel::kOrientationXY:
+      return first_non_finite(b.orientation_xy);
+    case Channel::kTranslation:
+      return first_non_finite(b.translation);
+    case Channel::kUniqueScale:
+      return first_non_finite(b.unique_scale);
+    case Channel::kClassicalScale:
+      return first_non_finite(b.classical_scale);
+  }
+  return std::nullopt;
+}
+
 void run_plot(const PlotCliOptions& o, int& exit_code) {
   const auto channel = channel_named(o.channel);
   if (!channel) {
@@ -82,6 +120,16 @@ void run_plot(const PlotCliOptions& o, int& exit_code) {
   std::string name;
   if (const auto* names = file.names(); names && g.name_index < names->elements.size())
     name = names->elements[g.name_index].str();
+
+  if (g.channels) {
+    if (const auto bad = first_non_finite(*g.channels, *channel)) {
+      std::cerr << "error non-finite-value " << o.file << ":0x0 AnimList/AnimGroup[" << o.group
+                << "]/" << niff2::channel_name(*channel) << '[' << *bad
+                << "]: a value or differential is not finite; nothing plotted\n";
+      exit_code = 1;
+      return;
+    }
+  }
 
   niff2::plot::PlotOptions po;
   po.from = o.from;

@@ -2,9 +2,12 @@
 // the scene the files form at each frame and print the JSON of shared/spec/CLI.md. The default
 // engine is `fast` (niff2/engine.hpp: float, SIMD); `reference` is the double-precision oracle.
 // Nodes come in Scene order (file, then obj, chain_root, joint, effector, then index); a file with
-// a hierarchy-cycle is listed with no nodes (SEMANTICS.md §8.11) and the exit code is 1.
+// a hierarchy-cycle is listed with no nodes (SEMANTICS.md §8.11) and the exit code is 1; so is
+// a world matrix with an entry that is not finite (each such node and frame is named on stderr).
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -68,6 +71,12 @@ void run_sample(const SampleOptions& options, int& exit_code) {
     evaluator.emplace(compile(scene));
     fast_world.resize(evaluator->world_floats());
   }
+  // A world entry that is not finite would print as null where CLI.md promises numbers.
+  struct NonFinite {
+    double frame;
+    NodeId node;
+  };
+  std::vector<NonFinite> non_finite;
   json frames = json::array();
   for (const double frame : options.frames) {
     const std::vector<double> file_frames = options.loop
@@ -84,6 +93,8 @@ void run_sample(const SampleOptions& options, int& exit_code) {
       std::array<double, 16> world{};
       for (std::size_t k = 0; k < 16; ++k)
         world[k] = fast ? static_cast<double>(fast_world[id * 16 + k]) : pose[id].world[k];
+      if (!std::all_of(world.begin(), world.end(), [](double v) { return std::isfinite(v); }))
+        non_finite.push_back({frame, id});
       nodes.push_back({{"file", n.ref.file},
                        {"list", list_key(n.ref.list)},
                        {"index", n.ref.index},
@@ -103,6 +114,18 @@ void run_sample(const SampleOptions& options, int& exit_code) {
               << ' ' << d.path << ": " << d.message << '\n';
     exit_code = 1;  // the input was read but a file cannot be evaluated
   }
+  constexpr std::size_t kShown = 10;
+  for (std::size_t i = 0; i < std::min(non_finite.size(), kShown); ++i) {
+    const SceneNode& n = scene.node(non_finite[i].node);
+    std::cerr << "error non-finite-world " << options.files[n.ref.file] << ":0x0 "
+              << list_key(n.ref.list) << '[' << n.ref.index << "] \"" << n.name
+              << "\": the world matrix at frame " << non_finite[i].frame
+              << " has entries that are not finite (printed as null)\n";
+  }
+  if (non_finite.size() > kShown)
+    std::cerr << "error non-finite-world: " << non_finite.size() - kShown
+              << " more (node, frame) pairs\n";
+  if (!non_finite.empty()) exit_code = 1;
 }
 
 }  // namespace
