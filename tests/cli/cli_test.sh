@@ -162,6 +162,15 @@ expect_err "plot NaN key: the key named" '^error non-finite-value .*AnimGroup\[0
 check "plot NaN key: no picture" 1 test -e "$tmp/nan.svg"
 check "plot another channel of that group" 0 "$niff2" plot "$tmp/nan.niff" --group 0 --channel Translation --out "$tmp/t.svg"
 check "sample finite file still exits 0" 0 "$niff2" sample "$tmp/demo.niff" --frame 5
+# Item 6: a picture that cannot be written is an error (the write to a full disk and the close
+# are checked), not "picture: ..." with exit 0.
+if [[ -w /dev/full ]]; then
+  check "demo -o /dev/full fails" 2 "$niff2" demo -n 2 -s 0.05 -o /dev/full
+  expect_err "demo -o /dev/full: why" '^error unwritable /dev/full:0x0 : cannot write the file: '
+  refuse_out "demo -o /dev/full: no picture line" '^picture: '
+fi
+check "demo -o into a missing folder fails" 2 "$niff2" demo -n 2 -s 0.05 -o "$tmp/no/such/dir.png"
+expect_err "demo -o missing folder: why" 'cannot open the file: '
 # ---- end of issue 14 (h-cli) -------------------------------------------------------------------
 
 # Unreadable and invalid inputs, usage errors.
