@@ -171,6 +171,13 @@ if [[ -w /dev/full ]]; then
 fi
 check "demo -o into a missing folder fails" 2 "$niff2" demo -n 2 -s 0.05 -o "$tmp/no/such/dir.png"
 expect_err "demo -o missing folder: why" 'cannot open the file: '
+# Item 7, make-sample part: sizes niff2 could not read back are refused before anything is built
+# (1000 Objs x 10000 keys wrote 1.12 GB that info called too-large; larger ones hit bad_alloc).
+check "make-sample 1000 x 10000 refused" 2 timeout 60 "$niff2" make-sample "$tmp/big.niff" --objs 1000 --keys 10000
+expect_err "make-sample says the limit" '^error usage: 1000 Objs with 10000 keys per channel would write 1120064888 bytes, over the 1073741824 bytes niff2 reads; at most 9586 keys'
+check "make-sample wrote nothing" 1 test -e "$tmp/big.niff"
+check "make-sample 100000 x 100000 refused, no bad_alloc" 2 timeout 60 "$niff2" make-sample "$tmp/big.niff" --objs 100000 --keys 100000
+expect_err "make-sample largest refused" '^error usage: 100000 Objs with 100000 keys'
 # ---- end of issue 14 (h-cli) -------------------------------------------------------------------
 
 # Unreadable and invalid inputs, usage errors.
