@@ -178,6 +178,43 @@ expect_err "make-sample says the limit" '^error usage: 1000 Objs with 10000 keys
 check "make-sample wrote nothing" 1 test -e "$tmp/big.niff"
 check "make-sample 100000 x 100000 refused, no bad_alloc" 2 timeout 60 "$niff2" make-sample "$tmp/big.niff" --objs 100000 --keys 100000
 expect_err "make-sample largest refused" '^error usage: 100000 Objs with 100000 keys'
+# Item 2: bytes that are not UTF-8 (a Shift-JIS name, a file path) give valid JSON, escaped
+# reversibly: each such byte as U+0080..U+00FF, the raw bytes in a sibling "<field>_hex".
+python3 -c "import sys; d = open(sys.argv[1], 'rb').read(); i = d.index(b'obj0')
+open(sys.argv[2], 'wb').write(d[:i] + b'\x83\x41j0' + d[i + 4:])" "$tmp/demo.niff" "$tmp/sjis.niff"
+odd=$tmp/$'odd\xff'.niff
+head -c 200 "$tmp/demo.niff" >"$odd"
+json_check() {  # json_check NAME FIELD HEX: the last stdout is strict UTF-8 JSON with FIELD_hex HEX
+  cp "$tmp/out" "$tmp/json"
+  check "$1" 0 python3 - "$tmp/json" "$2" "$3" <<'PY2'
+import codecs, json, sys
+doc = json.loads(open(sys.argv[1], 'rb').read().decode('utf-8', errors='strict'))
+field, want = sys.argv[2], sys.argv[3]
+# The documented escape, written independently: each byte outside valid UTF-8 as U+00XX.
+codecs.register_error('per_byte', lambda e: (''.join(map(chr, e.object[e.start:e.end])), e.end))
+found = []
+def walk(v):
+    if isinstance(v, dict):
+        if field + '_hex' in v:
+            texts, hexes = v[field], v[field + '_hex']
+            if not isinstance(hexes, list): texts, hexes = [texts], [hexes]
+            found.extend(zip(texts, hexes))
+        for x in v.values(): walk(x)
+    elif isinstance(v, list):
+        for x in v: walk(x)
+walk(doc)
+assert any(h == want for _, h in found), (want, found)
+for text, h in found:
+    assert bytes.fromhex(h).decode('utf-8', errors='per_byte') == text, (text, h)
+PY2
+}
+check "dump Shift-JIS name" 0 "$niff2" dump "$tmp/sjis.niff"
+json_check "dump: valid JSON, name_hex gives the bytes" name 83416a30
+check "sample Shift-JIS name" 0 "$niff2" sample "$tmp/sjis.niff" --frame 0
+json_check "sample: valid JSON, name_hex gives the bytes" name 83416a30
+check "validate --json non-UTF-8 path" 2 "$niff2" validate --json "$odd"
+json_check "validate --json: valid JSON, file_hex gives the path" file "$(printf '%s' "$odd" | od -An -tx1 | tr -d ' \n')"
+check "sample non-UTF-8 path" 0 "$niff2" sample "$tmp/demo.niff" --frame 0
 # ---- end of issue 14 (h-cli) -------------------------------------------------------------------
 
 # Unreadable and invalid inputs, usage errors.

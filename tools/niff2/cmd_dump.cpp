@@ -1,6 +1,7 @@
 // `niff2 dump FILE`: the decoded file model as JSON. Every decoded field appears; opaque lists
 // as their tag and size; undecoded byte blocks as their size and hex bytes. Floats are numbers
-// (non-finite ones, which JSON cannot hold, as strings "nan", "inf", "-inf").
+// (non-finite ones, which JSON cannot hold, as strings "nan", "inf", "-inf"). A name that is not
+// UTF-8 is escaped with its bytes beside it (json_text.hpp, docs/cli.md).
 
 #include <cmath>
 #include <cstdio>
@@ -9,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "json_text.hpp"
 #include "load.hpp"
 
 namespace niff2 {
@@ -173,13 +175,10 @@ void to_json(json& j, const Obj& o) {
 }
 
 void to_json(json& j, const Name& n) {
-  j = {{"tag", n.tag},
-       {"index", n.index},
-       {"offset", n.offset},
-       {"header_size", n.header_size},
-       {"size", n.size_word},
-       {"name", n.str()},
-       {"padded_bytes", n.text.size()}};
+  j = {{"tag", n.tag},        {"index", n.index},
+       {"offset", n.offset},  {"header_size", n.header_size},
+       {"size", n.size_word}, {"padded_bytes", n.text.size()}};
+  cli::put_text(j, "name", n.str());  // bytes that are not UTF-8 escaped, docs/cli.md
 }
 
 template <class Node>

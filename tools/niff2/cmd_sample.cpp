@@ -17,6 +17,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "json_text.hpp"
 #include "load.hpp"
 #include "niff2/engine.hpp"
 #include "niff2/reference.hpp"
@@ -95,17 +96,18 @@ void run_sample(const SampleOptions& options, int& exit_code) {
         world[k] = fast ? static_cast<double>(fast_world[id * 16 + k]) : pose[id].world[k];
       if (!std::all_of(world.begin(), world.end(), [](double v) { return std::isfinite(v); }))
         non_finite.push_back({frame, id});
-      nodes.push_back({{"file", n.ref.file},
-                       {"list", list_key(n.ref.list)},
-                       {"index", n.ref.index},
-                       {"name", n.name},
-                       {"world", world}});
+      json node = {{"file", n.ref.file}, {"list", list_key(n.ref.list)}, {"index", n.ref.index}};
+      cli::put_text(node, "name", n.name);
+      node["world"] = world;
+      nodes.push_back(std::move(node));
     }
     frames.push_back({{"frame", frame}, {"nodes", std::move(nodes)}});
   }
-  const json out = {{"files", options.files}, {"frames", std::move(frames)}};
-  // Names are bytes from the file: replace anything that is not UTF-8 rather than fail.
-  std::cout << out.dump(-1, ' ', false, json::error_handler_t::replace) << '\n';
+  // Names and paths are bytes: what is not UTF-8 is escaped, reversibly (docs/cli.md).
+  json out = json::object();
+  cli::put_texts(out, "files", options.files);
+  out["frames"] = std::move(frames);
+  std::cout << out.dump() << '\n';
 
   exit_code = 0;
   for (const Diagnostic& d : scene.diagnostics()) {

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "json_text.hpp"
 #include "niff2/io.hpp"
 #include "niff2/scene.hpp"
 #include "niff2/validate.hpp"
@@ -97,13 +98,16 @@ void run_validate(const Options& options, int& exit_code) {
 
   if (options.json) {
     nlohmann::json list = nlohmann::json::array();
-    for (const Diagnostic& d : all)
-      list.push_back({{"severity", std::string(niff2::severity_name(d.severity))},
-                      {"code", d.code},
-                      {"file", options.files[d.file]},
-                      {"offset", d.offset},
-                      {"path", d.path},
-                      {"message", d.message}});
+    for (const Diagnostic& d : all) {
+      nlohmann::json entry = {{"severity", std::string(niff2::severity_name(d.severity))},
+                              {"code", d.code},
+                              {"offset", d.offset}};
+      // File paths and names quoted in paths and messages may be any bytes (docs/cli.md).
+      niff2::cli::put_text(entry, "file", options.files[d.file]);
+      niff2::cli::put_text(entry, "path", d.path);
+      niff2::cli::put_text(entry, "message", d.message);
+      list.push_back(std::move(entry));
+    }
     std::cout << nlohmann::json{{"diagnostics", std::move(list)}}.dump(1) << '\n';
   } else {
     for (const Diagnostic& d : all) std::cout << niff2::to_text(d, options.files[d.file]) << '\n';
