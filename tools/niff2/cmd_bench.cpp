@@ -26,9 +26,9 @@
 #include "load.hpp"
 #include "niff2/engine.hpp"
 #include "niff2/isa.hpp"
-#include "niff2/plot.hpp"
 #include "niff2/scene.hpp"
 #include "options.hpp"
+#include "plot.hpp"
 
 namespace {
 

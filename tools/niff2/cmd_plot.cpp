@@ -21,9 +21,8 @@
 
 #include "commands.hpp"
 #include "load.hpp"
-#include "niff2/plot.hpp"
+#include "plot.hpp"
 #include "options.hpp"
-#include "samples.hpp"
 
 namespace {
 
@@ -95,7 +94,8 @@ std::optional<std::size_t> first_non_finite(const niff2::ChannelBlock& b, niff2:
 }
 
 void run_plot(const PlotCliOptions& o, int& exit_code) {
-  const auto channel = channel_named(o.channel);
+  const auto channel = niff2::channel_from_name(o.channel);
+#include "options.hpp"
   if (!channel) {
     std::cerr << "error usage: unknown channel \"" << o.channel << "\" (one of " << channel_names()
               << ")\n";
@@ -149,7 +149,7 @@ void run_plot(const PlotCliOptions& o, int& exit_code) {
     return;
   }
   const std::vector<std::uint8_t> bytes(plot.svg.begin(), plot.svg.end());
-  if (!niff2::testlib::write_bytes(o.out, bytes)) {
+  if (!niff2::cli::write_bytes(o.out, bytes)) {
     std::cerr << "error unwritable " << o.out << ":0x0 : cannot write the file\n";
     exit_code = 2;
     return;

@@ -2,33 +2,37 @@
 
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 
 #include "biped.hpp"
-#include "samples.hpp"
+#include "niff2/diagnostic.hpp"
 
 namespace niff2::cli {
 
 std::string hex(std::size_t offset) {
-  char buf[24];
-  std::snprintf(buf, sizeof buf, "0x%zx", offset);
-  return buf;
+  return hex_offset(offset);
 }
 
 std::optional<LoadedFile> load(const std::string& path) {
-  auto bytes = testlib::read_bytes(path);
-  if (!bytes) {
-    std::cerr << "error unreadable " << path << ":0x0 : cannot open the file\n";
-    return std::nullopt;
-  }
-  auto result = read_file(*bytes);
+  auto bytes = read_bytes(path);
+  Result<File> result =
+      bytes ? read_file(std::span<const std::uint8_t>(*bytes)) : Result<File>(bytes.error());
   if (!result) {
     const ReadError& e = result.error();
-    std::cerr << "error " << read_error_code_name(e.code) << ' ' << path << ':' << hex(e.offset)
-              << ' ' << e.path << ": " << e.message << '\n';
+    std::cerr << "error " << e.code << ' ' << path << ':' << hex(e.offset) << ' ' << e.path << ": "
+              << e.message << '\n';
     return std::nullopt;
   }
   return LoadedFile{path, std::move(*bytes), std::move(*result)};
+}
+
+bool write_bytes(const std::string& path, const std::vector<std::uint8_t>& bytes) {
+  std::ofstream out(path, std::ios::binary);
+  out.write(reinterpret_cast<const char*>(bytes.data()),
+            static_cast<std::streamsize>(bytes.size()));
+  out.close();
+  return static_cast<bool>(out);
 }
 
 namespace {
