@@ -22,12 +22,6 @@ std::string count_of(std::size_t n, const char* noun) {
   return std::to_string(n) + ' ' + noun + (n == 1 ? "" : "s");
 }
 
-// The NIFF revision in the version word's low half: 1.0 and 2.0 are the ones there are.
-bool known_revision(u32 version) {
-  const u32 revision = version & 0xffff;
-  return revision == 0x0100 || revision == 0x0200;
-}
-
 std::string name_of(const File& file, u32 index) {
   const NameList* names = file.names();
   if (!names || index >= names->elements.size()) return "";
@@ -151,7 +145,7 @@ void run_info(const std::string& path, int& exit_code) {
             << "version " << word_hex(v) << " (maker 0x" << std::hex << (v >> 24) << ", tool 0x"
             << ((v >> 16) & 0xff) << std::dec << ", NIFF " << ((v >> 8) & 0xff) << '.' << std::hex
             << (v & 0xff) << std::dec
-            << (!known_revision(v)       ? ": not a NIFF version niff2 knows (1.0 or 2.0)"
+            << (!is_known_version(v)     ? ": not a NIFF version niff2 knows (1.0 or 2.0)"
                 : file.header.is_niff2() ? ", NIFF2"
                                          : "")
             << ")\n"

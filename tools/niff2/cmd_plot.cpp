@@ -94,7 +94,7 @@ std::optional<std::size_t> first_non_finite(const niff2::ChannelBlock& b, niff2:
 }
 
 void run_plot(const PlotCliOptions& o, int& exit_code) {
-  const auto channel = niff2::channel_from_name(o.channel);
+  const auto channel = channel_named(o.channel);
 #include "options.hpp"
   if (!channel) {
     std::cerr << "error usage: unknown channel \"" << o.channel << "\" (one of " << channel_names()
