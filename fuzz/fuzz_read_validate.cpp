@@ -4,7 +4,7 @@
 // SEMANTICS §8.17 gives it, a non-empty path and message, the file index passed in, and the
 // offset of a field inside the input; the list sorted by offset.
 //
-// Then the assumption `niff2 validate` rests on (tools/niff2/cmd_validate.cpp is_scene_code):
+// Then the assumption `niff2 validate` rests on (niff2::is_scene_only_code, include/niff2/scene.hpp):
 // of a one-file Scene's diagnostics it reports only the eight codes the Scene owns, because
 // every other one repeats a validate_file diagnostic. So every Scene diagnostic with another
 // code must have a validate_file diagnostic of the same code and path (the offsets may name
@@ -24,18 +24,7 @@
 #include "niff2/scene.hpp"
 #include "niff2/validate.hpp"
 
-namespace {
-
-// The list of tools/niff2/cmd_validate.cpp is_scene_code (keep the two the same).
-bool is_scene_code(std::string_view code) {
-  for (std::string_view c :
-       {"hierarchy-cycle", "constraint-cycle", "external-unresolved", "parent-conflict",
-        "mixed-scale-modes", "one-joint-chain", "broken-chain", "rotation-constraint-conflict"})
-    if (code == c) return true;
-  return false;
-}
-
-}  // namespace
+namespace {}  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const auto file = niff2::read_file(std::span<const std::uint8_t>(data, size));
@@ -47,7 +36,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
 
   const niff2::Scene scene(*file, "fuzz.niff");
   for (const niff2::Diagnostic& d : scene.diagnostics()) {
-    if (is_scene_code(d.code)) continue;
+    if (niff2::is_scene_only_code(d.code)) continue;
     const bool repeated = std::any_of(
         diagnostics.begin(), diagnostics.end(),
         [&](const niff2::Diagnostic& v) { return v.code == d.code && v.path == d.path; });

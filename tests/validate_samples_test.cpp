@@ -41,15 +41,6 @@ struct Expected {
 };
 using Multiset = std::vector<Expected>;
 
-// The codes `niff2 validate` takes from the Scene (tools/niff2/cmd_validate.cpp).
-bool is_scene_code(std::string_view code) {
-  for (std::string_view c :
-       {"hierarchy-cycle", "constraint-cycle", "external-unresolved", "parent-conflict",
-        "mixed-scale-modes", "one-joint-chain", "broken-chain", "rotation-constraint-conflict"})
-    if (code == c) return true;
-  return false;
-}
-
 Multiset as_multiset(const std::vector<Diagnostic>& ds) {
   Multiset out;
   for (const Diagnostic& d : ds) out.push_back({d.severity, d.code, d.path, d.offset});
@@ -120,7 +111,7 @@ void check_folder(const std::string& sub, std::size_t expected_count) {
     const Scene scene(l.file, l.name);
     std::vector<Diagnostic> scene_level;
     for (const Diagnostic& d : scene.diagnostics())
-      if (is_scene_code(d.code)) scene_level.push_back(d);
+      if (niff2::is_scene_only_code(d.code)) scene_level.push_back(d);
     EXPECT_EQ(as_multiset(scene_level), Multiset{}) << l.name;
   }
   // All files of the folder as one scene, as `niff2 validate *.niff` would load them.
@@ -129,7 +120,7 @@ void check_folder(const std::string& sub, std::size_t expected_count) {
   const Scene scene(std::move(scene_files));
   std::vector<Diagnostic> scene_level;
   for (const Diagnostic& d : scene.diagnostics())
-    if (is_scene_code(d.code)) scene_level.push_back(d);
+    if (niff2::is_scene_only_code(d.code)) scene_level.push_back(d);
   EXPECT_EQ(as_multiset(scene_level), Multiset{});
 }
 

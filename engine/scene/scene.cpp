@@ -261,4 +261,12 @@ void Scene::build() {
                    [](const Diagnostic& a, const Diagnostic& b) { return a.file < b.file; });
 }
 
+bool is_scene_only_code(std::string_view code) {
+  for (std::string_view c :
+       {"hierarchy-cycle", "constraint-cycle", "external-unresolved", "parent-conflict",
+        "mixed-scale-modes", "one-joint-chain", "broken-chain", "rotation-constraint-conflict"})
+    if (code == c) return true;
+  return false;
+}
+
 }  // namespace niff2

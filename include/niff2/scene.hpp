@@ -131,6 +131,11 @@ struct NIFF2_API SceneFile {
   std::string name;
 };
 
+// The codes only the Scene reports (SEMANTICS.md §3–§6): its other diagnostics
+// (link-out-of-range, the constraint-target codes it meets while resolving) repeat what
+// validate_file reports for the same fields. `niff2 validate` takes these from the Scene.
+NIFF2_API bool is_scene_only_code(std::string_view code);
+
 class NIFF2_API Scene {
  public:
   // The Scene refers to the Files (they must outlive it), so a temporary File is refused.

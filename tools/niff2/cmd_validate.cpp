@@ -24,17 +24,6 @@ namespace {
 
 using niff2::Diagnostic;
 
-// The codes the Scene owns (SEMANTICS.md §3–§6). Its other diagnostics (link-out-of-range and
-// the constraint-target codes it meets while resolving) repeat what validate_file reports for
-// the same fields, so only these are taken from it.
-bool is_scene_code(std::string_view code) {
-  for (std::string_view c :
-       {"hierarchy-cycle", "constraint-cycle", "external-unresolved", "parent-conflict",
-        "mixed-scale-modes", "one-joint-chain", "broken-chain", "rotation-constraint-conflict"})
-    if (code == c) return true;
-  return false;
-}
-
 struct Options {
   std::vector<std::string> files;
   bool json = false;
@@ -75,7 +64,7 @@ void run_validate(const Options& options, int& exit_code) {
   if (!scene_files.empty()) {
     const niff2::Scene scene(std::move(scene_files));
     for (const Diagnostic& d : scene.diagnostics()) {
-      if (!is_scene_code(d.code) || d.file >= scene_to_arg.size()) continue;
+      if (!niff2::is_scene_only_code(d.code) || d.file >= scene_to_arg.size()) continue;
       Diagnostic copy = d;
       copy.file = scene_to_arg[d.file];
       all.push_back(std::move(copy));
