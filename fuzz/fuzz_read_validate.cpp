@@ -4,12 +4,12 @@
 // SEMANTICS §8.17 gives it, a non-empty path and message, the file index passed in, and the
 // offset of a field inside the input; the list sorted by offset.
 //
-// Then the assumption `niff2 validate` rests on (niff2::is_scene_only_code, include/niff2/scene.hpp):
-// of a one-file Scene's diagnostics it reports only the eight codes the Scene owns, because
-// every other one repeats a validate_file diagnostic. So every Scene diagnostic with another
-// code must have a validate_file diagnostic of the same code and path (the offsets may name
-// different words of one field: a constraint slot's kind word or its index word). Anything else
-// aborts.
+// Then the assumption `niff2 validate` rests on (niff2::is_scene_only_code,
+// include/niff2/scene.hpp): of a one-file Scene's diagnostics it reports only the eight codes the
+// Scene owns, because every other one repeats a validate_file diagnostic. So every Scene diagnostic
+// with another code must have a validate_file diagnostic of the same code and path (the offsets may
+// name different words of one field: a constraint slot's kind word or its index word). Anything
+// else aborts.
 
 #include <algorithm>
 #include <cstddef>
