@@ -136,9 +136,9 @@ SlotResolution TargetResolver::resolve_slot(std::size_t fi, const ChannelBlock& 
     return r;
   }
   if (t.kind == kNone || t.index == kNone)
-    return fail(
-        SlotState::kOutOfRange, "constraint-target-out-of-range", target_offset,
-        "exactly one of kind " + hex_word(t.kind) + " and index " + hex_word(t.index) + " is 0xffffffff");
+    return fail(SlotState::kOutOfRange, "constraint-target-out-of-range", target_offset,
+                "exactly one of kind " + hex_word(t.kind) + " and index " + hex_word(t.index) +
+                    " is 0xffffffff");
   std::optional<NodeList> list;
   for (int l = 0; l < kNodeListCount; ++l)
     if (t.kind == node_list_tag(static_cast<NodeList>(l))) list = static_cast<NodeList>(l);

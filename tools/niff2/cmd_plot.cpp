@@ -21,8 +21,8 @@
 
 #include "commands.hpp"
 #include "load.hpp"
-#include "plot.hpp"
 #include "options.hpp"
+#include "plot.hpp"
 
 namespace {
 
