@@ -7,8 +7,10 @@
 #include <cmath>
 #include <cstdio>
 #include <iterator>
+#include <limits>
 #include <optional>
 #include <sstream>
+#include <string_view>
 #include <utility>
 
 #include "import/gltf_curves.hpp"
@@ -137,6 +139,29 @@ std::string frame_text(double v) {
   return s == "-0" ? "0" : s;
 }
 
+std::string channel_path(std::size_t animation, std::size_t channel) {
+  return "animations[" + std::to_string(animation) + "].channels[" + std::to_string(channel) + "]";
+}
+
+std::string node_text(std::size_t node, const std::string& name) {
+  return "nodes[" + std::to_string(node) + "]" + (name.empty() ? "" : " \"" + name + "\"");
+}
+
+// Whether every key value and differential is a finite float (a glTF curve may reach values
+// beyond float32's range, which a NIFF key would hold as infinity).
+bool keys_are_finite(const Resampled& r) {
+  auto finite = [](const auto& keys) {
+    for (const auto& k : keys)
+      for (std::size_t c = 0; c < k.value.size(); ++c)
+        if (!std::isfinite(static_cast<float>(k.value[c])) ||
+            !std::isfinite(static_cast<float>(k.differential[c])))
+          return false;
+    return true;
+  };
+  return finite(r.vec3) && finite(r.orientation) && finite(r.euler[0]) && finite(r.euler[1]) &&
+         finite(r.euler[2]);
+}
+
 std::string fmt(double v) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.3g", v);
@@ -236,7 +261,10 @@ void world_check(const File& file, const SourceModel& src, const std::vector<Nod
       for (int c = 0; c < 4; ++c)
         for (int r = 0; r < 3; ++r) {
           const auto k = static_cast<std::size_t>(c * 4 + r);
-          const double e = std::abs(w[k] - world[i][k]);
+          // A matrix that is not finite cannot be compared: its error is infinite.
+          const double e = std::isfinite(w[k]) && std::isfinite(world[i][k])
+                               ? std::abs(w[k] - world[i][k])
+                               : std::numeric_limits<double>::infinity();
           if (e > report.max_world_error) {
             report.max_world_error = e;
             report.world_error_frame = t;
@@ -246,6 +274,24 @@ void world_check(const File& file, const SourceModel& src, const std::vector<Nod
     }
   }
   report.world_samples = frames.size();
+}
+
+// An error that is not finite measures nothing: the import is not usable as it stands.
+void report_non_finite_errors(ImportReport& report) {
+  for (const ChannelReport& c : report.channels)
+    if (!std::isfinite(c.max_error))
+      report.issues.push_back({Severity::kError, "non-finite-error",
+                               channel_path(report.animation.value_or(0), c.gltf_channel),
+                               "the error of the " + c.path + " of " +
+                                   node_text(c.node, c.node_name) + " is " + fmt(c.max_error) +
+                                   " (at frame " + frame_text(c.max_error_frame) + ")"});
+  if (!std::isfinite(report.max_world_error))
+    report.issues.push_back(
+        {Severity::kError, "non-finite-error",
+         "nodes[" + std::to_string(report.world_error_node) + "]",
+         "the world check's error is " + fmt(report.max_world_error) + " at frame " +
+             frame_text(report.world_error_frame) +
+             ": a world matrix is not finite (the scales of the hierarchy overflow)"});
 }
 
 void check_output(const File& file, ImportReport& report) {
@@ -260,13 +306,14 @@ void check_output(const File& file, ImportReport& report) {
   for (const Diagnostic& d : scene.diagnostics()) add(d);
 }
 
-// import_bytes with base_dir, import_memory without (no file system access).
-ImportResult import_source(std::span<const std::uint8_t> bytes,
-                           const std::optional<std::filesystem::path>& base_dir,
-                           const ImportOptions& options) {
+// One import at options.fps; refinement also aims at `absolute_tolerance` (units or radians).
+ImportResult import_at_rate(std::span<const std::uint8_t> bytes,
+                            const std::optional<std::filesystem::path>& base_dir,
+                            const ImportOptions& options, double absolute_tolerance) {
   ImportResult result;
   ImportReport& report = result.report;
   report.fps = options.fps;
+  report.base_fps = options.fps;
   if (!(options.fps > 0) || !std::isfinite(options.fps) || options.fps > 1e6) {
     report.issues.push_back({Severity::kError, "bad-option", "", "fps must be in (0, 1e6]"});
     return result;
@@ -298,12 +345,12 @@ ImportResult import_source(std::span<const std::uint8_t> bytes,
   frame_curves.reserve(src.channels.size());
   std::vector<const SourceChannel*> channel_of;
   for (const SourceChannel& ch : src.channels) {
-    const double last = ch.curve.times.back() * options.fps;
+    // The last value is held from the integer frame at or after the last key on (times within
+    // 1e-4 frames of an integer frame are on it, as in FrameCurve).
+    const double last = std::ceil(ch.curve.times.back() * options.fps - 1e-4);
     if (last > options.max_frame) {
       report.issues.push_back(
-          {Severity::kError, "frame-range",
-           "animations[" + std::to_string(*src.animation) + "].channels[" +
-               std::to_string(ch.gltf_channel) + "]",
+          {Severity::kError, "frame-range", channel_path(*src.animation, ch.gltf_channel),
            "the channel ends at frame " + frame_text(last) + "; the import handles up to frame " +
                frame_text(options.max_frame) +
                " (a lower fps or a higher max_frame); it keeps its rest value"});
@@ -347,6 +394,25 @@ ImportResult import_source(std::span<const std::uint8_t> bytes,
       const FrameCurve* c = curves[i].path[p];
       const auto path = static_cast<Path>(p);
       const bool rotation = path == Path::kRotation;
+      const Target target = !rotation ? Target::kVec3
+                            : euler   ? Target::kEuler
+                                      : Target::kOrientationXY;
+      std::optional<Resampled> resampled;
+      const SourceChannel* sc = nullptr;
+      if (c) {
+        for (std::size_t k = 0; k < frame_curves.size(); ++k)
+          if (&frame_curves[k] == c) sc = channel_of[k];
+        resampled = resample(*c, target, std::min(options.tolerance, absolute_tolerance),
+                             options.samples_per_frame, absolute_tolerance);
+        if (!keys_are_finite(*resampled)) {
+          report.issues.push_back(
+              {Severity::kError, "value-range", channel_path(*src.animation, sc->gltf_channel),
+               std::string("the ") + path_name(path) + " of " + node_text(i, node.name) +
+                   " reaches values a NIFF key (float32) cannot hold; it keeps its rest value"});
+          curves[i].path[p] = nullptr;
+          c = nullptr;
+        }
+      }
       if (!c) {  // rest value: one CONST key at frame 0
         if (path == Path::kTranslation) {
           b.translation = {constant_vec3(node.translation)};
@@ -370,10 +436,7 @@ ImportResult import_source(std::span<const std::uint8_t> bytes,
         continue;
       }
       animated = true;
-      const Target target = !rotation ? Target::kVec3
-                            : euler   ? Target::kEuler
-                                      : Target::kOrientationXY;
-      Resampled r = resample(*c, target, options.tolerance, options.samples_per_frame);
+      Resampled& r = *resampled;
       if (path == Path::kTranslation) {
         b.translation = std::move(r.vec3);
         r.report.channel = "Translation";
@@ -393,9 +456,6 @@ ImportResult import_source(std::span<const std::uint8_t> bytes,
         }
         r.report.channel = unique ? "UniqueScale" : "ClassicalScale";
       }
-      const SourceChannel* sc = nullptr;
-      for (std::size_t k = 0; k < frame_curves.size(); ++k)
-        if (&frame_curves[k] == c) sc = channel_of[k];
       r.report.node = static_cast<u32>(i);
       r.report.node_name = node.name;
       r.report.path = path_name(path);
@@ -436,8 +496,74 @@ ImportResult import_source(std::span<const std::uint8_t> bytes,
   report.last_frame = last_frame;
   check_output(file, report);
   world_check(file, src, curves, options, report);
+  report_non_finite_errors(report);
   result.file = std::move(file);
   return result;
+}
+
+// The largest error the report states: every channel's and the world check's.
+double largest_error(const ImportReport& report) {
+  double e = report.max_world_error;
+  for (const ChannelReport& c : report.channels) e = std::max(e, c.max_error);
+  return e;
+}
+
+std::size_t count_code(const ImportReport& report, std::string_view code) {
+  return static_cast<std::size_t>(std::count_if(report.issues.begin(), report.issues.end(),
+                                                [code](const Issue& i) { return i.code == code; }));
+}
+
+// import_bytes with base_dir, import_memory without (no file system access). With max_error,
+// the import is repeated at multiples of the asked fps until its errors are within the bound.
+ImportResult import_source(std::span<const std::uint8_t> bytes,
+                           const std::optional<std::filesystem::path>& base_dir,
+                           const ImportOptions& options) {
+  constexpr double kAny = std::numeric_limits<double>::infinity();
+  if (!options.max_error) return import_at_rate(bytes, base_dir, options, kAny);
+  const double bound = *options.max_error;
+  if (!(bound > 0) || !std::isfinite(bound)) {
+    ImportResult r;
+    r.report.fps = r.report.base_fps = options.fps;
+    r.report.issues.push_back(
+        {Severity::kError, "bad-option", "", "max_error must be positive and finite"});
+    return r;
+  }
+  // A quarter of the bound for each channel's refinement: the refinement judges its samples,
+  // the bound is on the polished maximum and on world matrices, where errors of a hierarchy add.
+  const double target = bound / 4;
+  ImportOptions o = options;
+  std::optional<ImportResult> best;
+  double best_error = kAny;
+  unsigned best_multiple = 1;
+  std::size_t first_range_errors = 0;
+  for (unsigned k = 1; k <= ImportOptions::kMaxFpsMultiple && options.fps * k <= 1e6; ++k) {
+    o.fps = options.fps * k;
+    ImportResult r = import_at_rate(bytes, base_dir, o, target);
+    if (!r.file) return r;  // not imported at all: no rate changes that
+    const std::size_t range_errors = count_code(r.report, "frame-range");
+    if (k == 1) first_range_errors = range_errors;
+    if (range_errors > first_range_errors) break;  // higher rates only cut more channels
+    const double e = largest_error(r.report);
+    if (!best || e < best_error) {
+      best = std::move(r);
+      best_error = e;
+      best_multiple = k;
+    }
+    if (best_error <= bound || !std::isfinite(e)) break;  // met, or no rate helps an overflow
+  }
+  if (!best) return import_at_rate(bytes, base_dir, options, target);  // fps out of range
+  ImportReport& report = best->report;
+  report.base_fps = options.fps;
+  report.fps_multiple = best_multiple;
+  report.max_error = bound;
+  report.max_error_met = best_error <= bound;
+  if (!report.max_error_met)
+    report.issues.push_back({Severity::kError, "max-error", "",
+                             "no import rate from " + fmt(options.fps) + " to " + fmt(o.fps) +
+                                 " fps (multiples of " + fmt(options.fps) + ") meets max error " +
+                                 fmt(bound) + "; the smallest error is " + fmt(best_error) +
+                                 ", at " + fmt(report.fps) + " fps, which is written"});
+  return std::move(*best);
 }
 
 }  // namespace
@@ -460,7 +586,12 @@ ImportResult import_file(const std::filesystem::path& path, const ImportOptions&
         {Severity::kError, bytes.error().code, path.string(), bytes.error().message});
     return r;
   }
-  return import_bytes(*bytes, path.parent_path(), options);
+  ImportResult r = import_bytes(*bytes, path.parent_path(), options);
+  // What concerns the whole input (a parse error, a version) is about this file; a bad option
+  // is not.
+  for (Issue& i : r.report.issues)
+    if (i.path.empty() && i.code != "bad-option") i.path = path.string();
+  return r;
 }
 
 std::string to_text(const ImportReport& r) {
@@ -499,6 +630,9 @@ std::string to_text(const ImportReport& r) {
     s << "world max error " << fmt(r.max_world_error) << " (nodes[" << r.world_error_node
       << "], frame " << frame_text(r.world_error_frame) << ") over " << r.world_samples
       << " frames\n";
+  if (r.max_error && r.max_error_met)
+    s << "max error " << fmt(*r.max_error) << " met at " << fmt(r.fps) << " fps (" << r.fps_multiple
+      << " x " << fmt(r.base_fps) << " fps)\n";
   for (const Issue& i : r.issues) s << to_text(i) << '\n';
   return s.str();
 }

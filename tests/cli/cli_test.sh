@@ -26,6 +26,18 @@ expect_out() {  # expect_out NAME GREP_PATTERN (on the last command's stdout)
     failures=$((failures + 1))
   fi
 }
+expect_err() {  # expect_err NAME GREP_PATTERN (on the last command's stderr)
+  if grep -qE -- "$2" "$tmp/err"; then echo "ok   $1"; else
+    echo "FAIL $1: stderr lacks /$2/"; head -5 "$tmp/err" | sed 's/^/  | /'
+    failures=$((failures + 1))
+  fi
+}
+refuse_out() {  # refuse_out NAME GREP_PATTERN: the last command's stdout must not match
+  if grep -qE -- "$2" "$tmp/out"; then
+    echo "FAIL $1: stdout has /$2/"; grep -E -- "$2" "$tmp/out" | head -3 | sed 's/^/  | /'
+    failures=$((failures + 1))
+  else echo "ok   $1"; fi
+}
 
 # The generated sample: written, read, valid, round-trips, samples.
 check "make-sample" 0 "$niff2" make-sample "$tmp/demo.niff"
@@ -65,6 +77,145 @@ check "plot" 0 "$niff2" plot "$tmp/demo.niff" --group 0 --channel Translation --
 check "plot wrote SVG" 0 grep -q "<svg" "$tmp/c.svg"
 check "plot bad group" 2 "$niff2" plot "$tmp/demo.niff" --group 99 --channel Translation --out "$tmp/c.svg"
 check "plot bad channel" 2 "$niff2" plot "$tmp/demo.niff" --group 0 --channel Rotation --out "$tmp/c.svg"
+
+# ---- issue 14, the command line (h-cli) ------------------------------------------------------
+# Item 1: every real-valued option of every subcommand refuses NaN, ±inf, a value that overflows a
+# double and an empty value, with exit 2 and the option named. The options are found in each
+# subcommand's --help (CLI11 prints FLOAT for a double), so an option added later is covered too.
+declare -A base_args=(
+  [demo]="-n 4 --no-image"
+  [plot]="$tmp/demo.niff --group 0 --channel Translation --out $tmp/nan.svg"
+  [sample]="$tmp/demo.niff"
+  [bench]="--instances 4 --isa scalar --repetitions 1"
+  [import-gltf]="$tmp/a.gltf $tmp/nan.niff"
+)
+real_options=0
+for cmd in $("$niff2" --help | awk '/^Subcommands:/ {on = 1; next} on && NF {print $1}'); do
+  for opt in $("$niff2" "$cmd" --help | grep -oE -- '--[a-z-]+ FLOAT' | cut -d' ' -f1); do
+    real_options=$((real_options + 1))
+    for value in nan inf -inf 1e400 ''; do
+      # shellcheck disable=SC2086 # base_args are words
+      check "$cmd $opt '$value' refused" 2 timeout 20 "$niff2" "$cmd" ${base_args[$cmd]:-} "$opt" "$value"
+      expect_err "$cmd $opt '$value' names the option" "^$opt: "
+    done
+  done
+done
+# demo 5 (-s, --rate, --fps, --yaw, --pitch), plot 4, sample 1, bench 1, import-gltf 2.
+check "every real option found in --help ($real_options)" 0 test "$real_options" -ge 13
+check "demo --seconds 1e-400 (rounds to 0) still refused as zero steps" 2 \
+  "$niff2" demo -n 4 -s 1e-400 --no-image
+check "plot --width in range" 0 "$niff2" plot "$tmp/demo.niff" --group 0 --channel Translation \
+  --out "$tmp/w.svg" --width 400
+
+# Item 9, whole-number options: text, signs and fractions are named as such, not wrapped.
+check "demo -n abc" 2 "$niff2" demo -n abc --no-image
+expect_err "demo -n abc: not a whole number" '^--instances: "abc" is not a whole number'
+check "plot --group -1" 2 "$niff2" plot "$tmp/demo.niff" --group -1 --channel Translation --out "$tmp/c.svg"
+expect_err "plot --group -1: negative" '^--group: -1 is negative'
+check "demo --figures 2.5" 2 "$niff2" demo -n 4 -s 0.05 --figures 2.5 --no-image
+check "demo --seed -1" 2 "$niff2" demo -n 4 -s 0.05 --seed -1 --no-image
+check "make-sample --objs 0" 2 "$niff2" make-sample "$tmp/z.niff" --objs 0
+# Item 9: --tolerance 0 is refused with a short bound, not DBL_MAX in 300 digits.
+check "import-gltf --tolerance 0" 2 "$niff2" import-gltf "$tmp/a.gltf" "$tmp/t.niff" --tolerance 0
+expect_err "--tolerance 0: the bound" '^--tolerance: 0 is out of range: a finite number above 0'
+check "--tolerance message is short" 0 test "$(wc -c <"$tmp/err")" -lt 200
+# Item 9, the smaller ones.
+check "unknown subcommand is named" 2 "$niff2" frobnicate
+expect_err "unknown subcommand message" '^error usage: unknown subcommand "frobnicate"'
+check "--version" 0 "$niff2" --version
+expect_out "--version prints the version" '^niff2 [0-9]+\.[0-9]+\.[0-9]+$'
+check "make-sample one Obj" 0 "$niff2" make-sample "$tmp/one.niff" --objs 1 --keys 1
+check "info one Obj" 0 "$niff2" info "$tmp/one.niff"
+expect_out "info: 1 element (singular)" '^  ObjList: 1 element, '
+expect_out "info: 1 key (singular)" ': 1 key, frames '
+refuse_out "info: no '1 elements'" '(^|[^0-9])1 (elements|keys|objs|bytes)'
+python3 -c "import sys; d = bytearray(open(sys.argv[1], 'rb').read()); d[0:4] = b'\xff' * 4
+open(sys.argv[2], 'wb').write(d)" "$tmp/demo.niff" "$tmp/version.niff"
+check "info unknown version" 0 "$niff2" info "$tmp/version.niff"
+expect_out "info says the version is unknown" '^version 0xffffffff .*not a NIFF version niff2 knows'
+check "demo short run" 0 "$niff2" demo -n 4 -s 0.05 --no-image
+refuse_out "demo wall time has digits" 'steps in 0\.00 s'
+check "plot --channel in any case" 0 "$niff2" plot "$tmp/demo.niff" --group 0 --channel trANSlation \
+  --out "$tmp/lc.svg"
+expect_out "plot names the channel as spelled by the format" 'AnimGroup\[0\] Translation,'
+# Item 3, CLI part: a NaN key value (RotateX[0] of AnimGroup[0], written over the generated
+# sample) makes world entries that are not finite: sample exits 1 and names the node and frame;
+# plot refuses the channel rather than draw NaN at 0.
+python3 - "$tmp/demo.niff" "$tmp/nan.niff" <<'PY2'
+import struct, sys
+d = bytearray(open(sys.argv[1], 'rb').read())
+o = struct.unpack('>I', d[12:16])[0]
+while struct.unpack('>I', d[o:o+4])[0] != 0x000c0000:
+    o += struct.unpack('>I', d[o+8:o+12])[0]
+n = struct.unpack('>I', d[o+12:o+16])[0]
+rotate_x0 = o + 24 + 4 * n + 48 + 148   # interpolation, key, value, differential
+struct.pack_into('>f', d, rotate_x0 + 8, float('nan'))
+open(sys.argv[2], 'wb').write(d)
+PY2
+for engine in fast reference; do
+  check "sample NaN key, $engine: exit 1" 1 "$niff2" sample "$tmp/nan.niff" --frame 0 --frame 5 --engine $engine
+  expect_err "sample NaN key, $engine: node and frame named" \
+    '^error non-finite-world .*nan\.niff:0x0 obj\[0\] "obj0": the world matrix at frame 5 '
+done
+check "plot NaN key refused" 1 "$niff2" plot "$tmp/nan.niff" --group 0 --channel RotateX --out "$tmp/nan.svg"
+expect_err "plot NaN key: the key named" '^error non-finite-value .*AnimGroup\[0\]/RotateX\[0\]: '
+check "plot NaN key: no picture" 1 test -e "$tmp/nan.svg"
+check "plot another channel of that group" 0 "$niff2" plot "$tmp/nan.niff" --group 0 --channel Translation --out "$tmp/t.svg"
+check "sample finite file still exits 0" 0 "$niff2" sample "$tmp/demo.niff" --frame 5
+# Item 6: a picture that cannot be written is an error (the write to a full disk and the close
+# are checked), not "picture: ..." with exit 0.
+if [[ -w /dev/full ]]; then
+  check "demo -o /dev/full fails" 2 "$niff2" demo -n 2 -s 0.05 -o /dev/full
+  expect_err "demo -o /dev/full: why" '^error unwritable /dev/full:0x0 : cannot write the file: '
+  refuse_out "demo -o /dev/full: no picture line" '^picture: '
+fi
+check "demo -o into a missing folder fails" 2 "$niff2" demo -n 2 -s 0.05 -o "$tmp/no/such/dir.png"
+expect_err "demo -o missing folder: why" 'cannot open the file: '
+# Item 7, make-sample part: sizes niff2 could not read back are refused before anything is built
+# (1000 Objs x 10000 keys wrote 1.12 GB that info called too-large; larger ones hit bad_alloc).
+check "make-sample 1000 x 10000 refused" 2 timeout 60 "$niff2" make-sample "$tmp/big.niff" --objs 1000 --keys 10000
+expect_err "make-sample says the limit" '^error usage: 1000 Objs with 10000 keys per channel would write 1120064888 bytes, over the 1073741824 bytes niff2 reads; at most 9586 keys'
+check "make-sample wrote nothing" 1 test -e "$tmp/big.niff"
+check "make-sample 100000 x 100000 refused, no bad_alloc" 2 timeout 60 "$niff2" make-sample "$tmp/big.niff" --objs 100000 --keys 100000
+expect_err "make-sample largest refused" '^error usage: 100000 Objs with 100000 keys'
+# Item 2: bytes that are not UTF-8 (a Shift-JIS name, a file path) give valid JSON, escaped
+# reversibly: each such byte as U+0080..U+00FF, the raw bytes in a sibling "<field>_hex".
+python3 -c "import sys; d = open(sys.argv[1], 'rb').read(); i = d.index(b'obj0')
+open(sys.argv[2], 'wb').write(d[:i] + b'\x83\x41j0' + d[i + 4:])" "$tmp/demo.niff" "$tmp/sjis.niff"
+odd=$tmp/$'odd\xff'.niff
+head -c 200 "$tmp/demo.niff" >"$odd"
+json_check() {  # json_check NAME FIELD HEX: the last stdout is strict UTF-8 JSON with FIELD_hex HEX
+  cp "$tmp/out" "$tmp/json"
+  check "$1" 0 python3 - "$tmp/json" "$2" "$3" <<'PY2'
+import codecs, json, sys
+doc = json.loads(open(sys.argv[1], 'rb').read().decode('utf-8', errors='strict'))
+field, want = sys.argv[2], sys.argv[3]
+# The documented escape, written independently: each byte outside valid UTF-8 as U+00XX.
+codecs.register_error('per_byte', lambda e: (''.join(map(chr, e.object[e.start:e.end])), e.end))
+found = []
+def walk(v):
+    if isinstance(v, dict):
+        if field + '_hex' in v:
+            texts, hexes = v[field], v[field + '_hex']
+            if not isinstance(hexes, list): texts, hexes = [texts], [hexes]
+            found.extend(zip(texts, hexes))
+        for x in v.values(): walk(x)
+    elif isinstance(v, list):
+        for x in v: walk(x)
+walk(doc)
+assert any(h == want for _, h in found), (want, found)
+for text, h in found:
+    assert bytes.fromhex(h).decode('utf-8', errors='per_byte') == text, (text, h)
+PY2
+}
+check "dump Shift-JIS name" 0 "$niff2" dump "$tmp/sjis.niff"
+json_check "dump: valid JSON, name_hex gives the bytes" name 83416a30
+check "sample Shift-JIS name" 0 "$niff2" sample "$tmp/sjis.niff" --frame 0
+json_check "sample: valid JSON, name_hex gives the bytes" name 83416a30
+check "validate --json non-UTF-8 path" 2 "$niff2" validate --json "$odd"
+json_check "validate --json: valid JSON, file_hex gives the path" file "$(printf '%s' "$odd" | od -An -tx1 | tr -d ' \n')"
+check "sample non-UTF-8 path" 0 "$niff2" sample "$tmp/demo.niff" --frame 0
+# ---- end of issue 14 (h-cli) -------------------------------------------------------------------
 
 # Unreadable and invalid inputs, usage errors.
 check "missing file" 2 "$niff2" info "$tmp/nope.niff"
@@ -159,6 +310,59 @@ if [[ -d $shared/thirdparty/blend2niff ]]; then
   expect_out "blend2niff header-size warning" '^warning anim-group-header-size '
   check "validate --strict blend2niff" 1 "$niff2" validate --strict "$shared"/thirdparty/blend2niff/2_static_object.nif
 fi
+
+# ---- The default (fast) engine's `sample` JSON against `--engine reference` -------------------
+# Every entry within SEMANTICS §7's tolerance (tests/cli/sample_within_tolerance.py).
+sample_matches_reference() {  # sample_matches_reference NAME FILE SAMPLE_ARGS...
+  local name=$1 file=$2
+  shift 2
+  if "$niff2" sample "$file" "$@" >"$tmp/fast.json" 2>"$tmp/err" &&
+    "$niff2" sample --engine reference "$file" "$@" >"$tmp/reference.json" 2>>"$tmp/err" &&
+    python3 "$(dirname "$0")/sample_within_tolerance.py" "$tmp/fast.json" "$tmp/reference.json" \
+      >"$tmp/out" 2>>"$tmp/err"; then
+    echo "ok   $name: $(cat "$tmp/out")"
+  else
+    echo "FAIL $name"; sed 's/^/  | /' "$tmp/err" | head -5
+    failures=$((failures + 1))
+  fi
+}
+sample_matches_reference "fast sample = reference, generated" "$tmp/demo.niff" \
+  --frame -3 --frame 0 --frame 12.5 --frame 1000
+sample_matches_reference "fast sample = reference, generated, looped" "$tmp/demo.niff" \
+  --frame -3 --frame 12.5 --frame 1000 --loop
+if [[ -d $shared/samples ]]; then
+  for f in "$shared"/samples/*.nif*; do
+    sample_matches_reference "fast sample = reference, $(basename "$f")" "$f" \
+      --frame 0 --frame 7.25 --frame 240 --loop
+  done
+fi
+# ---- end of the fast-engine block ----------------------------------------------------------
+
+# ---- import-gltf: versions, buffer paths, non-finite errors, file names, --max-error ----------
+# (issue 14 items 9 to 14; this block belongs to the glTF importer's owner)
+corpus=$(cd "$(dirname "$0")/../../fuzz/corpus/import_gltf" && pwd)
+echo '{"asset":{"version":"1.0"},"scenes":[{"nodes":[0]}],"nodes":[{"name":"A"}]}' >"$tmp/v1.gltf"
+check "import-gltf glTF 1.0 refused" 2 "$niff2" import-gltf "$tmp/v1.gltf" "$tmp/x.niff"
+expect_out "import-gltf glTF 1.0 message" '^error unsupported-version asset.version: .*only glTF 2.x'
+printf 'glTF\001\000\000\000\024\000\000\000\000\000\000\000\000\000\000\000' >"$tmp/v1.glb"
+check "import-gltf GLB version 1 refused" 2 "$niff2" import-gltf "$tmp/v1.glb" "$tmp/x.niff"
+expect_out "import-gltf GLB version 1 message" "unsupported-version $tmp/v1.glb: GLB header version 1"
+echo '{"asset":{"version":"2.0"},"buffers":[{"byteLength":4,"uri":"/etc/passwd"}]}' >"$tmp/abs.gltf"
+check "import-gltf absolute buffer path refused" 2 "$niff2" import-gltf "$tmp/abs.gltf" "$tmp/x.niff"
+expect_out "import-gltf absolute buffer path message" '^error external-path buffers: buffer URI "/etc/passwd" is an absolute path'
+if grep -q "mismatch\|got" "$tmp/out"; then echo "FAIL import-gltf refusal tells about /etc/passwd"; failures=$((failures + 1)); fi
+echo '{"asset":{"version":"2.0"},"buffers":[{"byteLength":4,"uri":"../../x.bin"}]}' >"$tmp/up.gltf"
+check "import-gltf .. buffer path refused" 2 "$niff2" import-gltf "$tmp/up.gltf" "$tmp/x.niff"
+printf 'not json' >"$tmp/notjson.gltf"
+check "import-gltf parse error" 2 "$niff2" import-gltf "$tmp/notjson.gltf" "$tmp/x.niff"
+expect_out "import-gltf parse error names the file" "^error gltf-parse $tmp/notjson.gltf: "
+check "import-gltf non-finite curve" 1 "$niff2" import-gltf "$corpus/regress_refinement_split_quadratic.glb" "$tmp/x.niff"
+expect_out "import-gltf non-finite curve message" '^error value-range animations\[0\]\.channels\[1\]: '
+check "import-gltf --max-error met" 0 "$niff2" import-gltf "$corpus/hierarchy_linear_step.gltf" "$tmp/x.niff" --max-error 0.01
+expect_out "import-gltf --max-error says what it chose" '^max error 0.01 met at [0-9]+ fps \([0-9]+ x 30 fps\)$'
+check "import-gltf --max-error not met" 1 "$niff2" import-gltf "$corpus/hierarchy_linear_step.gltf" "$tmp/x.niff" --max-error 1e-12
+expect_out "import-gltf --max-error not met message" '^error max-error .*: no import rate from 30 to 480 fps'
+check "import-gltf --max-error 0" 2 "$niff2" import-gltf "$corpus/hierarchy_linear_step.gltf" "$tmp/x.niff" --max-error 0
 
 echo "$failures failure(s)"
 [[ $failures -eq 0 ]]

@@ -1,12 +1,15 @@
 // `niff2 import-gltf IN.gltf|IN.glb OUT.niff [--fps 30] [--rotation orientation-xy|euler]
-//  [--scale classical|unique] [--animation N] [--tolerance T] [--json]`: glTF node hierarchy and
+//  [--scale classical|unique] [--animation N] [--tolerance T] [--max-error E]
+//  [--allow-external-paths] [--json]`: glTF node hierarchy and
 // TRS animation to NIFF 2.0 (niff2::gltf::import_file, docs/gltf-import.md), then the import
 // report: per channel the keys written and the largest resampling error, the world-matrix check
 // against a direct glTF evaluation, and every unsupported part of the input.
 //
-// Exit: 2 when IN cannot be read as glTF, an option is out of range or OUT cannot be written;
-// 1 when IN was read but has errors (a bad hierarchy: nothing written; a bad sampler: OUT is
-// written without that channel); 0 otherwise (unsupported parts are warnings).
+// Exit: 2 when IN cannot be read as glTF 2.0 (or a buffer file is refused), an option is out of
+// range or OUT cannot be written; 1 when IN was read but has errors (a bad hierarchy: nothing
+// written; a bad sampler: OUT is written without that channel; a non-finite error; --max-error
+// not met: OUT is the import with the smallest error); 0 otherwise (unsupported parts are
+// warnings).
 
 #include <iostream>
 #include <memory>
@@ -17,6 +20,7 @@
 #include "load.hpp"
 #include "niff2/gltf_import.hpp"
 #include "niff2/io.hpp"
+#include "options.hpp"
 
 namespace {
 
@@ -66,6 +70,11 @@ json report_json(const ImportCliOptions& o, const niff2::gltf::ImportReport& r, 
           {"output", bytes ? json(o.out) : json(nullptr)},
           {"bytes", bytes},
           {"fps", r.fps},
+          {"max_error", r.max_error ? json{{"bound", *r.max_error},
+                                           {"met", r.max_error_met},
+                                           {"fps_multiple", r.fps_multiple},
+                                           {"base_fps", r.base_fps}}
+                                    : json(nullptr)},
           {"nodes", r.nodes},
           {"animated_nodes", r.animated_nodes},
           {"animation", r.animation ? json(*r.animation) : json(nullptr)},
@@ -113,7 +122,8 @@ void run_import(ImportCliOptions& o, int& exit_code) {
     std::cout << niff2::gltf::to_text(report);
   }
   if (usage || has_code(report, "unreadable") || has_code(report, "too-large") ||
-      has_code(report, "gltf-parse"))
+      has_code(report, "gltf-parse") || has_code(report, "unsupported-version") ||
+      has_code(report, "external-path"))
     exit_code = 2;
   else
     exit_code = report.has_errors() ? 1 : 0;
@@ -127,9 +137,9 @@ void register_import_gltf_command(CLI::App& app, int& exit_code) {
   auto o = std::make_shared<ImportCliOptions>();
   cmd->add_option("IN", o->in, ".gltf or .glb file")->required();
   cmd->add_option("OUT", o->out, "NIFF file to write")->required();
-  cmd->add_option("--fps", o->import.fps, "frames per glTF second (key = time * fps)")
-      ->capture_default_str()
-      ->check(CLI::Range(1e-3, 1e6));
+  niff2::cli::add_real_option(*cmd, "--fps", o->import.fps,
+                              "frames per glTF second (key = time * fps)", {1e-3, 1e6})
+      ->capture_default_str();
   cmd->add_option("--rotation", o->rotation, "rotation channel: OrientationXY or RotateX/Y/Z")
       ->capture_default_str()
       ->check(CLI::IsMember({"orientation-xy", "euler"}));
@@ -137,12 +147,21 @@ void register_import_gltf_command(CLI::App& app, int& exit_code) {
                   "scale channel: ClassicalScale (exact for glTF) or UniqueScale")
       ->capture_default_str()
       ->check(CLI::IsMember({"classical", "unique"}));
-  cmd->add_option("--animation", o->import.animation, "index of the glTF animation to import")
+  niff2::cli::add_count_option(*cmd, "--animation", o->import.animation,
+                               "index of the glTF animation to import")
       ->capture_default_str();
-  cmd->add_option("--tolerance", o->import.tolerance,
-                  "resampling target (radians; units of max(1, |value|) for translation, scale)")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+  niff2::cli::add_real_option(
+      *cmd, "--tolerance", o->import.tolerance,
+      "resampling target (radians; units of max(1, |value|) for translation, scale)",
+      niff2::cli::RealRange::above(0))
+      ->capture_default_str();
+  niff2::cli::add_real_option(
+      *cmd, "--max-error", o->import.max_error,
+      "largest error to accept (radians for rotations, units otherwise): the import rate is the "
+      "smallest multiple of --fps (up to 16) that meets it; exit 1 when none does",
+      niff2::cli::RealRange::above(0));
+  cmd->add_flag("--allow-external-paths", o->import.allow_external_paths,
+                "read buffer files outside the glTF's directory (absolute paths, ..)");
   cmd->add_flag("--json", o->json, "print the import report as JSON");
   cmd->callback([o, &exit_code] { run_import(*o, exit_code); });
 }

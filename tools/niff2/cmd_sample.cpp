@@ -2,9 +2,12 @@
 // the scene the files form at each frame and print the JSON of shared/spec/CLI.md. The default
 // engine is `fast` (niff2/engine.hpp: float, SIMD); `reference` is the double-precision oracle.
 // Nodes come in Scene order (file, then obj, chain_root, joint, effector, then index); a file with
-// a hierarchy-cycle is listed with no nodes (SEMANTICS.md §8.11) and the exit code is 1.
+// a hierarchy-cycle is listed with no nodes (SEMANTICS.md §8.11) and the exit code is 1; so is
+// a world matrix with an entry that is not finite (each such node and frame is named on stderr).
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -14,11 +17,13 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "json_text.hpp"
 #include "load.hpp"
 #include "niff2/engine.hpp"
 #include "niff2/reference.hpp"
 #include "niff2/scene.hpp"
 #include "niff2/validate.hpp"
+#include "options.hpp"
 
 namespace niff2 {
 namespace {
@@ -73,6 +78,12 @@ void run_sample(const SampleOptions& options, int& exit_code) {
     evaluator.emplace(compile(scene));
     fast_world.resize(evaluator->world_floats());
   }
+  // A world entry that is not finite would print as null where CLI.md promises numbers.
+  struct NonFinite {
+    double frame;
+    NodeId node;
+  };
+  std::vector<NonFinite> non_finite;
   json frames = json::array();
   for (const double frame : options.frames) {
     const std::vector<double> file_frames = options.loop
@@ -89,17 +100,20 @@ void run_sample(const SampleOptions& options, int& exit_code) {
       std::array<double, 16> world{};
       for (std::size_t k = 0; k < 16; ++k)
         world[k] = fast ? static_cast<double>(fast_world[id * 16 + k]) : pose[id].world[k];
-      nodes.push_back({{"file", n.ref.file},
-                       {"list", list_key(n.ref.list)},
-                       {"index", n.ref.index},
-                       {"name", n.name},
-                       {"world", world}});
+      if (!std::all_of(world.begin(), world.end(), [](double v) { return std::isfinite(v); }))
+        non_finite.push_back({frame, id});
+      json node = {{"file", n.ref.file}, {"list", list_key(n.ref.list)}, {"index", n.ref.index}};
+      cli::put_text(node, "name", n.name);
+      node["world"] = world;
+      nodes.push_back(std::move(node));
     }
     frames.push_back({{"frame", frame}, {"nodes", std::move(nodes)}});
   }
-  const json out = {{"files", options.files}, {"frames", std::move(frames)}};
-  // Names are bytes from the file: replace anything that is not UTF-8 rather than fail.
-  std::cout << out.dump(-1, ' ', false, json::error_handler_t::replace) << '\n';
+  // Names and paths are bytes: what is not UTF-8 is escaped, reversibly (docs/cli.md).
+  json out = json::object();
+  cli::put_texts(out, "files", options.files);
+  out["frames"] = std::move(frames);
+  std::cout << out.dump() << '\n';
 
   exit_code = 0;
   for (const Diagnostic& d : scene.diagnostics()) {
@@ -108,6 +122,18 @@ void run_sample(const SampleOptions& options, int& exit_code) {
               << ' ' << d.path << ": " << d.message << '\n';
     exit_code = 1;  // the input was read but a file cannot be evaluated
   }
+  constexpr std::size_t kShown = 10;
+  for (std::size_t i = 0; i < std::min(non_finite.size(), kShown); ++i) {
+    const SceneNode& n = scene.node(non_finite[i].node);
+    std::cerr << "error non-finite-world " << options.files[n.ref.file] << ":0x0 "
+              << list_key(n.ref.list) << '[' << n.ref.index << "] \"" << n.name
+              << "\": the world matrix at frame " << non_finite[i].frame
+              << " has entries that are not finite (printed as null)\n";
+  }
+  if (non_finite.size() > kShown)
+    std::cerr << "error non-finite-world: " << non_finite.size() - kShown
+              << " more (node, frame) pairs\n";
+  if (!non_finite.empty()) exit_code = 1;
 }
 
 }  // namespace
@@ -117,7 +143,7 @@ void register_sample_command(CLI::App& app, int& exit_code) {
   auto* cmd = app.add_subcommand("sample", "Evaluate FILE... at each --frame and print JSON");
   auto options = std::make_shared<niff2::SampleOptions>();
   cmd->add_option("FILE", options->files, "NIFF files forming one scene")->required();
-  cmd->add_option("--frame", options->frames, "a frame to evaluate (repeatable)")
+  niff2::cli::add_real_option(*cmd, "--frame", options->frames, "a frame to evaluate (repeatable)")
       ->required()
       ->expected(1)
       ->allow_extra_args(false)

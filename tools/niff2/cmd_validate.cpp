@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "commands.hpp"
+#include "json_text.hpp"
 #include "niff2/io.hpp"
 #include "niff2/scene.hpp"
 #include "niff2/validate.hpp"
@@ -22,17 +23,6 @@
 namespace {
 
 using niff2::Diagnostic;
-
-// The codes the Scene owns (SEMANTICS.md §3–§6). Its other diagnostics (link-out-of-range and
-// the constraint-target codes it meets while resolving) repeat what validate_file reports for
-// the same fields, so only these are taken from it.
-bool is_scene_code(std::string_view code) {
-  for (std::string_view c :
-       {"hierarchy-cycle", "constraint-cycle", "external-unresolved", "parent-conflict",
-        "mixed-scale-modes", "one-joint-chain", "broken-chain", "rotation-constraint-conflict"})
-    if (code == c) return true;
-  return false;
-}
 
 struct Options {
   std::vector<std::string> files;
@@ -74,7 +64,7 @@ void run_validate(const Options& options, int& exit_code) {
   if (!scene_files.empty()) {
     const niff2::Scene scene(std::move(scene_files));
     for (const Diagnostic& d : scene.diagnostics()) {
-      if (!is_scene_code(d.code) || d.file >= scene_to_arg.size()) continue;
+      if (!niff2::is_scene_only_code(d.code) || d.file >= scene_to_arg.size()) continue;
       Diagnostic copy = d;
       copy.file = scene_to_arg[d.file];
       all.push_back(std::move(copy));
@@ -90,13 +80,16 @@ void run_validate(const Options& options, int& exit_code) {
 
   if (options.json) {
     nlohmann::json list = nlohmann::json::array();
-    for (const Diagnostic& d : all)
-      list.push_back({{"severity", std::string(niff2::severity_name(d.severity))},
-                      {"code", d.code},
-                      {"file", options.files[d.file]},
-                      {"offset", d.offset},
-                      {"path", d.path},
-                      {"message", d.message}});
+    for (const Diagnostic& d : all) {
+      nlohmann::json entry = {{"severity", std::string(niff2::severity_name(d.severity))},
+                              {"code", d.code},
+                              {"offset", d.offset}};
+      // File paths and names quoted in paths and messages may be any bytes (docs/cli.md).
+      niff2::cli::put_text(entry, "file", options.files[d.file]);
+      niff2::cli::put_text(entry, "path", d.path);
+      niff2::cli::put_text(entry, "message", d.message);
+      list.push_back(std::move(entry));
+    }
     std::cout << nlohmann::json{{"diagnostics", std::move(list)}}.dump(1) << '\n';
   } else {
     for (const Diagnostic& d : all) std::cout << niff2::to_text(d, options.files[d.file]) << '\n';
