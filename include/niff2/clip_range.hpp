@@ -1,5 +1,6 @@
-// A file's clip range and looped time (SEMANTICS.md §7), shared by the reference evaluator
-// (reference.hpp) and the fast engine (engine.hpp), so that neither header needs the other.
+// A file's clip range and looped time (docs/evaluation-rules.md §7), shared by the reference
+// evaluator (reference.hpp) and the fast engine (engine.hpp), so that neither header needs the
+// other.
 #pragma once
 
 #include "niff2/file.hpp"

@@ -6,8 +6,8 @@
 //
 //   <severity> <code> <file>:<0xoffset> <path>: <message>
 //
-// Codes and severities are those of SEMANTICS.md (§8.17: a short list of warnings, every other
-// code an error); kInfo is for tools that report what they did (an importer renaming a node).
+// Codes and severities are those of evaluation-rules.md (§8.17: a short list of warnings, every
+// other code an error); kInfo is for tools that report what they did (an importer renaming a node).
 #pragma once
 
 #include <cstddef>

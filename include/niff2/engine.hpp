@@ -18,8 +18,8 @@
 // A CompiledClip is immutable and self-contained (it keeps no pointer to the Scene or Files) and
 // may be shared by any number of instances, crowds and threads. World matrices are floats,
 // column-major like reference::NodePose::world, one 16-float matrix per node in Scene::nodes()
-// order. Results agree with reference::evaluate to 1e-4·max(1, |value|) (SEMANTICS.md §7) and are
-// bitwise identical whichever ISA runs them. docs/fast-engine.md describes the engine,
+// order. Results agree with reference::evaluate to 1e-4·max(1, |value|) (evaluation-rules.md §7)
+// and are bitwise identical whichever ISA runs them. docs/fast-engine.md describes the engine,
 // docs/data-layout.md its memory layout.
 //
 // No xsimd or TBB type appears here: users need neither, nor any -m flag.
@@ -54,8 +54,8 @@ struct NIFF2_API ClipStats {
   std::size_t special_nodes = 0;  // constraints, IK, billboards, root/parent frames: per node
   std::size_t tracks = 0;         // scalar-time streams (one per channel and node)
   std::size_t segments = 0;       // compiled segment records
-  // Segments whose single float cubic could miss SEMANTICS §7 (long HERMITE segments with large
-  // tangents, cubics from large values to near 0), stored as several records instead
+  // Segments whose single float cubic could miss evaluation-rules.md §7 (long HERMITE segments with
+  // large tangents, cubics from large values to near 0), stored as several records instead
   // (docs/data-layout.md, "Long segments"), and segments with a piece that needed splitting but
   // was kept whole: the clip's budget of extra records (256 + one per 32 key bytes) ran out, a
   // RotateAxis track (whose records hold key i's axis), or frames beyond float's 2^24.
@@ -81,7 +81,7 @@ class NIFF2_API CompiledClip {
 
   std::size_t node_count() const;
   std::size_t file_count() const;
-  ClipRange range(std::size_t file) const;  // SEMANTICS §7 clip range of file `file`
+  ClipRange range(std::size_t file) const;  // evaluation-rules.md §7 clip range of file `file`
   const ClipStats& stats() const;
 
   const engine::ClipData& data() const { return *data_; }  // engine internals

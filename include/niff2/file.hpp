@@ -120,7 +120,7 @@ inline constexpr u32 kYZX = 0x00030102;
 inline constexpr u32 kZXY = 0x00020301;
 inline constexpr u32 kZYX = 0x00030201;
 }  // namespace rot_order
-// One of the six orders above (SEMANTICS §2: any other word is evaluated as XYZ).
+// One of the six orders above (evaluation-rules.md §2: any other word is evaluated as XYZ).
 NIFF2_API bool is_rotation_order(u32 word);
 
 // NIFF 2.0 interpolation types (§7.1).

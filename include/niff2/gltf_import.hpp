@@ -7,7 +7,7 @@
 // Every glTF node becomes an Obj (same index, name kept in the NameList, parent and child links),
 // the roots of the chosen glTF scene are the SceneList's obj links, and every Obj has one
 // AnimGroup with a Translation, a rotation (OrientationXY, or RotateX/Y/Z in XYZ order) and a
-// scale channel (ClassicalScale: glTF's matrix stack W = W_parent·T·R·S is SEMANTICS §3's
+// scale channel (ClassicalScale: glTF's matrix stack W = W_parent·T·R·S is evaluation-rules.md §3's
 // classical mode; UniqueScale on request). One glTF animation is imported at `fps` frames per
 // second. NIFF keys are integer frames, NIFF has one tangent per key and no slerp, so curves are
 // resampled at integer frames where needed and refined until they meet `tolerance`; what is left

@@ -1,4 +1,5 @@
-// The reference evaluator: SEMANTICS.md read line by line, in double precision.
+// The reference evaluator: docs/evaluation-rules.md (the shared SEMANTICS.md) read line by line, in
+// double precision.
 //
 //   niff2::Scene scene(file, "walk.niff");
 //   std::vector<niff2::reference::NodePose> pose = niff2::reference::evaluate(scene, 12.5);

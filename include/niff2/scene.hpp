@@ -1,4 +1,4 @@
-// The Scene: what one or more decoded Files mean (SEMANTICS.md §3–§6).
+// The Scene: what one or more decoded Files mean (evaluation-rules.md §3–§6).
 //
 //   niff2::Scene scene({{&walk, "walk.niff"}, {&props, "props.niff"}});
 //   for (const niff2::Diagnostic& d : scene.diagnostics()) report(d);
@@ -131,7 +131,7 @@ struct NIFF2_API SceneFile {
   std::string name;
 };
 
-// The codes only the Scene reports (SEMANTICS.md §3–§6): its other diagnostics
+// The codes only the Scene reports (evaluation-rules.md §3–§6): its other diagnostics
 // (link-out-of-range, the constraint-target codes it meets while resolving) repeat what
 // validate_file reports for the same fields. `niff2 validate` takes these from the Scene.
 NIFF2_API bool is_scene_only_code(std::string_view code);

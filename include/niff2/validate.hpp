@@ -7,8 +7,8 @@
 // It judges what the reader keeps "as read" (tags, this_*_index, header-size and element size
 // words, the FileHeader's *_num_byte fields, list order) and what the bytes mean for the
 // evaluator (key order, interpolation types, rotation orders, channel bits, constraint slots,
-// links, NIFF 1.0 records, names). Codes and severities follow SEMANTICS.md §8.17; the codes of
-// a whole scene (hierarchy-cycle, constraint-cycle, external-unresolved, parent-conflict,
+// links, NIFF 1.0 records, names). Codes and severities follow evaluation-rules.md §8.17; the codes
+// of a whole scene (hierarchy-cycle, constraint-cycle, external-unresolved, parent-conflict,
 // mixed-scale-modes, one-joint-chain, broken-chain, rotation-constraint-conflict) belong to
 // niff2::Scene and are not reported here.
 //
