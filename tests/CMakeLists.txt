@@ -24,6 +24,9 @@ target_include_directories(niff2_tests PRIVATE ${PROJECT_SOURCE_DIR}/engine ${PR
 # Real sample files live outside the project (never copied in); tests skip when absent.
 get_filename_component(NIFF2_SHARED_DIR ${PROJECT_SOURCE_DIR}/../shared ABSOLUTE)
 target_compile_definitions(niff2_tests PRIVATE NIFF2_SHARED_DIR="${NIFF2_SHARED_DIR}")
+# The bundled biped of this checkout, by absolute path (__FILE__ may be relative, e.g. under ccache).
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/biped_test.cpp PROPERTIES
+                            COMPILE_DEFINITIONS NIFF2_BIPED_NIFF="${PROJECT_SOURCE_DIR}/data/biped.niff")
 gtest_discover_tests(niff2_tests DISCOVERY_MODE PRE_TEST NO_PRETTY_VALUES
                      PROPERTIES ENVIRONMENT "NIFF2_SHARED_DIR=${NIFF2_SHARED_DIR}")
 # Skipped (with what does not run) when ../shared is absent; a failure with

@@ -1,4 +1,4 @@
-// The bundled character (testlib/biped.hpp, data/biped.niff): the file is the generator's
+// The bundled character (content/biped.hpp, data/biped.niff): the file is the generator's
 // output, it validates clean, evaluates finite with both engines, loops, and walks: IK reaches
 // the foot goals, knees bend forward, the feet touch the ground alternately and slide back while
 // planted, the head looks at its target.
@@ -27,7 +27,7 @@ using V3 = std::array<double, 3>;
 constexpr double kCycle = testlib::kBipedCycleFrames;
 
 std::filesystem::path bundled_path() {
-  return std::filesystem::path(__FILE__).parent_path().parent_path() / "data" / "biped.niff";
+  return std::filesystem::path(NIFF2_BIPED_NIFF);  // tests/CMakeLists.txt: the checkout's data/
 }
 
 V3 sub(const V3& a, const V3& b) {
