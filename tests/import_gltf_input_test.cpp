@@ -18,20 +18,10 @@ namespace niff2 {
 namespace {
 
 namespace fs = std::filesystem;
+using gltf_test::find_issue;
 using gltf_test::GltfDoc;
+using gltf_test::issues_text;
 using gltf_test::json;
-
-const gltf::Issue* find_issue(const gltf::ImportReport& r, const std::string& code) {
-  for (const auto& i : r.issues)
-    if (i.code == code) return &i;
-  return nullptr;
-}
-
-std::string issues_text(const gltf::ImportReport& r) {
-  std::string s;
-  for (const auto& i : r.issues) s += gltf::to_text(i) + "\n";
-  return s;
-}
 
 GltfDoc one_animated_node() {
   GltfDoc d;

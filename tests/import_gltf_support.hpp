@@ -17,6 +17,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "niff2/gltf_import.hpp"
+
 namespace niff2::gltf_test {
 
 using json = nlohmann::json;
@@ -310,6 +312,20 @@ inline std::array<float, 4> quat(double ax, double ay, double az, double angle) 
 inline std::array<double, 4> quat_d(double ax, double ay, double az, double angle) {
   const auto q = quat(ax, ay, az, angle);
   return {q[0], q[1], q[2], q[3]};
+}
+
+// The first issue of an import report with this code, or nullptr.
+inline const gltf::Issue* find_issue(const gltf::ImportReport& r, const std::string& code) {
+  for (const auto& i : r.issues)
+    if (i.code == code) return &i;
+  return nullptr;
+}
+
+// Every issue of a report as text, one a line (for failure messages).
+inline std::string issues_text(const gltf::ImportReport& r) {
+  std::string s;
+  for (const auto& i : r.issues) s += gltf::to_text(i) + "\n";
+  return s;
 }
 
 }  // namespace niff2::gltf_test

@@ -23,6 +23,7 @@ namespace niff2 {
 namespace {
 
 using gltf_test::GltfDoc;
+using gltf_test::issues_text;
 using gltf_test::quat;
 using gltf_test::Sampler;
 
@@ -45,12 +46,6 @@ bool has_issue(const gltf::ImportReport& r, const std::string& code) {
   for (const auto& i : r.issues)
     if (i.code == code) return true;
   return false;
-}
-
-std::string issues_text(const gltf::ImportReport& r) {
-  std::string s;
-  for (const auto& i : r.issues) s += gltf::to_text(i) + "\n";
-  return s;
 }
 
 // The imported file passes the validator and the Scene without errors, and round-trips.

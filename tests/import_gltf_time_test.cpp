@@ -20,20 +20,10 @@
 namespace niff2 {
 namespace {
 
+using gltf_test::find_issue;
 using gltf_test::GltfDoc;
+using gltf_test::issues_text;
 using gltf_test::quat;
-
-std::string issues_text(const gltf::ImportReport& r) {
-  std::string s;
-  for (const auto& i : r.issues) s += gltf::to_text(i) + "\n";
-  return s;
-}
-
-const gltf::Issue* find_issue(const gltf::ImportReport& r, const std::string& code) {
-  for (const auto& i : r.issues)
-    if (i.code == code) return &i;
-  return nullptr;
-}
 
 // Largest |entry| difference (3×4 part) between the reference evaluator on `f` and the glTF
 // spec's world matrices, over the given frames (at `fps` frames per glTF second).
