@@ -177,7 +177,8 @@ TEST(ImportGltfInput, BufferUrisStayInTheGltfsDirectory) {
 
   // A symbolic link inside the directory that leads out of it.
   fs::create_symlink(root.path() / "outside.bin", inner / "link.bin");
-  EXPECT_NE(find_issue(import(with_uri("link.bin"), false).report, "external-path"), nullptr);
+  const auto link = import(with_uri("link.bin"), false);
+  EXPECT_NE(find_issue(link.report, "external-path"), nullptr);
 
   // Allowed on request: absolute paths and .. escapes are then read (schemes still are not).
   for (const std::string& uri :
@@ -186,8 +187,8 @@ TEST(ImportGltfInput, BufferUrisStayInTheGltfsDirectory) {
     ASSERT_TRUE(r.file) << uri << "\n" << issues_text(r.report);
     EXPECT_FALSE(r.report.has_errors()) << uri << "\n" << issues_text(r.report);
   }
-  EXPECT_NE(find_issue(import(with_uri("file:///etc/passwd"), true).report, "external-path"),
-            nullptr);
+  const auto scheme = import(with_uri("file:///etc/passwd"), true);
+  EXPECT_NE(find_issue(scheme.report, "external-path"), nullptr);
 
   // Relative URIs are never looked up in the current directory.
   const fs::path cwd = fs::current_path();
@@ -272,11 +273,13 @@ TEST(ImportGltfInput, ErrorsAboutTheWholeInputNameTheFile) {
   const fs::path old_glb = dir.path() / "old.glb";
   std::ofstream(old_glb, std::ios::binary)
       .write(reinterpret_cast<const char*>(glb.data()), static_cast<std::streamsize>(glb.size()));
-  const gltf::Issue* v = find_issue(gltf::import_file(old_glb).report, "unsupported-version");
+  const auto old_glb_result = gltf::import_file(old_glb);
+  const gltf::Issue* v = find_issue(old_glb_result.report, "unsupported-version");
   ASSERT_NE(v, nullptr);
   EXPECT_EQ(v->path, old_glb.string());
   // A glTF JSON path stays a JSON path.
-  const gltf::Issue* a = find_issue(gltf::import_file(old).report, "unsupported-version");
+  const auto old_result = gltf::import_file(old);
+  const gltf::Issue* a = find_issue(old_result.report, "unsupported-version");
   ASSERT_NE(a, nullptr);
   EXPECT_EQ(a->path, "asset.version");
 }

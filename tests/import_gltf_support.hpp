@@ -320,6 +320,8 @@ inline const gltf::Issue* find_issue(const gltf::ImportReport& r, const std::str
     if (i.code == code) return &i;
   return nullptr;
 }
+// The pointer would dangle: keep the result in a variable first.
+const gltf::Issue* find_issue(gltf::ImportReport&& r, const std::string& code) = delete;
 
 // Every issue of a report as text, one a line (for failure messages).
 inline std::string issues_text(const gltf::ImportReport& r) {
