@@ -69,11 +69,10 @@ target_compile_options(niff2_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshado
                                                 -Wno-sign-conversion $<$<BOOL:${NIFF2_WERROR}>:-Werror>)
 
 # --- the runtime library ----------------------------------------------------------------------
-# Each room of engine/ lists its own sources in sources.cmake (baseline TUs before per-ISA TUs,
-# see docs/isa-dispatch.md for why the order matters).
+# Each room of engine/ lists its own sources in sources.cmake; engine/simd/ also names its
+# per-ISA folders and their flags (NIFF2_SIMD_IMPLEMENTATIONS, NIFF2_SIMD_FLAGS_<isa>).
 set(NIFF2_ENGINE_SOURCES "")
-set(NIFF2_ENGINE_ISA_SOURCES "")
-foreach(room format scene reference compile kernels crowd)
+foreach(room format scene reference compile kernels crowd simd)
   include(${CMAKE_CURRENT_SOURCE_DIR}/engine/${room}/sources.cmake)
 endforeach()
 
@@ -84,7 +83,7 @@ endforeach()
 # (anything with engine/ on its include path: tests, benchmarks, fuzz replays), which call engine
 # internals the .so hides. niff2::engine is then niff2_engine_api, an INTERFACE target choosing
 # between the two by the linking target's NIFF2_WHITE_BOX property (set at the end of this file).
-set(_niff2_sources ${NIFF2_ENGINE_SOURCES} ${NIFF2_ENGINE_ISA_SOURCES})
+set(_niff2_sources ${NIFF2_ENGINE_SOURCES})
 if(NIFF2_SHARED)
   add_library(niff2_engine OBJECT ${_niff2_sources})
   add_library(niff2_engine_shared SHARED $<TARGET_OBJECTS:niff2_engine>)
@@ -128,25 +127,44 @@ generate_export_header(niff2_engine BASE_NAME niff2 EXPORT_MACRO_NAME NIFF2_API
 target_include_directories(niff2_engine PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/engine)
 target_link_libraries(niff2_engine PRIVATE $<BUILD_INTERFACE:xsimd>
                                                  $<BUILD_INTERFACE:niff2_warnings>)
-# Per-ISA compile flags: set here because set_source_files_properties is directory-scoped.
-foreach(src ${NIFF2_ENGINE_ISA_SOURCES})
-  if(src MATCHES "_avx512\\.cpp$")
-    set_source_files_properties(${src} PROPERTIES COMPILE_OPTIONS "-mavx512f;-mavx512dq;-mavx2;-mfma")
-  elseif(src MATCHES "_avx2\\.cpp$")
-    set_source_files_properties(${src} PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
-  endif()
-endforeach()
 # One floating-point contraction policy everywhere: no fused multiply-add, so that every ISA
 # path (and the compiler's own choices) round identically.
 target_compile_options(niff2_engine PRIVATE -ffp-contract=off)
+# One object library per implementation folder (engine/simd/<isa>/): that folder's flags and the
+# engine's private settings; its objects go into the engine library after the baseline TUs (a
+# shared build: into both libraries made of niff2_engine's objects).
+set(NIFF2_SIMD_OBJECT_LIBRARIES "")
+foreach(isa IN LISTS NIFF2_SIMD_IMPLEMENTATIONS)
+  set(lib niff2_simd_${isa})
+  list(APPEND NIFF2_SIMD_OBJECT_LIBRARIES ${lib})
+  add_library(${lib} OBJECT ${CMAKE_CURRENT_SOURCE_DIR}/engine/simd/${isa}/implementation.cpp)
+  target_compile_options(${lib} PRIVATE ${NIFF2_SIMD_FLAGS_${isa}})
+  set_target_properties(${lib} PROPERTIES POSITION_INDEPENDENT_CODE ON
+    CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
+  target_compile_features(${lib} PRIVATE cxx_std_20)
+  target_compile_definitions(${lib} PRIVATE NIFF2_ENGINE_EXPORTS)
+  target_include_directories(${lib} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include
+    ${CMAKE_CURRENT_BINARY_DIR}/include ${CMAKE_CURRENT_SOURCE_DIR}/engine)
+  target_compile_options(${lib} PRIVATE -ffp-contract=off)
+  target_link_libraries(${lib} PRIVATE $<BUILD_INTERFACE:xsimd> $<BUILD_INTERFACE:niff2_warnings>)
+  if(NIFF2_SHARED)
+    target_sources(niff2_engine_shared PRIVATE $<TARGET_OBJECTS:${lib}>)
+    target_sources(niff2_engine_internal PRIVATE $<TARGET_OBJECTS:${lib}>)
+  else()
+    target_sources(niff2_engine PRIVATE $<TARGET_OBJECTS:${lib}>)
+  endif()
+endforeach()
 # Fuzz tree: the playback and kernel loops compare counters and floats, never input-shaped
 # values, yet comparison tracing there took half of fuzz_fast_vs_reference's time (perf).
 # Edge coverage stays; comparison tracing stays everywhere else (reader, Scene, compile).
 if(NIFF2_BUILD_FUZZ)
   foreach(src ${_niff2_sources})
-    if(src MATCHES "/engine/(crowd|kernels)/")
+    if(src MATCHES "/engine/(crowd|kernels|simd)/")
       set_property(SOURCE ${src} APPEND PROPERTY COMPILE_OPTIONS -fno-sanitize-coverage=trace-cmp)
     endif()
+  endforeach()
+  foreach(lib IN LISTS NIFF2_SIMD_OBJECT_LIBRARIES)
+    target_compile_options(${lib} PRIVATE -fno-sanitize-coverage=trace-cmp)
   endforeach()
 endif()
 

@@ -1,6 +1,5 @@
-// Kernel throughput per ISA, on the same SoA data for every ISA (docs/data-layout.md):
+// Rotation kernel throughput per ISA, on the same SoA data for every ISA (docs/data-layout.md):
 //
-//   kernel_hermite/<isa>/<n>        vec3 segment-cubic (Hermite) evaluation, Cubic3Args
 //   kernel_orthonormalize/<isa>/<n> OrientationXY, OrthonormalizeArgs
 //   kernel_euler/<isa>/<n>          Euler XYZ rotation incl. 3 sincos, EulerArgs
 //
@@ -19,12 +18,15 @@
 #include <random>
 #include <string>
 
-#include "kernels/isa.hpp"
 #include "kernels/kernels.hpp"
+#include "simd/implementation.hpp"
+#include "simd/isa.hpp"
 
 namespace {
 
 using namespace niff2::kernels;
+using niff2::simd::Implementation;
+using niff2::simd::Isa;
 
 // Thread CPU time in nanoseconds (the machine is shared: wall time includes other processes).
 double thread_cpu_ns() {
@@ -50,39 +52,7 @@ void run(benchmark::State& state, std::size_t n, std::size_t planes, Call call) 
                           static_cast<std::int64_t>(n));
 }
 
-void bm_hermite(benchmark::State& state, const KernelTable* k, std::size_t n) {
-  // Random Hermite / linear / constant segments in the compile layout.
-  PlaneSet in(14, n);
-  PlaneSet out(3, n);
-  std::mt19937 rng(7);
-  std::uniform_real_distribution<float> value(-10, 10);
-  std::uniform_real_distribution<float> frac(0, 1);
-  std::uniform_int_distribution<int> gap(1, 20);
-  std::uniform_int_distribution<std::uint32_t> type(0, 3);
-  for (std::size_t j = 0; j < n; ++j) {
-    const float k0 = static_cast<float>(gap(rng) * 3);
-    const float k1 = k0 + static_cast<float>(gap(rng));
-    const std::uint32_t ty = type(rng);
-    in[0][j] = k0 + frac(rng) * (k1 - k0);
-    in[1][j] = k0;
-    for (int comp = 0; comp < 3; ++comp) {
-      const SegmentCubic c = make_segment_cubic(ty, k0, k1, value(rng), value(rng),
-                                                0.1 * value(rng), 0.1 * value(rng));
-      for (int p = 0; p < 4; ++p) in[2 + 4 * comp + p][j] = c.c[p];
-    }
-  }
-  Cubic3Args a;
-  a.n = n;
-  a.t = in[0];
-  a.k = in[1];
-  for (int comp = 0; comp < 3; ++comp) {
-    for (int p = 0; p < 4; ++p) a.c[p][comp] = in[2 + 4 * comp + p];
-    a.out[comp] = out[comp];
-  }
-  run(state, n, 14 + 3, [&] { k->cubic3(a); });
-}
-
-void bm_orthonormalize(benchmark::State& state, const KernelTable* k, std::size_t n) {
+void bm_orthonormalize(benchmark::State& state, const Implementation* k, std::size_t n) {
   PlaneSet in(6, n);
   PlaneSet out(9, n);
   std::mt19937 rng(8);
@@ -98,7 +68,7 @@ void bm_orthonormalize(benchmark::State& state, const KernelTable* k, std::size_
   run(state, n, 6 + 9, [&] { k->orthonormalize_xy(a); });
 }
 
-void bm_euler(benchmark::State& state, const KernelTable* k, std::size_t n) {
+void bm_euler(benchmark::State& state, const Implementation* k, std::size_t n) {
   PlaneSet in(3, n);
   PlaneSet out(9, n);
   std::mt19937 rng(9);
@@ -113,23 +83,21 @@ void bm_euler(benchmark::State& state, const KernelTable* k, std::size_t n) {
   run(state, n, 3 + 9, [&] { k->euler(a); });
 }
 
-using BenchFn = void (*)(benchmark::State&, const KernelTable*, std::size_t);
+using BenchFn = void (*)(benchmark::State&, const Implementation*, std::size_t);
 
 const bool registered = [] {
   const struct {
     const char* name;
     BenchFn fn;
-  } kinds[] = {{"kernel_hermite", bm_hermite},
-               {"kernel_orthonormalize", bm_orthonormalize},
-               {"kernel_euler", bm_euler}};
+  } kinds[] = {{"kernel_orthonormalize", bm_orthonormalize}, {"kernel_euler", bm_euler}};
   for (const auto& kind : kinds) {
     // 256 streams fit in L1 with all their planes; 4096 in L2; 65536 in L3.
     for (std::size_t n : {std::size_t{256}, std::size_t{4096}, std::size_t{65536}}) {
-      for (Isa isa : supported_isas()) {
-        const KernelTable* table = kernels_for(isa);
-        const std::string name =
-            std::string(kind.name) + "/" + std::string(isa_name(isa)) + "/" + std::to_string(n);
-        benchmark::RegisterBenchmark(name.c_str(), kind.fn, table, n);
+      for (Isa isa : niff2::simd::supported_isas()) {
+        const Implementation* implementation = niff2::simd::implementation_for(isa);
+        const std::string name = std::string(kind.name) + "/" +
+                                 std::string(niff2::simd::isa_name(isa)) + "/" + std::to_string(n);
+        benchmark::RegisterBenchmark(name.c_str(), kind.fn, implementation, n);
       }
     }
   }

@@ -66,9 +66,12 @@ endif()
 
 # No AVX code may leak out of a per-ISA translation unit into shared weak symbols (ODR,
 # docs/isa-dispatch.md): a leak turns into SIGILL on older CPUs.
+set(_isa_objects "")
+foreach(lib IN LISTS NIFF2_SIMD_OBJECT_LIBRARIES)
+  list(APPEND _isa_objects $<TARGET_OBJECTS:${lib}>)
+endforeach()
 add_test(NAME niff2_isa_symbols
-         COMMAND sh ${PROJECT_SOURCE_DIR}/engine/kernels/check_isa_symbols.sh
-                 $<TARGET_OBJECTS:niff2_engine>
+         COMMAND sh ${PROJECT_SOURCE_DIR}/engine/simd/check_isa_symbols.sh ${_isa_objects}
          COMMAND_EXPAND_LISTS)
 
 # Every output of the command unchanged (scripts/output-digests.sh; issue 12's restructuring

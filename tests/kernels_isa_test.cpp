@@ -1,16 +1,18 @@
-// ISA detection, NIFF2_FORCE_ISA and the dispatch table (docs/isa-dispatch.md).
+// ISA detection, NIFF2_FORCE_ISA, the list of implementations and the active one
+// (docs/isa-dispatch.md).
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cstdlib>
+#include <stdexcept>
 #include <string>
 #include <string_view>
 
-#include "kernels/isa.hpp"
-#include "kernels/kernels.hpp"
 #include "niff2/isa.hpp"
+#include "simd/implementation.hpp"
+#include "simd/isa.hpp"
 
-namespace niff2::kernels {
+namespace niff2::simd {
 namespace {
 
 constexpr unsigned bit(Isa isa) {
@@ -90,7 +92,8 @@ TEST(KernelIsa, EnvironmentVariableIsRead) {
 TEST(KernelIsa, ActiveIsaFollowsTheStartupEnvironment) {
   const Isa active = active_isa();
   EXPECT_EQ(active, choose_isa_from_environment().isa);
-  EXPECT_EQ(kernels().isa, active);
+  EXPECT_EQ(active_implementation().isa, active);
+  EXPECT_EQ(&select_implementation(""), &active_implementation());
   EXPECT_TRUE(cpu_supports(active));
   EXPECT_EQ(niff2::active_isa_name(), isa_name(active));
 }
@@ -103,14 +106,15 @@ TEST(KernelIsaDeathTest, ForcedIsaIsHonouredAtFirstDispatch) {
   EXPECT_EXIT(
       {
         setenv("NIFF2_FORCE_ISA", "scalar", 1);
-        std::exit(active_isa() == Isa::kScalar && kernels().isa == Isa::kScalar ? 0 : 1);
+        std::exit(active_isa() == Isa::kScalar && active_implementation().isa == Isa::kScalar ? 0
+                                                                                              : 1);
       },
       ::testing::ExitedWithCode(0), "");
 #if defined(__x86_64__)
   EXPECT_EXIT(
       {
         setenv("NIFF2_FORCE_ISA", "sse2", 1);
-        std::exit(active_isa_name() == "sse2" && kernels().isa == Isa::kSse2 ? 0 : 1);
+        std::exit(active_isa_name() == "sse2" && active_implementation().isa == Isa::kSse2 ? 0 : 1);
       },
       ::testing::ExitedWithCode(0), "");
 #endif
@@ -136,7 +140,7 @@ TEST(KernelIsaDeathTest, UnsupportedForcedIsaIsRefusedAtFirstDispatch) {
   if (checked == 0) GTEST_SKIP() << "this CPU runs every ISA; run under qemu -cpu Nehalem";
 }
 
-TEST(KernelIsa, SupportedListAndTables) {
+TEST(KernelIsa, SupportedListAndImplementations) {
   const std::vector<Isa> isas = supported_isas();
   ASSERT_FALSE(isas.empty());
   EXPECT_EQ(isas.front(), Isa::kScalar);
@@ -150,14 +154,26 @@ TEST(KernelIsa, SupportedListAndTables) {
 #endif
   for (int i = 0; i < kIsaCount; ++i) {
     const auto isa = static_cast<Isa>(i);
-    const KernelTable* t = kernels_for(isa);
-    EXPECT_EQ(t != nullptr, cpu_supports(isa)) << isa_name(isa);
-    if (t) {
-      EXPECT_EQ(t->isa, isa);
-      EXPECT_NE(t->cubic, nullptr);
-      EXPECT_NE(t->compose_affine, nullptr);
+    const Implementation* impl = implementation_for(isa);
+    EXPECT_EQ(impl != nullptr, cpu_supports(isa)) << isa_name(isa);
+    if (impl) {
+      EXPECT_EQ(impl->isa, isa);
+      for (int c = 0; c < engine::kTrackClassCount; ++c) {
+        EXPECT_NE(impl->section[c], nullptr) << isa_name(isa) << " class " << c;
+        EXPECT_NE(impl->cached_section[c], nullptr) << isa_name(isa) << " class " << c;
+      }
+      EXPECT_NE(impl->hierarchy, nullptr);
+      EXPECT_NE(impl->special, nullptr);
+      EXPECT_NE(impl->euler, nullptr);
+      EXPECT_NE(impl->rotate_axis, nullptr);
+      EXPECT_NE(impl->orthonormalize_xy, nullptr);
+      EXPECT_EQ(&select_implementation(isa_name(isa)), impl);
+    } else {
+      EXPECT_THROW(select_implementation(isa_name(isa)), std::invalid_argument);
     }
   }
+  EXPECT_EQ(implementation_for(static_cast<Isa>(kIsaCount)), nullptr);
+  EXPECT_THROW(select_implementation("avx512f"), std::invalid_argument);  // exact names only
   const std::vector<std::string_view> names = niff2::supported_isa_names();
   ASSERT_EQ(names.size(), isas.size());
   for (std::size_t i = 0; i < names.size(); ++i) EXPECT_EQ(names[i], isa_name(isas[i]));
@@ -166,4 +182,4 @@ TEST(KernelIsa, SupportedListAndTables) {
 }
 
 }  // namespace
-}  // namespace niff2::kernels
+}  // namespace niff2::simd

@@ -1,5 +1,6 @@
 // Rotation kernels (SEMANTICS §2) on every ISA against double-precision references written from
-// the spec: OrientationXY, Euler angles for the six orders, RotateAxis, and sincos accuracy.
+// the spec: OrientationXY, Euler angles for the six orders, RotateAxis, and the accuracy of the
+// sin and cos inside them.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -282,6 +283,23 @@ TEST_P(KernelRotationTest, RotateAxisFallbackAxis) {
   expect_matrix_near(out, 3, {1, 0, 0, 0, 1, 0, 0, 0, 1}, "both degenerate (tiny)");
 }
 
+// sin and cos of x[0..n) as the Euler kernel computes them: a rotation about X alone (the other
+// angles 0, whose sin 0 and cos 1 leave the products exact) holds cos x at R[4] (row 1, column
+// 1) and sin x at R[5] (row 2, column 1).
+void euler_sincos(const Implementation& k, std::size_t n, const float* x, float* sin, float* cos) {
+  Planes zero(1, n);
+  for (std::size_t j = 0; j < n; ++j) zero[0][j] = 0;
+  Planes r(9, n);
+  k.euler({n,
+           EulerOrder::kXYZ,
+           {x, zero[0], zero[0]},
+           {r[0], r[1], r[2], r[3], r[4], r[5], r[6], r[7], r[8]}});
+  for (std::size_t j = 0; j < n; ++j) {
+    sin[j] = r[5][j];
+    cos[j] = r[4][j];
+  }
+}
+
 // ulp of the float nearest to `want`.
 double float_ulp(double want) {
   const float f = static_cast<float>(std::fabs(want));
@@ -289,7 +307,7 @@ double float_ulp(double want) {
                 : static_cast<double>(std::nextafter(f, INFINITY)) - static_cast<double>(f);
 }
 
-TEST_P(KernelRotationTest, SincosAccuracyUpTo1e5) {
+TEST_P(KernelRotationTest, EulerSincosAccuracyUpTo1e5) {
   // The documented accuracy (kernel_bodies.hpp): absolute error <= 1.2e-7 on |x| < 1e5, and
   // <= 2 ulp where the result is at least 0.25 in magnitude.
   std::mt19937 rng(34);
@@ -305,7 +323,7 @@ TEST_P(KernelRotationTest, SincosAccuracyUpTo1e5) {
       x[0][j] = static_cast<float>((j % 2 ? -1 : 1) * std::round(m) * M_PI / 4);
     }
     Planes out(2, n);
-    k().sincos({n, x[0], out[0], out[1]});
+    euler_sincos(k(), n, x[0], out[0], out[1]);
     double max_abs = 0;
     for (std::size_t j = 0; j < n; ++j) {
       const double xs = x[0][j];
@@ -325,19 +343,19 @@ TEST_P(KernelRotationTest, SincosAccuracyUpTo1e5) {
   }
 }
 
-TEST_P(KernelRotationTest, SincosExactPoints) {
+TEST_P(KernelRotationTest, EulerSincosExactPoints) {
   const float xs[] = {0.0f, -0.0f, 1e-30f, -1e-20f};
   Planes x(1, 4);
   for (std::size_t j = 0; j < 4; ++j) x[0][j] = xs[j];
   Planes out(2, 4);
-  k().sincos({4, x[0], out[0], out[1]});
+  euler_sincos(k(), 4, x[0], out[0], out[1]);
   for (std::size_t j = 0; j < 4; ++j) {
     EXPECT_EQ(out[0][j], xs[j]) << j;  // sin x = x for tiny x
     EXPECT_EQ(out[1][j], 1.0f) << j;
   }
 }
 
-TEST_P(KernelRotationTest, SincosOutOfRangeStaysBounded) {
+TEST_P(KernelRotationTest, EulerSincosOutOfRangeStaysBounded) {
   // Outside the documented |x| < 1e5 the values are not accurate, but they stay in [-1, 1]
   // (no inf or NaN leaking into rotation matrices) for every finite x.
   const float xs[] = {2e5f, -1e6f, 4.2e6f, -1e7f, 3e9f, 1e20f, -3e38f, 3.4e38f};
@@ -345,7 +363,7 @@ TEST_P(KernelRotationTest, SincosOutOfRangeStaysBounded) {
   Planes x(1, n);
   for (std::size_t j = 0; j < n; ++j) x[0][j] = xs[j];
   Planes out(2, n);
-  k().sincos({n, x[0], out[0], out[1]});
+  euler_sincos(k(), n, x[0], out[0], out[1]);
   for (std::size_t j = 0; j < n; ++j) {
     EXPECT_LE(std::fabs(out[0][j]), 1.0f) << xs[j];
     EXPECT_LE(std::fabs(out[1][j]), 1.0f) << xs[j];

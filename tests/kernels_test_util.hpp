@@ -12,10 +12,15 @@
 #include <string>
 #include <vector>
 
-#include "kernels/isa.hpp"
 #include "kernels/kernels.hpp"
+#include "simd/implementation.hpp"
+#include "simd/isa.hpp"
 
 namespace niff2::kernels::testing {
+
+using simd::Implementation;
+using simd::Isa;
+using simd::isa_name;
 
 inline const Isa kAllIsas[] = {Isa::kScalar, Isa::kSse2, Isa::kAvx2, Isa::kAvx512};
 
@@ -27,13 +32,13 @@ inline std::string isa_param_name(const ::testing::TestParamInfo<Isa>& info) {
 class KernelIsaFixture : public ::testing::TestWithParam<Isa> {
  protected:
   void SetUp() override {
-    table_ = kernels_for(GetParam());
-    if (table_ == nullptr) GTEST_SKIP() << "this CPU cannot run " << isa_name(GetParam());
+    implementation_ = simd::implementation_for(GetParam());
+    if (implementation_ == nullptr) GTEST_SKIP() << "this CPU cannot run " << isa_name(GetParam());
   }
-  const KernelTable& k() const { return *table_; }
+  const Implementation& k() const { return *implementation_; }
 
  private:
-  const KernelTable* table_ = nullptr;
+  const Implementation* implementation_ = nullptr;
 };
 
 // `count` planes of `n` floats each, 64-byte aligned and padded to 16 floats, surrounded by a
@@ -92,9 +97,9 @@ inline ::testing::AssertionResult near_semantics(double got, double want) {
 inline const std::size_t kTailCounts[] = {1, 3, 7, 8, 15, 16, 17, 31, 33, 100, 1027};
 
 // The ISAs this CPU can run, scalar first.
-inline std::vector<const KernelTable*> supported_tables() {
-  std::vector<const KernelTable*> out;
-  for (Isa isa : supported_isas()) out.push_back(kernels_for(isa));
+inline std::vector<const Implementation*> supported_implementations() {
+  std::vector<const Implementation*> out;
+  for (Isa isa : simd::supported_isas()) out.push_back(simd::implementation_for(isa));
   return out;
 }
 

@@ -19,7 +19,7 @@ namespace engine {
 
 struct CrowdData {
   EngineOptions options;
-  Kernels kernels;
+  const simd::Implementation* kernels = nullptr;  // the ISA of EngineOptions::isa
 
   struct Instance {
     std::shared_ptr<const CompiledClip> clip;
@@ -117,7 +117,7 @@ struct CrowdData {
   // Advances and evaluates `n` members of group g starting at members[begin].
   // Streaming stores for this call's world span (EngineOptions::world_stores).
   bool stream(const float* world) const {
-    if (kernels.crowd->isa == kernels::Isa::kScalar) return false;
+    if (kernels->isa == simd::Isa::kScalar) return false;
     if ((reinterpret_cast<std::uintptr_t>(world) & 63u) != 0) return false;
     switch (options.world_stores) {
       case EngineOptions::WorldStores::kCached:
@@ -148,7 +148,7 @@ struct CrowdData {
       jobs[l].file_times = ft;
       jobs[l].world = world + in.world_at;
     }
-    evaluate_block(*g.layout, jobs, n, s, kernels, stream(world), cache);
+    evaluate_block(*g.layout, jobs, n, s, *kernels, stream(world), cache);
   }
 };
 
@@ -163,7 +163,7 @@ std::size_t CrowdScratch::bytes() const {
 }
 
 Crowd::Crowd(EngineOptions options) : data_(std::make_unique<engine::CrowdData>()) {
-  data_->kernels = engine::select_kernels(options.isa);
+  data_->kernels = &simd::select_implementation(options.isa);
   if (options.max_threads > 0)
     data_->arena = std::make_unique<tbb::task_arena>(options.max_threads);
   data_->options = std::move(options);

@@ -1,9 +1,10 @@
 // The crowd kernels, written once for every ISA (crowd_kernels.hpp).
 //
-// Each kernel is a template on a lane policy L (ScalarLanes in crowd_scalar.cpp, CrowdLanes<Arch>
-// in crowd_lanes.hpp) supplying the float vector V and a few primitives (loads, stores, the
-// component Horner, transposes, matrix output). The arithmetic is spelled out here once, in a fixed
-// order, without fused multiply-add, so every instantiation rounds identically on every lane.
+// Each kernel is a template on a lane policy L (ScalarLanes in simd/scalar/implementation.cpp,
+// SimdLanes<Arch> in simd/lanes.hpp) supplying the float vector V and a few primitives (loads,
+// stores, the component Horner, transposes, matrix output). The arithmetic is spelled out here
+// once, in a fixed order, without fused multiply-add, so every instantiation rounds identically on
+// every lane.
 //
 // ODR (docs/isa-dispatch.md): included by TUs built with different -m flags, so everything here
 // is a template whose arguments name the lane policy; no non-template inline functions and no
@@ -294,22 +295,6 @@ void hierarchy(const HierarchyArgs& a) {
     }
   }
   if (stream) L::store_fence();
-}
-
-// ---- table ------------------------------------------------------------------------------------
-
-template <class L, class LD>
-constexpr CrowdKernelTable make_table(kernels::Isa isa) {
-  return CrowdKernelTable{
-      isa,
-      {&section<L, TrackClass::kScalar>, &section<L, TrackClass::kVec3>,
-       &section<L, TrackClass::kAxis>, &section<L, TrackClass::kVec6>,
-       &section<L, TrackClass::kVec9>, &section<L, TrackClass::kHold9>},
-      {&cached_section<L, TrackClass::kScalar>, &cached_section<L, TrackClass::kVec3>,
-       &cached_section<L, TrackClass::kAxis>, &cached_section<L, TrackClass::kVec6>,
-       &cached_section<L, TrackClass::kVec9>, &cached_section<L, TrackClass::kHold9>},
-      &hierarchy<L>,
-      &special::node<LD>};
 }
 
 }  // namespace niff2::engine::bodies

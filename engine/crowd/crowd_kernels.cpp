@@ -1,4 +1,4 @@
-// Dispatch of the crowd kernels and the scalar segment search they share. Baseline TU.
+// The scalar segment search every ISA's section kernels share. Baseline TU.
 #include "crowd/crowd_kernels.hpp"
 
 namespace niff2::engine {
@@ -52,26 +52,6 @@ std::int32_t refresh_segment(const float* start, const float* records, std::int3
     return last_not_after(start, stride, next + stride, last, t);
   }
   return last_not_after(start, stride, first, at - stride, t);
-}
-
-const CrowdKernelTable* crowd_kernels_for(kernels::Isa isa) {
-  if (!kernels::cpu_supports(isa)) return nullptr;
-  switch (isa) {
-    case kernels::Isa::kScalar:
-      return &kScalarCrowdKernels;
-#if defined(NIFF2_KERNELS_X86)
-    case kernels::Isa::kSse2:
-      return &kSse2CrowdKernels;
-    case kernels::Isa::kAvx2:
-      return &kAvx2CrowdKernels;
-    case kernels::Isa::kAvx512:
-      return &kAvx512CrowdKernels;
-#else
-    default:
-      return nullptr;
-#endif
-  }
-  return nullptr;
 }
 
 }  // namespace niff2::engine

@@ -1,14 +1,13 @@
-// The crowd layer's own SIMD kernels (docs/fast-engine.md): track sections with segment cursors
-// (every lane, transposed into the block) and the batched hierarchy step. One table per ISA, like
-// kernels::KernelTable, and the same rules: the same IEEE operations in the same order on every
-// ISA, no fused multiply-add, so every table returns bitwise identical results.
+// The arguments of the crowd layer's kernels (docs/fast-engine.md): track sections with segment
+// cursors (every lane, transposed into the block), the batched hierarchy step and the special
+// nodes. Their bodies are in crowd_bodies.hpp and special_nodes.hpp, instantiated once per ISA in
+// the table of engine/simd/ (simd/implementation.hpp).
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
 
 #include "compile/clip_data.hpp"
-#include "kernels/isa.hpp"
 
 namespace niff2::engine {
 
@@ -94,23 +93,5 @@ struct SpecialArgs {
   double* chain_scratch = nullptr;  // chains × special::kChainDoubles × kBlockLanes
   bool kappa = true;                // keep κ (Layout::needs_kappa)
 };
-
-struct CrowdKernelTable {
-  kernels::Isa isa;
-  void (*section[kTrackClassCount])(const SectionArgs&);
-  // The same values from the block's segment cache (SectionArgs::cache), refreshed from the
-  // records only for the lanes whose segment no longer covers their time.
-  void (*cached_section[kTrackClassCount])(const SectionArgs&);
-  void (*hierarchy)(const HierarchyArgs&);
-  void (*special)(const SpecialArgs&);
-};
-
-// The table of one ISA, or nullptr when this CPU cannot run it.
-const CrowdKernelTable* crowd_kernels_for(kernels::Isa isa);
-
-extern const CrowdKernelTable kScalarCrowdKernels;
-extern const CrowdKernelTable kSse2CrowdKernels;
-extern const CrowdKernelTable kAvx2CrowdKernels;
-extern const CrowdKernelTable kAvx512CrowdKernels;
 
 }  // namespace niff2::engine

@@ -12,7 +12,7 @@ namespace engine {
 
 struct EvaluatorData {
   std::shared_ptr<const CompiledClip> clip;
-  Kernels kernels;
+  const simd::Implementation* kernels = nullptr;  // the ISA of EngineOptions::isa
   std::vector<std::int32_t> cursors;
   std::vector<double> frames;
   ScratchData scratch;
@@ -24,7 +24,7 @@ Evaluator::Evaluator(std::shared_ptr<const CompiledClip> clip, EngineOptions opt
     : data_(std::make_unique<engine::EvaluatorData>()) {
   if (!clip) throw std::invalid_argument("Evaluator: no clip");
   engine::EvaluatorData& d = *data_;
-  d.kernels = engine::select_kernels(options.isa);
+  d.kernels = &simd::select_implementation(options.isa);
   d.clip = std::move(clip);
   const engine::ClipData& c = d.clip->data();
   d.cursors.resize(c.layout->total_tracks());
@@ -65,7 +65,7 @@ void Evaluator::evaluate(std::span<const double> file_frames, std::span<float> w
   job.cursors = d.cursors.data();
   job.file_times = file_frames.data();
   job.world = world.data();
-  engine::evaluate_block(*c.layout, &job, 1, d.scratch, d.kernels);
+  engine::evaluate_block(*c.layout, &job, 1, d.scratch, *d.kernels);
 }
 
 }  // namespace niff2

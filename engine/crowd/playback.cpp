@@ -46,22 +46,6 @@ std::size_t ScratchData::bytes() const {
 
 // ---- helpers ------------------------------------------------------------------------------------
 
-Kernels select_kernels(const std::string& isa) {
-  kernels::Isa chosen = kernels::active_isa();
-  if (!isa.empty()) {
-    const auto parsed = kernels::parse_isa_name(isa);
-    if (!parsed) throw std::invalid_argument("unknown ISA '" + isa + "'");
-    chosen = *parsed;
-  }
-  Kernels k;
-  k.crowd = crowd_kernels_for(chosen);
-  k.math = kernels::kernels_for(chosen);
-  if (k.crowd == nullptr || k.math == nullptr)
-    throw std::invalid_argument("this CPU cannot run ISA '" +
-                                std::string(kernels::isa_name(chosen)) + "'");
-  return k;
-}
-
 std::size_t segment_cache_floats(const Layout& layout) {
   std::size_t n = 0;
   for (int c = 0; c < kTrackClassCount; ++c)
@@ -90,7 +74,7 @@ namespace {
 class Block {
  public:
   Block(const Layout& layout, const LaneJob* lanes, std::uint32_t lane_count, ScratchData& scratch,
-        const Kernels& kernels, bool stream, float* cache)
+        const simd::Implementation& kernels, bool stream, float* cache)
       : layout_(layout),
         lanes_(lanes),
         lane_count_(lane_count),
@@ -135,11 +119,11 @@ class Block {
         a.world = world;
         a.stream = stream_;
         a.kappa = layout_.needs_kappa;
-        kernels_.crowd->hierarchy(a);
+        kernels_.hierarchy(a);
       }
       for (std::uint32_t i = lv.special_begin; i < lv.special_end; ++i) {
         special.node = &layout_.special[i];
-        kernels_.crowd->special(special);
+        kernels_.special(special);
       }
     }
   }
@@ -192,9 +176,9 @@ class Block {
         a.values = values[ci] + static_cast<std::size_t>(sec.track_begin) *
                                     static_cast<std::size_t>(value_fields(sec.cls)) * kBlockLanes;
         a.times = scratch_.lane_times.data() + static_cast<std::size_t>(sec.file) * kBlockLanes;
-        kernels_.crowd->cached_section[ci](a);
+        kernels_.cached_section[ci](a);
       } else {
-        kernels_.crowd->section[ci](a);
+        kernels_.section[ci](a);
       }
     }
   }
@@ -221,7 +205,7 @@ class Block {
           a.order = static_cast<kernels::EulerOrder>(run.euler_order);
           for (int i = 0; i < 3; ++i) a.angle[i] = euler_in(i);
           std::copy(r, r + 9, a.r);
-          kernels_.math->euler(a);
+          kernels_.euler(a);
           break;
         }
         case RotationKind::kAxis: {
@@ -231,7 +215,7 @@ class Block {
           a.angle = aux_in(3);
           for (int i = 0; i < 3; ++i) a.fallback_axis[i] = aux_in(4 + i);
           std::copy(r, r + 9, a.r);
-          kernels_.math->rotate_axis(a);
+          kernels_.rotate_axis(a);
           break;
         }
         case RotationKind::kOxy: {
@@ -240,7 +224,7 @@ class Block {
           for (int i = 0; i < 3; ++i) a.x[i] = aux_in(i);
           for (int i = 0; i < 3; ++i) a.y[i] = aux_in(3 + i);
           std::copy(r, r + 9, a.r);
-          kernels_.math->orthonormalize_xy(a);
+          kernels_.orthonormalize_xy(a);
           break;
         }
         case RotationKind::kNone:
@@ -281,7 +265,7 @@ class Block {
   const LaneJob* lanes_;
   std::uint32_t lane_count_;
   ScratchData& scratch_;
-  const Kernels& kernels_;
+  const simd::Implementation& kernels_;
   std::uint32_t plane_slots_;  // slots from one block plane to the next (plane_slots())
   bool stream_;
   float* cache_;  // the block's segment cache, or nullptr
@@ -290,9 +274,10 @@ class Block {
 }  // namespace
 
 void evaluate_block(const Layout& layout, const LaneJob* lanes, std::uint32_t n,
-                    ScratchData& scratch, const Kernels& k, bool stream, float* cache) {
+                    ScratchData& scratch, const simd::Implementation& kernels, bool stream,
+                    float* cache) {
   scratch.ensure(layout);
-  Block(layout, lanes, n, scratch, k, stream, cache).run();
+  Block(layout, lanes, n, scratch, kernels, stream, cache).run();
 }
 
 }  // namespace niff2::engine

@@ -11,6 +11,7 @@
 #include "crowd/crowd_kernels.hpp"
 #include "crowd/special_block.hpp"
 #include "kernels/kernels.hpp"
+#include "simd/implementation.hpp"
 
 namespace niff2::engine {
 
@@ -49,19 +50,10 @@ struct ScratchData {
   std::size_t bytes() const;
 };
 
-// The ISA tables an evaluation uses.
-struct Kernels {
-  const CrowdKernelTable* crowd = nullptr;
-  const kernels::KernelTable* math = nullptr;
-};
-// EngineOptions::isa → tables ("" = the process's active ISA). Throws std::invalid_argument
-// for an unknown name or an ISA this CPU cannot run.
-Kernels select_kernels(const std::string& isa);
-
 // Sets a clip's cursors to each track's first record.
 void reset_cursors(const ClipData& clip, std::int32_t* cursors);
 
-// Floats of one block's segment cache (CrowdKernelTable::cached_section) for a layout: the
+// Floats of one block's segment cache (simd::Implementation::cached_section) for a layout: the
 // bounds of every track (kBoundFields × kBlockLanes a track), then the values of every track
 // (value_fields × kBlockLanes), class after class like the cursors in both parts.
 // A zero-filled cache is valid: every lane's segments are then stale (lo = hi = 0).
@@ -75,7 +67,7 @@ std::size_t segment_cache_floats(const Layout& layout);
 // to the next for the same lanes: the tracks are then read from it instead of the records
 // (bitwise the same values). nullptr: from the records, through the cursors.
 void evaluate_block(const Layout& layout, const LaneJob* lanes, std::uint32_t n,
-                    ScratchData& scratch, const Kernels& k, bool stream = false,
+                    ScratchData& scratch, const simd::Implementation& kernels, bool stream = false,
                     float* cache = nullptr);
 
 // The float a track is sampled at for time t: the largest float <= t (so the segment chosen is

@@ -2,10 +2,10 @@
 // numbers read from a block's planes as double vectors, one block lane a vector lane, and the
 // results written back (world matrices, node states, the solved chains' scratch).
 //
-// P is a lane policy of doubles (DoubleLanes<Arch> in crowd_lanes.hpp, ScalarDoubles in
-// crowd_scalar.cpp): the number policy of reference/vector_bodies.hpp plus loads and stores
-// (load, store, loadf, storef, storef_pair) and max0(v) = std::max(0.0, v). Everything here is
-// a template on it (ODR rule of crowd_bodies.hpp).
+// P is a lane policy of doubles (DoubleLanes<Arch> in simd/lanes.hpp, ScalarDoubles in
+// simd/scalar/implementation.cpp): the number policy of reference/vector_bodies.hpp plus loads and
+// stores (load, store, loadf, storef, storef_pair) and max0(v) = std::max(0.0, v). Everything here
+// is a template on it (ODR rule of crowd_bodies.hpp).
 #pragma once
 
 #include <cstddef>

@@ -1,9 +1,9 @@
 // The kernels, written once for every ISA.
 //
-// Each kernel is a template on a lane policy L (scalar_lanes in kernels_scalar.cpp, SimdLanes<Arch>
-// in simd_lanes.hpp) that supplies the value type V (float or xsimd::batch<float, Arch>), its
-// mask type M and a handful of primitives (load, store, sqrt, abs, select, mask logic, the
-// sincos quadrant fix-up). The arithmetic is spelled out here, once, with explicit operation
+// Each kernel is a template on a lane policy L (ScalarLanes in simd/scalar/implementation.cpp,
+// SimdLanes<Arch> in simd/lanes.hpp) that supplies the value type V (float or xsimd::batch<float,
+// Arch>), its mask type M and a handful of primitives (load, store, sqrt, abs, select, mask logic,
+// the sincos quadrant fix-up). The arithmetic is spelled out here, once, with explicit operation
 // order and no fused multiply-add, so every instantiation performs the same IEEE operations on
 // each lane and the results are bitwise identical across ISAs.
 //
@@ -61,12 +61,6 @@ void run_planes(std::size_t n, const float* const (&in)[NIN], float* const (&out
 
 // ---- shared math ---------------------------------------------------------------------------
 
-template <class L>
-typename L::V horner(typename L::V c0, typename L::V c1, typename L::V c2, typename L::V c3,
-                     typename L::V u) {
-  return c0 + u * (c1 + u * (c2 + u * c3));
-}
-
 // sin and cos of x (radians), float.
 //
 // Range reduction: x = q·π/2 + r with q = nearest integer to x·2/π (ties to even, by adding and
@@ -112,58 +106,6 @@ void sincos(typename L::V x, typename L::V& s, typename L::V& c) {
 }
 
 // ---- kernels -------------------------------------------------------------------------------
-
-template <class L>
-void cubic(const CubicArgs& a) {
-  using V = typename L::V;
-  const float* const in[6] = {a.t, a.k, a.c[0], a.c[1], a.c[2], a.c[3]};
-  float* const out[1] = {a.out};
-  run_planes<L>(a.n, in, out,
-                [](const V* v, V* o) { o[0] = horner<L>(v[2], v[3], v[4], v[5], v[0] - v[1]); });
-}
-
-template <class L>
-void cubic_indexed(const CubicIndexedArgs& a) {
-  using V = typename L::V;
-  constexpr std::size_t W = L::width;
-  std::size_t i = 0;
-  const auto eval = [&a](const float* t, const std::int32_t* seg, float* out) {
-    const V u = L::load(t) - L::gather(a.table_k, seg);
-    const V r = horner<L>(L::gather(a.table_c[0], seg), L::gather(a.table_c[1], seg),
-                          L::gather(a.table_c[2], seg), L::gather(a.table_c[3], seg), u);
-    L::store(out, r);
-  };
-  for (; i + W <= a.n; i += W) eval(a.t + i, a.segment + i, a.out + i);
-  if constexpr (W > 1) {
-    if (i < a.n) {
-      const std::size_t rest = a.n - i;
-      alignas(64) float t[W];
-      alignas(64) std::int32_t seg[W];
-      alignas(64) float out[W];
-      std::memset(t, 0, sizeof(t));
-      std::memset(seg, 0, sizeof(seg));  // segment 0 exists whenever n > 0
-      std::memcpy(t, a.t + i, rest * sizeof(float));
-      std::memcpy(seg, a.segment + i, rest * sizeof(std::int32_t));
-      eval(t, seg, out);
-      std::memcpy(a.out + i, out, rest * sizeof(float));
-    }
-  }
-}
-
-template <class L>
-void cubic3(const Cubic3Args& a) {
-  using V = typename L::V;
-  const float* const in[14] = {a.t,       a.k,       a.c[0][0], a.c[1][0], a.c[2][0],
-                               a.c[3][0], a.c[0][1], a.c[1][1], a.c[2][1], a.c[3][1],
-                               a.c[0][2], a.c[1][2], a.c[2][2], a.c[3][2]};
-  float* const out[3] = {a.out[0], a.out[1], a.out[2]};
-  run_planes<L>(a.n, in, out, [](const V* v, V* o) {
-    const V u = v[0] - v[1];
-    o[0] = horner<L>(v[2], v[3], v[4], v[5], u);
-    o[1] = horner<L>(v[6], v[7], v[8], v[9], u);
-    o[2] = horner<L>(v[10], v[11], v[12], v[13], u);
-  });
-}
 
 template <class L>
 void orthonormalize_xy(const OrthonormalizeArgs& a) {
@@ -219,14 +161,6 @@ void orthonormalize_xy(const OrthonormalizeArgs& a) {
     o[7] = x2 * y0 - x0 * y2;
     o[8] = x0 * y1 - x1 * y0;
   });
-}
-
-template <class L>
-void sincos_kernel(const SincosArgs& a) {
-  using V = typename L::V;
-  const float* const in[1] = {a.x};
-  float* const out[2] = {a.sin, a.cos};
-  run_planes<L>(a.n, in, out, [](const V* v, V* o) { sincos<L>(v[0], o[0], o[1]); });
 }
 
 // m = R_axis (column-major, m[col * 3 + row]).
@@ -350,61 +284,6 @@ void rotate_axis(const RotateAxisArgs& a) {
     const V a2 = L::select(use_fallback, v[6], v[2]) * inv;
     rodrigues<L>(a0, a1, a2, v[3], degenerate, o);
   });
-}
-
-template <class L>
-void compose_trs(const ComposeTrsArgs& a) {
-  using V = typename L::V;
-  const float* const in[15] = {a.r[0], a.r[1], a.r[2], a.r[3], a.r[4], a.r[5], a.r[6], a.r[7],
-                               a.r[8], a.s[0], a.s[1], a.s[2], a.t[0], a.t[1], a.t[2]};
-  float* const out[12] = {a.m[0], a.m[1], a.m[2], a.m[3], a.m[4],  a.m[5],
-                          a.m[6], a.m[7], a.m[8], a.m[9], a.m[10], a.m[11]};
-  run_planes<L>(a.n, in, out, [](const V* v, V* o) {
-    for (int col = 0; col < 3; ++col) {
-      for (int row = 0; row < 3; ++row) o[col * 3 + row] = v[col * 3 + row] * v[9 + col];
-    }
-    o[9] = v[12];
-    o[10] = v[13];
-    o[11] = v[14];
-  });
-}
-
-template <class L>
-void compose_affine(const ComposeAffineArgs& a) {
-  using V = typename L::V;
-  const float* const in[24] = {a.parent[0],  a.parent[1],  a.parent[2], a.parent[3], a.parent[4],
-                               a.parent[5],  a.parent[6],  a.parent[7], a.parent[8], a.parent[9],
-                               a.parent[10], a.parent[11], a.local[0],  a.local[1],  a.local[2],
-                               a.local[3],   a.local[4],   a.local[5],  a.local[6],  a.local[7],
-                               a.local[8],   a.local[9],   a.local[10], a.local[11]};
-  float* const out[12] = {a.out[0], a.out[1], a.out[2], a.out[3], a.out[4],  a.out[5],
-                          a.out[6], a.out[7], a.out[8], a.out[9], a.out[10], a.out[11]};
-  run_planes<L>(a.n, in, out, [](const V* v, V* o) {
-    const V* p = v;
-    const V* l = v + 12;
-    for (int col = 0; col < 4; ++col) {
-      for (int row = 0; row < 3; ++row) {
-        V sum = (p[row] * l[col * 3] + p[3 + row] * l[col * 3 + 1]) + p[6 + row] * l[col * 3 + 2];
-        if (col == 3) sum = sum + p[9 + row];
-        o[col * 3 + row] = sum;
-      }
-    }
-  });
-}
-
-// The table of every kernel for lane policy L.
-template <class L>
-constexpr KernelTable make_table(Isa isa) {
-  return KernelTable{isa,
-                     &cubic<L>,
-                     &cubic_indexed<L>,
-                     &cubic3<L>,
-                     &orthonormalize_xy<L>,
-                     &sincos_kernel<L>,
-                     &euler<L>,
-                     &rotate_axis<L>,
-                     &compose_trs<L>,
-                     &compose_affine<L>};
 }
 
 }  // namespace niff2::kernels::bodies

@@ -1,38 +1,9 @@
-// Dispatch (one KernelTable per process) and the scalar helpers of kernels.hpp. Baseline TU.
+// The scalar helpers of kernels.hpp (segment cubics, Euler order words). Baseline TU.
 #include "kernels/kernels.hpp"
 
-#include "kernels/kernels_isa.hpp"
 #include "niff2/file.hpp"
 
 namespace niff2::kernels {
-
-const KernelTable* kernels_for(Isa isa) {
-  if (!cpu_supports(isa)) return nullptr;
-  switch (isa) {
-    case Isa::kScalar:
-      return &kScalarKernels;
-#if defined(NIFF2_KERNELS_X86)
-    case Isa::kSse2:
-      return &kSse2Kernels;
-    case Isa::kAvx2:
-      return &kAvx2Kernels;
-    case Isa::kAvx512:
-      return &kAvx512Kernels;
-#else
-    default:
-      return nullptr;
-#endif
-  }
-  return nullptr;
-}
-
-const KernelTable& kernels() {
-  static const KernelTable* const table = [] {
-    const KernelTable* t = kernels_for(active_isa());
-    return t != nullptr ? t : &kScalarKernels;
-  }();
-  return *table;
-}
 
 std::array<double, 4> segment_polynomial(std::uint32_t type, double k0, double k1, double p0,
                                          double p1, double v0, double v1) {

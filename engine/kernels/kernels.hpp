@@ -1,19 +1,20 @@
-// The SIMD kernel layer: batched evaluation of thousands of animation streams per call.
+// The rotation kernels: batched evaluation of thousands of rotations per call, and the segment
+// cubics and Euler orders that the compiler and the crowd share with them.
 //
 // Every kernel works on structure-of-arrays "planes": one float array per scalar quantity,
 // element j belonging to stream j (docs/data-layout.md). Allocate planes with PlaneSet (64-byte
 // aligned, padded to 16 floats, plane_stride apart); the kernels accept any alignment, any
 // stride and any n (tails are handled), but unaligned or power-of-two-strided planes are slower.
 //
-// A matrix output is 9 (3x3) or 12 (3x4 affine) planes, column-major like reference::Mat3:
-// plane[col * 3 + row]; planes 9..11 of an affine matrix are the translation column.
+// A matrix output is 9 planes (3x3), column-major like reference::Mat3: plane[col * 3 + row].
 //
 // An output plane may be the same array as an input plane of the same call (in-place);
 // partially overlapping planes are not allowed.
 //
-// Each implementation (scalar, SSE2, AVX2, AVX-512) performs the same IEEE operations in the
-// same order, without fused multiply-add or approximate reciprocals, so all of them return
-// bitwise identical results (docs/isa-dispatch.md).
+// The kernels are called through the table of the active ISA (simd/implementation.hpp). Each
+// implementation (scalar, SSE2, AVX2, AVX-512) performs the same IEEE operations in the same
+// order, without fused multiply-add or approximate reciprocals, so all of them return bitwise
+// identical results (docs/isa-dispatch.md).
 #pragma once
 
 #include <array>
@@ -22,8 +23,6 @@
 #include <vector>
 
 #include <xsimd/memory/xsimd_aligned_allocator.hpp>
-
-#include "kernels/isa.hpp"
 
 namespace niff2::kernels {
 
@@ -34,7 +33,6 @@ inline constexpr std::size_t kPlanePadding = 16;    // floats (one AVX-512 regis
 
 // Always spell the alignment: the default of aligned_allocator depends on the TU's -m flags.
 using FloatBuffer = std::vector<float, xsimd::aligned_allocator<float, kPlaneAlignment>>;
-using IndexBuffer = std::vector<std::int32_t, xsimd::aligned_allocator<std::int32_t, 64>>;
 
 // n rounded up to a multiple of kPlanePadding.
 constexpr std::size_t padded_size(std::size_t n) {
@@ -106,36 +104,6 @@ std::array<int, 3> euler_axes(EulerOrder order);
 
 // ---- kernel arguments ----------------------------------------------------------------------
 
-// out[j] = horner(c[.][j], t[j] - k[j]): each stream's current segment, cached per stream.
-struct CubicArgs {
-  std::size_t n = 0;
-  const float* t = nullptr;  // sample time, frames
-  const float* k = nullptr;  // start key of the stream's current segment
-  const float* c[4] = {};    // the segment's coefficients
-  float* out = nullptr;
-};
-
-// out[j] = horner(table[s], t[j] - table_k[s]) with s = segment[j]: segments looked up in a
-// shared table (SoA over segments). Every segment[j] must index the table.
-struct CubicIndexedArgs {
-  std::size_t n = 0;
-  const float* t = nullptr;
-  const std::int32_t* segment = nullptr;
-  const float* table_k = nullptr;  // [segments]
-  const float* table_c[4] = {};    // [segments] each
-  float* out = nullptr;
-};
-
-// Vector (3-component) version of CubicArgs: out[i][j] = horner(c[.][i][j], t[j] - k[j]).
-// The Translation / scale / axis channels after compile; the kernel_hermite benchmark.
-struct Cubic3Args {
-  std::size_t n = 0;
-  const float* t = nullptr;
-  const float* k = nullptr;
-  const float* c[4][3] = {};  // c[power][component]
-  float* out[3] = {};
-};
-
 // OrientationXY (SEMANTICS §2): x = n(X) (x̂ if |X| < 1e-6); y = GS(Y, x), or GS(e, x) with e the
 // axis of smallest |e·x| (first on ties) if |Y - (Y·x)x| < 1e-6; z = x × y; R = [x y z].
 struct OrthonormalizeArgs {
@@ -145,16 +113,8 @@ struct OrthonormalizeArgs {
   float* r[9] = {};  // r[col * 3 + row]
 };
 
-// sin and cos of n angles (radians); see bodies::sincos for the accuracy and range.
-struct SincosArgs {
-  std::size_t n = 0;
-  const float* x = nullptr;
-  float* sin = nullptr;
-  float* cos = nullptr;
-};
-
 // Euler rotation (SEMANTICS §2) R = R_rank3·R_rank2·R_rank1 of angles (radians) about X, Y, Z.
-// Angles are accurate for |angle| < 1e5 (see SincosArgs).
+// Angles are accurate for |angle| < 1e5 (see bodies::sincos for the accuracy and range).
 struct EulerArgs {
   std::size_t n = 0;
   EulerOrder order = EulerOrder::kXYZ;
@@ -172,42 +132,5 @@ struct RotateAxisArgs {
   const float* fallback_axis[3] = {};  // all three or none (nullptr)
   float* r[9] = {};
 };
-
-// Local affine matrix M = T·R·diag(s) = [R·diag(s) | t].
-struct ComposeTrsArgs {
-  std::size_t n = 0;
-  const float* t[3] = {};
-  const float* r[9] = {};
-  const float* s[3] = {};
-  float* m[12] = {};
-};
-
-// out = parent · local for 3x4 affine matrices (the implied bottom row is 0 0 0 1).
-struct ComposeAffineArgs {
-  std::size_t n = 0;
-  const float* parent[12] = {};
-  const float* local[12] = {};
-  float* out[12] = {};
-};
-
-// One implementation of every kernel. Chosen once per process (kernels()), or per ISA for
-// tests and benchmarks (kernels_for()).
-struct KernelTable {
-  Isa isa;
-  void (*cubic)(const CubicArgs&);
-  void (*cubic_indexed)(const CubicIndexedArgs&);
-  void (*cubic3)(const Cubic3Args&);
-  void (*orthonormalize_xy)(const OrthonormalizeArgs&);
-  void (*sincos)(const SincosArgs&);
-  void (*euler)(const EulerArgs&);
-  void (*rotate_axis)(const RotateAxisArgs&);
-  void (*compose_trs)(const ComposeTrsArgs&);
-  void (*compose_affine)(const ComposeAffineArgs&);
-};
-
-// The table of active_isa().
-const KernelTable& kernels();
-// The table of one ISA, or nullptr when this CPU cannot run it (see supported_isas()).
-const KernelTable* kernels_for(Isa isa);
 
 }  // namespace niff2::kernels

@@ -11,8 +11,8 @@
 //   max(lo, v)       std::max(lo, v) exactly (lo < v ? v : lo); clamp1(v): std::clamp(v, -1, 1);
 //   kAngles          how the §6 angles are taken (Angles in rule_bodies.hpp).
 // The reference instantiates it with ReferenceDoubles (reference_doubles.hpp), the engine with
-// its double lanes (DoubleLanes<Arch> in crowd/crowd_lanes.hpp, ScalarDoubles in
-// crowd/crowd_scalar.cpp).
+// its double lanes (DoubleLanes<Arch> in simd/lanes.hpp, ScalarDoubles in
+// simd/scalar/implementation.cpp).
 //
 // ODR rule (docs/isa-dispatch.md): the engine includes this header in TUs compiled with
 // different -m flags, so everything here is a template on N; no non-template inline functions,

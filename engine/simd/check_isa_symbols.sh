@@ -1,15 +1,17 @@
 #!/bin/sh
 # ODR leak check for per-ISA object files (docs/isa-dispatch.md, "The ODR rule").
 #
-#   engine/kernels/check_isa_symbols.sh build/<tree>/CMakeFiles/niff2_engine.dir/.../kernels_avx2.cpp.o ...
+#   engine/simd/check_isa_symbols.sh \
+#     build/<tree>/CMakeFiles/niff2_simd_*.dir/engine/simd/*/implementation.cpp.o
 #
 # A weak symbol (inline function, template instantiation) defined in a TU compiled with -mavx2
 # or -mavx512f is shared with every other TU that defines it, and the linker keeps one copy. If
 # that copy contains AVX instructions and the symbol is not specific to the TU's arch, baseline
 # code may end up calling it and die with SIGILL on an older CPU. This script lists, for each
-# object, the weak code symbols whose name does not mention an xsimd arch of that TU and whose
-# code uses VEX/EVEX instructions (ymm/zmm/mask registers or v-prefixed mnemonics). It exits 1
-# if there is any. Run it on Debug (-O0) objects too: that is where inline functions are emitted.
+# object (its ISA read from its path: .../avx2/..., .../avx512/...), the weak code symbols whose
+# name does not mention an xsimd arch of that TU and whose code uses VEX/EVEX instructions
+# (ymm/zmm/mask registers or v-prefixed mnemonics). It exits 1 if there is any. Run it on Debug
+# (-O0) objects too: that is where inline functions are emitted.
 set -eu
 status=0
 for obj in "$@"; do

@@ -1,11 +1,11 @@
-#include "kernels/isa.hpp"
+#include "simd/isa.hpp"
 
 #include <cstdio>
 #include <cstdlib>
 
 #include "niff2/isa.hpp"
 
-namespace niff2::kernels {
+namespace niff2::simd {
 
 namespace {
 
@@ -17,7 +17,7 @@ constexpr unsigned bit(Isa isa) {
 
 unsigned detect_mask() {
   unsigned mask = bit(Isa::kScalar);
-#if defined(__x86_64__) && defined(NIFF2_KERNELS_X86)
+#if defined(__x86_64__) && defined(NIFF2_SIMD_X86)
   __builtin_cpu_init();
   mask |= bit(Isa::kSse2);  // part of x86-64
   if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) mask |= bit(Isa::kAvx2);
@@ -104,17 +104,17 @@ Isa active_isa() {
   return isa;
 }
 
-}  // namespace niff2::kernels
+}  // namespace niff2::simd
 
 namespace niff2 {
 
 std::string_view active_isa_name() {
-  return kernels::isa_name(kernels::active_isa());
+  return simd::isa_name(simd::active_isa());
 }
 
 std::vector<std::string_view> supported_isa_names() {
   std::vector<std::string_view> names;
-  for (kernels::Isa isa : kernels::supported_isas()) names.push_back(kernels::isa_name(isa));
+  for (simd::Isa isa : simd::supported_isas()) names.push_back(simd::isa_name(isa));
   return names;
 }
 

@@ -1,7 +1,8 @@
-// ISA detection and selection for the kernel layer (docs/isa-dispatch.md).
+// ISA detection and selection (docs/isa-dispatch.md).
 //
 // The choice is made once per process (active_isa()) from the CPU and NIFF2_FORCE_ISA. Tests
-// and benchmarks use supported_isas() and kernels_for() (kernels.hpp) to call one ISA directly.
+// and benchmarks use supported_isas() and implementation_for() (implementation.hpp) to call one
+// ISA directly.
 #pragma once
 
 #include <optional>
@@ -9,7 +10,7 @@
 #include <string_view>
 #include <vector>
 
-namespace niff2::kernels {
+namespace niff2::simd {
 
 // Ordered from the plainest to the widest; the order is used for "best supported".
 enum class Isa : int { kScalar = 0, kSse2 = 1, kAvx2 = 2, kAvx512 = 3 };
@@ -47,4 +48,4 @@ IsaChoice choose_isa_from_environment();
 // message, if any, to stderr), then the same value forever. Thread-safe.
 Isa active_isa();
 
-}  // namespace niff2::kernels
+}  // namespace niff2::simd

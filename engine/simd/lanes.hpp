@@ -1,12 +1,16 @@
-// The lane policy of crowd_bodies.hpp for one xsimd architecture. Included only by the per-ISA
-// TUs (crowd_sse2.cpp, crowd_avx2.cpp, crowd_avx512.cpp); everything here is a member of a
-// template on Arch, so the copies compiled with different -m flags never collide.
+// The lane policies of the kernel bodies (kernels/kernel_bodies.hpp, crowd/crowd_bodies.hpp,
+// crowd/special_*.hpp) for one xsimd architecture: SimdLanes (floats) and DoubleLanes (doubles).
+// Included only by the per-ISA TUs (engine/simd/sse2/, avx2/, avx512/); the scalar TU has the same
+// interface one value at a time. Everything here is a member of a template on Arch, so the
+// copies compiled with different -m flags never collide (docs/isa-dispatch.md).
 //
-// Only exact primitives: loads, stores, compares, selects, shuffles, conversions, square roots.
-// No xsimd::fma, no rsqrt or reciprocal, no xsimd trigonometry. Transposes, masked and streaming
-// stores and float/double conversions use the intrinsics directly (xsimd 8.1 has no transpose,
-// and its batch::gather on avx512f is an element-by-element loop, which is why the engine loads
-// whole records per lane instead of gathering fields).
+// Only primitives that round like IEEE arithmetic: loads, stores, compares, selects, shuffles,
+// conversions, square roots, bit operations. No xsimd::fma (fused on avx2), no rsqrt or
+// reciprocal (approximate), no xsimd trigonometry (its range reduction is non-template code that
+// leaks across TUs). Transposes, masked and streaming stores and float/double conversions use the
+// intrinsics directly (xsimd 8.1 has no transpose, and its batch::gather on avx512f is an
+// element-by-element loop, which is why the engine loads whole records per lane instead of
+// gathering fields).
 #pragma once
 
 #include <immintrin.h>
@@ -20,19 +24,46 @@
 #include "compile/clip_data.hpp"
 #include "reference/rule_bodies.hpp"
 
-namespace niff2::engine {
+namespace niff2::simd {
 
 template <class Arch>
-struct CrowdLanes {
+struct SimdLanes {
   using V = xsimd::batch<float, Arch>;
+  using M = xsimd::batch_bool<float, Arch>;
+  using I = xsimd::batch<std::int32_t, Arch>;
   static constexpr std::size_t width = V::size;
   static constexpr bool kAvx512 = std::is_same_v<Arch, xsimd::avx512f>;
   static constexpr bool kAvx2 = std::is_same_v<Arch, xsimd::avx2>;
   static constexpr bool kSse2 = std::is_same_v<Arch, xsimd::sse2>;
-  static_assert(kAvx512 || kAvx2 || kSse2, "CrowdLanes: sse2, avx2 or avx512f");
+  static_assert(kAvx512 || kAvx2 || kSse2, "SimdLanes: sse2, avx2 or avx512f");
 
   static V load(const float* p) { return V::load_unaligned(p); }
   static void store(float* p, const V& v) { v.store_unaligned(p); }
+
+  // ---- arithmetic (kernels/kernel_bodies.hpp) ----
+
+  static V sqrt(const V& v) { return xsimd::sqrt(v); }  // correctly rounded on every ISA
+  static V abs(const V& v) { return xsimd::abs(v); }
+  // −v by flipping the sign bit: xsimd 8.1's unary minus is 0 − v on AVX-512, which makes −(+0)
+  // +0 there and −0 on the other ISAs.
+  static V neg(const V& v) { return v ^ V(-0.0f); }
+  static V select(const M& m, const V& a, const V& b) { return xsimd::select(m, a, b); }
+  static M mask_and(const M& a, const M& b) { return a & b; }
+  static M mask_or(const M& a, const M& b) { return a | b; }
+  static M mask_andnot(const M& a, const M& b) { return a & ~b; }  // a and not b
+
+  // sincos fix-up: y holds the quadrant q in its low mantissa bits (see kernels::bodies::sincos).
+  static void quadrant(const V& y, const V& sin_r, const V& cos_r, V& s, V& c) {
+    const I q = xsimd::bitwise_cast<I>(y);
+    const M swap = xsimd::to_float(q & I(1)) > V(0.5f);
+    const V sin_sign = xsimd::bitwise_cast<V>((q & I(2)) << 30);
+    const V cos_sign = xsimd::bitwise_cast<V>(((q + I(1)) & I(2)) << 30);
+    s = xsimd::select(swap, cos_r, sin_r) ^ sin_sign;
+    c = xsimd::select(swap, sin_r, cos_r) ^ cos_sign;
+  }
+
+  // ---- track sections and the hierarchy (crowd/crowd_bodies.hpp) ----
+
   // Whether lo <= t < hi on every lane l of the vector that is in use (lane0 + l < lanes).
   static bool all_within(const V& t, const V& lo, const V& hi, std::size_t lane0,
                          std::uint32_t lanes) {
@@ -107,7 +138,7 @@ struct CrowdLanes {
   template <int K>
   static void transpose_rows(const float* rows, std::size_t row_stride, float* dst,
                              std::size_t plane_stride) {
-    constexpr std::size_t L = kBlockLanes;
+    constexpr std::size_t L = engine::kBlockLanes;
     for (std::size_t l0 = 0; l0 < L; l0 += width) {
       for (int q0 = 0; q0 < K; q0 += static_cast<int>(width)) {
         V r[width];
@@ -239,4 +270,4 @@ struct DoubleLanes {
   }
 };
 
-}  // namespace niff2::engine
+}  // namespace niff2::simd

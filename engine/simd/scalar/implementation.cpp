@@ -1,21 +1,51 @@
-// The crowd kernels of crowd_bodies.hpp on one float at a time. Baseline TU; bitwise identical to
-// the SIMD tables (same IEEE operations in the same order, -ffp-contract=off).
+// The plain C++ implementation: every kernel body on one value at a time. Baseline TU; bitwise
+// identical to the SIMD implementations because both perform the same IEEE operations in the
+// same order (and the engine builds with -ffp-contract=off, so the compiler fuses nothing).
 #include <cstddef>
 #include <cstdint>
 
-#include "crowd/crowd_bodies.hpp"
-#include "crowd/crowd_kernels.hpp"
+#include "simd/make_implementation.hpp"
 
-namespace niff2::engine {
+namespace niff2::simd {
 
 namespace {
 
+// Compiler builtins rather than std::sqrt / std::fabs / std::bit_cast: those are inline function
+// templates or overloads that a Debug build emits as weak symbols, and a copy emitted by some
+// other TU compiled with -mavx512f could be the one the linker keeps for this baseline path.
 struct ScalarLanes {
   using V = float;
+  using M = bool;
   static constexpr std::size_t width = 1;
 
   static float load(const float* p) { return *p; }
   static void store(float* p, float v) { *p = v; }
+
+  // ---- arithmetic (kernels/kernel_bodies.hpp) ----
+
+  static float sqrt(float v) { return __builtin_sqrtf(v); }
+  static float abs(float v) { return __builtin_fabsf(v); }
+  static float neg(float v) { return -v; }
+  // A plain conditional: the compiler may branch, which measured faster here than a bit-mask
+  // blend (the branches predict well and cut the dependency chains). Same bits either way.
+  static float select(bool m, float a, float b) { return m ? a : b; }
+  static bool mask_and(bool a, bool b) { return a && b; }
+  static bool mask_or(bool a, bool b) { return a || b; }
+  static bool mask_andnot(bool a, bool b) { return a && !b; }
+
+  static void quadrant(float y, float sin_r, float cos_r, float& s, float& c) {
+    const std::uint32_t q = __builtin_bit_cast(std::uint32_t, y);
+    const bool swap = (q & 1u) != 0;
+    const std::uint32_t sin_sign = (q & 2u) << 30;
+    const std::uint32_t cos_sign = ((q + 1u) & 2u) << 30;
+    s = __builtin_bit_cast(float,
+                           __builtin_bit_cast(std::uint32_t, swap ? cos_r : sin_r) ^ sin_sign);
+    c = __builtin_bit_cast(float,
+                           __builtin_bit_cast(std::uint32_t, swap ? sin_r : cos_r) ^ cos_sign);
+  }
+
+  // ---- track sections and the hierarchy (crowd/crowd_bodies.hpp) ----
+
   static float positive(float u) { return u > 0.0f ? u : 0.0f; }
   static bool all_within(float t, float lo, float hi, std::size_t lane, std::uint32_t lanes) {
     return (t >= lo && t < hi) || lane >= lanes;
@@ -24,7 +54,7 @@ struct ScalarLanes {
   template <int K>
   static void transpose_rows(const float* rows, std::size_t row_stride, float* dst,
                              std::size_t plane_stride) {
-    for (std::size_t l = 0; l < kBlockLanes; ++l)
+    for (std::size_t l = 0; l < engine::kBlockLanes; ++l)
       for (int q = 0; q < K; ++q)
         dst[static_cast<std::size_t>(q) * plane_stride + l] = rows[l * row_stride + q];
   }
@@ -37,7 +67,7 @@ struct ScalarLanes {
     }
   }
   template <int M, bool Cubic>
-  static float horner_vector(const float* c, float u) {  // unused: width 1 < kBlockLanes
+  static float horner_vector(const float* c, float u) {  // unused: width 1 < engine::kBlockLanes
     float v = c[0];
     if constexpr (Cubic) v = v + u * (c[M] + u * (c[2 * M] + u * c[3 * M]));
     return v;
@@ -81,7 +111,7 @@ struct ScalarDoubles {
 
 }  // namespace
 
-extern constinit const CrowdKernelTable kScalarCrowdKernels =
-    bodies::make_table<ScalarLanes, ScalarDoubles>(kernels::Isa::kScalar);
+extern constinit const Implementation kScalarImplementation =
+    make_implementation<ScalarLanes, ScalarDoubles>(Isa::kScalar);
 
-}  // namespace niff2::engine
+}  // namespace niff2::simd
