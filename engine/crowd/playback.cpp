@@ -7,9 +7,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-#include <optional>
-#include <stdexcept>
-#include <string>
 
 namespace niff2::engine {
 
