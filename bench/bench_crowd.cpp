@@ -5,6 +5,8 @@
 //                                   frames), forward 0.5 frame a step, world matrices out
 //   crowd_shared/<threads>/<isa>    10,000 instances × 64 nodes playing 16 shared clips at
 //                                   distinct phases
+//   crowd_one_clip/<threads>/<isa>  crowd_shared with one clip (its records stay in L2): the
+//                                   cost of the arithmetic and the output with few record misses
 //   random_access/<threads>/<isa>   crowd_distinct with every instance jumping to a random frame
 //                                   every step
 //   crowd_rig/1/<isa>               1,000 instances of the rig with IK legs and constraints
@@ -78,6 +80,10 @@ const ClipSet& distinct_clips() {
 }
 const ClipSet& shared_clips() {
   static const ClipSet set = make_clips(16, 100000);
+  return set;
+}
+const ClipSet& one_clip() {
+  static const ClipSet set = make_clips(1, 100000);
   return set;
 }
 
@@ -350,6 +356,11 @@ int register_all() {
       benchmark::RegisterBenchmark(
           join({"crowd_shared", suffix}).c_str(),
           [=](benchmark::State& s) { bm_crowd(s, &shared_clips(), 10000, threads, isa, false); })
+          ->UseRealTime()
+          ->Unit(benchmark::kMillisecond);
+      benchmark::RegisterBenchmark(
+          join({"crowd_one_clip", suffix}).c_str(),
+          [=](benchmark::State& s) { bm_crowd(s, &one_clip(), 10000, threads, isa, false); })
           ->UseRealTime()
           ->Unit(benchmark::kMillisecond);
       benchmark::RegisterBenchmark(

@@ -217,6 +217,40 @@ TEST(EnginePlayback, CrowdMatchesEvaluatorAtEachInstanceTime) {
   }
 }
 
+// A block most of whose lanes seek() reads the records for that step and leaves its segment cache
+// as it was (crowd.cpp, run_block); the next steps refresh the cache from there. Every pattern of
+// seeks (whole blocks, a few lanes, none) gives the Evaluator's bits at each instance's time, with
+// the cache on and with kAuto.
+TEST(EnginePlayback, SeeksOfWholeBlocksAndOfSomeLanesMatchTheEvaluator) {
+  for (const auto mode : {EngineOptions::SegmentCache::kOn, EngineOptions::SegmentCache::kAuto}) {
+    const CrowdFixture fx;
+    Crowd crowd(with_cache(mode));
+    for (int k = 0; k < 2; ++k) fx.fill(crowd);  // whole blocks of 16 in every layout group
+    std::vector<float> world(crowd.world_floats());
+    std::vector<Evaluator> evaluators;
+    for (const auto& clip : fx.clips) evaluators.emplace_back(clip);
+    for (int step = 0; step < 24; ++step) {
+      for (std::size_t i = 0; i < crowd.size(); ++i) {
+        const bool all = step % 6 == 2 || step % 6 == 3;  // two steps of seeks in a row
+        const bool some = step % 6 == 5 && i % 5 == 0;
+        if (all || some) crowd.seek(i, static_cast<double>((i * 37 + step * 11) % 130) - 12.5);
+      }
+      crowd.advance(step == 0 ? 0 : 0.75, world);
+      for (std::size_t i = 0; i < crowd.size(); ++i) {
+        Evaluator& ev = evaluators[(i % 75) % 4];  // fill(): instance k plays clip k % 4
+        std::vector<float> w(ev.world_floats());
+        const double t = crowd.time(i);
+        if ((i % 75) % 3 == 0)
+          ev.evaluate(t, w);
+        else
+          ev.evaluate_looped(t, w);
+        ASSERT_EQ(std::memcmp(world.data() + crowd.world_offset(i), w.data(), w.size() * 4), 0)
+            << "instance " << i << " step " << step << " time " << t;
+      }
+    }
+  }
+}
+
 TEST(EnginePlayback, TbbAndCallerRangesGiveIdenticalOutput) {
   for (const auto mode : kCacheModes) {
     SCOPED_TRACE(mode == EngineOptions::SegmentCache::kOn ? "segment cache" : "records");

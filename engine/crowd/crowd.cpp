@@ -27,6 +27,7 @@ struct CrowdData {
     double speed = 1;
     LoopMode loop = LoopMode::kClamp;
     std::uint32_t group = 0;
+    bool jumped = false;  // seek() since the instance was last evaluated
     std::size_t cursor_at = 0;
     std::size_t world_at = 0;
   };
@@ -133,12 +134,19 @@ struct CrowdData {
   // `cache`: the members' block's segment cache when they are that whole block, else nullptr
   // (the tracks are then read from the records; the cache is left alone and catches up when its
   // lanes next run as a block).
+  // A block most of whose lanes jumped (seek()) reads the records this step: its cached segments
+  // are stale anyway, and reading and rewriting the cache besides the records would double the
+  // memory traffic of a step of seeks. The cache is left alone (each lane's entry is still a
+  // segment with its own values) and refreshed from there when the block next runs from it.
   void run_block(const Group& g, const std::uint32_t* members, std::uint32_t n, double dt,
                  float* world, ScratchData& s, float* cache) {
     s.ensure(*g.layout);
     LaneJob jobs[kBlockLanes];
+    std::uint32_t jumped = 0;
     for (std::uint32_t l = 0; l < n; ++l) {
       Instance& in = instances[members[l]];
+      jumped += in.jumped ? 1u : 0u;
+      in.jumped = false;
       in.time += dt * in.speed;
       double* ft = s.file_times.data() + static_cast<std::size_t>(l) * s.files;
       for (std::uint32_t f = 0; f < g.layout->file_count; ++f)
@@ -148,7 +156,7 @@ struct CrowdData {
       jobs[l].file_times = ft;
       jobs[l].world = world + in.world_at;
     }
-    evaluate_block(*g.layout, jobs, n, s, kernels, stream(world), cache);
+    evaluate_block(*g.layout, jobs, n, s, kernels, stream(world), 2 * jumped > n ? nullptr : cache);
   }
 };
 
@@ -226,7 +234,9 @@ double Crowd::time(std::size_t instance) const {
   return data_->instances.at(instance).time;
 }
 void Crowd::seek(std::size_t instance, double time) {
-  data_->instances.at(instance).time = time;
+  engine::CrowdData::Instance& in = data_->instances.at(instance);
+  in.time = time;
+  in.jumped = true;
 }
 void Crowd::set_speed(std::size_t instance, double speed) {
   data_->instances.at(instance).speed = speed;
