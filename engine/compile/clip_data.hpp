@@ -113,6 +113,7 @@ enum LocalFlags : std::uint8_t {
 enum StateFlags : std::uint8_t {
   kLinearIsQ = 16,        // L = Q for this node (no classical scale on its path): L not stored
   kParentLinearIsQ = 32,  // the same for its parent: read Q_p for L_p
+  kStateUnread = 64,      // no node reads this node's state (a leaf, no constraint or IK link)
 };
 
 // A run of consecutive tracks of one class feeding consecutive slots: track track_begin + i

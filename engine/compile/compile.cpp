@@ -38,6 +38,7 @@ std::unique_ptr<ClipData> compile_clip(const Scene& scene) {
   build_rotations(slots, layout);
   build_schedule(scene, slots, layout);
   build_chains(scene, slots, layout, *data);
+  mark_unread_states(layout);
   for (std::size_t f = 0; f < scene.file_count(); ++f)
     data->ranges.push_back(clip_range(scene.file(f)));
   data->stats = clip_stats(layout, *data, key_record_bytes, budget);

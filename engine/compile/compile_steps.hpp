@@ -32,6 +32,8 @@ void build_rotations(const SlotAssignment& slots, Layout& layout);
 // schedule.cpp: the hierarchy levels (batched and special nodes), then the IK chains' wiring.
 void build_schedule(const Scene& scene, const SlotAssignment& slots, Layout& layout);
 void build_chains(const Scene& scene, const SlotAssignment& slots, Layout& layout, ClipData& data);
+// kStateUnread on the batched nodes whose state no node reads (after the schedule and chains).
+void mark_unread_states(Layout& layout);
 
 // clip_stats.cpp: key record bytes of every AnimGroup a node uses, each group counted once; and
 // the clip's figures once every table is built.

@@ -3,7 +3,11 @@
 // Invariant: the levels follow Scene::levels(), so a node's parent and targets are evaluated in
 // an earlier level; within a level the batched nodes (no constraint, no IK, no billboard) run
 // first as one SIMD pass, then the special nodes one by one. slot_linear_is_q[s] is set exactly
-// when slot s's L equals its Q, which is what lets playback store only Q.
+// when slot s's L equals its Q, which is what lets playback store only Q; kStateUnread exactly
+// when no node reads the slot's state, which lets playback store only its world matrix.
+#include <cstdint>
+#include <vector>
+
 #include "compile/compile_steps.hpp"
 
 namespace niff2::engine {
@@ -152,6 +156,30 @@ void build_chains(const Scene& scene, const SlotAssignment& slots, Layout& layou
     layout.chains.push_back(wiring);
     data.chains.push_back(params);
   }
+}
+
+void mark_unread_states(Layout& layout) {
+  std::vector<bool> read(layout.padded_slots + 1, false);
+  auto mark = [&](std::int64_t slot) {
+    if (slot >= 0) read[static_cast<std::size_t>(slot)] = true;
+  };
+  for (const BatchedNode& b : layout.batched) mark(b.parent_slot);
+  for (const SpecialNode& n : layout.special) {
+    mark(n.parent_slot);
+    for (std::int32_t t : n.target) mark(t);
+    mark(n.lookat_slot);
+    mark(n.upper_slot);
+  }
+  for (const ChainLayout& c : layout.chains) {
+    mark(c.root_slot);
+    mark(c.joint0_slot);
+    mark(c.joint1_slot);
+    mark(c.effector_slot);
+    mark(c.goal_slot);
+    mark(c.plane_slot);
+  }
+  for (BatchedNode& b : layout.batched)
+    if (!read[b.slot]) b.flags = static_cast<std::uint8_t>(b.flags | kStateUnread);
 }
 
 }  // namespace niff2::engine

@@ -238,6 +238,7 @@ void hierarchy(const HierarchyArgs& a) {
     const float* r_in = rot_planes + src(kHasRotation) * kLanes;
     const bool parent_lq = (b.flags & kParentLinearIsQ) != 0;
     const bool own_lq = (b.flags & kLinearIsQ) != 0;
+    const bool keep = (b.flags & kStateUnread) == 0;     // some node reads this one's state
     const int l_parent = parent_lq ? kStateQ : kStateL;  // where L_p is stored
     for (std::size_t lane = 0; lane < kLanes; lane += W) {
       auto pv = [&](int k) {
@@ -253,7 +254,7 @@ void hierarchy(const HierarchyArgs& a) {
       V sigma[3];
       for (int k = 0; k < 3; ++k) {
         sigma[k] = pv(kStateSigma + k) * plane_at(u_in, kPlaneScale + k);
-        put(kStateSigma + k, sigma[k]);
+        if (keep) put(kStateSigma + k, sigma[k]);
       }
       // p = W_p · t
       {
@@ -264,7 +265,8 @@ void hierarchy(const HierarchyArgs& a) {
                        pv(l_parent + 6 + r) * st[2]) +
                       pv(kStateP + r);
       }
-      for (int r = 0; r < 3; ++r) put(kStateP + r, w[12 + r]);
+      if (keep)
+        for (int r = 0; r < 3; ++r) put(kStateP + r, w[12 + r]);
       for (int c = 0; c < 3; ++c) {
         V rc[3];
         for (int k = 0; k < 3; ++k) rc[k] = plane_at(r_in, c * 3 + k);
@@ -279,12 +281,13 @@ void hierarchy(const HierarchyArgs& a) {
             base[r] = (pv(kStateL + r) * rc[0] + pv(kStateL + 3 + r) * rc[1]) +
                       pv(kStateL + 6 + r) * rc[2];
         }
-        for (int r = 0; r < 3; ++r) put(kStateQ + c * 3 + r, q[r]);
+        if (keep)
+          for (int r = 0; r < 3; ++r) put(kStateQ + c * 3 + r, q[r]);
         const V cc = plane_at(c_in, kPlaneScale + c);
         V lc[3];
         for (int r = 0; r < 3; ++r) lc[r] = base[r] * cc;
-        if (keep_kappa) put(kStateKappa + c, pv(kStateKappa + c) * cc);
-        if (!own_lq)
+        if (keep && keep_kappa) put(kStateKappa + c, pv(kStateKappa + c) * cc);
+        if (keep && !own_lq)
           for (int r = 0; r < 3; ++r) put(kStateL + c * 3 + r, lc[r]);
         for (int r = 0; r < 3; ++r) w[c * 4 + r] = lc[r] * sigma[c];
         w[c * 4 + 3] = zero;
