@@ -7,6 +7,8 @@
 //                                   distinct phases
 //   crowd_one_clip/<threads>/<isa>  crowd_shared with one clip (its records stay in L2): the
 //                                   cost of the arithmetic and the output with few record misses
+//   crowd_distinct_3x4/1/<isa>      crowd_distinct and crowd_shared writing 3×4 row-major
+//   crowd_shared_3x4/1/<isa>        matrices (EngineOptions::world_layout, 48 bytes a node)
 //   random_access/<threads>/<isa>   crowd_distinct with every instance jumping to a random frame
 //                                   every step
 //   crowd_rig/1/<isa>               1,000 instances of the rig with IK legs and constraints
@@ -25,6 +27,7 @@
 //           bytes_per_node  resident bytes per node: the compiled clips (each distinct clip once)
 //                           plus the crowd's playback state, over instances × nodes
 //           bytes_moved_per_node (memory_floor) bytes read and written per node per step
+//           world_bytes_per_node the bytes of one world matrix written (64 for 4×4, 48 for 3×4)
 // Threads are the Crowd's TBB arena size (EngineOptions::max_threads).
 #include <benchmark/benchmark.h>
 #include <emmintrin.h>
@@ -121,8 +124,10 @@ void set_counters(benchmark::State& state, double ns, double cpu_ns, std::size_t
 
 // Instances of `set` (instance i plays clip i % size), phases spread over the clip.
 void bm_crowd(benchmark::State& state, const ClipSet* set, std::size_t instances, int threads,
-              std::string isa, bool jump) {
-  Crowd crowd(EngineOptions{isa, threads});
+              std::string isa, bool jump, WorldLayout world_layout = WorldLayout::kColumnMajor4x4) {
+  EngineOptions options{isa, threads};
+  options.world_layout = world_layout;
+  Crowd crowd(options);
   std::size_t nodes = 0;
   for (std::size_t i = 0; i < instances; ++i) {
     const auto& clip = set->clips[i % set->clips.size()];
@@ -159,6 +164,8 @@ void bm_crowd(benchmark::State& state, const ClipSet* set, std::size_t instances
   }
   set_counters(state, ns, cpu, nodes,
                static_cast<double>(set->compiled_bytes + crowd.state_bytes()));
+  state.counters["world_bytes_per_node"] =
+      static_cast<double>(world_floats_per_node(world_layout) * sizeof(float));
 }
 
 // ---- the memory floor
@@ -369,6 +376,23 @@ int register_all() {
           ->UseRealTime()
           ->Unit(benchmark::kMillisecond);
     }
+  }
+  for (const std::string& isa : isas) {
+    const std::string suffix = join({"/1/", isa});
+    benchmark::RegisterBenchmark(join({"crowd_distinct_3x4", suffix}).c_str(),
+                                 [=](benchmark::State& s) {
+                                   bm_crowd(s, &distinct_clips(), 2048, 1, isa, false,
+                                            WorldLayout::kRowMajor3x4);
+                                 })
+        ->UseRealTime()
+        ->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark(join({"crowd_shared_3x4", suffix}).c_str(),
+                                 [=](benchmark::State& s) {
+                                   bm_crowd(s, &shared_clips(), 10000, 1, isa, false,
+                                            WorldLayout::kRowMajor3x4);
+                                 })
+        ->UseRealTime()
+        ->Unit(benchmark::kMillisecond);
   }
   benchmark::RegisterBenchmark("memory_floor/crowd_distinct",
                                [](benchmark::State& s) { bm_memory_floor(s, 2048); })

@@ -156,7 +156,8 @@ struct CrowdData {
       jobs[l].file_times = ft;
       jobs[l].world = world + in.world_at;
     }
-    evaluate_block(*g.layout, jobs, n, s, kernels, stream(world), 2 * jumped > n ? nullptr : cache);
+    evaluate_block(*g.layout, jobs, n, s, kernels, {stream(world), options.world_layout},
+                   2 * jumped > n ? nullptr : cache);
   }
 };
 
@@ -212,7 +213,7 @@ std::size_t Crowd::add(CrowdInstance instance) {
   in.world_at = d.world_floats;
   d.cursors.resize(d.cursors.size() + c.layout->total_tracks());
   engine::reset_cursors(c, d.cursors.data() + in.cursor_at);
-  d.world_floats += instance.clip->node_count() * 16;
+  d.world_floats += instance.clip->node_count() * world_floats_per_node(d.options.world_layout);
   in.clip = std::move(instance.clip);
   d.instances.push_back(std::move(in));
   return index;

@@ -217,7 +217,8 @@ void hierarchy(const HierarchyArgs& a) {
   const V zero(0.0f);
   // Locals, not loads through `a`: the float stores below could alias them as far as the
   // compiler knows.
-  const bool keep_kappa = a.kappa, stream = a.stream;
+  const bool keep_kappa = a.kappa, stream = a.stream, rows = a.rows;
+  const std::size_t matrix_floats = rows ? 12 : 16;
   float* const state = a.state;
   const float* const in_planes = a.in;
   const float* const rot_planes = a.rot;
@@ -293,7 +294,11 @@ void hierarchy(const HierarchyArgs& a) {
         w[c * 4 + 3] = zero;
       }
       w[15] = one;
-      L::write_matrices(w, world + lane, static_cast<std::size_t>(b.node) * 16, stream);
+      if (rows)
+        L::write_rows(w, world + lane, static_cast<std::size_t>(b.node) * matrix_floats);
+      else
+        L::write_matrices(w, world + lane, static_cast<std::size_t>(b.node) * matrix_floats,
+                          stream);
     }
   }
   if (stream) L::store_fence();

@@ -76,7 +76,8 @@ struct HierarchyArgs {
   float* state = nullptr;           // [slot][kStateFloats][lane]
   float* const* world = nullptr;    // kBlockLanes pointers: each lane's first world matrix
   bool stream = false;              // non-temporal stores (every world pointer 64-byte aligned)
-  bool kappa = true;                // keep κ (Layout::needs_kappa)
+  bool rows = false;  // 3×4 row-major matrices (WorldLayout::kRowMajor3x4), else 4×4
+  bool kappa = true;  // keep κ (Layout::needs_kappa)
 };
 
 // One special node (SpecialNode) for every lane of a block, in double precision
@@ -92,6 +93,7 @@ struct SpecialArgs {
   float* const* world = nullptr;                     // kBlockLanes pointers
   const ChainParams* const* chain_params = nullptr;  // kBlockLanes: each lane's clip's chains
   double* chain_scratch = nullptr;  // chains × special::kChainDoubles × kBlockLanes
+  bool rows = false;                // 3×4 row-major matrices, else 4×4 column-major
   bool kappa = true;                // keep κ (Layout::needs_kappa)
 };
 

@@ -173,6 +173,35 @@ struct CrowdLanes {
       }
     }
   }
+  // The same matrices as 3×4 row-major (out[r * 4 + c] = w[c * 4 + r], r < 3) at world[l] +
+  // offset, 12 floats a lane, with ordinary stores (playback.cpp stages 3×4 matrices and
+  // streams them out whole lines at a time).
+  static void write_rows(const V* w, float* const* world, std::size_t offset) {
+    V m[16];
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 4; ++c) m[r * 4 + c] = w[c * 4 + r];
+    for (int k = 12; k < 16; ++k) m[k] = w[15];  // transposed along, never stored
+    for (std::size_t k0 = 0; k0 < 12; k0 += width) {
+      V r[width];
+      for (std::size_t k = 0; k < width; ++k) r[k] = m[k0 + k];
+      transpose(r);
+      const int n = static_cast<int>(width < 12 - k0 ? width : 12 - k0);  // floats a lane
+      for (std::size_t l = 0; l < width; ++l) store_quads(world[l] + offset + k0, r[l], n);
+    }
+  }
+  // The first n floats of v (n a multiple of 4, at most width) to p, and nothing else: p + n may
+  // be the next instance's matrices, written by another thread, or the end of the span.
+  static void store_quads(float* p, const V& v, int n) {
+    if constexpr (kAvx512)
+      _mm512_mask_storeu_ps(p, static_cast<__mmask16>((1u << n) - 1u), v);
+    else if constexpr (kAvx2)
+      if (n == 8)
+        store(p, v);
+      else
+        _mm_storeu_ps(p, _mm256_castps256_ps128(v));
+    else
+      store(p, v);
+  }
   static void stream_store(float* p, const V& v) {
     if constexpr (kAvx512)
       _mm512_stream_ps(p, v);

@@ -53,6 +53,11 @@ struct ScalarLanes {
     float* out = world[0] + offset;
     for (std::size_t k = 0; k < 16; ++k) out[k] = w[k];
   }
+  static void write_rows(const float* w, float* const* world, std::size_t offset) {
+    float* out = world[0] + offset;
+    for (std::size_t r = 0; r < 3; ++r)
+      for (std::size_t c = 0; c < 4; ++c) out[r * 4 + c] = w[c * 4 + r];
+  }
 };
 
 struct ScalarDoubles {

@@ -13,6 +13,7 @@ namespace engine {
 struct EvaluatorData {
   std::shared_ptr<const CompiledClip> clip;
   Kernels kernels;
+  WorldLayout world_layout = WorldLayout::kColumnMajor4x4;
   std::vector<std::int32_t> cursors;
   std::vector<double> frames;
   ScratchData scratch;
@@ -25,6 +26,7 @@ Evaluator::Evaluator(std::shared_ptr<const CompiledClip> clip, EngineOptions opt
   if (!clip) throw std::invalid_argument("Evaluator: no clip");
   engine::EvaluatorData& d = *data_;
   d.kernels = engine::select_kernels(options.isa);
+  d.world_layout = options.world_layout;
   d.clip = std::move(clip);
   const engine::ClipData& c = d.clip->data();
   d.cursors.resize(c.layout->total_tracks());
@@ -38,7 +40,7 @@ Evaluator::Evaluator(Evaluator&&) noexcept = default;
 Evaluator& Evaluator::operator=(Evaluator&&) noexcept = default;
 
 std::size_t Evaluator::world_floats() const {
-  return data_->clip->node_count() * 16;
+  return data_->clip->node_count() * world_floats_per_node(data_->world_layout);
 }
 
 void Evaluator::evaluate(double frame, std::span<float> world) {
@@ -65,7 +67,7 @@ void Evaluator::evaluate(std::span<const double> file_frames, std::span<float> w
   job.cursors = d.cursors.data();
   job.file_times = file_frames.data();
   job.world = world.data();
-  engine::evaluate_block(*c.layout, &job, 1, d.scratch, d.kernels);
+  engine::evaluate_block(*c.layout, &job, 1, d.scratch, d.kernels, {false, d.world_layout});
 }
 
 }  // namespace niff2

@@ -4,6 +4,10 @@
 // over the lanes (special_nodes.hpp). Baseline TU.
 #include "crowd/playback.hpp"
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -32,6 +36,7 @@ void ScratchData::ensure(const Layout& layout) {
   rot.assign(kRotationPlanes * pitch * kBlockLanes, 0.0f);
   state.assign((sp + 1) * kStateFloats * kBlockLanes, 0.0f);
   dummy_world.assign(static_cast<std::size_t>(nodes) * 16, 0.0f);
+  staging.assign(staged_floats(nodes) * kBlockLanes, 0.0f);
   chain_scratch.assign(static_cast<std::size_t>(chains) * special::kChainDoubles * kBlockLanes,
                        0.0);
   file_times.assign(static_cast<std::size_t>(files) * kBlockLanes, 0.0);
@@ -39,7 +44,8 @@ void ScratchData::ensure(const Layout& layout) {
 }
 
 std::size_t ScratchData::bytes() const {
-  return (block_in.size() + rot.size() + state.size() + dummy_world.size() + lane_times.size()) *
+  return (block_in.size() + rot.size() + state.size() + dummy_world.size() + staging.size() +
+          lane_times.size()) *
              sizeof(float) +
          (chain_scratch.size() + file_times.size()) * sizeof(double);
 }
@@ -87,17 +93,29 @@ float sample_time(double t) {
 
 namespace {
 
+// n floats (a multiple of 4) from 64-byte aligned src to 16-byte aligned dst with non-temporal
+// stores, in address order, so the write-combining buffers fill whole lines. Memory moves only:
+// the bits are the same on every ISA.
+void stream_copy(const float* src, float* dst, std::size_t n) {
+#if defined(__SSE2__)
+  for (std::size_t i = 0; i < n; i += 4) _mm_stream_ps(dst + i, _mm_load_ps(src + i));
+  _mm_sfence();
+#else
+  std::memcpy(dst, src, n * sizeof(float));
+#endif
+}
+
 class Block {
  public:
   Block(const Layout& layout, const LaneJob* lanes, std::uint32_t lane_count, ScratchData& scratch,
-        const Kernels& kernels, bool stream, float* cache)
+        const Kernels& kernels, WorldWrite write, float* cache)
       : layout_(layout),
         lanes_(lanes),
         lane_count_(lane_count),
         scratch_(scratch),
         kernels_(kernels),
         plane_slots_(plane_slots(layout.padded_slots)),
-        stream_(stream),
+        write_(write),
         cache_(cache) {}
 
   void run() {
@@ -105,9 +123,13 @@ class Block {
     rotations();
     init_constants();
     init_root();
+    const bool rows = write_.layout == WorldLayout::kRowMajor3x4;
+    const bool staged = rows && write_.stream;
     float* world[kBlockLanes];
     for (std::uint32_t l = 0; l < kBlockLanes; ++l)
-      world[l] = l < lane_count_ ? lanes_[l].world : scratch_.dummy_world.data();
+      world[l] = staged            ? scratch_.staging.data() + l * staged_floats(layout_.node_count)
+                 : l < lane_count_ ? lanes_[l].world
+                                   : scratch_.dummy_world.data();
     const ChainParams* chain_params[kBlockLanes];
     for (std::uint32_t l = 0; l < kBlockLanes; ++l)
       chain_params[l] = lanes_[l < lane_count_ ? l : 0].clip->chains.data();
@@ -122,6 +144,7 @@ class Block {
     special.chain_params = chain_params;
     special.chain_scratch = scratch_.chain_scratch.data();
     special.kappa = layout_.needs_kappa;
+    special.rows = rows;
     for (const Level& lv : layout_.levels) {
       if (lv.batched_end > lv.batched_begin) {
         HierarchyArgs a;
@@ -133,7 +156,8 @@ class Block {
         a.rot = scratch_.rot.data();
         a.state = scratch_.state.data();
         a.world = world;
-        a.stream = stream_;
+        a.stream = write_.stream && !staged;
+        a.rows = rows;
         a.kappa = layout_.needs_kappa;
         kernels_.crowd->hierarchy(a);
       }
@@ -142,6 +166,9 @@ class Block {
         kernels_.crowd->special(special);
       }
     }
+    if (staged)
+      for (std::uint32_t l = 0; l < lane_count_; ++l)
+        stream_copy(world[l], lanes_[l].world, static_cast<std::size_t>(layout_.node_count) * 12);
   }
 
  private:
@@ -283,16 +310,16 @@ class Block {
   ScratchData& scratch_;
   const Kernels& kernels_;
   std::uint32_t plane_slots_;  // slots from one block plane to the next (plane_slots())
-  bool stream_;
+  WorldWrite write_;
   float* cache_;  // the block's segment cache, or nullptr
 };
 
 }  // namespace
 
 void evaluate_block(const Layout& layout, const LaneJob* lanes, std::uint32_t n,
-                    ScratchData& scratch, const Kernels& k, bool stream, float* cache) {
+                    ScratchData& scratch, const Kernels& k, WorldWrite write, float* cache) {
   scratch.ensure(layout);
-  Block(layout, lanes, n, scratch, k, stream, cache).run();
+  Block(layout, lanes, n, scratch, k, write, cache).run();
 }
 
 }  // namespace niff2::engine

@@ -35,10 +35,13 @@ struct ScratchData {
   std::uint32_t nodes = 0;
   std::uint32_t chains = 0;
   std::uint32_t files = 0;
-  kernels::FloatBuffer block_in;      // kInputPlanes × plane_slots(padded_slots) × kBlockLanes
-  kernels::FloatBuffer rot;           // kRotationPlanes × plane_slots(padded_slots) × kBlockLanes
-  kernels::FloatBuffer state;         // (padded_slots + 1) × kStateFloats × kBlockLanes
-  kernels::FloatBuffer dummy_world;   // where padding lanes write
+  kernels::FloatBuffer block_in;     // kInputPlanes × plane_slots(padded_slots) × kBlockLanes
+  kernels::FloatBuffer rot;          // kRotationPlanes × plane_slots(padded_slots) × kBlockLanes
+  kernels::FloatBuffer state;        // (padded_slots + 1) × kStateFloats × kBlockLanes
+  kernels::FloatBuffer dummy_world;  // where padding lanes write
+  // 3×4 matrices of every lane (kBlockLanes × staged_floats(nodes)), written out to the lanes'
+  // spans with streaming stores after the block (WorldWrite: stream and kRowMajor3x4).
+  kernels::FloatBuffer staging;
   std::vector<double> chain_scratch;  // chains × special::kChainDoubles × kBlockLanes
   std::vector<double> file_times;     // kBlockLanes × files (Crowd's per-lane times)
   kernels::FloatBuffer lane_times;    // files × kBlockLanes sample times (cached sections)
@@ -67,15 +70,27 @@ void reset_cursors(const ClipData& clip, std::int32_t* cursors);
 // A zero-filled cache is valid: every lane's segments are then stale (lo = hi = 0).
 std::size_t segment_cache_floats(const Layout& layout);
 
+// Floats of one lane's staged 3×4 matrices (ScratchData::staging), whole 64-byte lines.
+constexpr std::size_t staged_floats(std::uint32_t nodes) {
+  return (static_cast<std::size_t>(nodes) * 12 + 15) / 16 * 16;
+}
+
+// How a block writes its world matrices.
+struct WorldWrite {
+  // Non-temporal stores (every lane's world pointer must then be 64-byte aligned for 4×4, 16-byte
+  // for 3×4). 3×4 matrices (48 bytes, not a line each) are staged in the scratch and streamed out
+  // lane by lane, so that each cache line is written whole.
+  bool stream = false;
+  WorldLayout layout = WorldLayout::kColumnMajor4x4;
+};
+
 // Evaluates lanes [0, n) (1 <= n <= kBlockLanes) of one block. Every lane's clip has `layout`.
 // Allocation-free when scratch.fits(layout).
-// `stream`: write the batched nodes' matrices with non-temporal stores (every lane's world
-// pointer must be 64-byte aligned).
 // `cache`: the block's segment cache (segment_cache_floats, 64-byte aligned), kept from one call
 // to the next for the same lanes: the tracks are then read from it instead of the records
 // (bitwise the same values). nullptr: from the records, through the cursors.
 void evaluate_block(const Layout& layout, const LaneJob* lanes, std::uint32_t n,
-                    ScratchData& scratch, const Kernels& k, bool stream = false,
+                    ScratchData& scratch, const Kernels& k, WorldWrite write = {},
                     float* cache = nullptr);
 
 // The float a track is sampled at for time t: the largest float <= t (so the segment chosen is

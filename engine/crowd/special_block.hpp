@@ -104,8 +104,14 @@ class LaneChunk {
     for (int r = 0; r < 3; ++r) P::storef(w[12 + r], s.p.v[r]);
     P::storef(w[15], D(1.0));
     for (std::size_t l = 0; l < kWidth; ++l) {
-      float* out = args_.world[lane_ + l] + static_cast<std::size_t>(node) * 16;
-      for (int k = 0; k < 16; ++k) out[k] = w[k][l];
+      if (args_.rows) {
+        float* out = args_.world[lane_ + l] + static_cast<std::size_t>(node) * 12;
+        for (int r = 0; r < 3; ++r)
+          for (int c = 0; c < 4; ++c) out[r * 4 + c] = w[c * 4 + r][l];
+      } else {
+        float* out = args_.world[lane_ + l] + static_cast<std::size_t>(node) * 16;
+        for (int k = 0; k < 16; ++k) out[k] = w[k][l];
+      }
     }
   }
 

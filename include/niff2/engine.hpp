@@ -95,6 +95,17 @@ class NIFF2_API CompiledClip {
 // Builds the compiled clip of every node of the scene (all files).
 NIFF2_API std::shared_ptr<const CompiledClip> compile(const Scene& scene);
 
+// How world matrices are laid out in the caller's span (EngineOptions::world_layout).
+//   kColumnMajor4x4  16 floats a node: world[node * 16 + col * 4 + row], like
+//                    reference::NodePose::world.
+//   kRowMajor3x4     12 floats a node: world[node * 12 + row * 4 + col], the first three rows of
+//                    the same matrix (the fourth is always 0 0 0 1), bit for bit: the layout GPU
+//                    skinning palettes read, a quarter fewer bytes written.
+enum class WorldLayout : std::uint8_t { kColumnMajor4x4, kRowMajor3x4 };
+constexpr std::size_t world_floats_per_node(WorldLayout layout) {
+  return layout == WorldLayout::kRowMajor3x4 ? 12 : 16;
+}
+
 // Options shared by Evaluator and Crowd.
 struct NIFF2_API EngineOptions {
   // "scalar", "sse2", "avx2" or "avx512" to run one implementation (tests, benchmarks); empty:
@@ -120,6 +131,8 @@ struct NIFF2_API EngineOptions {
   // the caches). Results are bitwise the same either way.
   enum class SegmentCache : std::uint8_t { kAuto, kOn, kOff };
   SegmentCache segment_cache = SegmentCache::kAuto;
+  // The layout of the world matrices written (Evaluator and Crowd; world_floats() follows it).
+  WorldLayout world_layout = WorldLayout::kColumnMajor4x4;
 };
 
 // Per-thread scratch memory for one evaluation call (block buffers). Make one per thread with
@@ -146,7 +159,7 @@ class NIFF2_API Evaluator {
   Evaluator(Evaluator&&) noexcept;
   Evaluator& operator=(Evaluator&&) noexcept;
 
-  std::size_t world_floats() const;  // node_count() * 16
+  std::size_t world_floats() const;  // node_count() * world_floats_per_node(world_layout)
   // The same frame for every file (clamped per channel, §1). world.size() >= world_floats().
   void evaluate(double frame, std::span<float> world);
   // One frame per file (file_frames.size() == file_count()).
