@@ -21,18 +21,23 @@ struct CrowdData {
   EngineOptions options;
   Kernels kernels;
 
+  // What a step reads of an instance is here or in the arrays below, not behind its clip: with
+  // distinct clips, every pointer followed into a clip is a cache miss per instance per step.
   struct Instance {
     std::shared_ptr<const CompiledClip> clip;
+    const ClipData* data = nullptr;  // &clip->data()
     double time = 0;
     double speed = 1;
     LoopMode loop = LoopMode::kClamp;
     std::uint32_t group = 0;
     bool jumped = false;  // seek() since the instance was last evaluated
     std::size_t cursor_at = 0;
+    std::size_t range_at = 0;  // its clip's ranges (one per file) in `ranges`
     std::size_t world_at = 0;
   };
   std::vector<Instance> instances;
   std::vector<std::int32_t> cursors;
+  std::vector<ClipRange> ranges;
   std::size_t world_floats = 0;
 
   // Instances whose clips have equal layouts, by index (ascending). Members 16b .. 16b + 15
@@ -149,9 +154,10 @@ struct CrowdData {
       in.jumped = false;
       in.time += dt * in.speed;
       double* ft = s.file_times.data() + static_cast<std::size_t>(l) * s.files;
+      const ClipRange* range = ranges.data() + in.range_at;
       for (std::uint32_t f = 0; f < g.layout->file_count; ++f)
-        ft[f] = in.loop == LoopMode::kLoop ? wrap_time(in.time, in.clip->range(f)) : in.time;
-      jobs[l].clip = &in.clip->data();
+        ft[f] = in.loop == LoopMode::kLoop ? wrap_time(in.time, range[f]) : in.time;
+      jobs[l].clip = in.data;
       jobs[l].cursors = cursors.data() + in.cursor_at;
       jobs[l].file_times = ft;
       jobs[l].world = world + in.world_at;
@@ -209,6 +215,9 @@ std::size_t Crowd::add(CrowdInstance instance) {
   in.speed = instance.speed;
   in.loop = instance.loop;
   in.group = group;
+  in.data = &c;
+  in.range_at = d.ranges.size();
+  d.ranges.insert(d.ranges.end(), c.ranges.begin(), c.ranges.end());
   in.cursor_at = d.cursors.size();
   in.world_at = d.world_floats;
   d.cursors.resize(d.cursors.size() + c.layout->total_tracks());
@@ -247,7 +256,8 @@ std::size_t Crowd::state_bytes() const {
   std::size_t cache = 0;
   for (const auto& g : data_->groups) cache += g.cache.size() * sizeof(float);
   return data_->cursors.size() * sizeof(std::int32_t) +
-         data_->instances.size() * sizeof(engine::CrowdData::Instance) + cache;
+         data_->instances.size() * sizeof(engine::CrowdData::Instance) +
+         data_->ranges.size() * sizeof(ClipRange) + cache;
 }
 
 CrowdScratch Crowd::make_scratch() const {
