@@ -106,6 +106,9 @@ void cached_section(const SectionArgs& a) {
   constexpr std::size_t kBoundFloats = static_cast<std::size_t>(kBoundFields) * kLanes;
   constexpr std::size_t kValueFloats = static_cast<std::size_t>(kValues) * kLanes;
   constexpr int kLinesPerRecord = (kStride * 4 + 63) / 64 + 1;
+  // Pass 2 asks for the cache lines of the track this many ahead (one line a field: 16 lanes of
+  // floats), so that the block's cache, read once a step from memory, arrives before it is used.
+  constexpr std::uint32_t kPrefetchTracks = 4;
   float* const bounds = a.bounds;
   float* const values = a.values;
   const float* const times = a.times;
@@ -159,6 +162,9 @@ void cached_section(const SectionArgs& a) {
   // stale lanes' are replaced in pass 3).
   for (std::uint32_t j = 0; j < a.count; ++j) {
     const float* c = values + j * kValueFloats;
+    if (j + kPrefetchTracks < a.count)
+      for (int f = 0; f < kValues; ++f)
+        __builtin_prefetch(c + (kPrefetchTracks * kValues + f) * static_cast<int>(kLanes));
     for (std::size_t lane = 0; lane < kLanes; lane += L::width) {
       auto field = [&](int f) { return L::load(c + static_cast<std::size_t>(f) * kLanes + lane); };
       // t before the first key: the first key's value
