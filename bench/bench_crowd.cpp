@@ -7,6 +7,9 @@
 //                                   distinct phases
 //   crowd_one_clip/<threads>/<isa>  crowd_shared with one clip (its records stay in L2): the
 //                                   cost of the arithmetic and the output with few record misses
+//   crowd_shared_cache/1/<isa>      crowd_shared with the segment cache forced on (kAuto reads
+//                                   the 16 clips' records instead)
+//   crowd_rig_oyaji_{cache,records}/1/<isa>  crowd_rig_oyaji with the cache forced on and off
 //   crowd_distinct_3x4/1/<isa>      crowd_distinct and crowd_shared writing 3×4 row-major
 //   crowd_shared_3x4/1/<isa>        matrices (EngineOptions::world_layout, 48 bytes a node)
 //   random_access/<threads>/<isa>   crowd_distinct with every instance jumping to a random frame
@@ -124,9 +127,11 @@ void set_counters(benchmark::State& state, double ns, double cpu_ns, std::size_t
 
 // Instances of `set` (instance i plays clip i % size), phases spread over the clip.
 void bm_crowd(benchmark::State& state, const ClipSet* set, std::size_t instances, int threads,
-              std::string isa, bool jump, WorldLayout world_layout = WorldLayout::kColumnMajor4x4) {
+              std::string isa, bool jump, WorldLayout world_layout = WorldLayout::kColumnMajor4x4,
+              EngineOptions::SegmentCache cache = EngineOptions::SegmentCache::kAuto) {
   EngineOptions options{isa, threads};
   options.world_layout = world_layout;
+  options.segment_cache = cache;
   Crowd crowd(options);
   std::size_t nodes = 0;
   for (std::size_t i = 0; i < instances; ++i) {
@@ -292,12 +297,15 @@ double rig_phase(std::size_t i, double end) {
   return end > 0 ? static_cast<double>((i * 7919) % 10000) * 1e-4 * end : 0;
 }
 
-void bm_rig_fast(benchmark::State& state, const RigScene* rig, std::string isa) {
+void bm_rig_fast(benchmark::State& state, const RigScene* rig, std::string isa,
+                 EngineOptions::SegmentCache cache = EngineOptions::SegmentCache::kAuto) {
   if (rig == nullptr) {
     state.SkipWithError("no shared/samples/OyajiGirl.niff (set NIFF2_SHARED_DIR)");
     return;
   }
-  Crowd crowd(EngineOptions{isa, 1});
+  EngineOptions options{isa, 1};
+  options.segment_cache = cache;
+  Crowd crowd(options);
   for (std::size_t i = 0; i < kRigInstances; ++i)
     crowd.add({rig->clip, rig_phase(i, rig->end), 1.0, LoopMode::kLoop});
   WorldBuffer world(crowd.world_floats());
@@ -386,6 +394,14 @@ int register_all() {
                                  })
         ->UseRealTime()
         ->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark(join({"crowd_shared_cache", suffix}).c_str(),
+                                 [=](benchmark::State& s) {
+                                   bm_crowd(s, &shared_clips(), 10000, 1, isa, false,
+                                            WorldLayout::kColumnMajor4x4,
+                                            EngineOptions::SegmentCache::kOn);
+                                 })
+        ->UseRealTime()
+        ->Unit(benchmark::kMillisecond);
     benchmark::RegisterBenchmark(join({"crowd_shared_3x4", suffix}).c_str(),
                                  [=](benchmark::State& s) {
                                    bm_crowd(s, &shared_clips(), 10000, 1, isa, false,
@@ -418,6 +434,14 @@ int register_all() {
                                  [=](benchmark::State& s) { bm_rig_fast(s, oyaji(), isa); })
         ->UseRealTime()
         ->Unit(benchmark::kMillisecond);
+    for (const auto& [name, cache] :
+         {std::pair{"crowd_rig_oyaji_cache/1/", EngineOptions::SegmentCache::kOn},
+          std::pair{"crowd_rig_oyaji_records/1/", EngineOptions::SegmentCache::kOff}})
+      benchmark::RegisterBenchmark(
+          join({name, isa}).c_str(),
+          [=](benchmark::State& s) { bm_rig_fast(s, oyaji(), isa, cache); })
+          ->UseRealTime()
+          ->Unit(benchmark::kMillisecond);
   }
   benchmark::RegisterBenchmark("crowd_rig_oyaji_reference",
                                [](benchmark::State& s) { bm_rig_reference(s, oyaji()); })
