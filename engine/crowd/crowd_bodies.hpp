@@ -144,9 +144,14 @@ void cached_section(const SectionArgs& a) {
     for (std::uint32_t l = 0; l < lanes; ++l) {
       if (!stale(b, l)) continue;
       const SectionLane& ln = a.lane[l];
-      const std::int32_t off =
-          refresh_segment(ln.start, ln.records, kStride, ln.first[j], ln.last[j], at_of(b, l),
-                          b[kBoundLo * kLanes + l], b[kBoundHi * kLanes + l], times[l]);
+      const float lo = b[kBoundLo * kLanes + l], hi = b[kBoundHi * kLanes + l];
+      // Forward across a key (playback's common case): the next record, whose hi pass 3 checks
+      // once the record is there (reading it here would wait for a cache miss per lane). A
+      // cached segment a time has passed has a finite hi, so the track has a next record.
+      const std::int32_t off = lo < hi && times[l] >= hi
+                                   ? at_of(b, l) + kStride
+                                   : refresh_segment(ln.start, ln.records, kStride, ln.first[j],
+                                                     ln.last[j], at_of(b, l), lo, hi, times[l]);
       ln.cursor[j] = off;
       // The new offset now, lo and hi in pass 3 (they still mark the lane stale until then).
       __builtin_memcpy(b + kBoundAt * kLanes + l, &off, sizeof off);
@@ -188,7 +193,16 @@ void cached_section(const SectionArgs& a) {
     float* c = values + j * kValueFloats;
     for (std::uint32_t l = 0; l < lanes; ++l) {
       if (!stale(b, l)) continue;
-      const float* r = a.lane[l].records + at_of(b, l);
+      const SectionLane& ln = a.lane[l];
+      const float* r = ln.records + at_of(b, l);
+      if (!(times[l] < r[kRecordHi])) {  // pass 1's next record, passed as well: search on
+        const std::int32_t off =
+            refresh_segment(ln.start, ln.records, kStride, ln.first[j], ln.last[j], at_of(b, l),
+                            r[kRecordLo], r[kRecordHi], times[l]);
+        ln.cursor[j] = off;
+        __builtin_memcpy(b + kBoundAt * kLanes + l, &off, sizeof off);
+        r = ln.records + off;
+      }
       float u = times[l] - r[kRecordKey];
       u = u > 0.0f ? u : 0.0f;
       const float* k = r + kRecordCoef;
