@@ -15,7 +15,7 @@
 
 namespace niff2 {
 
-namespace engine {
+namespace crowd {
 
 struct CrowdData {
   EngineOptions options;
@@ -167,9 +167,9 @@ struct CrowdData {
   }
 };
 
-}  // namespace engine
+}  // namespace crowd
 
-CrowdScratch::CrowdScratch() : data_(std::make_unique<engine::ScratchData>()) {}
+CrowdScratch::CrowdScratch() : data_(std::make_unique<crowd::ScratchData>()) {}
 CrowdScratch::~CrowdScratch() = default;
 CrowdScratch::CrowdScratch(CrowdScratch&&) noexcept = default;
 CrowdScratch& CrowdScratch::operator=(CrowdScratch&&) noexcept = default;
@@ -177,7 +177,7 @@ std::size_t CrowdScratch::bytes() const {
   return data_->bytes();
 }
 
-Crowd::Crowd(EngineOptions options) : data_(std::make_unique<engine::CrowdData>()) {
+Crowd::Crowd(EngineOptions options) : data_(std::make_unique<crowd::CrowdData>()) {
   data_->kernels = &simd::select_implementation(options.isa);
   if (options.max_threads > 0)
     data_->arena = std::make_unique<tbb::task_arena>(options.max_threads);
@@ -189,7 +189,7 @@ Crowd& Crowd::operator=(Crowd&&) noexcept = default;
 
 std::size_t Crowd::add(CrowdInstance instance) {
   if (!instance.clip) throw std::invalid_argument("Crowd::add: no clip");
-  engine::CrowdData& d = *data_;
+  crowd::CrowdData& d = *data_;
   const engine::ClipData& c = instance.clip->data();
   std::uint32_t group = 0;
   while (group < d.groups.size() && d.groups[group].layout != c.layout &&
@@ -198,9 +198,9 @@ std::size_t Crowd::add(CrowdInstance instance) {
   if (group == d.groups.size()) {
     d.groups.emplace_back();
     d.groups.back().layout = c.layout;
-    d.groups.back().cache_floats = engine::segment_cache_floats(*c.layout);
+    d.groups.back().cache_floats = crowd::segment_cache_floats(*c.layout);
   }
-  engine::CrowdData::Group& g = d.groups[group];
+  crowd::CrowdData::Group& g = d.groups[group];
   const auto index = static_cast<std::uint32_t>(d.instances.size());
   g.members.push_back(index);
   if (std::find(g.clips.begin(), g.clips.end(), &c) == g.clips.end()) {
@@ -210,7 +210,7 @@ std::size_t Crowd::add(CrowdInstance instance) {
   d.update_cache(g);
   d.blocks_dirty = true;
 
-  engine::CrowdData::Instance in;
+  crowd::CrowdData::Instance in;
   in.time = instance.start;
   in.speed = instance.speed;
   in.loop = instance.loop;
@@ -221,7 +221,7 @@ std::size_t Crowd::add(CrowdInstance instance) {
   in.cursor_at = d.cursors.size();
   in.world_at = d.world_floats;
   d.cursors.resize(d.cursors.size() + c.layout->total_tracks());
-  engine::reset_cursors(c, d.cursors.data() + in.cursor_at);
+  crowd::reset_cursors(c, d.cursors.data() + in.cursor_at);
   d.world_floats += instance.clip->node_count() * world_floats_per_node(d.options.world_layout);
   in.clip = std::move(instance.clip);
   d.instances.push_back(std::move(in));
@@ -244,7 +244,7 @@ double Crowd::time(std::size_t instance) const {
   return data_->instances.at(instance).time;
 }
 void Crowd::seek(std::size_t instance, double time) {
-  engine::CrowdData::Instance& in = data_->instances.at(instance);
+  crowd::CrowdData::Instance& in = data_->instances.at(instance);
   in.time = time;
   in.jumped = true;
 }
@@ -256,7 +256,7 @@ std::size_t Crowd::state_bytes() const {
   std::size_t cache = 0;
   for (const auto& g : data_->groups) cache += g.cache.size() * sizeof(float);
   return data_->cursors.size() * sizeof(std::int32_t) +
-         data_->instances.size() * sizeof(engine::CrowdData::Instance) +
+         data_->instances.size() * sizeof(crowd::CrowdData::Instance) +
          data_->ranges.size() * sizeof(ClipRange) + cache;
 }
 
@@ -268,7 +268,7 @@ CrowdScratch Crowd::make_scratch() const {
 
 void Crowd::advance_range(double dt, std::size_t begin, std::size_t end, std::span<float> world,
                           CrowdScratch& scratch) {
-  engine::CrowdData& d = *data_;
+  crowd::CrowdData& d = *data_;
   if (begin > end || end > d.instances.size())
     throw std::out_of_range("Crowd::advance_range: bad instance range");
   if (world.size() < d.world_floats)
@@ -296,15 +296,15 @@ void Crowd::advance_range(double dt, std::size_t begin, std::size_t end, std::sp
 }
 
 void Crowd::advance(double dt, std::span<float> world) {
-  engine::CrowdData& d = *data_;
+  crowd::CrowdData& d = *data_;
   if (world.size() < d.world_floats)
     throw std::invalid_argument("Crowd::advance: world span too small");
   if (d.blocks_dirty) d.rebuild_blocks();
   auto body = [&d, dt, &world](const tbb::blocked_range<std::size_t>& r) {
-    engine::ScratchData& s = d.scratch.local();
+    crowd::ScratchData& s = d.scratch.local();
     for (std::size_t b = r.begin(); b != r.end(); ++b) {
       const auto& blk = d.blocks[b];
-      engine::CrowdData::Group& g = d.groups[blk.group];
+      crowd::CrowdData::Group& g = d.groups[blk.group];
       d.run_block(g, d.block_members.data() + blk.begin, blk.count, dt, world.data(), s,
                   blk.cache_block < 0 ? nullptr
                                       : g.block_cache(static_cast<std::uint32_t>(blk.cache_block)));

@@ -18,7 +18,7 @@
 #include "crowd/crowd_kernels.hpp"
 #include "crowd/special_nodes.hpp"
 
-namespace niff2::engine::bodies {
+namespace niff2::crowd::detail {
 
 // ---- track sections ----------------------------------------------------------------------------
 
@@ -325,4 +325,4 @@ void hierarchy(const HierarchyArgs& a) {
   if (stream) L::store_fence();
 }
 
-}  // namespace niff2::engine::bodies
+}  // namespace niff2::crowd::detail

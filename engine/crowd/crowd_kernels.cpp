@@ -1,7 +1,7 @@
 // The scalar segment search every ISA's section kernels share. Baseline TU.
 #include "crowd/crowd_kernels.hpp"
 
-namespace niff2::engine {
+namespace niff2::crowd {
 
 namespace {
 
@@ -54,4 +54,4 @@ std::int32_t refresh_segment(const float* start, const float* records, std::int3
   return last_not_after(start, stride, first, at - stride, t);
 }
 
-}  // namespace niff2::engine
+}  // namespace niff2::crowd

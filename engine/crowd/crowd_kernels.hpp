@@ -9,7 +9,11 @@
 
 #include "compile/clip_data.hpp"
 
-namespace niff2::engine {
+namespace niff2::crowd {
+
+// The compiled clip's types (engine/compile, namespace niff2::engine: Layout, tracks, records,
+// kBlockLanes) are the words this folder is written in.
+using namespace niff2::engine;
 
 // The segment record (as a float offset) of a track valid at time t (lo <= t < hi; t finite and
 // within ±1e30). `cur` is the cursor from the previous call: if it is still valid it is returned;
@@ -91,9 +95,9 @@ struct SpecialArgs {
   float* state = nullptr;
   float* const* world = nullptr;                     // kBlockLanes pointers
   const ChainParams* const* chain_params = nullptr;  // kBlockLanes: each lane's clip's chains
-  double* chain_scratch = nullptr;  // chains × special::kChainDoubles × kBlockLanes
+  double* chain_scratch = nullptr;  // chains × detail::kChainDoubles × kBlockLanes
   bool rows = false;                // 3×4 row-major matrices, else 4×4 column-major
   bool kappa = true;                // keep κ (Layout::needs_kappa)
 };
 
-}  // namespace niff2::engine
+}  // namespace niff2::crowd

@@ -8,7 +8,7 @@
 
 namespace niff2 {
 
-namespace engine {
+namespace crowd {
 
 struct EvaluatorData {
   std::shared_ptr<const CompiledClip> clip;
@@ -19,18 +19,18 @@ struct EvaluatorData {
   ScratchData scratch;
 };
 
-}  // namespace engine
+}  // namespace crowd
 
 Evaluator::Evaluator(std::shared_ptr<const CompiledClip> clip, EngineOptions options)
-    : data_(std::make_unique<engine::EvaluatorData>()) {
+    : data_(std::make_unique<crowd::EvaluatorData>()) {
   if (!clip) throw std::invalid_argument("Evaluator: no clip");
-  engine::EvaluatorData& d = *data_;
+  crowd::EvaluatorData& d = *data_;
   d.kernels = &simd::select_implementation(options.isa);
   d.world_layout = options.world_layout;
   d.clip = std::move(clip);
   const engine::ClipData& c = d.clip->data();
   d.cursors.resize(c.layout->total_tracks());
-  engine::reset_cursors(c, d.cursors.data());
+  crowd::reset_cursors(c, d.cursors.data());
   d.frames.resize(c.layout->file_count);
   d.scratch.ensure(*c.layout);
 }
@@ -55,19 +55,19 @@ void Evaluator::evaluate_looped(double frame, std::span<float> world) {
 }
 
 void Evaluator::evaluate(std::span<const double> file_frames, std::span<float> world) {
-  engine::EvaluatorData& d = *data_;
+  crowd::EvaluatorData& d = *data_;
   const engine::ClipData& c = d.clip->data();
   if (file_frames.size() != c.layout->file_count)
     throw std::invalid_argument("Evaluator::evaluate: one frame per file expected");
   if (world.size() < world_floats())
     throw std::invalid_argument("Evaluator::evaluate: world span too small");
   if (c.layout->node_count == 0) return;
-  engine::LaneJob job;
+  crowd::LaneJob job;
   job.clip = &c;
   job.cursors = d.cursors.data();
   job.file_times = file_frames.data();
   job.world = world.data();
-  engine::evaluate_block(*c.layout, &job, 1, d.scratch, *d.kernels, {false, d.world_layout});
+  crowd::evaluate_block(*c.layout, &job, 1, d.scratch, *d.kernels, {false, d.world_layout});
 }
 
 }  // namespace niff2

@@ -12,7 +12,7 @@
 #include <cmath>
 #include <cstring>
 
-namespace niff2::engine {
+namespace niff2::crowd {
 
 // ---- scratch ------------------------------------------------------------------------------------
 
@@ -34,8 +34,7 @@ void ScratchData::ensure(const Layout& layout) {
   state.assign((sp + 1) * kStateFloats * kBlockLanes, 0.0f);
   dummy_world.assign(static_cast<std::size_t>(nodes) * 16, 0.0f);
   staging.assign(staged_floats(nodes) * kBlockLanes, 0.0f);
-  chain_scratch.assign(static_cast<std::size_t>(chains) * special::kChainDoubles * kBlockLanes,
-                       0.0);
+  chain_scratch.assign(static_cast<std::size_t>(chains) * detail::kChainDoubles * kBlockLanes, 0.0);
   file_times.assign(static_cast<std::size_t>(files) * kBlockLanes, 0.0);
   lane_times.assign(static_cast<std::size_t>(files) * kBlockLanes, 0.0f);
 }
@@ -304,4 +303,4 @@ void evaluate_block(const Layout& layout, const LaneJob* lanes, std::uint32_t n,
   Block(layout, lanes, n, scratch, kernels, write, cache).run();
 }
 
-}  // namespace niff2::engine
+}  // namespace niff2::crowd

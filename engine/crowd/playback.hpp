@@ -12,7 +12,7 @@
 #include "kernels/kernels.hpp"
 #include "simd/implementation.hpp"
 
-namespace niff2::engine {
+namespace niff2::crowd {
 
 // What a block needs besides the layout, per lane.
 struct LaneJob {
@@ -42,7 +42,7 @@ struct ScratchData {
   // 3×4 matrices of every lane (kBlockLanes × staged_floats(nodes)), written out to the lanes'
   // spans with streaming stores after the block (WorldWrite: stream and kRowMajor3x4).
   kernels::FloatBuffer staging;
-  std::vector<double> chain_scratch;  // chains × special::kChainDoubles × kBlockLanes
+  std::vector<double> chain_scratch;  // chains × detail::kChainDoubles × kBlockLanes
   std::vector<double> file_times;     // kBlockLanes × files (Crowd's per-lane times)
   kernels::FloatBuffer lane_times;    // files × kBlockLanes sample times (cached sections)
 
@@ -89,4 +89,4 @@ void evaluate_block(const Layout& layout, const LaneJob* lanes, std::uint32_t n,
 // 1e30 (every key lies between).
 float sample_time(double t);
 
-}  // namespace niff2::engine
+}  // namespace niff2::crowd

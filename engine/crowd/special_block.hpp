@@ -14,7 +14,7 @@
 #include "crowd/crowd_kernels.hpp"
 #include "reference/rule_bodies.hpp"
 
-namespace niff2::engine::special {
+namespace niff2::crowd::detail {
 
 using reference::bodies::Mat;
 using reference::bodies::NodeState;
@@ -89,7 +89,7 @@ class LaneChunk {
   Mat<P> local_rotation(std::uint8_t flags, std::uint32_t slot) const {
     Mat<P> r;
     const D zero(0.0), one(1.0);
-    for (int k = 0; k < 9; ++k)  // + 0: one sign of zero on every ISA (bodies::hierarchy)
+    for (int k = 0; k < 9; ++k)  // + 0: one sign of zero on every ISA (detail::hierarchy)
       r.m[k] = (flags & kHasRotation) ? rotation(slot, k) + zero : ((k % 4 == 0) ? one : zero);
     return r;
   }
@@ -173,4 +173,4 @@ void write_states(const SpecialArgs& args, std::uint32_t slot, const NodeState<P
   }
 }
 
-}  // namespace niff2::engine::special
+}  // namespace niff2::crowd::detail

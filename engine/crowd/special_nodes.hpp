@@ -16,7 +16,7 @@
 #include "crowd/special_block.hpp"
 #include "reference/rule_bodies.hpp"
 
-namespace niff2::engine::special {
+namespace niff2::crowd::detail {
 
 using reference::bodies::ConstraintTargets;
 using reference::bodies::LocalInputs;
@@ -186,4 +186,4 @@ void node(const SpecialArgs& args) {
   write_states(args, special.slot, chunk, count);
 }
 
-}  // namespace niff2::engine::special
+}  // namespace niff2::crowd::detail

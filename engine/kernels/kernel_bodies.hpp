@@ -19,7 +19,7 @@
 
 #include "kernels/kernels.hpp"
 
-namespace niff2::kernels::bodies {
+namespace niff2::kernels::detail {
 
 // ---- driver --------------------------------------------------------------------------------
 
@@ -286,4 +286,4 @@ void rotate_axis(const RotateAxisArgs& a) {
   });
 }
 
-}  // namespace niff2::kernels::bodies
+}  // namespace niff2::kernels::detail

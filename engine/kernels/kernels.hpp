@@ -114,7 +114,7 @@ struct OrthonormalizeArgs {
 };
 
 // Euler rotation (SEMANTICS §2) R = R_rank3·R_rank2·R_rank1 of angles (radians) about X, Y, Z.
-// Angles are accurate for |angle| < 1e5 (see bodies::sincos for the accuracy and range).
+// Angles are accurate for |angle| < 1e5 (see detail::sincos for the accuracy and range).
 struct EulerArgs {
   std::size_t n = 0;
   EulerOrder order = EulerOrder::kXYZ;

@@ -19,10 +19,10 @@ struct Implementation {
   // read through the lanes' cursors from the records, or from the block's segment cache
   // (refreshed from the records only for the lanes whose segment no longer covers their time);
   // a run of batched hierarchy steps; one special node.
-  void (*section[engine::kTrackClassCount])(const engine::SectionArgs&);
-  void (*cached_section[engine::kTrackClassCount])(const engine::SectionArgs&);
-  void (*hierarchy)(const engine::HierarchyArgs&);
-  void (*special)(const engine::SpecialArgs&);
+  void (*section[engine::kTrackClassCount])(const crowd::SectionArgs&);
+  void (*cached_section[engine::kTrackClassCount])(const crowd::SectionArgs&);
+  void (*hierarchy)(const crowd::HierarchyArgs&);
+  void (*special)(const crowd::SpecialArgs&);
   // The rotation kernels over SoA planes (kernels/kernel_bodies.hpp).
   void (*euler)(const kernels::EulerArgs&);
   void (*rotate_axis)(const kernels::RotateAxisArgs&);

@@ -52,7 +52,7 @@ struct SimdLanes {
   static M mask_or(const M& a, const M& b) { return a | b; }
   static M mask_andnot(const M& a, const M& b) { return a & ~b; }  // a and not b
 
-  // sincos fix-up: y holds the quadrant q in its low mantissa bits (see kernels::bodies::sincos).
+  // sincos fix-up: y holds the quadrant q in its low mantissa bits (see kernels::detail::sincos).
   static void quadrant(const V& y, const V& sin_r, const V& cos_r, V& s, V& c) {
     const I q = xsimd::bitwise_cast<I>(y);
     const M swap = xsimd::to_float(q & I(1)) > V(0.5f);

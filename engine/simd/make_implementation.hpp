@@ -13,24 +13,23 @@ namespace niff2::simd {
 template <class L, class LD>
 constexpr Implementation make_implementation(Isa isa) {
   using engine::TrackClass;
-  return Implementation{isa,
-                        {&engine::bodies::section<L, TrackClass::kScalar>,
-                         &engine::bodies::section<L, TrackClass::kVec3>,
-                         &engine::bodies::section<L, TrackClass::kAxis>,
-                         &engine::bodies::section<L, TrackClass::kVec6>,
-                         &engine::bodies::section<L, TrackClass::kVec9>,
-                         &engine::bodies::section<L, TrackClass::kHold9>},
-                        {&engine::bodies::cached_section<L, TrackClass::kScalar>,
-                         &engine::bodies::cached_section<L, TrackClass::kVec3>,
-                         &engine::bodies::cached_section<L, TrackClass::kAxis>,
-                         &engine::bodies::cached_section<L, TrackClass::kVec6>,
-                         &engine::bodies::cached_section<L, TrackClass::kVec9>,
-                         &engine::bodies::cached_section<L, TrackClass::kHold9>},
-                        &engine::bodies::hierarchy<L>,
-                        &engine::special::node<LD>,
-                        &kernels::bodies::euler<L>,
-                        &kernels::bodies::rotate_axis<L>,
-                        &kernels::bodies::orthonormalize_xy<L>};
+  return Implementation{
+      isa,
+      {&crowd::detail::section<L, TrackClass::kScalar>,
+       &crowd::detail::section<L, TrackClass::kVec3>, &crowd::detail::section<L, TrackClass::kAxis>,
+       &crowd::detail::section<L, TrackClass::kVec6>, &crowd::detail::section<L, TrackClass::kVec9>,
+       &crowd::detail::section<L, TrackClass::kHold9>},
+      {&crowd::detail::cached_section<L, TrackClass::kScalar>,
+       &crowd::detail::cached_section<L, TrackClass::kVec3>,
+       &crowd::detail::cached_section<L, TrackClass::kAxis>,
+       &crowd::detail::cached_section<L, TrackClass::kVec6>,
+       &crowd::detail::cached_section<L, TrackClass::kVec9>,
+       &crowd::detail::cached_section<L, TrackClass::kHold9>},
+      &crowd::detail::hierarchy<L>,
+      &crowd::detail::node<LD>,
+      &kernels::detail::euler<L>,
+      &kernels::detail::rotate_axis<L>,
+      &kernels::detail::orthonormalize_xy<L>};
 }
 
 }  // namespace niff2::simd

@@ -42,10 +42,12 @@ namespace niff2 {
 
 namespace engine {
 struct ClipData;
+}  // namespace engine
+namespace crowd {
 struct ScratchData;
 struct CrowdData;
 struct EvaluatorData;
-}  // namespace engine
+}  // namespace crowd
 
 // Sizes of a compiled clip (docs/data-layout.md, "Compiled clips").
 struct NIFF2_API ClipStats {
@@ -144,10 +146,10 @@ class NIFF2_API CrowdScratch {
   CrowdScratch(CrowdScratch&&) noexcept;
   CrowdScratch& operator=(CrowdScratch&&) noexcept;
   std::size_t bytes() const;
-  engine::ScratchData& data() { return *data_; }
+  crowd::ScratchData& data() { return *data_; }
 
  private:
-  std::unique_ptr<engine::ScratchData> data_;
+  std::unique_ptr<crowd::ScratchData> data_;
 };
 
 // One instance, random access: evaluate the clip at any frame, in any order. Keeps segment
@@ -168,7 +170,7 @@ class NIFF2_API Evaluator {
   void evaluate_looped(double frame, std::span<float> world);
 
  private:
-  std::unique_ptr<engine::EvaluatorData> data_;
+  std::unique_ptr<crowd::EvaluatorData> data_;
 };
 
 enum class LoopMode : std::uint8_t {
@@ -218,7 +220,7 @@ class NIFF2_API Crowd {
   std::size_t state_bytes() const;
 
  private:
-  std::unique_ptr<engine::CrowdData> data_;
+  std::unique_ptr<crowd::CrowdData> data_;
 };
 
 }  // namespace niff2
