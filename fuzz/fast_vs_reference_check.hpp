@@ -41,7 +41,11 @@
 //      division (a ClassicalScaleConstraint's κ_T ⊘ κ_p) carries the rounding into values of
 //      order 1 (tests/engine_subnormal_test.cpp shows this is the whole error). The 2^24 margin
 //      covers the products such an entry goes through before the engine stores it.
-// a, b and d pass to every node that depends on the node (Scene::dependencies(), and every node
+//   e. every aim of the node at that frame (its aim constraints, a billboard's look-at and upper
+//      Obj, a Joint0's goal and plane target) is a vector long enough to be taken from float
+//      world positions (keep_aims_resolvable below): the fast engine stores positions in float,
+//      and a vector much shorter than the positions it joins is mostly their rounding.
+// a, b, d and e pass to every node that depends on the node (Scene::dependencies(), and every node
 // of an IK chain on every other), since its result is computed from the node's; c is measured
 // on the node's own result, which already carries its inputs' sensitivity.
 //
@@ -278,6 +282,98 @@ inline void keep_in_float_range(const std::vector<NodePose>& poses, std::vector<
       if (x != 0 && std::fabs(x) < 0x1p-102) ok[n] = 0;
 }
 
+// Condition e: clears ok[n] where an aim of node n (§4.2: its aim constraints' primary and
+// secondary, a billboard's look-at and upper Obj; §6: a Joint0's goal and plane target, from its
+// chain root) is a vector too short for the float world positions it is taken from. The fast
+// engine keeps world positions in float and takes the aim vector p_T − p_n from them, so each
+// component carries about 2^-24·|p| of rounding from each end, whatever the double rules do
+// with it after. A unit vector made from a vector of length |d| then turns by up to
+// 2·√3·kPerturbation·P/|d| (P the largest |component| of the two positions, kPerturbation the
+// few ulps condition c also allows); the aim is compared only where that is at most half the
+// tolerance. Condition c cannot see this: it moves the file's floats, and two positions computed
+// from the same floats move together (corpus regress_short_billboard_aim.niff: a billboard whose
+// look-at Obj is 5e-4 from it at |p| ≈ 8, through a Joint of length 0.001; 6.9 times the
+// tolerance off on obj2 and 15.6 on its child). For the secondary the length is that of its
+// Gram–Schmidt residual against the primary. A vector of exactly zero stays in, and so does a
+// secondary equal to the primary: both engines take §4.2's degenerate branch there, since
+// positions equal in double come from the same operations on the same floats (a billboard at
+// t = 0 looking at its parent, an upper Obj that is also the look-at Obj).
+inline constexpr double kAimShortest =
+    2 * 1.7320508075688772 * kPerturbation / (kStableExcess * 1e-4);
+
+inline bool aim_resolvable(const NodePose& target, const NodePose& node) {
+  double d[3], largest = 0;
+  for (int k = 0; k < 3; ++k) {
+    d[k] = target.world[12 + k] - node.world[12 + k];
+    largest = std::max({largest, std::fabs(target.world[12 + k]), std::fabs(node.world[12 + k])});
+  }
+  const double length = std::hypot(d[0], d[1], d[2]);
+  return length == 0 || length >= kAimShortest * largest;
+}
+
+// The secondary's residual d2 − (d2·a)a, a = d1/|d1|, against the same bound.
+inline bool secondary_resolvable(const NodePose& primary, const NodePose& secondary,
+                                 const NodePose& node) {
+  double d1[3], d2[3], largest = 0;
+  for (int k = 0; k < 3; ++k) {
+    d1[k] = primary.world[12 + k] - node.world[12 + k];
+    d2[k] = secondary.world[12 + k] - node.world[12 + k];
+    largest =
+        std::max({largest, std::fabs(secondary.world[12 + k]), std::fabs(node.world[12 + k])});
+  }
+  if (d1[0] == d2[0] && d1[1] == d2[1] && d1[2] == d2[2]) return true;  // one vector: degenerate
+  const double length = std::hypot(d1[0], d1[1], d1[2]);
+  if (!(length > 0)) return aim_resolvable(secondary, node);
+  double dot = 0;
+  for (int k = 0; k < 3; ++k) dot += d2[k] * d1[k] / length;
+  double r[3];
+  for (int k = 0; k < 3; ++k) r[k] = d2[k] - dot * d1[k] / length;
+  const double residual = std::hypot(r[0], r[1], r[2]);
+  return residual == 0 || residual >= kAimShortest * largest;
+}
+
+inline void keep_aims_resolvable(const Scene& scene, const std::vector<NodePose>& poses,
+                                 std::vector<char>& ok) {
+  const auto& nodes = scene.nodes();
+  const auto active = [](const SceneNode& n, Constraint c) {
+    return n.constraints[static_cast<std::size_t>(c)].active();
+  };
+  const auto target = [](const SceneNode& n, Constraint c) {
+    return n.constraints[static_cast<std::size_t>(c)].target;
+  };
+  for (std::size_t n = 0; n < nodes.size() && n < poses.size(); ++n) {
+    const SceneNode& node = nodes[n];
+    NodeId primary = kNoNode, secondary = kNoNode;
+    if (node.ik == IkMode::kOrdinary && !active(node, Constraint::kOrientation)) {
+      for (Constraint c :
+           {Constraint::kDirection, Constraint::kUpVector, Constraint::kPreferredAxis}) {
+        if (!active(node, c)) continue;
+        (primary == kNoNode ? primary : secondary) = target(node, c);
+        if (secondary != kNoNode) break;
+      }
+      if (primary == kNoNode && node.billboard.enabled) {
+        primary = node.billboard.lookat;
+        secondary = node.billboard.upper;
+        if (primary == kNoNode) secondary = kNoNode;  // degenerate primary: Q_ref·ẑ, exact
+      }
+    }
+    const bool bad = (primary < poses.size() && !aim_resolvable(poses[primary], poses[n])) ||
+                     (primary < poses.size() && secondary < poses.size() &&
+                      !secondary_resolvable(poses[primary], poses[secondary], poses[n]));
+    if (bad) ok[n] = 0;
+  }
+  // §6: the goal and the plane target, seen from the chain root, for the chain's Joint0 (the
+  // Spreader passes it to the rest of the chain).
+  for (const Dependency& d : scene.dependencies()) {
+    if (d.kind != EdgeKind::kGoal && d.kind != EdgeKind::kPlane) continue;
+    if (d.to >= nodes.size() || d.from >= poses.size() ||
+        nodes[d.to].chain >= scene.chains().size())
+      continue;
+    const NodeId root = scene.chains()[nodes[d.to].chain].chain_root;
+    if (root < poses.size() && !aim_resolvable(poses[d.from], poses[root])) ok[d.to] = 0;
+  }
+}
+
 // ---- comparisons -------------------------------------------------------------------------
 
 struct Worst {
@@ -470,15 +566,17 @@ inline void check_fast_vs_reference(const char* target, std::span<const NamedFil
       keep_stable(looped_ref, reference::evaluate(scene_b, reference::looped_frames(scene_b, t)),
                   looped_mask);
       std::vector<char> normal(node_count, 1);
-      keep_in_float_range(plain_ref, normal);
-      keep_in_float_range(looped_ref, normal);
-      keep_in_float_range(plain_a, normal);
+      for (const auto* poses : {&plain_ref, &looped_ref, &plain_a}) {
+        keep_in_float_range(*poses, normal);
+        keep_aims_resolvable(scene, *poses, normal);
+      }
       if (several_files) {
         staggered_ref = reference::evaluate(scene, staggered);
         staggered_mask = in_range;
         keep_stable(staggered_ref, reference::evaluate(scene_a, staggered), staggered_mask);
         keep_stable(staggered_ref, reference::evaluate(scene_b, staggered), staggered_mask);
         keep_in_float_range(staggered_ref, normal);
+        keep_aims_resolvable(scene, staggered_ref, normal);
       }
       spreader.spread(normal);
       for (std::size_t n = 0; n < node_count; ++n) {
