@@ -3,8 +3,8 @@
 // external references between them). For every Scene:
 //   1. the Scene's diagnostics are well formed (diagnostic_check.hpp); compile() and every
 //      evaluation run without a crash, an exception or a sanitizer report;
-//   2. every ISA this CPU runs gives matrices bitwise identical to "scalar" (engine.hpp, NaNs
-//      by their bits too), for the Evaluator (plain, looped, one frame per file) and for a
+//   2. every ISA this CPU runs gives matrices bitwise identical to "scalar" (engine.hpp; every
+//      NaN one value, testlib/float_bits.hpp), for the Evaluator (plain, looped, one frame per file) and for a
 //      Crowd, at every frame;
 //   3. every node that is in range at a frame (below), at frames before the first key, on and
 //      between keys (fractional) and after the last, plain and looped, in a non-monotonic order
@@ -69,6 +69,7 @@
 #include <vector>
 
 #include "diagnostic_check.hpp"
+#include "float_bits.hpp"
 #include "niff2/engine.hpp"
 #include "niff2/io.hpp"
 #include "niff2/isa.hpp"
@@ -408,11 +409,12 @@ inline std::size_t compare(const std::vector<NodePose>& ref, std::span<const flo
   std::abort();
 }
 
-// Bit for bit, NaNs included (engine.hpp: identical whichever ISA runs them).
+// Bit for bit, zeros and infinities by their sign, every NaN one value (testlib/float_bits.hpp:
+// engine.hpp, identical whichever ISA runs them).
 inline void check_same_bits(const char* target, std::string_view isa, const char* what,
                             std::span<const float> a, std::span<const float> scalar, double frame) {
   for (std::size_t i = 0; i < a.size(); ++i) {
-    if (std::bit_cast<std::uint32_t>(a[i]) != std::bit_cast<std::uint32_t>(scalar[i])) {
+    if (testlib::canonical_bits(a[i]) != testlib::canonical_bits(scalar[i])) {
       std::fprintf(stderr,
                    "%s: %s: %.*s differs from scalar at frame %.17g, float %zu: %.9g (0x%08x) vs "
                    "%.9g (0x%08x)\n",

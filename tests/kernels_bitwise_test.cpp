@@ -4,6 +4,7 @@
 // AVX-512 host (the top-level test CMake does).
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <functional>
@@ -19,9 +20,12 @@ namespace {
 
 // Runs `run(table, in, out)` for every supported ISA on copies of the same inputs and compares
 // every output bit with the scalar path's. Returns the number of ISAs compared.
+// With `nan_as_one_value`, NaN outputs compare equal whatever their sign and payload
+// (Planes::same_values); everything else still bit for bit.
 int expect_same_bits_everywhere(
     const Planes& in, std::size_t out_planes,
-    const std::function<void(const KernelTable&, Planes&, Planes&)>& run, const std::string& what) {
+    const std::function<void(const KernelTable&, Planes&, Planes&)>& run, const std::string& what,
+    bool nan_as_one_value = false) {
   const std::size_t n = in.n();
   Planes scalar_in = in;
   Planes scalar_out(out_planes, n);
@@ -31,7 +35,7 @@ int expect_same_bits_everywhere(
     Planes isa_in = in;
     Planes isa_out(out_planes, n);
     run(*t, isa_in, isa_out);
-    EXPECT_TRUE(isa_out.same_bits(scalar_out))
+    EXPECT_TRUE(nan_as_one_value ? isa_out.same_values(scalar_out) : isa_out.same_bits(scalar_out))
         << what << ": " << isa_name(t->isa) << " differs from scalar, n = " << n;
     EXPECT_TRUE(isa_out.canaries_intact()) << what << ": " << isa_name(t->isa) << " n " << n;
     EXPECT_TRUE(isa_in.same_bits(in)) << what << ": " << isa_name(t->isa) << " wrote its input";
@@ -185,6 +189,68 @@ TEST(KernelBitwise, EulerAllOrdersLargeAngles) {
           },
           "euler order " + std::to_string(order));
     }
+  }
+}
+
+// Non-finite inputs (a validation error, SEMANTICS §8.26, which the engine still evaluates): every
+// ISA gives NaN and ±inf exactly where scalar does and the same bits everywhere else; a NaN's sign
+// and payload are not compared (testlib/float_bits.hpp: they follow the compiler's operand order).
+// fuzz/corpus/fast_vs_reference/regress_nan_sign_{avx2,sse2}.niff are two files where they differ.
+TEST(KernelBitwise, NonFiniteInputsGiveNanWhereScalarDoes) {
+  std::mt19937 rng(60);
+  const float specials[] = {std::bit_cast<float>(0x7fffffffu),
+                            std::bit_cast<float>(0xffffffffu),
+                            std::bit_cast<float>(0x7fc00000u),
+                            std::bit_cast<float>(0xffc00000u),
+                            INFINITY,
+                            -INFINITY};
+  for (std::size_t n : bitwise_counts) {
+    Planes in(24, n);
+    in.fill_uniform(rng, -3, 3);
+    for (std::size_t p = 0; p < in.count(); ++p)
+      for (std::size_t j = p % 3; j < n; j += 3) in[p][j] = specials[(p + j) % std::size(specials)];
+    for (int order = 0; order < kEulerOrderCount; ++order)
+      expect_same_bits_everywhere(
+          in, 9,
+          [n, order](const KernelTable& k, Planes& i, Planes& o) {
+            k.euler({n,
+                     static_cast<EulerOrder>(order),
+                     {i[0], i[1], i[2]},
+                     {o[0], o[1], o[2], o[3], o[4], o[5], o[6], o[7], o[8]}});
+          },
+          "euler, non-finite, order " + std::to_string(order), true);
+    expect_same_bits_everywhere(
+        in, 9,
+        [n](const KernelTable& k, Planes& i, Planes& o) {
+          k.rotate_axis({n,
+                         {i[0], i[1], i[2]},
+                         i[3],
+                         {i[4], i[5], i[6]},
+                         {o[0], o[1], o[2], o[3], o[4], o[5], o[6], o[7], o[8]}});
+        },
+        "rotate_axis, non-finite", true);
+    expect_same_bits_everywhere(
+        in, 9,
+        [n](const KernelTable& k, Planes& i, Planes& o) {
+          k.orthonormalize_xy({n,
+                               {i[0], i[1], i[2]},
+                               {i[3], i[4], i[5]},
+                               {o[0], o[1], o[2], o[3], o[4], o[5], o[6], o[7], o[8]}});
+        },
+        "orthonormalize_xy, non-finite", true);
+    expect_same_bits_everywhere(
+        in, 12,
+        [n](const KernelTable& k, Planes& i, Planes& o) {
+          ComposeAffineArgs a;
+          a.n = n;
+          for (int p = 0; p < 12; ++p) {
+            a.parent[p] = i[p];
+            a.local[p] = i[12 + p];
+            a.out[p] = o[p];
+          }
+          k.compose_affine(a);
+        },
+        "compose_affine, non-finite", true);
   }
 }
 

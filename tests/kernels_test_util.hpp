@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "float_bits.hpp"
 #include "kernels/isa.hpp"
 #include "kernels/kernels.hpp"
 
@@ -64,6 +65,16 @@ class Planes {
     for (std::size_t p = 0; p < count_; ++p) {
       if (std::memcmp((*this)[p], other[p], n_ * sizeof(float)) != 0) return false;
     }
+    return true;
+  }
+  // Equality of the first n elements of every plane by testlib::canonical_bits: bit for bit,
+  // except that every NaN is one value (testlib/float_bits.hpp says why).
+  bool same_values(const Planes& other) const {
+    if (other.count_ != count_ || other.n_ != n_) return false;
+    for (std::size_t p = 0; p < count_; ++p)
+      for (std::size_t j = 0; j < n_; ++j)
+        if (testlib::canonical_bits((*this)[p][j]) != testlib::canonical_bits(other[p][j]))
+          return false;
     return true;
   }
   void fill_uniform(std::mt19937& rng, float lo, float hi) {

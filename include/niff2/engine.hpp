@@ -19,7 +19,8 @@
 // may be shared by any number of instances, crowds and threads. World matrices are floats,
 // column-major like reference::NodePose::world, one 16-float matrix per node in Scene::nodes()
 // order. Results agree with reference::evaluate to 1e-4·max(1, |value|) (evaluation-rules.md §7)
-// and are bitwise identical whichever ISA runs them. docs/fast-engine.md describes the engine,
+// and are bitwise identical whichever ISA runs them (a NaN, from a non-finite input only, is NaN on
+// every ISA with its sign and payload unspecified). docs/fast-engine.md describes the engine,
 // docs/data-layout.md its memory layout.
 //
 // No xsimd or TBB type appears here: users need neither, nor any -m flag.
