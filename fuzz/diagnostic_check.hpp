@@ -26,6 +26,8 @@ inline bool is_warning_code(std::string_view code) {
       "anim-group-header-size",
       "block-slack",
       "next-key-mismatch",
+      "key-beyond-float-precision",
+      "unknown-version",
       "bad-name",
   };
   return std::find(std::begin(kWarnings), std::end(kWarnings), code) != std::end(kWarnings);
@@ -55,6 +57,9 @@ inline bool is_validator_code(std::string_view code) {
       "constraint-slot-unused",
       "constraint-target-missing",
       "constraint-target-out-of-range",
+      "non-finite-value",
+      "key-beyond-float-precision",
+      "unknown-version",
       "bad-name",
   };
   return std::find(std::begin(kCodes), std::end(kCodes), code) != std::end(kCodes);
