@@ -37,9 +37,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const niff2::Scene scene(*file, "fuzz.niff");
   for (const niff2::Diagnostic& d : scene.diagnostics()) {
     if (niff2::is_scene_only_code(d.code)) continue;
-    const bool repeated = std::any_of(
-        diagnostics.begin(), diagnostics.end(),
-        [&](const niff2::Diagnostic& v) { return v.code == d.code && v.path == d.path; });
+    const bool repeated =
+        std::any_of(diagnostics.begin(), diagnostics.end(), [&](const niff2::Diagnostic& v) {
+          return v.code == d.code && v.path == d.path && v.offset == d.offset;
+        });
     if (!repeated) {
       std::fprintf(stderr,
                    "fuzz_read_validate: Scene diagnostic %s at 0x%zx (%s: %s) is not among "

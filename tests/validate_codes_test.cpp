@@ -23,9 +23,11 @@
 #include <ostream>
 #include <string>
 #include <tuple>
+#include <utility>
 #include <vector>
 
 #include "niff2/io.hpp"
+#include "niff2/scene.hpp"
 #include "niff2/validate.hpp"
 
 namespace niff2 {
@@ -494,6 +496,22 @@ TEST(ValidateCodes, BillboardLinkOutOfRange) {
                                                "AnimList/AnimGroup[1]/Anim[0]"}}));
 }
 
+// S§8.6 gives the look-at and upper fields no "none" value: 0xffffffff is out of range like any
+// index past the ObjList (the Scene evaluates it so, and reports it).
+TEST(ValidateCodes, BillboardLinkOfAllOnesIsOutOfRange) {
+  File f = base_model();
+  AnimRecord r;
+  r.tag = tag::kAnimBillboardObj;
+  r.body = AnimBillboardBody{kNone, kNone};
+  group(f, 1).anim_type = static_cast<u32>(AnimType::kBillboardObj);
+  group(f, 1).records = {r};
+  finalize_sizes(f);
+  EXPECT_EQ(diags(reread(f)),
+            (std::vector<D>{
+                {E, "constraint-target-out-of-range", 0x338, "AnimList/AnimGroup[1]/Anim[0]"},
+                {E, "constraint-target-out-of-range", 0x33c, "AnimList/AnimGroup[1]/Anim[0]"}}));
+}
+
 // ---- channel bits
 // ---------------------------------------------------------------------------------
 
@@ -615,6 +633,67 @@ TEST(ValidateCodes, ConstraintTargetOutOfRange) {
             (std::vector<D>{{E, "constraint-target-out-of-range", 0x428, path},
                             {E, "constraint-target-out-of-range", 0x42c, path}}));
   EXPECT_EQ(with({tag::kObjList, 1}, {}), std::vector<D>{});  // in range
+}
+
+// `niff2 validate` shows validate_file's diagnostics and only the Scene-only codes of the Scene's
+// (is_scene_only_code): the Scene's other diagnostics must be validate_file's, at the same word
+// (format/link_offsets.hpp). Each broken model above, through a Scene.
+TEST(ValidateCodes, SceneReportsItsLinkErrorsAtTheValidatorsWords) {
+  auto scene_diags = [](const File& f) {
+    std::vector<D> out;
+    const Scene scene(f, "f.niff");
+    for (const Diagnostic& d : scene.diagnostics())
+      if (!is_scene_only_code(d.code)) out.push_back({d.severity, d.code, d.offset, d.path});
+    std::sort(out.begin(), out.end());
+    return out;
+  };
+  std::vector<File> broken;
+  {
+    File f = base_model();
+    obj(f, 0).child_links[0] = 7;
+    obj(f, 1).parent_link = 2;
+    obj(f, 1).anim_link = 2;
+    broken.push_back(reread(f));
+  }
+  {
+    File f = base_model();
+    ChainRoot root;
+    root.anim_index = 9;
+    root.obj_index = {1, 5};
+    f.find<ChainRootList>()->elements = {root};
+    finalize_sizes(f);
+    broken.push_back(reread(f));
+  }
+  for (u32 lookat : {5u, kNone}) {
+    File f = base_model();
+    AnimRecord r;
+    r.tag = tag::kAnimBillboardObj;
+    r.body = AnimBillboardBody{lookat, 7};
+    group(f, 1).anim_type = static_cast<u32>(AnimType::kBillboardObj);
+    group(f, 1).records = {r};
+    finalize_sizes(f);
+    broken.push_back(reread(f));
+  }
+  for (auto [t, e] : {std::pair<ConstraintTarget, ExternalRef>{{tag::kObjList, 2}, {}},
+                      {{0x00030000, 0}, {}},
+                      {{tag::kObjList, kNone}, {}},
+                      {{}, {0, 1}},
+                      {{}, {kNone, 0}}}) {
+    File f = base_model();
+    channels(f, 1).use_animation_channel = constraint_bit(Constraint::kPosition);
+    channels(f, 1).targets[4] = t;
+    channels(f, 1).external[4] = e;
+    broken.push_back(reread(f));
+  }
+  for (std::size_t i = 0; i < broken.size(); ++i) {
+    SCOPED_TRACE("model " + std::to_string(i));
+    const std::vector<D> scene = scene_diags(broken[i]);
+    const std::vector<D> validator = diags(broken[i]);
+    EXPECT_FALSE(scene.empty());
+    for (const D& d : scene)
+      EXPECT_NE(std::find(validator.begin(), validator.end(), d), validator.end())
+          << d << " is not among validate_file's";
+  }
 }
 
 // ---- names ------------------------------------------------------------------------------------

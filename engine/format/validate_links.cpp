@@ -4,6 +4,7 @@
 #include <utility>
 
 #include "format/layout.hpp"
+#include "format/link_offsets.hpp"
 #include "format/validator.hpp"
 
 namespace niff2::format {
@@ -46,7 +47,8 @@ void Validator::check_scene_links(const SceneList& s, const std::string& path) {
   std::size_t p = kSceneListHeaderBytes + scene_link_bytes(s) + kSceneNiff2Bytes;
   for (std::size_t k = 0; k < x.chain_root_links.size(); ++k)
     link(x.chain_root_links[k], chain_root_count_, "ChainRootList",
-         field_offset(s.offset, p + 4 * k), path, indexed("scene_chain_root_link_index", k));
+         field_offset(s.offset, link_offset::scene_chain_root_link(s, k)), path,
+         indexed("scene_chain_root_link_index", k));
   p += 4 * x.chain_root_links.size();
   const std::pair<const std::vector<ExternalRef>*, const char*> groups[] = {
       {&x.external_objs, "external_obj"},
@@ -63,21 +65,24 @@ void Validator::check_scene_links(const SceneList& s, const std::string& path) {
 void Validator::check_obj_links(const Obj& o, const std::string& path) {
   const std::size_t off = o.offset;
   name_link(o.name_index, field_offset(off, 0x0c), path, "obj_name_index");
-  link(o.parent_link, obj_count_, "ObjList", field_offset(off, 0x3c), path, "obj_parent_link");
-  link(o.anim_link, anim_group_count_, "AnimList", field_offset(off, 0x48), path, "obj_anim_link");
+  link(o.parent_link, obj_count_, "ObjList", field_offset(off, link_offset::kObjParent), path,
+       "obj_parent_link");
+  link(o.anim_link, anim_group_count_, "AnimList", field_offset(off, link_offset::kObjAnim), path,
+       "obj_anim_link");
   const std::size_t lod_n = o.lods.size();
   for (std::size_t k = 0; k < lod_n; ++k)
-    link(o.lods[k].link, obj_count_, "ObjList", field_offset(off, 0x58 + 4 * lod_n + 4 * k), path,
-         indexed("obj_lod_link", k));
+    link(o.lods[k].link, obj_count_, "ObjList", field_offset(off, link_offset::obj_lod_link(o, k)),
+         path, indexed("obj_lod_link", k));
   for (std::size_t k = 0; k < o.child_links.size(); ++k)
-    link(o.child_links[k], obj_count_, "ObjList", field_offset(off, 0x58 + 8 * lod_n + 4 * k), path,
-         indexed("obj_child_link", k));
+    link(o.child_links[k], obj_count_, "ObjList",
+         field_offset(off, link_offset::obj_child_link(o, k)), path, indexed("obj_child_link", k));
   if (!o.niff2) return;
   const ObjNiff2& x = *o.niff2;
   std::size_t p = kObjBytes + 8 * lod_n + 4 * o.child_links.size() + kObjNiff2Bytes;
   for (std::size_t k = 0; k < x.chain_root_links.size(); ++k)
-    link(x.chain_root_links[k], chain_root_count_, "ChainRootList", field_offset(off, p + 4 * k),
-         path, indexed("obj_chain_root_link", k));
+    link(x.chain_root_links[k], chain_root_count_, "ChainRootList",
+         field_offset(off, link_offset::obj_chain_root_link(o, k)), path,
+         indexed("obj_chain_root_link", k));
   p += 4 * x.chain_root_links.size();
   const std::size_t el = x.external_lods.size();
   for (std::size_t k = 0; k < el; ++k) {
@@ -90,15 +95,21 @@ void Validator::check_obj_links(const Obj& o, const std::string& path) {
   external_refs(x.external_objs, field_offset(off, p), path, "external_obj");
 }
 
-// S§8.6: a BILLBOARD_OBJ record's look-at and upper Objs.
+// S§8.6: a BILLBOARD_OBJ record's look-at and upper Objs. 0xffffffff is out of range like any
+// other index past the ObjList: §8.6 gives the field no "none" value, and the Scene evaluates it
+// as out of range (degenerate primary, or no secondary).
 void Validator::check_billboard_targets(const AnimBillboardBody& body, std::size_t record_offset,
                                         const std::string& path) {
-  const std::pair<u32, const char*> targets[] = {{body.lookat_obj, "lookat_obj_index"},
-                                                 {body.upper_obj, "upper_obj_index"}};
-  for (std::size_t k = 0; k < 2; ++k) {
-    const auto [value, field] = targets[k];
-    if (value != kNone && value >= obj_count_)
-      error("constraint-target-out-of-range", field_offset(record_offset, 0x0c + 4 * k), path,
+  struct Target {
+    u32 value;
+    std::size_t at;
+    const char* field;
+  };
+  const Target targets[] = {{body.lookat_obj, link_offset::kBillboardLookat, "lookat_obj_index"},
+                            {body.upper_obj, link_offset::kBillboardUpper, "upper_obj_index"}};
+  for (const auto& [value, at, field] : targets) {
+    if (value >= obj_count_)
+      error("constraint-target-out-of-range", field_offset(record_offset, at), path,
             std::string(field) + " " + decimal(value) + " is past the end of the ObjList (" +
                 decimal(obj_count_) + " Objs)");
   }
@@ -111,10 +122,11 @@ void Validator::check_slot(const ChannelBlock& b, int k, const std::string& grou
   const std::string path = group_path + "/" + cname;
   const ConstraintTarget t = b.targets[static_cast<std::size_t>(k)];
   const ExternalRef e = b.external[static_cast<std::size_t>(k)];
-  const std::size_t kind_at = field_offset(b.offset, 0x24 + 8 * std::size_t(k));
-  const std::size_t index_at = field_offset(b.offset, 0x28 + 8 * std::size_t(k));
-  const std::size_t file_at = field_offset(b.offset, 0x5c + 8 * std::size_t(k));
-  const std::size_t name_at = field_offset(b.offset, 0x60 + 8 * std::size_t(k));
+  const auto slot = static_cast<std::size_t>(k);
+  const std::size_t kind_at = field_offset(b.offset, link_offset::slot_kind(slot));
+  const std::size_t index_at = field_offset(b.offset, link_offset::slot_index(slot));
+  const std::size_t file_at = field_offset(b.offset, link_offset::slot_external_file(slot));
+  const std::size_t name_at = field_offset(b.offset, link_offset::slot_external_name(slot));
   const bool bit = (b.use_animation_channel & constraint_bit(c)) != 0;
   if (!bit) {
     if (t.kind != kNone || t.index != kNone || e.file_name_index != kNone || e.name_index != kNone)
@@ -188,34 +200,36 @@ void Validator::check_slot(const ChannelBlock& b, int k, const std::string& grou
 template <class Node>
 void Validator::check_hung_objs(const Node& node, std::size_t fixed, const std::string& path) {
   for (std::size_t k = 0; k < node.obj_index.size(); ++k)
-    link(node.obj_index[k], obj_count_, "ObjList", field_offset(node.offset, fixed + 4 * k), path,
-         indexed("obj_index", k));
+    link(node.obj_index[k], obj_count_, "ObjList",
+         field_offset(node.offset, link_offset::hung_obj(node, k)), path, indexed("obj_index", k));
   external_refs(node.external_objs, field_offset(node.offset, fixed + 4 * node.obj_index.size()),
                 path, "external_obj");
 }
 
 void Validator::check_links(const ChainRoot& r, const std::string& path) {
   name_link(r.name_index, field_offset(r.offset, 0x0c), path, "chain_root_name_index");
-  link(r.anim_index, anim_group_count_, "AnimList", field_offset(r.offset, 0x1c), path,
-       "anim_index");
-  link(r.joint_index, joint_count_, "JointList", field_offset(r.offset, 0x20), path, "joint_index");
+  link(r.anim_index, anim_group_count_, "AnimList",
+       field_offset(r.offset, link_offset::kChainRootAnim), path, "anim_index");
+  link(r.joint_index, joint_count_, "JointList",
+       field_offset(r.offset, link_offset::kChainRootJoint), path, "joint_index");
   check_hung_objs(r, kChainRootBytes, path);
 }
 
 void Validator::check_links(const Joint& j, const std::string& path) {
   name_link(j.name_index, field_offset(j.offset, 0x0c), path, "joint_name_index");
-  link(j.joint_index, joint_count_, "JointList", field_offset(j.offset, 0x2c), path, "joint_index");
-  link(j.effector_index, effector_count_, "EffectorList", field_offset(j.offset, 0x30), path,
-       "effector_index");
-  link(j.anim_index, anim_group_count_, "AnimList", field_offset(j.offset, 0x34), path,
-       "anim_index");
+  link(j.joint_index, joint_count_, "JointList", field_offset(j.offset, link_offset::kJointJoint),
+       path, "joint_index");
+  link(j.effector_index, effector_count_, "EffectorList",
+       field_offset(j.offset, link_offset::kJointEffector), path, "effector_index");
+  link(j.anim_index, anim_group_count_, "AnimList", field_offset(j.offset, link_offset::kJointAnim),
+       path, "anim_index");
   check_hung_objs(j, kJointBytes, path);
 }
 
 void Validator::check_links(const Effector& e, const std::string& path) {
   name_link(e.name_index, field_offset(e.offset, 0x0c), path, "effector_name_index");
-  link(e.anim_index, anim_group_count_, "AnimList", field_offset(e.offset, 0x1c), path,
-       "anim_index");
+  link(e.anim_index, anim_group_count_, "AnimList",
+       field_offset(e.offset, link_offset::kEffectorAnim), path, "anim_index");
   check_hung_objs(e, kEffectorBytes, path);
 }
 

@@ -6,9 +6,12 @@
 #include <algorithm>
 #include <string>
 
+#include "format/link_offsets.hpp"
 #include "scene/scene_building.hpp"
 
 namespace niff2::scene_detail {
+
+namespace link_offset = format::link_offset;
 
 namespace {
 
@@ -42,6 +45,11 @@ class FileGraphBuilder {
   }
 
  private:
+  // A link word's offset (format/link_offsets.hpp, the word validate_file names); 0 for a model
+  // built in code.
+  static std::size_t at(std::size_t block, std::size_t word) {
+    return block == 0 ? 0 : block + word;
+  }
   void report(std::string code, std::size_t file, std::size_t offset, std::string path,
               std::string message) {
     scene_detail::report(diagnostics_, std::move(code), file, offset, std::move(path),
@@ -65,16 +73,20 @@ class FileGraphBuilder {
     };
     const auto& objs = elements_or_empty(f.objs());
     for (u32 i = 0; i < objs.size(); ++i)
-      set(NodeList::kObj, i, objs[i].anim_link, objs[i].offset, "obj_anim_link");
+      set(NodeList::kObj, i, objs[i].anim_link, at(objs[i].offset, link_offset::kObjAnim),
+          "obj_anim_link");
     const auto& chain_roots = elements_or_empty(f.chain_roots());
     for (u32 i = 0; i < chain_roots.size(); ++i)
-      set(NodeList::kChainRoot, i, chain_roots[i].anim_index, chain_roots[i].offset, "anim_index");
+      set(NodeList::kChainRoot, i, chain_roots[i].anim_index,
+          at(chain_roots[i].offset, link_offset::kChainRootAnim), "anim_index");
     const auto& joints = elements_or_empty(f.joints());
     for (u32 i = 0; i < joints.size(); ++i)
-      set(NodeList::kJoint, i, joints[i].anim_index, joints[i].offset, "anim_index");
+      set(NodeList::kJoint, i, joints[i].anim_index, at(joints[i].offset, link_offset::kJointAnim),
+          "anim_index");
     const auto& effectors = elements_or_empty(f.effectors());
     for (u32 i = 0; i < effectors.size(); ++i)
-      set(NodeList::kEffector, i, effectors[i].anim_index, effectors[i].offset, "anim_index");
+      set(NodeList::kEffector, i, effectors[i].anim_index,
+          at(effectors[i].offset, link_offset::kEffectorAnim), "anim_index");
   }
 
   // §6, §8.21: walk ChainRoot → Joint0 → Joint1 → Effector, ChainRoots in index order; a joint
@@ -209,27 +221,24 @@ class FileGraphBuilder {
                  std::to_string(limit) + "; ignored");
     };
     // Rule 1: the ChainRoot, Joint or Effector whose obj_index[] lists the Obj.
-    auto hang = [&](NodeList l, u32 i, const std::vector<u32>& obj_index, std::size_t offset) {
-      for (std::size_t k = 0; k < obj_index.size(); ++k) {
-        const u32 o = obj_index[k];
+    auto hang = [&](NodeList l, u32 i, const auto& node) {
+      for (std::size_t k = 0; k < node.obj_index.size(); ++k) {
+        const u32 o = node.obj_index[k];
         if (o == kNone) continue;
         if (o >= obj_count) {
-          out_of_range({fi, l, i}, offset, "obj_index[" + std::to_string(k) + "]", "Obj", o,
-                       obj_count);
+          out_of_range({fi, l, i}, at(node.offset, link_offset::hung_obj(node, k)),
+                       "obj_index[" + std::to_string(k) + "]", "Obj", o, obj_count);
           continue;
         }
         obj_claims[o].push_back(g.local(l, i));
       }
     };
     const auto& chain_roots = elements_or_empty(f.chain_roots());
-    for (u32 i = 0; i < chain_roots.size(); ++i)
-      hang(NodeList::kChainRoot, i, chain_roots[i].obj_index, chain_roots[i].offset);
+    for (u32 i = 0; i < chain_roots.size(); ++i) hang(NodeList::kChainRoot, i, chain_roots[i]);
     const auto& joints = elements_or_empty(f.joints());
-    for (u32 i = 0; i < joints.size(); ++i)
-      hang(NodeList::kJoint, i, joints[i].obj_index, joints[i].offset);
+    for (u32 i = 0; i < joints.size(); ++i) hang(NodeList::kJoint, i, joints[i]);
     const auto& effectors = elements_or_empty(f.effectors());
-    for (u32 i = 0; i < effectors.size(); ++i)
-      hang(NodeList::kEffector, i, effectors[i].obj_index, effectors[i].offset);
+    for (u32 i = 0; i < effectors.size(); ++i) hang(NodeList::kEffector, i, effectors[i]);
 
     // Rule 2: the Obj whose obj_child_link[] or obj_lod_link[] lists it.
     for (u32 i = 0; i < objs.size(); ++i) {
@@ -239,8 +248,8 @@ class FileGraphBuilder {
         const u32 c = o.child_links[k];
         if (c == kNone) continue;
         if (c >= obj_count) {
-          out_of_range(ref, o.offset, "obj_child_link[" + std::to_string(k) + "]", "Obj", c,
-                       obj_count);
+          out_of_range(ref, at(o.offset, link_offset::obj_child_link(o, k)),
+                       "obj_child_link[" + std::to_string(k) + "]", "Obj", c, obj_count);
           continue;
         }
         obj_claims[c].push_back(g.local(NodeList::kObj, i));
@@ -249,8 +258,8 @@ class FileGraphBuilder {
         const u32 c = o.lods[k].link;
         if (c == kNone) continue;
         if (c >= obj_count) {
-          out_of_range(ref, o.offset, "obj_lod_link[" + std::to_string(k) + "]", "Obj", c,
-                       obj_count);
+          out_of_range(ref, at(o.offset, link_offset::obj_lod_link(o, k)),
+                       "obj_lod_link[" + std::to_string(k) + "]", "Obj", c, obj_count);
           continue;
         }
         obj_claims[c].push_back(g.local(NodeList::kObj, i));
@@ -261,8 +270,8 @@ class FileGraphBuilder {
       const u32 p = objs[i].parent_link;
       if (p == kNone) continue;
       if (p >= obj_count) {
-        out_of_range({fi, NodeList::kObj, i}, objs[i].offset, "obj_parent_link", "Obj", p,
-                     obj_count);
+        out_of_range({fi, NodeList::kObj, i}, at(objs[i].offset, link_offset::kObjParent),
+                     "obj_parent_link", "Obj", p, obj_count);
         continue;
       }
       obj_claims[i].push_back(g.local(NodeList::kObj, p));
@@ -275,7 +284,8 @@ class FileGraphBuilder {
         const u32 c = links[k];
         if (c == kNone) continue;
         if (c >= chain_root_count) {
-          out_of_range({fi, NodeList::kObj, i}, objs[i].offset,
+          out_of_range({fi, NodeList::kObj, i},
+                       at(objs[i].offset, link_offset::obj_chain_root_link(objs[i], k)),
                        "obj_chain_root_link[" + std::to_string(k) + "]", "ChainRoot", c,
                        chain_root_count);
           continue;
@@ -289,7 +299,8 @@ class FileGraphBuilder {
         const u32 c = links[k];
         if (c == kNone) continue;
         if (c >= chain_root_count) {
-          report("link-out-of-range", fi, scene->offset,
+          report("link-out-of-range", fi,
+                 at(scene->offset, link_offset::scene_chain_root_link(*scene, k)),
                  "SceneList/scene_chain_root_link_index[" + std::to_string(k) + "]",
                  "the SceneList links ChainRoot " + std::to_string(c) + " of " +
                      std::to_string(chain_root_count) + "; ignored");

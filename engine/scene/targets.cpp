@@ -8,11 +8,14 @@
 #include <string>
 #include <variant>
 
+#include "format/link_offsets.hpp"
 #include "niff2/diagnostic.hpp"
 #include "reference/rules.hpp"
 #include "scene/scene_building.hpp"
 
 namespace niff2::scene_detail {
+
+namespace link_offset = format::link_offset;
 
 namespace {
 
@@ -82,15 +85,17 @@ GroupInfo TargetResolver::resolve_group(std::size_t fi, u32 gi) {
     const auto& body = std::get<AnimBillboardBody>(group.records[0].body);
     const u32 obj_count = static_cast<u32>(count(f.objs()));
     info.billboard = true;
-    auto link = [&](u32 index, const char* what) -> u32 {
+    // At the index word, as validate_file reports it.
+    auto link = [&](u32 index, std::size_t field, const char* what) -> u32 {
       if (index < obj_count) return index;
-      report("constraint-target-out-of-range", fi, group.records[0].offset, path + "/Anim[0]",
+      report("constraint-target-out-of-range", fi, field_offset(group.records[0].offset, field),
+             path + "/Anim[0]",
              std::string("billboard ") + what + " Obj " + std::to_string(index) + " of " +
                  std::to_string(obj_count));
       return kNone;
     };
-    info.lookat = link(body.lookat_obj, "look-at");
-    info.upper = link(body.upper_obj, "upper");
+    info.lookat = link(body.lookat_obj, link_offset::kBillboardLookat, "look-at");
+    info.upper = link(body.upper_obj, link_offset::kBillboardUpper, "upper");
   }
   return info;
 }
@@ -100,8 +105,14 @@ SlotResolution TargetResolver::resolve_slot(std::size_t fi, const ChannelBlock& 
   const File& f = *files_[fi].file;
   const auto c = static_cast<Constraint>(k);
   const std::string path = owner_path + "/" + std::string(constraint_name(c));
-  const std::size_t target_offset = field_offset(cb.offset, 0x24 + 8 * std::size_t(k));
-  const std::size_t external_offset = field_offset(cb.offset, 0x5c + 8 * std::size_t(k));
+  // The words validate_file names for the same errors (validate_links.cpp check_slot).
+  const auto slot = static_cast<std::size_t>(k);
+  const std::size_t target_offset = field_offset(cb.offset, link_offset::slot_kind(slot));
+  const std::size_t index_offset = field_offset(cb.offset, link_offset::slot_index(slot));
+  const std::size_t external_offset =
+      field_offset(cb.offset, link_offset::slot_external_file(slot));
+  const std::size_t external_name_offset =
+      field_offset(cb.offset, link_offset::slot_external_name(slot));
   const ConstraintTarget t = cb.targets[static_cast<std::size_t>(k)];
   const ExternalRef ext = cb.external[static_cast<std::size_t>(k)];
   SlotResolution r;
@@ -121,7 +132,8 @@ SlotResolution TargetResolver::resolve_slot(std::size_t fi, const ChannelBlock& 
                   "external target with only one of its two name indices set");
     const auto& names = elements_or_empty(f.external_names());
     if (ext.file_name_index >= names.size() || ext.name_index >= names.size())
-      return fail(SlotState::kOutOfRange, "constraint-target-out-of-range", external_offset,
+      return fail(SlotState::kOutOfRange, "constraint-target-out-of-range",
+                  ext.file_name_index >= names.size() ? external_offset : external_name_offset,
                   "external name index " +
                       std::to_string(std::max(ext.file_name_index, ext.name_index)) +
                       " past the ExternalNameList (" + std::to_string(names.size()) + " names)");
@@ -161,7 +173,7 @@ SlotResolution TargetResolver::resolve_slot(std::size_t fi, const ChannelBlock& 
       break;
   }
   if (t.index >= n)
-    return fail(SlotState::kOutOfRange, "constraint-target-out-of-range", target_offset,
+    return fail(SlotState::kOutOfRange, "constraint-target-out-of-range", index_offset,
                 "target " + std::string(node_list_name(*list)) + " " + std::to_string(t.index) +
                     " of " + std::to_string(n));
   r.state = SlotState::kActive;
