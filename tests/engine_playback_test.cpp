@@ -20,6 +20,7 @@
 #include <thread>
 #include <vector>
 
+#include "crowd/world_stores.hpp"
 #include "crowd_rigs.hpp"
 #include "engine_test_util.hpp"
 #include "generate.hpp"
@@ -283,18 +284,40 @@ TEST(EnginePlayback, AutoStoresOnALargeCrowdGiveIdenticalOutput) {
     fx.fill(b);
   }
   const std::size_t n = b.world_floats();
-  ASSERT_GT(n * sizeof(float), std::size_t{2} << 20) << "the crowd must be over kAuto's 2 MiB";
+  ASSERT_GT(n * sizeof(float), engine::kAutoStreamingBytes)
+      << "the crowd must be over kAuto's 2 MiB";
   struct Free {
     void operator()(float* p) const { std::free(p); }
   };
   std::unique_ptr<float, Free> pb(
       static_cast<float*>(std::aligned_alloc(64, (n * 4 + 63) / 64 * 64)));
+  // The rule crowd.cpp asks on every call: b streams here, unless this process runs scalar.
+  EXPECT_EQ(engine::streams_world(EngineOptions{}.world_stores, active_isa_name() == "scalar",
+                                  pb.get(), n),
+            active_isa_name() != "scalar");
   std::vector<float> wa(n);
   for (int step = 0; step < 3; ++step) {
     a.advance(1.25, wa);
     b.advance(1.25, std::span<float>(pb.get(), n));
     ASSERT_EQ(std::memcmp(wa.data(), pb.get(), n * 4), 0) << "step " << step;
   }
+}
+
+// EngineOptions::world_stores as crowd.cpp decides it for each call (crowd/world_stores.hpp):
+// kAuto streams only over 2 MiB of matrices, on a 64-byte aligned span, off the scalar path.
+TEST(EnginePlayback, AutoStoresStreamOnlyOverTwoMiBOnAnAlignedSimdSpan) {
+  using Stores = EngineOptions::WorldStores;
+  alignas(64) static float span[64];
+  const std::size_t over = engine::kAutoStreamingBytes / sizeof(float) + 1;
+  const std::size_t at = engine::kAutoStreamingBytes / sizeof(float);
+  EXPECT_TRUE(engine::streams_world(Stores::kAuto, false, span, over));
+  EXPECT_FALSE(engine::streams_world(Stores::kAuto, false, span, at));
+  EXPECT_FALSE(engine::streams_world(Stores::kAuto, false, span + 1, over)) << "unaligned";
+  EXPECT_FALSE(engine::streams_world(Stores::kAuto, true, span, over)) << "scalar path";
+  EXPECT_FALSE(engine::streams_world(Stores::kCached, false, span, over));
+  EXPECT_TRUE(engine::streams_world(Stores::kStreaming, false, span, 16));
+  EXPECT_FALSE(engine::streams_world(Stores::kStreaming, false, span + 4, 16)) << "unaligned";
+  EXPECT_FALSE(engine::streams_world(Stores::kStreaming, true, span, 16)) << "scalar path";
 }
 
 #if NIFF2_COUNT_MALLOC

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "crowd/playback.hpp"
+#include "crowd/world_stores.hpp"
 #include "niff2/engine.hpp"
 
 namespace niff2 {
@@ -117,17 +118,8 @@ struct CrowdData {
   // Advances and evaluates `n` members of group g starting at members[begin].
   // Streaming stores for this call's world span (EngineOptions::world_stores).
   bool stream(const float* world) const {
-    if (kernels.crowd->isa == kernels::Isa::kScalar) return false;
-    if ((reinterpret_cast<std::uintptr_t>(world) & 63u) != 0) return false;
-    switch (options.world_stores) {
-      case EngineOptions::WorldStores::kCached:
-        return false;
-      case EngineOptions::WorldStores::kStreaming:
-        return true;
-      case EngineOptions::WorldStores::kAuto:
-      default:
-        return world_floats * sizeof(float) > (2u << 20);
-    }
+    return streams_world(options.world_stores, kernels.crowd->isa == kernels::Isa::kScalar, world,
+                         world_floats);
   }
 
   // `cache`: the members' block's segment cache when they are that whole block, else nullptr
