@@ -71,6 +71,12 @@ add_test(NAME niff2_isa_symbols
                  $<TARGET_OBJECTS:niff2_engine>
          COMMAND_EXPAND_LISTS)
 
+# No fused multiply-add in the engine's machine code (docs/isa-dispatch.md): one would round
+# differently on one ISA.
+add_test(NAME niff2_no_fma
+         COMMAND sh ${PROJECT_SOURCE_DIR}/scripts/check-no-fma.sh $<TARGET_OBJECTS:niff2_engine>
+         COMMAND_EXPAND_LISTS)
+
 # Every output of the command unchanged (scripts/output-digests.sh; issue 12's restructuring
 # check): digests of sample (fast on every ISA, reference), validate --json and roundtrip.
 if(TARGET niff2 AND NOT NIFF2_SANITIZE AND NOT NIFF2_SANITIZE_THREAD  # niff2_gen_corpus: fuzz/
