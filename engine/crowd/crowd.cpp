@@ -22,17 +22,23 @@ struct CrowdData {
   EngineOptions options;
   Kernels kernels;
 
+  // What a step reads of an instance is here or in the arrays below, not behind its clip: with
+  // distinct clips, every pointer followed into a clip is a cache miss per instance per step.
   struct Instance {
     std::shared_ptr<const CompiledClip> clip;
+    const ClipData* data = nullptr;  // &clip->data()
     double time = 0;
     double speed = 1;
     LoopMode loop = LoopMode::kClamp;
     std::uint32_t group = 0;
+    bool jumped = false;  // seek() since the instance was last evaluated
     std::size_t cursor_at = 0;
+    std::size_t range_at = 0;  // its clip's ranges (one per file) in `ranges`
     std::size_t world_at = 0;
   };
   std::vector<Instance> instances;
   std::vector<std::int32_t> cursors;
+  std::vector<ClipRange> ranges;
   std::size_t world_floats = 0;
 
   // Instances whose clips have equal layouts, by index (ascending). Members 16b .. 16b + 15
@@ -125,22 +131,31 @@ struct CrowdData {
   // `cache`: the members' block's segment cache when they are that whole block, else nullptr
   // (the tracks are then read from the records; the cache is left alone and catches up when its
   // lanes next run as a block).
+  // A block most of whose lanes jumped (seek()) reads the records this step: its cached segments
+  // are stale anyway, and reading and rewriting the cache besides the records would double the
+  // memory traffic of a step of seeks. The cache is left alone (each lane's entry is still a
+  // segment with its own values) and refreshed from there when the block next runs from it.
   void run_block(const Group& g, const std::uint32_t* members, std::uint32_t n, double dt,
                  float* world, ScratchData& s, float* cache) {
     s.ensure(*g.layout);
     LaneJob jobs[kBlockLanes];
+    std::uint32_t jumped = 0;
     for (std::uint32_t l = 0; l < n; ++l) {
       Instance& in = instances[members[l]];
+      jumped += in.jumped ? 1u : 0u;
+      in.jumped = false;
       in.time += dt * in.speed;
       double* ft = s.file_times.data() + static_cast<std::size_t>(l) * s.files;
+      const ClipRange* range = ranges.data() + in.range_at;
       for (std::uint32_t f = 0; f < g.layout->file_count; ++f)
-        ft[f] = in.loop == LoopMode::kLoop ? wrap_time(in.time, in.clip->range(f)) : in.time;
-      jobs[l].clip = &in.clip->data();
+        ft[f] = in.loop == LoopMode::kLoop ? wrap_time(in.time, range[f]) : in.time;
+      jobs[l].clip = in.data;
       jobs[l].cursors = cursors.data() + in.cursor_at;
       jobs[l].file_times = ft;
       jobs[l].world = world + in.world_at;
     }
-    evaluate_block(*g.layout, jobs, n, s, kernels, stream(world), cache);
+    evaluate_block(*g.layout, jobs, n, s, kernels, {stream(world), options.world_layout},
+                   2 * jumped > n ? nullptr : cache);
   }
 };
 
@@ -192,11 +207,14 @@ std::size_t Crowd::add(CrowdInstance instance) {
   in.speed = instance.speed;
   in.loop = instance.loop;
   in.group = group;
+  in.data = &c;
+  in.range_at = d.ranges.size();
+  d.ranges.insert(d.ranges.end(), c.ranges.begin(), c.ranges.end());
   in.cursor_at = d.cursors.size();
   in.world_at = d.world_floats;
   d.cursors.resize(d.cursors.size() + c.layout->total_tracks());
   engine::reset_cursors(c, d.cursors.data() + in.cursor_at);
-  d.world_floats += instance.clip->node_count() * 16;
+  d.world_floats += instance.clip->node_count() * world_floats_per_node(d.options.world_layout);
   in.clip = std::move(instance.clip);
   d.instances.push_back(std::move(in));
   return index;
@@ -218,7 +236,9 @@ double Crowd::time(std::size_t instance) const {
   return data_->instances.at(instance).time;
 }
 void Crowd::seek(std::size_t instance, double time) {
-  data_->instances.at(instance).time = time;
+  engine::CrowdData::Instance& in = data_->instances.at(instance);
+  in.time = time;
+  in.jumped = true;
 }
 void Crowd::set_speed(std::size_t instance, double speed) {
   data_->instances.at(instance).speed = speed;
@@ -228,7 +248,8 @@ std::size_t Crowd::state_bytes() const {
   std::size_t cache = 0;
   for (const auto& g : data_->groups) cache += g.cache.size() * sizeof(float);
   return data_->cursors.size() * sizeof(std::int32_t) +
-         data_->instances.size() * sizeof(engine::CrowdData::Instance) + cache;
+         data_->instances.size() * sizeof(engine::CrowdData::Instance) +
+         data_->ranges.size() * sizeof(ClipRange) + cache;
 }
 
 CrowdScratch Crowd::make_scratch() const {
