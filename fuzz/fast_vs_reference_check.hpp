@@ -17,15 +17,18 @@
 //
 // "In range" (SEMANTICS §7: "on well-conditioned inputs") is decided per node and per frame, so
 // that one bad channel or one unstable frame leaves the rest of the input compared:
-//   a. every float the node's own evaluation reads (its AnimGroup's record transforms, key
-//      values and differentials; a Joint's length and resplane axis) is finite with
-//      |x| <= 1e4, as in fuzz_scene_eval.cpp; floats of AnimGroups no node uses do not count;
-//   b. every key frame of the node's AnimGroup (NIFF 2.0 keys, NIFF 1.0 KEY records, FULL
-//      frames) is <= 2^20, so it and the probe frames (multiples of 1/8) are exact in float;
-//      and, for the whole clip, compile() kept no piece longer than a frame whole that its
-//      rounding check failed (ClipStats::unsplit_segments == 0: budget, RotateAxis,
-//      docs/data-layout.md "Long segments"); a second clip with unsplit pieces only loses the
-//      Crowd instance that plays it;
+//   a. every float the node's own evaluation reads at that frame is finite with |x| <= 1e4, as
+//      in fuzz_scene_eval.cpp: the values and differentials of the keys around the frame in each
+//      key array (key_window: the segment holding the frame and one key either side), the NIFF
+//      1.0 records it reads, a Joint's length and resplane axis; a bad key elsewhere in a long
+//      channel, or in an AnimGroup no node uses, does not count;
+//   b. those keys' frames are <= 2^20 (so they, the probe frames, multiples of 1/8, and their
+//      differences are exact in float; a key beyond 2^24 elsewhere in the array does not count:
+//      rounding to float keeps the keys in order, so the segment search still finds the frame's
+//      segment), a FULL group has at most 2^20 records; and, for the whole clip,
+//      compile() kept no piece longer than a frame whole that its rounding check failed
+//      (ClipStats::unsplit_segments == 0: budget, RotateAxis, docs/data-layout.md "Long
+//      segments"); a second clip with unsplit pieces only loses the Crowd instance that plays it;
 //   c. the reference is stable at that node and frame: with every nonzero input float x moved
 //      by ±2^-22·|x| (two sign patterns; 2 to 4 float ulps of x whatever its size), each of the
 //      node's reference entries moves by at most half the tolerance (kPerturbation,
@@ -169,17 +172,61 @@ void for_each_float(File& file, F&& f) {
   }
 }
 
-inline bool group_in_range(const AnimGroup& g) {
-  if (g.anim_type == static_cast<u32>(AnimType::kFull) && g.records.size() > kMaxFrame)
-    return false;
+// The keys of one array (indices [first, last)) an evaluation at `frame` may read: the segment
+// that holds the frame, clamped into the array's range (before the first key and after the last
+// the engine may evaluate the end segment's cubic), and one key either side, since at a key's
+// own frame either neighbouring segment may be taken.
+struct KeyWindow {
+  std::size_t first = 0, last = 0;
+};
+template <class Keys>  // anything with .key, in array order
+KeyWindow key_window(const Keys& keys, double frame) {
+  std::size_t i = 0;  // the last key at or before the frame, or the first
+  while (i + 1 < keys.size() && static_cast<double>(keys[i + 1].key) <= frame) ++i;
+  return {i == 0 ? 0 : i - 1, std::min(keys.size(), i + 3)};
+}
+
+// Conditions a and b of one AnimGroup at one frame: the floats and key frames of the keys and
+// NIFF 1.0 records an evaluation at `frame` reads (both paths, whichever the group takes), so
+// that a bad key elsewhere in a long channel leaves the frames away from it compared.
+inline bool group_in_range_at(const AnimGroup& g, double frame) {
   bool ok = true;
-  for (const auto& r : g.records)
-    if (const auto* k = std::get_if<AnimKeyBody>(&r.body); k && k->key > kMaxFrame) ok = false;
+  const auto transform = [&](const AnimTransform& t) {
+    for (const auto* v : {&t.translate, &t.rotate, &t.scale})
+      for (const Float32& x : *v) ok = ok && moderate(x);
+  };
   if (g.channels)
     for_each_key_array(*g.channels, [&](const auto& keys) {
-      for (const auto& k : keys) ok = ok && k.key <= kMaxFrame;
+      const KeyWindow w = key_window(keys, frame);
+      for (std::size_t i = w.first; i < w.last; ++i) {
+        ok = ok && keys[i].key <= kMaxFrame;
+        for (const Float32& v : keys[i].value) ok = ok && moderate(v);
+        for (const Float32& d : keys[i].differential) ok = ok && moderate(d);
+      }
     });
-  for_each_group_float(g, [&](const Float32& x) { ok = ok && moderate(x); });
+  if (g.anim_type == static_cast<u32>(AnimType::kFull)) {
+    if (g.records.size() > kMaxFrame) return false;
+    const double at = std::clamp(std::floor(frame), 0.0, static_cast<double>(g.records.size()));
+    const auto r = static_cast<std::size_t>(at);
+    for (std::size_t j = r == 0 ? 0 : r - 1; j < std::min(g.records.size(), r + 2); ++j)
+      if (const auto* t = std::get_if<AnimTransform>(&g.records[j].body)) transform(*t);
+  } else if (g.anim_type == static_cast<u32>(AnimType::kKey)) {
+    struct KeyRecord {
+      u32 key;
+      const AnimKeyBody* body;
+    };
+    std::vector<KeyRecord> keys;
+    for (const auto& r : g.records)
+      if (const auto* k = std::get_if<AnimKeyBody>(&r.body)) keys.push_back({k->key, k});
+    const KeyWindow w = key_window(keys, frame);
+    for (std::size_t i = w.first; i < w.last; ++i) {
+      ok = ok && keys[i].key <= kMaxFrame;
+      transform(keys[i].body->transform);
+    }
+  } else {  // STATIC (record 0), BILLBOARD_OBJ (no transform), or identity
+    for (const auto& r : g.records)
+      if (const auto* t = std::get_if<AnimTransform>(&r.body)) transform(*t);
+  }
   return ok;
 }
 
@@ -222,12 +269,14 @@ class Spreader {
   std::vector<Dependency> edges_;
 };
 
-// Conditions a and b of each node, spread to its dependents.
-inline std::vector<char> nodes_in_range(const Scene& scene, const Spreader& spreader) {
+// Conditions a and b of each node at one frame per file (`frames[f]` for the nodes of file f),
+// spread to its dependents.
+inline std::vector<char> nodes_in_range(const Scene& scene, const Spreader& spreader,
+                                        std::span<const double> frames) {
   std::vector<char> ok(scene.nodes().size(), 1);
   for (std::size_t n = 0; n < ok.size(); ++n) {
     const SceneNode& node = scene.nodes()[n];
-    if (node.group && !group_in_range(*node.group)) ok[n] = 0;
+    if (node.group && !group_in_range_at(*node.group, frames[node.ref.file])) ok[n] = 0;
     if (node.ref.list == NodeList::kJoint) {
       const JointList* joints = scene.file(node.ref.file).joints();
       if (joints && node.ref.index < joints->elements.size())
@@ -542,7 +591,6 @@ inline void check_fast_vs_reference(const char* target, std::span<const NamedFil
   const std::vector<double> frames = probe_frames(files);
   const std::size_t node_count = scene.nodes().size();
   const Spreader spreader(scene);
-  const std::vector<char> in_range = nodes_in_range(scene, spreader);
   const bool clip_in_range = clip->stats().unsplit_segments == 0;
   const bool second_in_range = clip_a->stats().unsplit_segments == 0;
   const auto world_of = [](IsaEngine& e) { return std::span<const float>(e.world); };
@@ -559,8 +607,9 @@ inline void check_fast_vs_reference(const char* target, std::span<const NamedFil
         staggered_mask(node_count, 0);
     std::vector<NodePose> staggered_ref;
     if (clip_in_range) {
-      plain_mask = in_range;
-      looped_mask = in_range;
+      const std::vector<double> plain_frames(files.size(), t);
+      plain_mask = nodes_in_range(scene, spreader, plain_frames);
+      looped_mask = nodes_in_range(scene, spreader, looped);
       keep_stable(plain_ref, plain_a, plain_mask);
       keep_stable(plain_ref, reference::evaluate(scene_b, t), plain_mask);
       keep_stable(looped_ref, reference::evaluate(scene_a, reference::looped_frames(scene_a, t)),
@@ -574,7 +623,7 @@ inline void check_fast_vs_reference(const char* target, std::span<const NamedFil
       }
       if (several_files) {
         staggered_ref = reference::evaluate(scene, staggered);
-        staggered_mask = in_range;
+        staggered_mask = nodes_in_range(scene, spreader, staggered);
         keep_stable(staggered_ref, reference::evaluate(scene_a, staggered), staggered_mask);
         keep_stable(staggered_ref, reference::evaluate(scene_b, staggered), staggered_mask);
         keep_in_float_range(staggered_ref, normal);
