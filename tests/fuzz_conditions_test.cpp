@@ -1,0 +1,61 @@
+// The "in range" conditions of fuzz_fast_vs_reference (fuzz/fast_vs_reference_check.hpp) that
+// are pure functions: condition e (aims too short for float world positions) and the key window
+// of conditions a and b. The Scene wiring is checked by the corpus replays
+// (regress_short_billboard_aim.niff fails without condition e).
+#include <gtest/gtest.h>
+
+#include <vector>
+
+#include "fuzz/fast_vs_reference_check.hpp"
+
+namespace niff2::fuzz {
+namespace {
+
+NodePose at(double x, double y, double z) {
+  NodePose p{};
+  p.world[0] = p.world[5] = p.world[10] = p.world[15] = 1;
+  p.world[12] = x;
+  p.world[13] = y;
+  p.world[14] = z;
+  return p;
+}
+
+// The finding: a billboard 5e-4 from its look-at Obj at |p| ≈ 8 (6.9 times the tolerance off).
+TEST(FuzzConditions, AnAimMuchShorterThanItsPositionsIsOutOfRange) {
+  const NodePose node = at(-2.0779357711778244, 8.1524755163599476, 6.6375168217476164);
+  const NodePose lookat = at(-2.078033447265625, 8.1528587341308594, 6.6378288269042969);
+  EXPECT_FALSE(aim_resolvable(lookat, node));
+  EXPECT_TRUE(aim_resolvable(at(-1.0, 8.0, 6.0), node));     // 1.3 away
+  EXPECT_TRUE(aim_resolvable(node, node));                   // exactly zero: degenerate in both
+  EXPECT_TRUE(aim_resolvable(at(1e-3, 0, 0), at(0, 0, 0)));  // short, but near the origin
+  // The bound scales with the positions: 0.0165 of the largest component.
+  EXPECT_TRUE(aim_resolvable(at(100 + 1.7, 0, 0), at(100, 0, 0)));
+  EXPECT_FALSE(aim_resolvable(at(100 + 1.6, 0, 0), at(100, 0, 0)));
+}
+
+TEST(FuzzConditions, TheSecondaryIsJudgedByItsResidual) {
+  const NodePose node = at(0, 0, 0), primary = at(1, 0, 0);
+  EXPECT_TRUE(secondary_resolvable(primary, at(0, 1, 0), node));
+  EXPECT_FALSE(secondary_resolvable(primary, at(1, 1e-3, 0), node));  // nearly along the primary
+  EXPECT_TRUE(secondary_resolvable(primary, primary, node));  // the same vector: degenerate in both
+}
+
+struct Key {
+  u32 key;
+};
+
+TEST(FuzzConditions, KeyWindowIsTheFramesSegmentAndOneKeyEitherSide) {
+  const std::vector<Key> keys = {{0}, {10}, {20}, {30}, {40}};
+  auto window = [&](double t) {
+    const KeyWindow w = key_window(keys, t);
+    return std::pair{w.first, w.last};
+  };
+  EXPECT_EQ(window(-7.5), (std::pair<std::size_t, std::size_t>{0, 3}));  // before the first key
+  EXPECT_EQ(window(15), (std::pair<std::size_t, std::size_t>{0, 4}));    // segment [10, 20]
+  EXPECT_EQ(window(20), (std::pair<std::size_t, std::size_t>{1, 5}));    // on a key
+  EXPECT_EQ(window(1e6), (std::pair<std::size_t, std::size_t>{3, 5}));   // after the last
+  EXPECT_EQ(key_window(std::vector<Key>{}, 3.0).last, 0u);
+}
+
+}  // namespace
+}  // namespace niff2::fuzz
