@@ -10,7 +10,8 @@
 //      validate_file and Scene diagnostics are each in the report (an error as "invalid-output",
 //      a warning as "output-warning", message "<code>: ...") — clean, or its errors reported;
 //   4. the report's max_world_error is an error an independent evaluation finds: the glTF as the
-//      importer's loader decodes it (detail::load_source), evaluated by the tests' glTF-spec
+//      importer's loader decodes it (detail::load_source; the channels the import took, which
+//      the report lists), evaluated by the tests' glTF-spec
 //      evaluator (tests/import_gltf_support.hpp, which shares no line with the importer's
 //      sampling or matrix stack), against reference::evaluate on the read-back file. At the
 //      frame the report names, that evaluation's largest 3×4 entry difference equals
@@ -69,7 +70,11 @@ struct SpecModel {
   std::vector<std::unique_ptr<niff2::gltf_test::Sampler>> samplers;
 };
 
-SpecModel spec_model(const niff2::gltf::detail::SourceModel& src) {
+// Only the channels the import took (`imported`: their indices in animations[a].channels, from
+// the report's channels): one it left at its rest value is a reported error (frame-range,
+// value-range), and the world check measures the import against the glTF without it.
+SpecModel spec_model(const niff2::gltf::detail::SourceModel& src,
+                     const std::vector<std::size_t>& imported) {
   using niff2::gltf::detail::Interp;
   SpecModel m;
   for (const auto& n : src.nodes) {
@@ -83,6 +88,7 @@ SpecModel spec_model(const niff2::gltf::detail::SourceModel& src) {
     m.nodes.push_back(node);
   }
   for (const auto& c : src.channels) {
+    if (std::find(imported.begin(), imported.end(), c.gltf_channel) == imported.end()) continue;
     auto s = std::make_unique<niff2::gltf_test::Sampler>();
     const auto& curve = c.curve;
     s->interpolation = curve.interp == Interp::kStep     ? "STEP"
@@ -157,7 +163,9 @@ void check_world_error(const std::uint8_t* data, std::size_t size,
   const auto src = niff2::gltf::detail::load_source(std::span<const std::uint8_t>(data, size),
                                                     std::nullopt, options, ignored);
   if (!src.ok) fail("the importer's loader fails on an input it imported");
-  const SpecModel m = spec_model(src);
+  std::vector<std::size_t> imported;
+  for (const auto& c : report.channels) imported.push_back(c.gltf_channel);
+  const SpecModel m = spec_model(src, imported);
   const niff2::Scene scene(back, "import.niff");
   const auto worst = world_difference(scene, m, report.fps, report.world_error_frame);
   if (!(std::abs(worst.error - report.max_world_error) <= worst.slack + 1e-6 * worst.error))
