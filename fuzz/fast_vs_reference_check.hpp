@@ -3,8 +3,8 @@
 // external references between them). For every Scene:
 //   1. the Scene's diagnostics are well formed (diagnostic_check.hpp); compile() and every
 //      evaluation run without a crash, an exception or a sanitizer report;
-//   2. every ISA this CPU runs gives matrices bitwise identical to "scalar" (engine.hpp, NaNs
-//      by their bits too), for the Evaluator (plain, looped, one frame per file) and for a
+//   2. every ISA this CPU runs gives matrices bitwise identical to "scalar" (engine.hpp; every
+//      NaN one value, testlib/float_bits.hpp), for the Evaluator (plain, looped, one frame per file) and for a
 //      Crowd, at every frame;
 //   3. every node that is in range at a frame (below), at frames before the first key, on and
 //      between keys (fractional) and after the last, plain and looped, in a non-monotonic order
@@ -17,15 +17,18 @@
 //
 // "In range" (SEMANTICS §7: "on well-conditioned inputs") is decided per node and per frame, so
 // that one bad channel or one unstable frame leaves the rest of the input compared:
-//   a. every float the node's own evaluation reads (its AnimGroup's record transforms, key
-//      values and differentials; a Joint's length and resplane axis) is finite with
-//      |x| <= 1e4, as in fuzz_scene_eval.cpp; floats of AnimGroups no node uses do not count;
-//   b. every key frame of the node's AnimGroup (NIFF 2.0 keys, NIFF 1.0 KEY records, FULL
-//      frames) is <= 2^20, so it and the probe frames (multiples of 1/8) are exact in float;
-//      and, for the whole clip, compile() kept no piece longer than a frame whole that its
-//      rounding check failed (ClipStats::unsplit_segments == 0: budget, RotateAxis,
-//      docs/data-layout.md "Long segments"); a second clip with unsplit pieces only loses the
-//      Crowd instance that plays it;
+//   a. every float the node's own evaluation reads at that frame is finite with |x| <= 1e4, as
+//      in fuzz_scene_eval.cpp: the values and differentials of the keys around the frame in each
+//      key array (key_window: the segment holding the frame and one key either side), the NIFF
+//      1.0 records it reads, a Joint's length and resplane axis; a bad key elsewhere in a long
+//      channel, or in an AnimGroup no node uses, does not count;
+//   b. those keys' frames are <= 2^20 (so they, the probe frames, multiples of 1/8, and their
+//      differences are exact in float; a key beyond 2^24 elsewhere in the array does not count:
+//      rounding to float keeps the keys in order, so the segment search still finds the frame's
+//      segment), a FULL group has at most 2^20 records; and, for the whole clip,
+//      compile() kept no piece longer than a frame whole that its rounding check failed
+//      (ClipStats::unsplit_segments == 0: budget, RotateAxis, docs/data-layout.md "Long
+//      segments"); a second clip with unsplit pieces only loses the Crowd instance that plays it;
 //   c. the reference is stable at that node and frame: with every nonzero input float x moved
 //      by ±2^-22·|x| (two sign patterns; 2 to 4 float ulps of x whatever its size), each of the
 //      node's reference entries moves by at most half the tolerance (kPerturbation,
@@ -41,7 +44,11 @@
 //      division (a ClassicalScaleConstraint's κ_T ⊘ κ_p) carries the rounding into values of
 //      order 1 (tests/engine_subnormal_test.cpp shows this is the whole error). The 2^24 margin
 //      covers the products such an entry goes through before the engine stores it.
-// a, b and d pass to every node that depends on the node (Scene::dependencies(), and every node
+//   e. every aim of the node at that frame (its aim constraints, a billboard's look-at and upper
+//      Obj, a Joint0's goal and plane target) is a vector long enough to be taken from float
+//      world positions (keep_aims_resolvable below): the fast engine stores positions in float,
+//      and a vector much shorter than the positions it joins is mostly their rounding.
+// a, b, d and e pass to every node that depends on the node (Scene::dependencies(), and every node
 // of an IK chain on every other), since its result is computed from the node's; c is measured
 // on the node's own result, which already carries its inputs' sensitivity.
 //
@@ -65,6 +72,7 @@
 #include <vector>
 
 #include "diagnostic_check.hpp"
+#include "float_bits.hpp"
 #include "niff2/engine.hpp"
 #include "niff2/io.hpp"
 #include "niff2/isa.hpp"
@@ -164,17 +172,61 @@ void for_each_float(File& file, F&& f) {
   }
 }
 
-inline bool group_in_range(const AnimGroup& g) {
-  if (g.anim_type == static_cast<u32>(AnimType::kFull) && g.records.size() > kMaxFrame)
-    return false;
+// The keys of one array (indices [first, last)) an evaluation at `frame` may read: the segment
+// that holds the frame, clamped into the array's range (before the first key and after the last
+// the engine may evaluate the end segment's cubic), and one key either side, since at a key's
+// own frame either neighbouring segment may be taken.
+struct KeyWindow {
+  std::size_t first = 0, last = 0;
+};
+template <class Keys>  // anything with .key, in array order
+KeyWindow key_window(const Keys& keys, double frame) {
+  std::size_t i = 0;  // the last key at or before the frame, or the first
+  while (i + 1 < keys.size() && static_cast<double>(keys[i + 1].key) <= frame) ++i;
+  return {i == 0 ? 0 : i - 1, std::min(keys.size(), i + 3)};
+}
+
+// Conditions a and b of one AnimGroup at one frame: the floats and key frames of the keys and
+// NIFF 1.0 records an evaluation at `frame` reads (both paths, whichever the group takes), so
+// that a bad key elsewhere in a long channel leaves the frames away from it compared.
+inline bool group_in_range_at(const AnimGroup& g, double frame) {
   bool ok = true;
-  for (const auto& r : g.records)
-    if (const auto* k = std::get_if<AnimKeyBody>(&r.body); k && k->key > kMaxFrame) ok = false;
+  const auto transform = [&](const AnimTransform& t) {
+    for (const auto* v : {&t.translate, &t.rotate, &t.scale})
+      for (const Float32& x : *v) ok = ok && moderate(x);
+  };
   if (g.channels)
     for_each_key_array(*g.channels, [&](const auto& keys) {
-      for (const auto& k : keys) ok = ok && k.key <= kMaxFrame;
+      const KeyWindow w = key_window(keys, frame);
+      for (std::size_t i = w.first; i < w.last; ++i) {
+        ok = ok && keys[i].key <= kMaxFrame;
+        for (const Float32& v : keys[i].value) ok = ok && moderate(v);
+        for (const Float32& d : keys[i].differential) ok = ok && moderate(d);
+      }
     });
-  for_each_group_float(g, [&](const Float32& x) { ok = ok && moderate(x); });
+  if (g.anim_type == static_cast<u32>(AnimType::kFull)) {
+    if (g.records.size() > kMaxFrame) return false;
+    const double at = std::clamp(std::floor(frame), 0.0, static_cast<double>(g.records.size()));
+    const auto r = static_cast<std::size_t>(at);
+    for (std::size_t j = r == 0 ? 0 : r - 1; j < std::min(g.records.size(), r + 2); ++j)
+      if (const auto* t = std::get_if<AnimTransform>(&g.records[j].body)) transform(*t);
+  } else if (g.anim_type == static_cast<u32>(AnimType::kKey)) {
+    struct KeyRecord {
+      u32 key;
+      const AnimKeyBody* body;
+    };
+    std::vector<KeyRecord> keys;
+    for (const auto& r : g.records)
+      if (const auto* k = std::get_if<AnimKeyBody>(&r.body)) keys.push_back({k->key, k});
+    const KeyWindow w = key_window(keys, frame);
+    for (std::size_t i = w.first; i < w.last; ++i) {
+      ok = ok && keys[i].key <= kMaxFrame;
+      transform(keys[i].body->transform);
+    }
+  } else {  // STATIC (record 0), BILLBOARD_OBJ (no transform), or identity
+    for (const auto& r : g.records)
+      if (const auto* t = std::get_if<AnimTransform>(&r.body)) transform(*t);
+  }
   return ok;
 }
 
@@ -217,12 +269,14 @@ class Spreader {
   std::vector<Dependency> edges_;
 };
 
-// Conditions a and b of each node, spread to its dependents.
-inline std::vector<char> nodes_in_range(const Scene& scene, const Spreader& spreader) {
+// Conditions a and b of each node at one frame per file (`frames[f]` for the nodes of file f),
+// spread to its dependents.
+inline std::vector<char> nodes_in_range(const Scene& scene, const Spreader& spreader,
+                                        std::span<const double> frames) {
   std::vector<char> ok(scene.nodes().size(), 1);
   for (std::size_t n = 0; n < ok.size(); ++n) {
     const SceneNode& node = scene.nodes()[n];
-    if (node.group && !group_in_range(*node.group)) ok[n] = 0;
+    if (node.group && !group_in_range_at(*node.group, frames[node.ref.file])) ok[n] = 0;
     if (node.ref.list == NodeList::kJoint) {
       const JointList* joints = scene.file(node.ref.file).joints();
       if (joints && node.ref.index < joints->elements.size())
@@ -278,6 +332,98 @@ inline void keep_in_float_range(const std::vector<NodePose>& poses, std::vector<
       if (x != 0 && std::fabs(x) < 0x1p-102) ok[n] = 0;
 }
 
+// Condition e: clears ok[n] where an aim of node n (§4.2: its aim constraints' primary and
+// secondary, a billboard's look-at and upper Obj; §6: a Joint0's goal and plane target, from its
+// chain root) is a vector too short for the float world positions it is taken from. The fast
+// engine keeps world positions in float and takes the aim vector p_T − p_n from them, so each
+// component carries about 2^-24·|p| of rounding from each end, whatever the double rules do
+// with it after. A unit vector made from a vector of length |d| then turns by up to
+// 2·√3·kPerturbation·P/|d| (P the largest |component| of the two positions, kPerturbation the
+// few ulps condition c also allows); the aim is compared only where that is at most half the
+// tolerance. Condition c cannot see this: it moves the file's floats, and two positions computed
+// from the same floats move together (corpus regress_short_billboard_aim.niff: a billboard whose
+// look-at Obj is 5e-4 from it at |p| ≈ 8, through a Joint of length 0.001; 6.9 times the
+// tolerance off on obj2 and 15.6 on its child). For the secondary the length is that of its
+// Gram–Schmidt residual against the primary. A vector of exactly zero stays in, and so does a
+// secondary equal to the primary: both engines take §4.2's degenerate branch there, since
+// positions equal in double come from the same operations on the same floats (a billboard at
+// t = 0 looking at its parent, an upper Obj that is also the look-at Obj).
+inline constexpr double kAimShortest =
+    2 * 1.7320508075688772 * kPerturbation / (kStableExcess * 1e-4);
+
+inline bool aim_resolvable(const NodePose& target, const NodePose& node) {
+  double d[3], largest = 0;
+  for (int k = 0; k < 3; ++k) {
+    d[k] = target.world[12 + k] - node.world[12 + k];
+    largest = std::max({largest, std::fabs(target.world[12 + k]), std::fabs(node.world[12 + k])});
+  }
+  const double length = std::hypot(d[0], d[1], d[2]);
+  return length == 0 || length >= kAimShortest * largest;
+}
+
+// The secondary's residual d2 − (d2·a)a, a = d1/|d1|, against the same bound.
+inline bool secondary_resolvable(const NodePose& primary, const NodePose& secondary,
+                                 const NodePose& node) {
+  double d1[3], d2[3], largest = 0;
+  for (int k = 0; k < 3; ++k) {
+    d1[k] = primary.world[12 + k] - node.world[12 + k];
+    d2[k] = secondary.world[12 + k] - node.world[12 + k];
+    largest =
+        std::max({largest, std::fabs(secondary.world[12 + k]), std::fabs(node.world[12 + k])});
+  }
+  if (d1[0] == d2[0] && d1[1] == d2[1] && d1[2] == d2[2]) return true;  // one vector: degenerate
+  const double length = std::hypot(d1[0], d1[1], d1[2]);
+  if (!(length > 0)) return aim_resolvable(secondary, node);
+  double dot = 0;
+  for (int k = 0; k < 3; ++k) dot += d2[k] * d1[k] / length;
+  double r[3];
+  for (int k = 0; k < 3; ++k) r[k] = d2[k] - dot * d1[k] / length;
+  const double residual = std::hypot(r[0], r[1], r[2]);
+  return residual == 0 || residual >= kAimShortest * largest;
+}
+
+inline void keep_aims_resolvable(const Scene& scene, const std::vector<NodePose>& poses,
+                                 std::vector<char>& ok) {
+  const auto& nodes = scene.nodes();
+  const auto active = [](const SceneNode& n, Constraint c) {
+    return n.constraints[static_cast<std::size_t>(c)].active();
+  };
+  const auto target = [](const SceneNode& n, Constraint c) {
+    return n.constraints[static_cast<std::size_t>(c)].target;
+  };
+  for (std::size_t n = 0; n < nodes.size() && n < poses.size(); ++n) {
+    const SceneNode& node = nodes[n];
+    NodeId primary = kNoNode, secondary = kNoNode;
+    if (node.ik == IkMode::kOrdinary && !active(node, Constraint::kOrientation)) {
+      for (Constraint c :
+           {Constraint::kDirection, Constraint::kUpVector, Constraint::kPreferredAxis}) {
+        if (!active(node, c)) continue;
+        (primary == kNoNode ? primary : secondary) = target(node, c);
+        if (secondary != kNoNode) break;
+      }
+      if (primary == kNoNode && node.billboard.enabled) {
+        primary = node.billboard.lookat;
+        secondary = node.billboard.upper;
+        if (primary == kNoNode) secondary = kNoNode;  // degenerate primary: Q_ref·ẑ, exact
+      }
+    }
+    const bool bad = (primary < poses.size() && !aim_resolvable(poses[primary], poses[n])) ||
+                     (primary < poses.size() && secondary < poses.size() &&
+                      !secondary_resolvable(poses[primary], poses[secondary], poses[n]));
+    if (bad) ok[n] = 0;
+  }
+  // §6: the goal and the plane target, seen from the chain root, for the chain's Joint0 (the
+  // Spreader passes it to the rest of the chain).
+  for (const Dependency& d : scene.dependencies()) {
+    if (d.kind != EdgeKind::kGoal && d.kind != EdgeKind::kPlane) continue;
+    if (d.to >= nodes.size() || d.from >= poses.size() ||
+        nodes[d.to].chain >= scene.chains().size())
+      continue;
+    const NodeId root = scene.chains()[nodes[d.to].chain].chain_root;
+    if (root < poses.size() && !aim_resolvable(poses[d.from], poses[root])) ok[d.to] = 0;
+  }
+}
+
 // ---- comparisons -------------------------------------------------------------------------
 
 struct Worst {
@@ -312,11 +458,12 @@ inline std::size_t compare(const std::vector<NodePose>& ref, std::span<const flo
   std::abort();
 }
 
-// Bit for bit, NaNs included (engine.hpp: identical whichever ISA runs them).
+// Bit for bit, zeros and infinities by their sign, every NaN one value (testlib/float_bits.hpp:
+// engine.hpp, identical whichever ISA runs them).
 inline void check_same_bits(const char* target, std::string_view isa, const char* what,
                             std::span<const float> a, std::span<const float> scalar, double frame) {
   for (std::size_t i = 0; i < a.size(); ++i) {
-    if (std::bit_cast<std::uint32_t>(a[i]) != std::bit_cast<std::uint32_t>(scalar[i])) {
+    if (testlib::canonical_bits(a[i]) != testlib::canonical_bits(scalar[i])) {
       std::fprintf(stderr,
                    "%s: %s: %.*s differs from scalar at frame %.17g, float %zu: %.9g (0x%08x) vs "
                    "%.9g (0x%08x)\n",
@@ -444,7 +591,6 @@ inline void check_fast_vs_reference(const char* target, std::span<const NamedFil
   const std::vector<double> frames = probe_frames(files);
   const std::size_t node_count = scene.nodes().size();
   const Spreader spreader(scene);
-  const std::vector<char> in_range = nodes_in_range(scene, spreader);
   const bool clip_in_range = clip->stats().unsplit_segments == 0;
   const bool second_in_range = clip_a->stats().unsplit_segments == 0;
   const auto world_of = [](IsaEngine& e) { return std::span<const float>(e.world); };
@@ -461,8 +607,9 @@ inline void check_fast_vs_reference(const char* target, std::span<const NamedFil
         staggered_mask(node_count, 0);
     std::vector<NodePose> staggered_ref;
     if (clip_in_range) {
-      plain_mask = in_range;
-      looped_mask = in_range;
+      const std::vector<double> plain_frames(files.size(), t);
+      plain_mask = nodes_in_range(scene, spreader, plain_frames);
+      looped_mask = nodes_in_range(scene, spreader, looped);
       keep_stable(plain_ref, plain_a, plain_mask);
       keep_stable(plain_ref, reference::evaluate(scene_b, t), plain_mask);
       keep_stable(looped_ref, reference::evaluate(scene_a, reference::looped_frames(scene_a, t)),
@@ -470,15 +617,17 @@ inline void check_fast_vs_reference(const char* target, std::span<const NamedFil
       keep_stable(looped_ref, reference::evaluate(scene_b, reference::looped_frames(scene_b, t)),
                   looped_mask);
       std::vector<char> normal(node_count, 1);
-      keep_in_float_range(plain_ref, normal);
-      keep_in_float_range(looped_ref, normal);
-      keep_in_float_range(plain_a, normal);
+      for (const auto* poses : {&plain_ref, &looped_ref, &plain_a}) {
+        keep_in_float_range(*poses, normal);
+        keep_aims_resolvable(scene, *poses, normal);
+      }
       if (several_files) {
         staggered_ref = reference::evaluate(scene, staggered);
-        staggered_mask = in_range;
+        staggered_mask = nodes_in_range(scene, spreader, staggered);
         keep_stable(staggered_ref, reference::evaluate(scene_a, staggered), staggered_mask);
         keep_stable(staggered_ref, reference::evaluate(scene_b, staggered), staggered_mask);
         keep_in_float_range(staggered_ref, normal);
+        keep_aims_resolvable(scene, staggered_ref, normal);
       }
       spreader.spread(normal);
       for (std::size_t n = 0; n < node_count; ++n) {
