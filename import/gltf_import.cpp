@@ -23,23 +23,15 @@
 
 namespace niff2::gltf {
 
-std::string to_text(const Issue& issue) {
-  const char* sev = issue.severity == Issue::Severity::kError     ? "error"
-                    : issue.severity == Issue::Severity::kWarning ? "warning"
-                                                                  : "info";
-  return std::string(sev) + " " + issue.code + " " + (issue.path.empty() ? "-" : issue.path) +
-         ": " + issue.message;
-}
-
 bool ImportReport::has_errors() const {
   return std::any_of(issues.begin(), issues.end(),
-                     [](const Issue& i) { return i.severity == Issue::Severity::kError; });
+                     [](const Issue& i) { return i.severity == Diagnostic::Severity::kError; });
 }
 
 namespace {
 
 using namespace detail;
-using Severity = Issue::Severity;
+using Severity = Diagnostic::Severity;
 
 // The importer handles channels up to this frame (keys are u32; error scans and the Euler track
 // are linear in the length).
@@ -280,26 +272,26 @@ void world_check(const File& file, const SourceModel& src, const std::vector<Nod
 void report_non_finite_errors(ImportReport& report) {
   for (const ChannelReport& c : report.channels)
     if (!std::isfinite(c.max_error))
-      report.issues.push_back({Severity::kError, "non-finite-error",
-                               channel_path(report.animation.value_or(0), c.gltf_channel),
-                               "the error of the " + c.path + " of " +
-                                   node_text(c.node, c.node_name) + " is " + fmt(c.max_error) +
-                                   " (at frame " + frame_text(c.max_error_frame) + ")"});
+      report.issues.push_back(make_issue(
+          Severity::kError, "non-finite-error",
+          channel_path(report.animation.value_or(0), c.gltf_channel),
+          "the error of the " + c.path + " of " + node_text(c.node, c.node_name) + " is " +
+              fmt(c.max_error) + " (at frame " + frame_text(c.max_error_frame) + ")"));
   if (!std::isfinite(report.max_world_error))
     report.issues.push_back(
-        {Severity::kError, "non-finite-error",
-         "nodes[" + std::to_string(report.world_error_node) + "]",
-         "the world check's error is " + fmt(report.max_world_error) + " at frame " +
-             frame_text(report.world_error_frame) +
-             ": a world matrix is not finite (the scales of the hierarchy overflow)"});
+        make_issue(Severity::kError, "non-finite-error",
+                   "nodes[" + std::to_string(report.world_error_node) + "]",
+                   "the world check's error is " + fmt(report.max_world_error) + " at frame " +
+                       frame_text(report.world_error_frame) +
+                       ": a world matrix is not finite (the scales of the hierarchy overflow)"));
 }
 
 void check_output(const File& file, ImportReport& report) {
   auto add = [&report](const Diagnostic& d) {
     const bool error = d.severity == Diagnostic::Severity::kError;
-    report.issues.push_back({error ? Severity::kError : Severity::kWarning,
-                             error ? "invalid-output" : "output-warning", d.path,
-                             d.code + ": " + d.message});
+    report.issues.push_back(make_issue(error ? Severity::kError : Severity::kWarning,
+                                       error ? "invalid-output" : "output-warning", d.path,
+                                       d.code + ": " + d.message));
   };
   for (const Diagnostic& d : validate_file(file)) add(d);
   const Scene scene(file, "import.niff");
@@ -315,15 +307,18 @@ ImportResult import_at_rate(std::span<const std::uint8_t> bytes,
   report.fps = options.fps;
   report.base_fps = options.fps;
   if (!(options.fps > 0) || !std::isfinite(options.fps) || options.fps > 1e6) {
-    report.issues.push_back({Severity::kError, "bad-option", "", "fps must be in (0, 1e6]"});
+    report.issues.push_back(
+        make_issue(Severity::kError, "bad-option", "", "fps must be in (0, 1e6]"));
     return result;
   }
   if (!(options.tolerance > 0) || !std::isfinite(options.tolerance)) {
-    report.issues.push_back({Severity::kError, "bad-option", "", "tolerance must be positive"});
+    report.issues.push_back(
+        make_issue(Severity::kError, "bad-option", "", "tolerance must be positive"));
     return result;
   }
   if (!(options.max_frame >= 0) || options.max_frame > kMaxFrame) {
-    report.issues.push_back({Severity::kError, "bad-option", "", "max_frame must be in [0, 1e6]"});
+    report.issues.push_back(
+        make_issue(Severity::kError, "bad-option", "", "max_frame must be in [0, 1e6]"));
     return result;
   }
   const SourceModel src = load_source(bytes, base_dir, options, report.issues);
@@ -350,10 +345,10 @@ ImportResult import_at_rate(std::span<const std::uint8_t> bytes,
     const double last = std::ceil(ch.curve.times.back() * options.fps - 1e-4);
     if (last > options.max_frame) {
       report.issues.push_back(
-          {Severity::kError, "frame-range", channel_path(*src.animation, ch.gltf_channel),
-           "the channel ends at frame " + frame_text(last) + "; the import handles up to frame " +
-               frame_text(options.max_frame) +
-               " (a lower fps or a higher max_frame); it keeps its rest value"});
+          make_issue(Severity::kError, "frame-range", channel_path(*src.animation, ch.gltf_channel),
+                     "the channel ends at frame " + frame_text(last) +
+                         "; the import handles up to frame " + frame_text(options.max_frame) +
+                         " (a lower fps or a higher max_frame); it keeps its rest value"));
       continue;
     }
     frame_curves.emplace_back(ch.curve, options.fps);
@@ -373,11 +368,12 @@ ImportResult import_at_rate(std::span<const std::uint8_t> bytes,
     const SourceNode& node = src.nodes[i];
     const std::string name = niff_name(node.name, "node" + std::to_string(i));
     if (name != node.name && !node.name.empty())
-      report.issues.push_back({Severity::kInfo, "renamed-node", "nodes[" + std::to_string(i) + "]",
-                               "name \"" + node.name +
-                                   "\" holds characters a NIFF name cannot "
-                                   "(0x21..0x7e only); stored as \"" +
-                                   name + "\""});
+      report.issues.push_back(make_issue(Severity::kInfo, "renamed-node",
+                                         "nodes[" + std::to_string(i) + "]",
+                                         "name \"" + node.name +
+                                             "\" holds characters a NIFF name cannot "
+                                             "(0x21..0x7e only); stored as \"" +
+                                             name + "\""));
     Obj o;
     o.name_index = add_name(names, name);
     o.anim_link = static_cast<u32>(i);
@@ -405,10 +401,10 @@ ImportResult import_at_rate(std::span<const std::uint8_t> bytes,
         resampled = resample(*c, target, std::min(options.tolerance, absolute_tolerance),
                              options.samples_per_frame, absolute_tolerance);
         if (!keys_are_finite(*resampled)) {
-          report.issues.push_back(
-              {Severity::kError, "value-range", channel_path(*src.animation, sc->gltf_channel),
-               std::string("the ") + path_name(path) + " of " + node_text(i, node.name) +
-                   " reaches values a NIFF key (float32) cannot hold; it keeps its rest value"});
+          report.issues.push_back(make_issue(
+              Severity::kError, "value-range", channel_path(*src.animation, sc->gltf_channel),
+              std::string("the ") + path_name(path) + " of " + node_text(i, node.name) +
+                  " reaches values a NIFF key (float32) cannot hold; it keeps its rest value"));
           curves[i].path[p] = nullptr;
           c = nullptr;
         }
@@ -487,10 +483,10 @@ ImportResult import_at_rate(std::span<const std::uint8_t> bytes,
     }
   }
   if (unique_mismatch)
-    report.issues.push_back(
-        {Severity::kWarning, "unique-scale", "",
-         "--scale unique: a scaled node has children; SOFTIMAGE unique scale does not shear them "
-         "as glTF's matrix stack does (see the world error)"});
+    report.issues.push_back(make_issue(
+        Severity::kWarning, "unique-scale", "",
+        "--scale unique: a scaled node has children; SOFTIMAGE unique scale does not shear them "
+        "as glTF's matrix stack does (see the world error)"));
   finalize_sizes(file);
   report.first_frame = 0;
   report.last_frame = last_frame;
@@ -525,7 +521,7 @@ ImportResult import_source(std::span<const std::uint8_t> bytes,
     ImportResult r;
     r.report.fps = r.report.base_fps = options.fps;
     r.report.issues.push_back(
-        {Severity::kError, "bad-option", "", "max_error must be positive and finite"});
+        make_issue(Severity::kError, "bad-option", "", "max_error must be positive and finite"));
     return r;
   }
   // A quarter of the bound for each channel's refinement: the refinement judges its samples,
@@ -558,11 +554,11 @@ ImportResult import_source(std::span<const std::uint8_t> bytes,
   report.max_error = bound;
   report.max_error_met = best_error <= bound;
   if (!report.max_error_met)
-    report.issues.push_back({Severity::kError, "max-error", "",
-                             "no import rate from " + fmt(options.fps) + " to " + fmt(o.fps) +
-                                 " fps (multiples of " + fmt(options.fps) + ") meets max error " +
-                                 fmt(bound) + "; the smallest error is " + fmt(best_error) +
-                                 ", at " + fmt(report.fps) + " fps, which is written"});
+    report.issues.push_back(make_issue(
+        Severity::kError, "max-error", "",
+        "no import rate from " + fmt(options.fps) + " to " + fmt(o.fps) + " fps (multiples of " +
+            fmt(options.fps) + ") meets max error " + fmt(bound) + "; the smallest error is " +
+            fmt(best_error) + ", at " + fmt(report.fps) + " fps, which is written"));
   return std::move(*best);
 }
 
@@ -583,7 +579,7 @@ ImportResult import_file(const std::filesystem::path& path, const ImportOptions&
     ImportResult r;
     r.report.fps = options.fps;
     r.report.issues.push_back(
-        {Severity::kError, bytes.error().code, path.string(), bytes.error().message});
+        make_issue(Severity::kError, bytes.error().code, path.string(), bytes.error().message));
     return r;
   }
   ImportResult r = import_bytes(*bytes, path.parent_path(), options);

@@ -20,13 +20,13 @@
 namespace niff2::gltf::detail {
 namespace {
 
-using Severity = Issue::Severity;
+using Severity = Diagnostic::Severity;
 
 class Reporter {
  public:
   explicit Reporter(std::vector<Issue>& issues) : issues_(issues) {}
   void operator()(Severity s, std::string code, std::string path, std::string message) {
-    issues_.push_back({s, std::move(code), std::move(path), std::move(message)});
+    issues_.push_back(make_issue(s, std::move(code), std::move(path), std::move(message)));
   }
 
  private:

@@ -10,6 +10,7 @@
 #include <optional>
 #include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "niff2/gltf_import.hpp"
@@ -55,6 +56,15 @@ struct SourceModel {
   std::vector<SourceChannel> channels;  // usable TRS channels of the chosen animation
   bool ok = false;                      // false: nothing usable (parse failure, bad hierarchy)
 };
+
+// An importer finding: a Diagnostic whose path is a glTF JSON path (no file, no byte offset).
+inline Issue make_issue(Issue::Severity severity, std::string code, std::string path,
+                        std::string message) {
+  return {.severity = severity,
+          .code = std::move(code),
+          .path = std::move(path),
+          .message = std::move(message)};
+}
 
 // Parse the glTF (or GLB) bytes and decode what the importer needs; every problem and every
 // unsupported part goes to `issues`. External buffers are looked up in *base_dir; without a

@@ -25,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "niff2/diagnostic.hpp"
 #include "niff2/export.hpp"  // NIFF2_API: exported from a shared niff2 (docs/packaging.md)
 #include "niff2/file.hpp"
 
@@ -70,13 +71,12 @@ struct NIFF2_API ImportOptions {
   static constexpr unsigned kMaxFpsMultiple = 16;
 };
 
-struct NIFF2_API Issue {
-  enum class Severity { kInfo, kWarning, kError } severity = Severity::kWarning;
-  std::string code;  // e.g. "unsupported-mesh", "bad-sampler", "renamed-node"
-  std::string path;  // glTF JSON path, e.g. "nodes[3]", "animations[0].channels[2]"
-  std::string message;
-};
-NIFF2_API std::string to_text(const Issue& issue);  // "<severity> <code> <path>: <message>"
+// A finding of the importer is the library's one finding type (diagnostic.hpp): its code says
+// what (e.g. "unsupported-mesh", "bad-sampler", "renamed-node"), its path is a glTF JSON path
+// (e.g. "nodes[3]", "animations[0].channels[2]"; the input file's path for what concerns the
+// whole input), its file and offset are 0. to_text(issue) is "<severity> <code> <path>: <message>".
+using Issue = Diagnostic;
+using niff2::to_text;  // so that niff2::gltf::to_text(issue) names the same function
 
 // One animated glTF channel (node + path) and the NIFF channel made of it.
 struct NIFF2_API ChannelReport {

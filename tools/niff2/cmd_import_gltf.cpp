@@ -35,12 +35,6 @@ struct ImportCliOptions {
   bool json = false;
 };
 
-const char* severity_word(Issue::Severity s) {
-  return s == Issue::Severity::kError     ? "error"
-         : s == Issue::Severity::kWarning ? "warning"
-                                          : "info";
-}
-
 json report_json(const ImportCliOptions& o, const niff2::gltf::ImportReport& r, std::size_t bytes) {
   json channels = json::array();
   for (const auto& c : r.channels)
@@ -62,7 +56,7 @@ json report_json(const ImportCliOptions& o, const niff2::gltf::ImportReport& r, 
                         {"max_error_at_frames", c.max_error_at_frames}});
   json issues = json::array();
   for (const auto& i : r.issues)
-    issues.push_back({{"severity", severity_word(i.severity)},
+    issues.push_back({{"severity", std::string(niff2::severity_name(i.severity))},
                       {"code", i.code},
                       {"path", i.path},
                       {"message", i.message}});
