@@ -1,8 +1,9 @@
 // A finding about a file or a scene: what is wrong (or suspicious, or worth knowing), and where.
 //
 // The one finding type of the library: the format validator (engine/format) and the Scene
-// (engine/scene) report Diagnostics, read_file's error is one (io.hpp: ReadError), and the text
-// form below is the one `niff2 validate` prints:
+// (engine/scene) report Diagnostics, read_file's error is one (io.hpp: ReadError), so is a glTF
+// importer's finding (gltf_import.hpp: gltf::Issue), and the text form below is the one
+// `niff2 validate` prints:
 //
 //   <severity> <code> <file>:<0xoffset> <path>: <message>
 //
