@@ -505,9 +505,20 @@ TEST(EngineCompile, ChannelsOnTheSameFramesShareOneTrack) {
     ASSERT_NE(it, all.end());
     const File file = it->make();
     const auto clip = compile(Scene(file, "m.niff"));
-    EXPECT_EQ(clip->data().layout->track_count, expected[static_cast<std::size_t>(v)]) << v;
+    EXPECT_EQ(engine::ClipAccess::data(*clip).layout->track_count,
+              expected[static_cast<std::size_t>(v)])
+        << v;
   }
 }
+
+// A compiled clip's data and a scratch's buffers stay behind the public classes: the engine
+// reaches them through ClipAccess and ScratchAccess, a user of engine.hpp cannot.
+template <class T>
+concept ExposesData = requires(T& t) {
+  t.data();
+};
+static_assert(!ExposesData<const CompiledClip>);
+static_assert(!ExposesData<CrowdScratch>);
 
 class EngineCoverage : public ::testing::TestWithParam<std::string> {};
 

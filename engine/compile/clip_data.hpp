@@ -248,4 +248,9 @@ struct ClipData {
   ClipStats stats;
 };
 
+// A CompiledClip's data, which the public class keeps private: the engine reads it from here.
+struct ClipAccess {
+  static const ClipData& data(const CompiledClip& clip) { return *clip.data_; }
+};
+
 }  // namespace niff2::engine

@@ -143,7 +143,7 @@ struct CrowdData {
       double* ft = s.file_times.data() + static_cast<std::size_t>(l) * s.files;
       for (std::uint32_t f = 0; f < g.layout->file_count; ++f)
         ft[f] = in.loop == LoopMode::kLoop ? wrap_time(in.time, in.clip->range(f)) : in.time;
-      jobs[l].clip = &in.clip->data();
+      jobs[l].clip = &engine::ClipAccess::data(*in.clip);
       jobs[l].cursors = cursors.data() + in.cursor_at;
       jobs[l].file_times = ft;
       jobs[l].world = world + in.world_at;
@@ -175,7 +175,7 @@ Crowd& Crowd::operator=(Crowd&&) noexcept = default;
 std::size_t Crowd::add(CrowdInstance instance) {
   if (!instance.clip) throw std::invalid_argument("Crowd::add: no clip");
   engine::CrowdData& d = *data_;
-  const engine::ClipData& c = instance.clip->data();
+  const engine::ClipData& c = engine::ClipAccess::data(*instance.clip);
   std::uint32_t group = 0;
   while (group < d.groups.size() && d.groups[group].layout != c.layout &&
          !(*d.groups[group].layout == *c.layout))
@@ -241,7 +241,7 @@ std::size_t Crowd::state_bytes() const {
 
 CrowdScratch Crowd::make_scratch() const {
   CrowdScratch s;
-  for (const auto& g : data_->groups) s.data().ensure(*g.layout);
+  for (const auto& g : data_->groups) engine::ScratchAccess::data(s).ensure(*g.layout);
   return s;
 }
 
@@ -268,7 +268,8 @@ void Crowd::advance_range(double dt, std::size_t begin, std::size_t end, std::sp
       const std::size_t stop = std::min(block_end, hi);
       const bool whole = at == block_begin && stop == block_end;
       d.run_block(g, g.members.data() + at, static_cast<std::uint32_t>(stop - at), dt, world.data(),
-                  scratch.data(), whole && !g.cache.empty() ? g.block_cache(b) : nullptr);
+                  engine::ScratchAccess::data(scratch),
+                  whole && !g.cache.empty() ? g.block_cache(b) : nullptr);
       at = stop;
     }
   }

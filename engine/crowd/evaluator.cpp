@@ -26,7 +26,7 @@ Evaluator::Evaluator(std::shared_ptr<const CompiledClip> clip, EngineOptions opt
   engine::EvaluatorData& d = *data_;
   d.kernels = engine::select_kernels(options.isa);
   d.clip = std::move(clip);
-  const engine::ClipData& c = d.clip->data();
+  const engine::ClipData& c = engine::ClipAccess::data(*d.clip);
   d.cursors.resize(c.layout->total_tracks());
   engine::reset_cursors(c, d.cursors.data());
   d.frames.resize(c.layout->file_count);
@@ -54,7 +54,7 @@ void Evaluator::evaluate_looped(double frame, std::span<float> world) {
 
 void Evaluator::evaluate(std::span<const double> file_frames, std::span<float> world) {
   engine::EvaluatorData& d = *data_;
-  const engine::ClipData& c = d.clip->data();
+  const engine::ClipData& c = engine::ClipAccess::data(*d.clip);
   if (file_frames.size() != c.layout->file_count)
     throw std::invalid_argument("Evaluator::evaluate: one frame per file expected");
   if (world.size() < world_floats())

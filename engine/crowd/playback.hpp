@@ -49,6 +49,11 @@ struct ScratchData {
   std::size_t bytes() const;
 };
 
+// A CrowdScratch's buffers, which the public class keeps private: the crowd reaches them here.
+struct ScratchAccess {
+  static ScratchData& data(CrowdScratch& scratch) { return *scratch.data_; }
+};
+
 // The ISA tables an evaluation uses.
 struct Kernels {
   const CrowdKernelTable* crowd = nullptr;

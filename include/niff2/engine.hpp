@@ -42,7 +42,9 @@ namespace niff2 {
 
 namespace engine {
 struct ClipData;
+struct ClipAccess;  // the engine's way to a CompiledClip's data (engine/compile/clip_data.hpp)
 struct ScratchData;
+struct ScratchAccess;  // the engine's way to a CrowdScratch's buffers (engine/crowd/playback.hpp)
 struct CrowdData;
 struct EvaluatorData;
 }  // namespace engine
@@ -84,9 +86,8 @@ class NIFF2_API CompiledClip {
   ClipRange range(std::size_t file) const;  // evaluation-rules.md §7 clip range of file `file`
   const ClipStats& stats() const;
 
-  const engine::ClipData& data() const { return *data_; }  // engine internals
-
  private:
+  friend struct engine::ClipAccess;
   friend NIFF2_API std::shared_ptr<const CompiledClip> compile(const Scene& scene);
   explicit CompiledClip(std::unique_ptr<engine::ClipData> data);
   std::unique_ptr<engine::ClipData> data_;
@@ -131,9 +132,9 @@ class NIFF2_API CrowdScratch {
   CrowdScratch(CrowdScratch&&) noexcept;
   CrowdScratch& operator=(CrowdScratch&&) noexcept;
   std::size_t bytes() const;
-  engine::ScratchData& data() { return *data_; }
 
  private:
+  friend struct engine::ScratchAccess;
   std::unique_ptr<engine::ScratchData> data_;
 };
 
