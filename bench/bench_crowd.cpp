@@ -23,7 +23,7 @@
 //           bytes_per_node  resident bytes per node: the compiled clips (each distinct clip once)
 //                           plus the crowd's playback state, over instances × nodes
 //           bytes_moved_per_node (memory_floor) bytes read and written per node per step
-// Threads are the Crowd's TBB arena size (EngineOptions::max_threads).
+// Threads are the Crowd's TBB arena size (CrowdOptions::max_threads).
 #include <benchmark/benchmark.h>
 #include <emmintrin.h>
 
@@ -81,7 +81,7 @@ const ClipSet& shared_clips() {
   return set;
 }
 
-// World matrices, 64-byte aligned (so the crowd may stream them, EngineOptions::world_stores).
+// World matrices, 64-byte aligned (so the crowd may stream them, CrowdOptions::world_stores).
 class WorldBuffer {
  public:
   explicit WorldBuffer(std::size_t n)
@@ -116,7 +116,7 @@ void set_counters(benchmark::State& state, double ns, double cpu_ns, std::size_t
 // Instances of `set` (instance i plays clip i % size), phases spread over the clip.
 void bm_crowd(benchmark::State& state, const ClipSet* set, std::size_t instances, int threads,
               std::string isa, bool jump) {
-  Crowd crowd(EngineOptions{isa, threads});
+  Crowd crowd(CrowdOptions{isa, threads});
   std::size_t nodes = 0;
   for (std::size_t i = 0; i < instances; ++i) {
     const auto& clip = set->clips[i % set->clips.size()];
@@ -167,10 +167,10 @@ void bm_crowd(benchmark::State& state, const ClipSet* set, std::size_t instances
 // crowd / floor says how far the engine is from what the memory system alone allows.
 void bm_memory_floor(benchmark::State& state, std::size_t instances) {
   // The crowd's figures, not assumed: its segment cache per instance (crowd_distinct keeps one;
-  // crowd_shared's instances read their shared clips' records instead, EngineOptions::
+  // crowd_shared's instances read their shared clips' records instead, CrowdOptions::
   // segment_cache kAuto, so its floor is what a cached crowd_shared would move).
-  EngineOptions cached;
-  cached.segment_cache = EngineOptions::SegmentCache::kOn;
+  CrowdOptions cached;
+  cached.segment_cache = CrowdOptions::SegmentCache::kOn;
   Crowd probe(cached);
   const auto clip = shared_clips().clips[0];
   for (int i = 0; i < 32; ++i) probe.add({clip});
@@ -284,7 +284,7 @@ void bm_rig_fast(benchmark::State& state, const RigScene* rig, std::string isa) 
     state.SkipWithError("no shared/samples/OyajiGirl.niff (set NIFF2_SHARED_DIR)");
     return;
   }
-  Crowd crowd(EngineOptions{isa, 1});
+  Crowd crowd(CrowdOptions{isa, 1});
   for (std::size_t i = 0; i < kRigInstances; ++i)
     crowd.add({rig->clip, rig_phase(i, rig->end), 1.0, LoopMode::kLoop});
   WorldBuffer world(crowd.world_floats());

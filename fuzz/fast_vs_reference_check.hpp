@@ -363,8 +363,8 @@ struct IsaEngine {
   IsaEngine(std::string name, const std::shared_ptr<const CompiledClip>& clip,
             const std::shared_ptr<const CompiledClip>& second)
       : isa(std::move(name)),
-        evaluator(clip, EngineOptions{isa}),
-        crowd(EngineOptions{isa}),
+        evaluator(clip, EvaluatorOptions{isa}),
+        crowd(CrowdOptions{isa}),
         world(evaluator.world_floats()) {
     crowd.add({clip, 0, 1, LoopMode::kClamp});
     crowd.add({clip, 0, 1, LoopMode::kLoop});

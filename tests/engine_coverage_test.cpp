@@ -562,7 +562,7 @@ TEST_P(EngineCoverage, ExternalTargetAcrossFiles) {
   EXPECT_LE(worst.excess, 1.0) << worst.where;
   // Files with different clip ranges loop differently: one frame per file.
   const auto clip = compile(scene);
-  Evaluator ev(clip, EngineOptions{GetParam(), 0});
+  Evaluator ev(clip, EvaluatorOptions{GetParam()});
   std::vector<float> world(ev.world_floats());
   const std::vector<double> frames = {3.5, 27.25};
   ev.evaluate(frames, world);

@@ -5,7 +5,9 @@
 
 #include <cstring>
 #include <memory>
+#include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "crowd_rigs.hpp"
@@ -17,7 +19,7 @@ namespace {
 
 std::vector<float> evaluate_all(const std::shared_ptr<const CompiledClip>& clip,
                                 const std::string& isa, const std::vector<double>& frames) {
-  Evaluator ev(clip, EngineOptions{isa, 0});
+  Evaluator ev(clip, EvaluatorOptions{isa});
   std::vector<float> out;
   std::vector<float> world(ev.world_floats());
   for (double t : frames) {
@@ -48,6 +50,40 @@ void expect_isas_identical(const Scene& scene, const std::string& what) {
     EXPECT_EQ(at, -1) << what << ": " << isa << " differs from scalar at float " << at << " ("
                       << (at >= 0 ? other[static_cast<std::size_t>(at)] : 0) << " vs "
                       << (at >= 0 ? scalar[static_cast<std::size_t>(at)] : 0) << ")";
+  }
+}
+
+// An Evaluator takes only what it uses (EvaluatorOptions: the implementation); a Crowd's options
+// add threads, stores and the segment cache. The one struct of both, EngineOptions, still
+// compiles where it did: as a Crowd's options and as an Evaluator's, which reads its isa.
+static_assert(sizeof(EvaluatorOptions) == sizeof(std::string));  // the isa and nothing else
+static_assert(std::is_same_v<EngineOptions, CrowdOptions>);
+static_assert(!std::is_constructible_v<Crowd, EvaluatorOptions>);
+
+TEST(EngineIsa, EvaluatorOptionsChooseTheImplementationAsTheOldEngineOptionsDid) {
+  const File plain = crowd_rigs::make_plain_rig(3, 7, 40);
+  const auto clip = compile(Scene(plain, "a.niff"));
+  EXPECT_THROW(Evaluator(clip, EvaluatorOptions{"no-such-isa"}), std::invalid_argument);
+  EXPECT_THROW(Evaluator(clip, EngineOptions{"no-such-isa", 0}), std::invalid_argument);
+  const std::vector<double> frames{0, 3.5, 17, 41};
+  for (const std::string& isa : engine_test::isas()) {
+    Evaluator old_spelling(clip, EngineOptions{isa, 0});
+    Evaluator from_crowd_options(clip, CrowdOptions{isa, 2});
+    Evaluator evaluator(clip, EvaluatorOptions{isa});
+    std::vector<float> a(evaluator.world_floats()), b(a.size()), c(a.size());
+    for (double t : frames) {
+      old_spelling.evaluate(t, a);
+      from_crowd_options.evaluate(t, b);
+      evaluator.evaluate(t, c);
+      EXPECT_EQ(first_difference(a, c), -1) << isa << " at " << t;
+      EXPECT_EQ(first_difference(b, c), -1) << isa << " at " << t;
+    }
+    Crowd crowd(EngineOptions{isa, 1});
+    crowd.add({clip, 3.5, 1, LoopMode::kClamp});
+    std::vector<float> world(crowd.world_floats());
+    crowd.advance(0, world);
+    evaluator.evaluate(3.5, c);
+    EXPECT_EQ(first_difference(world, c), -1) << isa;
   }
 }
 
@@ -82,8 +118,8 @@ TEST(EngineIsa, CrowdBitwiseIdenticalAcrossIsas) {
   const File constrained = crowd_rigs::make_constrained_rig(5, 9, 60);
   const auto a = compile(Scene(plain, "a.niff"));
   const auto b = compile(Scene(constrained, "b.niff"));
-  auto run = [&](const std::string& isa, EngineOptions::SegmentCache cache) {
-    EngineOptions options{isa, 1};
+  auto run = [&](const std::string& isa, CrowdOptions::SegmentCache cache) {
+    CrowdOptions options{isa, 1};
     options.segment_cache = cache;
     Crowd crowd(options);
     for (int i = 0; i < 37; ++i)
@@ -97,12 +133,12 @@ TEST(EngineIsa, CrowdBitwiseIdenticalAcrossIsas) {
     return all;
   };
   // Read through the segment cache and from the records: the same bits as well.
-  const std::vector<float> scalar = run("scalar", EngineOptions::SegmentCache::kOff);
+  const std::vector<float> scalar = run("scalar", CrowdOptions::SegmentCache::kOff);
   for (const std::string& isa : engine_test::isas()) {
     if (isa != "scalar") {
-      EXPECT_EQ(first_difference(scalar, run(isa, EngineOptions::SegmentCache::kOff)), -1) << isa;
+      EXPECT_EQ(first_difference(scalar, run(isa, CrowdOptions::SegmentCache::kOff)), -1) << isa;
     }
-    EXPECT_EQ(first_difference(scalar, run(isa, EngineOptions::SegmentCache::kOn)), -1)
+    EXPECT_EQ(first_difference(scalar, run(isa, CrowdOptions::SegmentCache::kOn)), -1)
         << isa << " with the segment cache";
   }
 }

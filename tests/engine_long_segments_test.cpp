@@ -265,7 +265,7 @@ TEST_P(EngineLongSegmentsIsa, BeforeAFirstKeyBeyondFloatPrecision) {
   b.obj("late").anim(g);
   const File file = b.build();
   const Scene scene(file, "late.niff");
-  Evaluator ev(compile(scene), EngineOptions{GetParam(), 0});
+  Evaluator ev(compile(scene), EvaluatorOptions{GetParam()});
   std::vector<float> world(ev.world_floats());
   for (double t : {-5.0, 0.0, 10.0}) {
     ev.evaluate(t, world);

@@ -60,16 +60,16 @@ Budget measure(const Scene& scene, const std::string& name) {
   b.nodes = st.nodes;
   b.split = st.split_segments;
   // The crowd's own accounting of one instance's state, minus the per-instance header.
-  EngineOptions records;  // cursors, no cache (measured below)
-  records.segment_cache = EngineOptions::SegmentCache::kOff;
+  CrowdOptions records;  // cursors, no cache (measured below)
+  records.segment_cache = CrowdOptions::SegmentCache::kOff;
   Crowd one(records), two(records);
   one.add({clip});
   two.add({clip});
   two.add({clip});
   b.state = two.state_bytes() - one.state_bytes();
   // The cache is allocated a block (16 instances) at a time.
-  EngineOptions cached;
-  cached.segment_cache = EngineOptions::SegmentCache::kOn;
+  CrowdOptions cached;
+  cached.segment_cache = CrowdOptions::SegmentCache::kOn;
   Crowd block(cached), blocks(cached);
   for (int i = 0; i < 16; ++i) block.add({clip});
   for (int i = 0; i < 32; ++i) blocks.add({clip});
@@ -149,7 +149,7 @@ TEST(EngineMemory, GeneratedFilesWithinBudget) {
   EXPECT_EQ(sum.split, 1u);
 }
 
-// EngineOptions::SegmentCache::kAuto: a crowd of distinct clips keeps the cache (their records
+// CrowdOptions::SegmentCache::kAuto: a crowd of distinct clips keeps the cache (their records
 // outweigh it), many instances of one clip read the shared records and keep no cache.
 TEST(EngineMemory, AutoSegmentCacheOnlyWhereRecordsOutweighIt) {
   std::vector<std::shared_ptr<const CompiledClip>> clips;

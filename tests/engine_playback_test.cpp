@@ -175,19 +175,19 @@ struct CrowdFixture {
   }
 };
 
-// Both ways a Crowd reads its tracks (EngineOptions::segment_cache): the block's segment cache
+// Both ways a Crowd reads its tracks (CrowdOptions::segment_cache): the block's segment cache
 // and the records through cursors.
-EngineOptions with_cache(EngineOptions::SegmentCache cache) {
-  EngineOptions o;
+CrowdOptions with_cache(CrowdOptions::SegmentCache cache) {
+  CrowdOptions o;
   o.segment_cache = cache;
   return o;
 }
-constexpr EngineOptions::SegmentCache kCacheModes[] = {EngineOptions::SegmentCache::kOn,
-                                                       EngineOptions::SegmentCache::kOff};
+constexpr CrowdOptions::SegmentCache kCacheModes[] = {CrowdOptions::SegmentCache::kOn,
+                                                      CrowdOptions::SegmentCache::kOff};
 
 TEST(EnginePlayback, CrowdMatchesEvaluatorAtEachInstanceTime) {
   for (const auto mode : kCacheModes) {
-    SCOPED_TRACE(mode == EngineOptions::SegmentCache::kOn ? "segment cache" : "records");
+    SCOPED_TRACE(mode == CrowdOptions::SegmentCache::kOn ? "segment cache" : "records");
     const CrowdFixture fx;
     Crowd crowd(with_cache(mode));
     fx.fill(crowd);
@@ -219,7 +219,7 @@ TEST(EnginePlayback, CrowdMatchesEvaluatorAtEachInstanceTime) {
 
 TEST(EnginePlayback, TbbAndCallerRangesGiveIdenticalOutput) {
   for (const auto mode : kCacheModes) {
-    SCOPED_TRACE(mode == EngineOptions::SegmentCache::kOn ? "segment cache" : "records");
+    SCOPED_TRACE(mode == CrowdOptions::SegmentCache::kOn ? "segment cache" : "records");
     const CrowdFixture fx;
     Crowd a(with_cache(mode)), b(with_cache(mode));
     fx.fill(a);
@@ -249,9 +249,9 @@ TEST(EnginePlayback, TbbAndCallerRangesGiveIdenticalOutput) {
 
 TEST(EnginePlayback, StreamingAndCachedStoresGiveIdenticalOutput) {
   const CrowdFixture fx;
-  EngineOptions cached, streaming;
-  cached.world_stores = EngineOptions::WorldStores::kCached;
-  streaming.world_stores = EngineOptions::WorldStores::kStreaming;
+  CrowdOptions cached, streaming;
+  cached.world_stores = CrowdOptions::WorldStores::kCached;
+  streaming.world_stores = CrowdOptions::WorldStores::kStreaming;
   Crowd a(cached), b(streaming);
   fx.fill(a);
   fx.fill(b);
@@ -274,10 +274,10 @@ TEST(EnginePlayback, StreamingAndCachedStoresGiveIdenticalOutput) {
 // (engine.hpp): a crowd that large, on an aligned span, gives what ordinary stores give.
 TEST(EnginePlayback, AutoStoresOnALargeCrowdGiveIdenticalOutput) {
   const CrowdFixture fx;
-  EngineOptions cached;
-  cached.world_stores = EngineOptions::WorldStores::kCached;
-  Crowd a(cached), b;  // b: EngineOptions{} is kAuto
-  ASSERT_EQ(EngineOptions{}.world_stores, EngineOptions::WorldStores::kAuto);
+  CrowdOptions cached;
+  cached.world_stores = CrowdOptions::WorldStores::kCached;
+  Crowd a(cached), b;  // b: CrowdOptions{} is kAuto
+  ASSERT_EQ(CrowdOptions{}.world_stores, CrowdOptions::WorldStores::kAuto);
   for (int i = 0; i < 12; ++i) {
     fx.fill(a);
     fx.fill(b);
@@ -307,7 +307,7 @@ TEST(EnginePlayback, AdvanceRangeMakesNoHeapAllocation) {
             2u);
   const CrowdFixture fx;
   for (const auto mode : kCacheModes) {
-    SCOPED_TRACE(mode == EngineOptions::SegmentCache::kOn ? "segment cache" : "records");
+    SCOPED_TRACE(mode == CrowdOptions::SegmentCache::kOn ? "segment cache" : "records");
     Crowd crowd(with_cache(mode));
     fx.fill(crowd);
     std::vector<float> world(crowd.world_floats());

@@ -53,7 +53,7 @@ TEST(EngineSubnormal, TheRestoredNodeMissesTheToleranceOnEveryIsa) {
   const auto ref = reference::evaluate(scene, 0);
   for (const std::string& isa : engine_test::isas()) {
     SCOPED_TRACE(isa);
-    Evaluator fast(compile(scene), EngineOptions{isa});
+    Evaluator fast(compile(scene), EvaluatorOptions{isa});
     std::vector<float> world(fast.world_floats());
     fast.evaluate(0, world);
     double worst = 0;
@@ -73,7 +73,7 @@ TEST(EngineSubnormal, TheErrorIsTheParentsRoundingToFloat) {
   const double c = 1.0 / static_cast<double>(kTinyScale);  // κ_T ⊘ κ_p for the squashed axis
   for (const std::string& isa : engine_test::isas()) {
     SCOPED_TRACE(isa);
-    Evaluator fast(compile(scene), EngineOptions{isa});
+    Evaluator fast(compile(scene), EvaluatorOptions{isa});
     std::vector<float> world(fast.world_floats());
     fast.evaluate(0, world);
     for (int k = 4; k < 7; ++k) {

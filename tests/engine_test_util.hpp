@@ -85,7 +85,7 @@ inline void compare(const std::vector<reference::NodePose>& ref, const std::vect
 inline Worst differential(const Scene& scene, const std::vector<double>& frames,
                           const std::string& isa = {}) {
   const auto clip = compile(scene);
-  Evaluator ev(clip, EngineOptions{isa, 0});
+  Evaluator ev(clip, EvaluatorOptions{isa});
   std::vector<float> world(ev.world_floats());
   Worst worst;
   for (double t : frames) {

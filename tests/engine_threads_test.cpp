@@ -118,7 +118,7 @@ void fill(Crowd& crowd, const std::shared_ptr<const CompiledClip>& clip, int cou
 
 TEST(EngineThreads, TbbCrowdEqualsOneThreadCrowd) {
   const Biped biped;
-  EngineOptions many, one;
+  CrowdOptions many, one;
   many.max_threads = 4;
   one.max_threads = 1;
   Crowd a(many), b(one);

@@ -18,7 +18,7 @@ namespace niff2 {
 namespace engine {
 
 struct CrowdData {
-  EngineOptions options;
+  CrowdOptions options;
   Kernels kernels;
 
   struct Instance {
@@ -89,15 +89,15 @@ struct CrowdData {
     blocks_dirty = false;
   }
 
-  // EngineOptions::segment_cache for group g: the cache when it is the smaller of the two things
+  // CrowdOptions::segment_cache for group g: the cache when it is the smaller of the two things
   // a step may read, the members' cached segments or their clips' records.
   bool wants_cache(const Group& g) const {
     switch (options.segment_cache) {
-      case EngineOptions::SegmentCache::kOn:
+      case CrowdOptions::SegmentCache::kOn:
         return true;
-      case EngineOptions::SegmentCache::kOff:
+      case CrowdOptions::SegmentCache::kOff:
         return false;
-      case EngineOptions::SegmentCache::kAuto:
+      case CrowdOptions::SegmentCache::kAuto:
       default:
         return g.clip_bytes > g.members.size() * (g.cache_floats / kBlockLanes) * sizeof(float);
     }
@@ -115,16 +115,16 @@ struct CrowdData {
   std::unique_ptr<tbb::task_arena> arena;
 
   // Advances and evaluates `n` members of group g starting at members[begin].
-  // Streaming stores for this call's world span (EngineOptions::world_stores).
+  // Streaming stores for this call's world span (CrowdOptions::world_stores).
   bool stream(const float* world) const {
     if (kernels.crowd->isa == kernels::Isa::kScalar) return false;
     if ((reinterpret_cast<std::uintptr_t>(world) & 63u) != 0) return false;
     switch (options.world_stores) {
-      case EngineOptions::WorldStores::kCached:
+      case CrowdOptions::WorldStores::kCached:
         return false;
-      case EngineOptions::WorldStores::kStreaming:
+      case CrowdOptions::WorldStores::kStreaming:
         return true;
-      case EngineOptions::WorldStores::kAuto:
+      case CrowdOptions::WorldStores::kAuto:
       default:
         return world_floats * sizeof(float) > (2u << 20);
     }
@@ -162,7 +162,7 @@ std::size_t CrowdScratch::bytes() const {
   return data_->bytes();
 }
 
-Crowd::Crowd(EngineOptions options) : data_(std::make_unique<engine::CrowdData>()) {
+Crowd::Crowd(CrowdOptions options) : data_(std::make_unique<engine::CrowdData>()) {
   data_->kernels = engine::select_kernels(options.isa);
   if (options.max_threads > 0)
     data_->arena = std::make_unique<tbb::task_arena>(options.max_threads);

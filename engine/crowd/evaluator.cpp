@@ -20,7 +20,7 @@ struct EvaluatorData {
 
 }  // namespace engine
 
-Evaluator::Evaluator(std::shared_ptr<const CompiledClip> clip, EngineOptions options)
+Evaluator::Evaluator(std::shared_ptr<const CompiledClip> clip, EvaluatorOptions options)
     : data_(std::make_unique<engine::EvaluatorData>()) {
   if (!clip) throw std::invalid_argument("Evaluator: no clip");
   engine::EvaluatorData& d = *data_;

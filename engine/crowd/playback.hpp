@@ -59,7 +59,7 @@ struct Kernels {
   const CrowdKernelTable* crowd = nullptr;
   const kernels::KernelTable* math = nullptr;
 };
-// EngineOptions::isa → tables ("" = the process's active ISA). Throws std::invalid_argument
+// EvaluatorOptions::isa → tables ("" = the process's active ISA). Throws std::invalid_argument
 // for an unknown name or an ISA this CPU cannot run.
 Kernels select_kernels(const std::string& isa);
 

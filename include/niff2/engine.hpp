@@ -96,32 +96,44 @@ class NIFF2_API CompiledClip {
 // Builds the compiled clip of every node of the scene (all files).
 NIFF2_API std::shared_ptr<const CompiledClip> compile(const Scene& scene);
 
-// Options shared by Evaluator and Crowd.
-struct NIFF2_API EngineOptions {
+// Options of an Evaluator: which implementation runs it.
+struct NIFF2_API EvaluatorOptions {
   // "scalar", "sse2", "avx2" or "avx512" to run one implementation (tests, benchmarks); empty:
   // the process-wide choice (niff2::active_isa_name(), NIFF2_FORCE_ISA). An ISA this CPU cannot
   // run throws std::invalid_argument.
   std::string isa;
-  // Crowd::advance only: the most TBB worker threads to use (0: TBB's default).
+};
+
+// Options of a Crowd: which implementation runs it, and how it spreads, stores and reads.
+struct NIFF2_API CrowdOptions {
+  std::string isa;  // as EvaluatorOptions::isa
+  // Crowd::advance: the most TBB worker threads to use (0: TBB's default).
   int max_threads = 0;
-  // Crowd only: how world matrices are written. Streaming (non-temporal) stores bypass the
-  // caches: a big crowd's matrices then do not evict the clip data the next instances need, and
-  // the memory bus carries each matrix once instead of twice (no read for ownership). They
-  // need a 64-byte aligned world span (otherwise ordinary stores are used). kAuto streams
-  // when the crowd's matrices exceed 2 MiB (twice a core's L2 on the reference machine).
+  // How world matrices are written. Streaming (non-temporal) stores bypass the caches: a big
+  // crowd's matrices then do not evict the clip data the next instances need, and the memory
+  // bus carries each matrix once instead of twice (no read for ownership). They need a 64-byte
+  // aligned world span (otherwise ordinary stores are used). kAuto streams when the crowd's
+  // matrices exceed 2 MiB (twice a core's L2 on the reference machine).
   enum class WorldStores : std::uint8_t { kAuto, kCached, kStreaming };
   WorldStores world_stores = WorldStores::kAuto;
-  // Crowd only: whether each block of 16 instances keeps its current key segments in a segment
-  // cache of its own (docs/data-layout.md, "Segment cache"; up to 160 bytes per track and
-  // instance). A step then reads the cache as one contiguous stream and goes to the clips'
-  // records only when an instance crosses a key; without it, every step reads each instance's
-  // current records. kAuto keeps the cache for the instances of one rig when their distinct
-  // clips' records outweigh it (many distinct clips: the records would be read from all over
-  // memory), and reads the records when few clips are shared by many instances (they stay in
-  // the caches). Results are bitwise the same either way.
+  // Whether each block of 16 instances keeps its current key segments in a segment cache of its
+  // own (docs/data-layout.md, "Segment cache"; up to 160 bytes per track and instance). A step
+  // then reads the cache as one contiguous stream and goes to the clips' records only when an
+  // instance crosses a key; without it, every step reads each instance's current records.
+  // kAuto keeps the cache for the instances of one rig when their distinct clips' records
+  // outweigh it (many distinct clips: the records would be read from all over memory), and
+  // reads the records when few clips are shared by many instances (they stay in the caches).
+  // Results are bitwise the same either way.
   enum class SegmentCache : std::uint8_t { kAuto, kOn, kOff };
   SegmentCache segment_cache = SegmentCache::kAuto;
+
+  // A crowd's options also choose an Evaluator's implementation (the rest does not concern it).
+  operator EvaluatorOptions() const { return {isa}; }  // NOLINT: implicit by design
 };
+
+// The one options struct of both classes before they were told apart; code written with it
+// keeps compiling: it is a CrowdOptions, which an Evaluator takes as its EvaluatorOptions.
+using EngineOptions = CrowdOptions;
 
 // Per-thread scratch memory for one evaluation call (block buffers). Make one per thread with
 // Crowd::make_scratch(); reuse it for every call on that thread. Movable, not copyable.
@@ -142,7 +154,7 @@ class NIFF2_API CrowdScratch {
 // cursors between calls, so nearby frames are cheap and far jumps cost a binary search per track.
 class NIFF2_API Evaluator {
  public:
-  explicit Evaluator(std::shared_ptr<const CompiledClip> clip, EngineOptions options = {});
+  explicit Evaluator(std::shared_ptr<const CompiledClip> clip, EvaluatorOptions options = {});
   ~Evaluator();
   Evaluator(Evaluator&&) noexcept;
   Evaluator& operator=(Evaluator&&) noexcept;
@@ -177,7 +189,7 @@ struct NIFF2_API CrowdInstance {
 // together, 16 at a time, whatever clip each of them plays.
 class NIFF2_API Crowd {
  public:
-  explicit Crowd(EngineOptions options = {});
+  explicit Crowd(CrowdOptions options = {});
   ~Crowd();
   Crowd(Crowd&&) noexcept;
   Crowd& operator=(Crowd&&) noexcept;

@@ -58,7 +58,7 @@ double median(std::vector<double> v) {
 
 Point measure(const std::shared_ptr<const niff2::CompiledClip>& clip, const std::string& isa,
               std::size_t instances, const BenchOptions& o) {
-  niff2::EngineOptions eo;
+  niff2::CrowdOptions eo;
   eo.isa = isa;
   eo.max_threads = o.threads;
   niff2::Crowd crowd(eo);

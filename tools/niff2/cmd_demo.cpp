@@ -259,7 +259,7 @@ void run_demo(const DemoOptions& o, int& exit_code) {
   p.fps = o.fps > 0 ? o.fps : p.file_fps > 0 ? p.file_fps : 30;
   p.dt = p.fps / o.rate;
   p.steps = static_cast<std::size_t>(planned_steps);
-  niff2::EngineOptions eo;
+  niff2::CrowdOptions eo;
   eo.max_threads = o.threads;
   niff2::Crowd crowd(eo);
   add_instances(o, p, crowd);
