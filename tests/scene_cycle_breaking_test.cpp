@@ -15,13 +15,13 @@
 
 namespace {
 
-using niff2::scene_detail::break_cycles;
-using niff2::scene_detail::BreakableEdge;
-using niff2::scene_detail::BreakResult;
-using niff2::scene_detail::CycleBreakEvents;
-using niff2::scene_detail::kNoEdge;
-using niff2::scene_detail::kUnbreakable;
-using niff2::scene_detail::Vertex;
+using niff2::scene::break_cycles;
+using niff2::scene::BreakableEdge;
+using niff2::scene::BreakResult;
+using niff2::scene::CycleBreakEvents;
+using niff2::scene::kNoEdge;
+using niff2::scene::kUnbreakable;
+using niff2::scene::Vertex;
 
 struct Outcome {
   std::vector<std::vector<Vertex>> first_components;  // members ascending, by first member

@@ -191,7 +191,7 @@ struct DoubleLanes {
   using D = xsimd::batch<double, Arch>;
   using M = xsimd::batch_bool<double, Arch>;
   static constexpr std::size_t width = D::size;
-  static constexpr reference::bodies::Angles kAngles = reference::bodies::Angles::kFromCosine;
+  static constexpr reference::detail::Angles kAngles = reference::detail::Angles::kFromCosine;
   static constexpr bool kAvx512 = std::is_same_v<Arch, xsimd::avx512f>;
   static constexpr bool kAvx2 = std::is_same_v<Arch, xsimd::avx2>;
 

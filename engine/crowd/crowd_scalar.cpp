@@ -59,7 +59,7 @@ struct ScalarDoubles {
   using D = double;
   using M = bool;
   static constexpr std::size_t width = 1;
-  static constexpr reference::bodies::Angles kAngles = reference::bodies::Angles::kFromCosine;
+  static constexpr reference::detail::Angles kAngles = reference::detail::Angles::kFromCosine;
   static double load(const double* p) { return *p; }
   static void store(double* p, double v) { *p = v; }
   static double loadf(const float* p) { return static_cast<double>(*p); }

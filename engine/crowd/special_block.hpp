@@ -16,9 +16,9 @@
 
 namespace niff2::engine::special {
 
-using reference::bodies::Mat;
-using reference::bodies::NodeState;
-using reference::bodies::Vec;
+using reference::detail::Mat;
+using reference::detail::NodeState;
+using reference::detail::Vec;
 
 // Doubles kept per lane for a solved chain (Joint1 and the Effector read them), at these offsets.
 inline constexpr int kChainKnee = 0;        // k (3)

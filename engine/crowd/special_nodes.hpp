@@ -18,10 +18,10 @@
 
 namespace niff2::engine::special {
 
-using reference::bodies::ConstraintTargets;
-using reference::bodies::LocalInputs;
-using reference::bodies::TwoBoneInput;
-using reference::bodies::TwoBoneSolution;
+using reference::detail::ConstraintTargets;
+using reference::detail::LocalInputs;
+using reference::detail::TwoBoneInput;
+using reference::detail::TwoBoneSolution;
 
 // evaluate.cpp ordinary(): the node's inputs and its active targets from the block, composed by
 // the shared rule body.

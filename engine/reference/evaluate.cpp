@@ -100,10 +100,10 @@ Vec3 vec3(const Vec3f& v) {
 using reference::from_bodies;
 using reference::to_bodies;
 
-bodies::NodeState<ReferenceDoubles> to_bodies(const State& s) {
+detail::NodeState<ReferenceDoubles> to_bodies(const State& s) {
   return {to_bodies(s.p), to_bodies(s.Q), to_bodies(s.L), to_bodies(s.sigma), to_bodies(s.kappa)};
 }
-State from_bodies(const bodies::NodeState<ReferenceDoubles>& s) {
+State from_bodies(const detail::NodeState<ReferenceDoubles>& s) {
   State out;
   out.p = from_bodies(s.p);
   out.Q = from_bodies(s.Q);
@@ -180,13 +180,13 @@ class Evaluator {
       local.u = {1, 1, 1};
       local.c = {1, 1, 1};
     }
-    bodies::LocalInputs<ReferenceDoubles> inputs;
+    detail::LocalInputs<ReferenceDoubles> inputs;
     inputs.t = to_bodies(local.t);
     inputs.R = to_bodies(local.R);
     inputs.u = to_bodies(local.u);
     inputs.c = to_bodies(local.c);
 
-    bodies::ConstraintTargets<ReferenceDoubles> targets;
+    detail::ConstraintTargets<ReferenceDoubles> targets;
     if (const State* target = active_target(n, Constraint::kPosition)) {
       targets.has_position = true;
       targets.position = to_bodies(target->p);
@@ -220,7 +220,7 @@ class Evaluator {
       targets.has_classical_scale = true;
       targets.classical_scale = to_bodies(target->kappa);
     }
-    return from_bodies(bodies::constrained_state(to_bodies(parent_state(n)), inputs, targets));
+    return from_bodies(detail::constrained_state(to_bodies(parent_state(n)), inputs, targets));
   }
 
   // s_k of §6: the Joint's UniqueScale when that channel has more than one key, else (1,1,1).

@@ -15,7 +15,7 @@ namespace niff2::reference {
 struct ReferenceDoubles {
   using D = double;
   using M = bool;
-  static constexpr bodies::Angles kAngles = bodies::Angles::kTrigonometric;
+  static constexpr detail::Angles kAngles = detail::Angles::kTrigonometric;
   static double sqrt(double v) { return std::sqrt(v); }
   static double abs(double v) { return std::abs(v); }
   static double select(bool m, double a, double b) { return m ? a : b; }
@@ -26,8 +26,8 @@ struct ReferenceDoubles {
   static double clamp1(double v) { return std::clamp(v, -1.0, 1.0); }
 };
 
-using ReferenceVec = bodies::Vec<ReferenceDoubles>;
-using ReferenceMat = bodies::Mat<ReferenceDoubles>;
+using ReferenceVec = detail::Vec<ReferenceDoubles>;
+using ReferenceMat = detail::Mat<ReferenceDoubles>;
 
 inline ReferenceVec to_bodies(const Vec3& a) {
   return {{a[0], a[1], a[2]}};

@@ -29,7 +29,7 @@ enum class PlaneSource : std::uint8_t { kRootZ, kUpVector, kPreferredAxis };
 
 }  // namespace niff2::reference
 
-namespace niff2::reference::bodies {
+namespace niff2::reference::detail {
 
 // How a rule turns an angle given by its cosine into cos and sin (see the header comment).
 enum class Angles {
@@ -345,4 +345,4 @@ TwoBoneSolution<N> solve_two_bone(const TwoBoneInput<N>& in) {
   return out;
 }
 
-}  // namespace niff2::reference::bodies
+}  // namespace niff2::reference::detail

@@ -158,7 +158,7 @@ struct AimSpec {
 
 // The frame R_cns of §4.2 (with the degenerate fallbacks of §4.2 and §8.15) for a node at world
 // position p with reference rotation q_ref = Q_p. Rows of the table: X|Y, X|Z, Y|Z, Z|Y, Z|none
-// (X|none and Y|none use the reference axes). The rule itself is bodies::aim_frame
+// (X|none and Y|none use the reference axes). The rule itself is detail::aim_frame
 // (rule_bodies.hpp), which the engine shares.
 Mat3 aim_frame(const AimSpec& spec, const Vec3& p, const Mat3& q_ref);
 
@@ -185,7 +185,7 @@ struct IkSolution {
   Vec3 tip;              // q
 };
 
-// The rule itself is bodies::solve_two_bone (rule_bodies.hpp), which the engine shares.
+// The rule itself is detail::solve_two_bone (rule_bodies.hpp), which the engine shares.
 IkSolution solve_two_bone(const IkInput& in);
 
 }  // namespace niff2::reference

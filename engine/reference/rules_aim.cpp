@@ -6,7 +6,7 @@
 namespace niff2::reference {
 
 Mat3 aim_frame(const AimSpec& spec, const Vec3& p, const Mat3& q_ref) {
-  bodies::AimInput<ReferenceDoubles> in;
+  detail::AimInput<ReferenceDoubles> in;
   in.primary = static_cast<int>(spec.primary);
   in.primary_target_valid = spec.primary_target_valid;
   in.primary_target = to_bodies(spec.primary_target);
@@ -14,7 +14,7 @@ Mat3 aim_frame(const AimSpec& spec, const Vec3& p, const Mat3& q_ref) {
     in.secondary = static_cast<int>(*spec.secondary);
     in.secondary_target = to_bodies(spec.secondary_target);
   }
-  return from_bodies(bodies::aim_frame(in, to_bodies(p), to_bodies(q_ref)));
+  return from_bodies(detail::aim_frame(in, to_bodies(p), to_bodies(q_ref)));
 }
 
 }  // namespace niff2::reference

@@ -6,7 +6,7 @@
 namespace niff2::reference {
 
 IkSolution solve_two_bone(const IkInput& in) {
-  bodies::TwoBoneInput<ReferenceDoubles> body;
+  detail::TwoBoneInput<ReferenceDoubles> body;
   body.root_position = to_bodies(in.root_position);
   body.root_rotation = to_bodies(in.root_rotation);
   body.goal = to_bodies(in.goal);
@@ -17,7 +17,7 @@ IkSolution solve_two_bone(const IkInput& in) {
   body.resplane_y = in.resplane_axis[1];
   body.resplane_z = in.resplane_axis[2];
   body.bend_sign = in.bend_down ? -1.0 : 1.0;
-  const bodies::TwoBoneSolution<ReferenceDoubles> solved = bodies::solve_two_bone(body);
+  const detail::TwoBoneSolution<ReferenceDoubles> solved = detail::solve_two_bone(body);
 
   IkSolution out;
   out.joint0_position = from_bodies(solved.joint0_position);

@@ -19,7 +19,7 @@
 // no std:: function templates instantiated on plain types.
 #pragma once
 
-namespace niff2::reference::bodies {
+namespace niff2::reference::detail {
 
 template <class N>
 struct Vec {
@@ -156,4 +156,4 @@ Vec<N> least_aligned_axis(const Vec<N>& a) {
            N::select(N::mask_andnot(pick1, pick2), one, zero), N::select(pick2, one, zero)}};
 }
 
-}  // namespace niff2::reference::bodies
+}  // namespace niff2::reference::detail

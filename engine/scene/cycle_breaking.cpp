@@ -18,7 +18,7 @@
 // through comp_) and its edge list by key (read on from where it was, skipping edges that are no
 // longer inside). Only when the rest is not strongly connected is it decomposed again (Tarjan).
 
-namespace niff2::scene_detail {
+namespace niff2::scene {
 namespace {
 
 constexpr std::uint32_t kNoComponent = 0xffffffffu;
@@ -306,4 +306,4 @@ BreakResult break_cycles(std::size_t vertex_count, std::span<const BreakableEdge
   return Breaker(vertex_count, edges).run(events);
 }
 
-}  // namespace niff2::scene_detail
+}  // namespace niff2::scene

@@ -19,7 +19,7 @@
 
 #include "scene/graph.hpp"
 
-namespace niff2::scene_detail {
+namespace niff2::scene {
 
 struct BreakableEdge {
   Vertex from = 0;
@@ -48,4 +48,4 @@ enum class BreakResult {
 BreakResult break_cycles(std::size_t vertex_count, std::span<const BreakableEdge> edges,
                          const CycleBreakEvents& events);
 
-}  // namespace niff2::scene_detail
+}  // namespace niff2::scene

@@ -14,7 +14,7 @@
 #include "scene/graph.hpp"
 #include "scene/scene_building.hpp"
 
-namespace niff2::scene_detail {
+namespace niff2::scene {
 
 namespace {
 
@@ -185,4 +185,4 @@ void report_mixed_scale_modes(const std::vector<SceneNode>& nodes, const std::ve
   }
 }
 
-}  // namespace niff2::scene_detail
+}  // namespace niff2::scene

@@ -8,7 +8,7 @@
 
 #include "scene/scene_building.hpp"
 
-namespace niff2::scene_detail {
+namespace niff2::scene {
 
 namespace {
 
@@ -44,8 +44,7 @@ class FileGraphBuilder {
  private:
   void report(std::string code, std::size_t file, std::size_t offset, std::string path,
               std::string message) {
-    scene_detail::report(diagnostics_, std::move(code), file, offset, std::move(path),
-                         std::move(message));
+    scene::report(diagnostics_, std::move(code), file, offset, std::move(path), std::move(message));
   }
 
   void assign_groups(std::size_t fi, const File& f, FileGraph& g) {
@@ -365,4 +364,4 @@ FileGraph build_file_graph(const File& f, std::size_t file_index,
   return FileGraphBuilder(diagnostics).build(file_index, f);
 }
 
-}  // namespace niff2::scene_detail
+}  // namespace niff2::scene

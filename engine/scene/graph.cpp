@@ -4,7 +4,7 @@
 #include <functional>
 #include <queue>
 
-namespace niff2::scene_detail {
+namespace niff2::scene {
 
 Adjacency make_adjacency(std::size_t vertex_count, const std::vector<Edge>& edges) {
   Adjacency g;
@@ -42,4 +42,4 @@ bool kahn_order(const Adjacency& graph, TopologicalOrder& out) {
   return out.order.size() == n;
 }
 
-}  // namespace niff2::scene_detail
+}  // namespace niff2::scene

@@ -8,7 +8,7 @@
 #include <utility>
 #include <vector>
 
-namespace niff2::scene_detail {
+namespace niff2::scene {
 
 using Vertex = std::uint32_t;
 using Edge = std::pair<Vertex, Vertex>;  // from → to
@@ -31,4 +31,4 @@ struct TopologicalOrder {
 };
 bool kahn_order(const Adjacency& graph, TopologicalOrder& out);
 
-}  // namespace niff2::scene_detail
+}  // namespace niff2::scene

@@ -36,7 +36,7 @@ std::string element_path(const NodeRef& ref) {
   return std::string(node_list_name(ref.list)) + "List/" + to_string(ref);
 }
 
-namespace scene_detail {
+namespace scene {
 
 namespace {
 
@@ -71,11 +71,11 @@ void report(std::vector<Diagnostic>& diagnostics, std::string code, std::size_t 
       Diagnostic{severity, std::move(code), file, offset, std::move(path), std::move(message)});
 }
 
-}  // namespace scene_detail
+}  // namespace scene
 
 namespace {
 
-using namespace scene_detail;
+using namespace scene;
 
 std::string basename_of(const std::string& path) {
   const std::size_t slash = path.find_last_of("/\\");

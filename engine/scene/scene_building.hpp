@@ -13,7 +13,7 @@
 
 #include "niff2/scene.hpp"
 
-namespace niff2::scene_detail {
+namespace niff2::scene {
 
 inline std::size_t list_index(NodeList l) {
   return static_cast<std::size_t>(l);
@@ -99,8 +99,7 @@ class TargetResolver {
   std::optional<NodeRef> resolve_external(const std::string& file, const std::string& obj);
   void report(std::string code, std::size_t file, std::size_t offset, std::string path,
               std::string message) {
-    scene_detail::report(diagnostics_, std::move(code), file, offset, std::move(path),
-                         std::move(message));
+    scene::report(diagnostics_, std::move(code), file, offset, std::move(path), std::move(message));
   }
 
   const std::vector<SceneFile>& files_;
@@ -130,4 +129,4 @@ void report_mixed_scale_modes(const std::vector<SceneNode>& nodes, const std::ve
                               const std::vector<SceneFile>& files,
                               std::vector<Diagnostic>& diagnostics);
 
-}  // namespace niff2::scene_detail
+}  // namespace niff2::scene

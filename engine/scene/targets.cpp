@@ -12,7 +12,7 @@
 #include "reference/rules.hpp"
 #include "scene/scene_building.hpp"
 
-namespace niff2::scene_detail {
+namespace niff2::scene {
 
 namespace {
 
@@ -169,4 +169,4 @@ SlotResolution TargetResolver::resolve_slot(std::size_t fi, const ChannelBlock& 
   return r;
 }
 
-}  // namespace niff2::scene_detail
+}  // namespace niff2::scene
