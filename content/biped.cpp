@@ -17,7 +17,7 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kOmega = 2 * kPi;  // one cycle per phase unit
-constexpr u32 kT = kBipedCycleFrames;
+constexpr u32 kCycle = kBipedCycleFrames;
 
 template <std::size_t N>
 using Vec = std::array<double, N>;
@@ -33,9 +33,9 @@ struct CurveKey {
 template <std::size_t N>
 using Curve = std::vector<CurveKey<N>>;
 
-// The phase in [0, 1) of a frame; frame kT gives 0, so first and last keys come out equal.
+// The phase in [0, 1) of a frame; frame kCycle gives 0, so first and last keys come out equal.
 double phase_of(u32 frame) {
-  return static_cast<double>(frame % kT) / static_cast<double>(kT);
+  return static_cast<double>(frame % kCycle) / static_cast<double>(kCycle);
 }
 
 // Keys every `step` frames over one cycle of a periodic function of the phase, slopes (per
@@ -43,7 +43,7 @@ double phase_of(u32 frame) {
 template <std::size_t N, class F>
 Curve<N> sampled(u32 step, u32 interpolation, F f) {
   Curve<N> c;
-  for (u32 frame = 0; frame < kT; frame += step) {
+  for (u32 frame = 0; frame < kCycle; frame += step) {
     const double ph = phase_of(frame);
     const double h = 1e-4;
     const Vec<N> a = f(ph + h), b = f(ph - h);
@@ -52,11 +52,11 @@ Curve<N> sampled(u32 step, u32 interpolation, F f) {
     k.interpolation = interpolation;
     k.value = f(ph);
     if (interpolation == interp::kHermite)
-      for (std::size_t i = 0; i < N; ++i) k.slope[i] = (a[i] - b[i]) / (2 * h * kT);
+      for (std::size_t i = 0; i < N; ++i) k.slope[i] = (a[i] - b[i]) / (2 * h * kCycle);
     c.push_back(k);
   }
   CurveKey<N> last = c.front();
-  last.frame = kT;
+  last.frame = kCycle;
   c.push_back(last);
   return c;
 }
@@ -100,18 +100,18 @@ std::pair<Vec<N>, Vec<N>> sample(const Curve<N>& c, double t) {
   return {v, s};
 }
 
-// The same looping curve played `shift` frames later: key k moves to (k + shift) mod kT, and
+// The same looping curve played `shift` frames later: key k moves to (k + shift) mod kCycle, and
 // the segment that wraps is split where it crosses the cycle start (a split Hermite segment is
 // the same cubic: value and slope of the split point are taken from it).
 template <std::size_t N>
 Curve<N> shifted(const Curve<N>& c, u32 shift) {
-  const u32 wrap = kT - shift;  // the old time that becomes the new frame 0
+  const u32 wrap = kCycle - shift;  // the old time that becomes the new frame 0
   Curve<N> out;
   bool split_exists = false;
   for (std::size_t i = 0; i + 1 < c.size(); ++i) {
     CurveKey<N> k = c[i];
     if (k.frame == wrap) split_exists = true;
-    k.frame = (k.frame + shift) % kT;
+    k.frame = (k.frame + shift) % kCycle;
     out.push_back(k);
   }
   if (!split_exists) {
@@ -128,7 +128,7 @@ Curve<N> shifted(const Curve<N>& c, u32 shift) {
   std::sort(out.begin(), out.end(),
             [](const CurveKey<N>& a, const CurveKey<N>& b) { return a.frame < b.frame; });
   CurveKey<N> last = out.front();
-  last.frame = kT;
+  last.frame = kCycle;
   out.push_back(last);
   return out;
 }
@@ -211,7 +211,7 @@ Curve<3> left_foot_translation() {
       {kHeelRise, interp::kHermite, v3(kFootX, kAnkle, zr), v3(0, 0.006, kStanceSpeed)},
       {kToeOff, interp::kHermite, v3(kFootX, kToeOffY, -kStride), v3(0, 0.009, kStanceSpeed)},
       {kMidSwing, interp::kHermite, v3(kFootX, kSwingTop, 0), v3(0, 0, 0.075)},
-      {kT, interp::kLinear, v3(kFootX, kAnkle, kStride), v3(0, 0, 0)},
+      {kCycle, interp::kLinear, v3(kFootX, kAnkle, kStride), v3(0, 0, 0)},
   };
 }
 
@@ -223,7 +223,7 @@ Curve<1> left_foot_pitch() {
       {kHeelRise, interp::kHermite, v1(0), v1(0)},
       {kToeOff, interp::kHermite, v1(kToeOffPitch), v1(0.1)},
       {kMidSwing, interp::kHermite, v1(0.05), v1(-0.03)},
-      {kT, interp::kConst, v1(0), v1(0)},
+      {kCycle, interp::kConst, v1(0), v1(0)},
   };
 }
 
@@ -332,13 +332,13 @@ File make_biped() {
     return og;
   };
   const Curve<3> left_foot = left_foot_translation();
-  const Curve<3> right_foot = mirrored_x(shifted(left_foot, kT / 2));
+  const Curve<3> right_foot = mirrored_x(shifted(left_foot, kCycle / 2));
   auto [l_target, l_target_g] = helper("L_FootTarget");
   set_translation(l_target_g, left_foot);
   set_rotate(l_target_g, Channel::kRotateX, left_foot_pitch());
   auto [r_target, r_target_g] = helper("R_FootTarget");
   set_translation(r_target_g, right_foot);
-  set_rotate(r_target_g, Channel::kRotateX, shifted(left_foot_pitch(), kT / 2));
+  set_rotate(r_target_g, Channel::kRotateX, shifted(left_foot_pitch(), kCycle / 2));
   auto [look, look_g] = helper("LookTarget");
   set_translation(look_g, sampled<3>(1, interp::kFull, [](double ph) {
                     return v3(0.35 * std::sin(kOmega * ph), 1.55 + 0.04 * std::sin(2 * kOmega * ph),

@@ -67,24 +67,25 @@ std::uint8_t role_plane(Role r) {
 }
 
 std::vector<Measure> role_measures(Role r) {
-  constexpr Measure kV = Measure::kValue, kA = Measure::kAngle, kD = Measure::kDirection;
+  constexpr Measure value = Measure::kValue, angle = Measure::kAngle,
+                    direction = Measure::kDirection;
   switch (r) {
     case kRoleRotateX:
     case kRoleRotateY:
     case kRoleRotateZ:
-      return {kA};
+      return {angle};
     case kRoleEuler:
-      return {kA, kA, kA};
+      return {angle, angle, angle};
     case kRoleTranslationEuler:
-      return {kV, kV, kV, kA, kA, kA};
+      return {value, value, value, angle, angle, angle};
     case kRoleTranslationEulerUniqueScale:
     case kRoleTranslationEulerClassicalScale:
     case kRoleNiff1Key:
-      return {kV, kV, kV, kA, kA, kA, kV, kV, kV};
+      return {value, value, value, angle, angle, angle, value, value, value};
     case kRoleRotateAxis:
-      return {kD, kD, kD, kA};
+      return {direction, direction, direction, angle};
     case kRoleOrientationXY:
-      return {kD, kD, kD, kD, kD, kD};
+      return {direction, direction, direction, direction, direction, direction};
     default:
       return {};  // translations and scales: kValue
   }

@@ -32,29 +32,29 @@ struct Rgb {
 class Canvas {
  public:
   Canvas(int width, int height, Rgb background)
-      : w_(std::max(width, 0)),
-        h_(std::max(height, 0)),
-        px_(static_cast<std::size_t>(w_) * static_cast<std::size_t>(h_) * 3),
-        clip_{0, 0, w_, h_} {
-    fill_rect(0, 0, w_, h_, background);
+      : width_(std::max(width, 0)),
+        height_(std::max(height, 0)),
+        pixels_(static_cast<std::size_t>(width_) * static_cast<std::size_t>(height_) * 3),
+        clip_{0, 0, width_, height_} {
+    fill_rect(0, 0, width_, height_, background);
   }
-  int width() const { return w_; }
-  int height() const { return h_; }
+  int width() const { return width_; }
+  int height() const { return height_; }
   // Rows top to bottom, 3 bytes (R, G, B) a pixel: what stbi_write_png takes.
-  const std::vector<std::uint8_t>& pixels() const { return px_; }
-  bool inside(int x, int y) const { return x >= 0 && y >= 0 && x < w_ && y < h_; }
+  const std::vector<std::uint8_t>& pixels() const { return pixels_; }
+  bool inside(int x, int y) const { return x >= 0 && y >= 0 && x < width_ && y < height_; }
   Rgb at(int x, int y) const {
     if (!inside(x, y)) return {};
     const std::size_t i = index(x, y);
-    return {px_[i], px_[i + 1], px_[i + 2]};
+    return {pixels_[i], pixels_[i + 1], pixels_[i + 2]};
   }
 
   // Drawing calls write only inside [x0, x1) × [y0, y1) ∩ the canvas until clear_clip().
   void set_clip(int x0, int y0, int x1, int y1) {
-    clip_ = {std::clamp(x0, 0, w_), std::clamp(y0, 0, h_), std::clamp(x1, 0, w_),
-             std::clamp(y1, 0, h_)};
+    clip_ = {std::clamp(x0, 0, width_), std::clamp(y0, 0, height_), std::clamp(x1, 0, width_),
+             std::clamp(y1, 0, height_)};
   }
-  void clear_clip() { clip_ = {0, 0, w_, h_}; }
+  void clear_clip() { clip_ = {0, 0, width_, height_}; }
   bool writable(int x, int y) const {
     return x >= clip_[0] && y >= clip_[1] && x < clip_[2] && y < clip_[3];
   }
@@ -66,8 +66,8 @@ class Canvas {
     const std::size_t i = index(x, y);
     const std::array<std::uint8_t, 3> src{c.r, c.g, c.b};
     for (std::size_t k = 0; k < 3; ++k) {
-      const double v = px_[i + k] + alpha * (src[k] - px_[i + k]);
-      px_[i + k] = static_cast<std::uint8_t>(std::clamp(std::lround(v), 0L, 255L));
+      const double v = pixels_[i + k] + alpha * (src[k] - pixels_[i + k]);
+      pixels_[i + k] = static_cast<std::uint8_t>(std::clamp(std::lround(v), 0L, 255L));
     }
   }
 
@@ -80,9 +80,9 @@ class Canvas {
     for (int y = y0; y < y1; ++y)
       for (int x = x0; x < x1; ++x) {
         const std::size_t i = index(x, y);
-        px_[i] = c.r;
-        px_[i + 1] = c.g;
-        px_[i + 2] = c.b;
+        pixels_[i] = c.r;
+        pixels_[i + 1] = c.g;
+        pixels_[i + 2] = c.b;
       }
   }
 
@@ -143,7 +143,7 @@ class Canvas {
 
  private:
   std::size_t index(int x, int y) const {
-    return (static_cast<std::size_t>(y) * static_cast<std::size_t>(w_) +
+    return (static_cast<std::size_t>(y) * static_cast<std::size_t>(width_) +
             static_cast<std::size_t>(x)) *
            3;
   }
@@ -155,8 +155,8 @@ class Canvas {
   int clamp_x(double v) const { return clamp_to(v, clip_[0], clip_[2]); }
   int clamp_y(double v) const { return clamp_to(v, clip_[1], clip_[3]); }
 
-  int w_, h_;
-  std::vector<std::uint8_t> px_;
+  int width_, height_;
+  std::vector<std::uint8_t> pixels_;
   std::array<int, 4> clip_;  // x0, y0, x1, y1
 };
 
