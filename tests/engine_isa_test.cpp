@@ -53,10 +53,10 @@ void expect_isas_identical(const Scene& scene, const std::string& what) {
   }
 }
 
-// An Evaluator takes only what it uses (EvaluatorOptions: the implementation); a Crowd's options
-// add threads, stores and the segment cache. The one struct of both, EngineOptions, still
-// compiles where it did: as a Crowd's options and as an Evaluator's, which reads its isa.
-static_assert(sizeof(EvaluatorOptions) == sizeof(std::string));  // the isa and nothing else
+// An Evaluator takes only what it uses (EvaluatorOptions: the implementation, the world layout);
+// a Crowd's options add threads, stores and the segment cache. The one struct of both,
+// EngineOptions, still compiles where it did: as a Crowd's options and as an Evaluator's, which
+// reads its isa and world layout.
 static_assert(std::is_same_v<EngineOptions, CrowdOptions>);
 static_assert(!std::is_constructible_v<Crowd, EvaluatorOptions>);
 
@@ -78,6 +78,9 @@ TEST(EngineIsa, EvaluatorOptionsChooseTheImplementationAsTheOldEngineOptionsDid)
       EXPECT_EQ(first_difference(a, c), -1) << isa << " at " << t;
       EXPECT_EQ(first_difference(b, c), -1) << isa << " at " << t;
     }
+    CrowdOptions rows{isa, 1};
+    rows.world_layout = WorldLayout::kRowMajor3x4;
+    EXPECT_EQ(Evaluator(clip, rows).world_floats(), clip->node_count() * 12) << isa;
     Crowd crowd(EngineOptions{isa, 1});
     crowd.add({clip, 3.5, 1, LoopMode::kClamp});
     std::vector<float> world(crowd.world_floats());

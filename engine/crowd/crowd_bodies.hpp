@@ -106,6 +106,9 @@ void cached_section(const SectionArgs& a) {
   constexpr std::size_t kBoundFloats = static_cast<std::size_t>(kBoundFields) * kLanes;
   constexpr std::size_t kValueFloats = static_cast<std::size_t>(kValues) * kLanes;
   constexpr int kLinesPerRecord = (kStride * 4 + 63) / 64 + 1;
+  // Pass 2 asks for the cache lines of the track this many ahead (one line a field: 16 lanes of
+  // floats), so that the block's cache, read once a step from memory, arrives before it is used.
+  constexpr std::uint32_t kPrefetchTracks = 4;
   float* const bounds = a.bounds;
   float* const values = a.values;
   const float* const times = a.times;
@@ -159,6 +162,9 @@ void cached_section(const SectionArgs& a) {
   // stale lanes' are replaced in pass 3).
   for (std::uint32_t j = 0; j < a.count; ++j) {
     const float* c = values + j * kValueFloats;
+    if (j + kPrefetchTracks < a.count)
+      for (int f = 0; f < kValues; ++f)
+        __builtin_prefetch(c + (kPrefetchTracks * kValues + f) * static_cast<int>(kLanes));
     for (std::size_t lane = 0; lane < kLanes; lane += L::width) {
       auto field = [&](int f) { return L::load(c + static_cast<std::size_t>(f) * kLanes + lane); };
       // t before the first key: the first key's value
@@ -217,7 +223,8 @@ void hierarchy(const HierarchyArgs& a) {
   const V zero(0.0f);
   // Locals, not loads through `a`: the float stores below could alias them as far as the
   // compiler knows.
-  const bool keep_kappa = a.kappa, stream = a.stream;
+  const bool keep_kappa = a.kappa, stream = a.stream, rows = a.rows;
+  const std::size_t matrix_floats = rows ? 12 : 16;
   float* const state = a.state;
   const float* const in_planes = a.in;
   const float* const rot_planes = a.rot;
@@ -238,6 +245,7 @@ void hierarchy(const HierarchyArgs& a) {
     const float* r_in = rot_planes + src(kHasRotation) * kLanes;
     const bool parent_lq = (b.flags & kParentLinearIsQ) != 0;
     const bool own_lq = (b.flags & kLinearIsQ) != 0;
+    const bool keep = (b.flags & kStateUnread) == 0;     // some node reads this one's state
     const int l_parent = parent_lq ? kStateQ : kStateL;  // where L_p is stored
     for (std::size_t lane = 0; lane < kLanes; lane += W) {
       auto pv = [&](int k) {
@@ -253,7 +261,7 @@ void hierarchy(const HierarchyArgs& a) {
       V sigma[3];
       for (int k = 0; k < 3; ++k) {
         sigma[k] = pv(kStateSigma + k) * plane_at(u_in, kPlaneScale + k);
-        put(kStateSigma + k, sigma[k]);
+        if (keep) put(kStateSigma + k, sigma[k]);
       }
       // p = W_p · t
       {
@@ -264,7 +272,8 @@ void hierarchy(const HierarchyArgs& a) {
                        pv(l_parent + 6 + r) * st[2]) +
                       pv(kStateP + r);
       }
-      for (int r = 0; r < 3; ++r) put(kStateP + r, w[12 + r]);
+      if (keep)
+        for (int r = 0; r < 3; ++r) put(kStateP + r, w[12 + r]);
       for (int c = 0; c < 3; ++c) {
         V rc[3];
         for (int k = 0; k < 3; ++k) rc[k] = plane_at(r_in, c * 3 + k);
@@ -279,18 +288,23 @@ void hierarchy(const HierarchyArgs& a) {
             base[r] = (pv(kStateL + r) * rc[0] + pv(kStateL + 3 + r) * rc[1]) +
                       pv(kStateL + 6 + r) * rc[2];
         }
-        for (int r = 0; r < 3; ++r) put(kStateQ + c * 3 + r, q[r]);
+        if (keep)
+          for (int r = 0; r < 3; ++r) put(kStateQ + c * 3 + r, q[r]);
         const V cc = plane_at(c_in, kPlaneScale + c);
         V lc[3];
         for (int r = 0; r < 3; ++r) lc[r] = base[r] * cc;
-        if (keep_kappa) put(kStateKappa + c, pv(kStateKappa + c) * cc);
-        if (!own_lq)
+        if (keep && keep_kappa) put(kStateKappa + c, pv(kStateKappa + c) * cc);
+        if (keep && !own_lq)
           for (int r = 0; r < 3; ++r) put(kStateL + c * 3 + r, lc[r]);
         for (int r = 0; r < 3; ++r) w[c * 4 + r] = lc[r] * sigma[c];
         w[c * 4 + 3] = zero;
       }
       w[15] = one;
-      L::write_matrices(w, world + lane, static_cast<std::size_t>(b.node) * 16, stream);
+      if (rows)
+        L::write_rows(w, world + lane, static_cast<std::size_t>(b.node) * matrix_floats);
+      else
+        L::write_matrices(w, world + lane, static_cast<std::size_t>(b.node) * matrix_floats,
+                          stream);
     }
   }
   if (stream) L::store_fence();

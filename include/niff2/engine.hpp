@@ -96,12 +96,26 @@ class NIFF2_API CompiledClip {
 // Builds the compiled clip of every node of the scene (all files).
 NIFF2_API std::shared_ptr<const CompiledClip> compile(const Scene& scene);
 
-// Options of an Evaluator: which implementation runs it.
+// How world matrices are laid out in the caller's span (EvaluatorOptions::world_layout,
+// CrowdOptions::world_layout).
+//   kColumnMajor4x4  16 floats a node: world[node * 16 + col * 4 + row], like
+//                    reference::NodePose::world.
+//   kRowMajor3x4     12 floats a node: world[node * 12 + row * 4 + col], the first three rows of
+//                    the same matrix (the fourth is always 0 0 0 1), bit for bit: the layout GPU
+//                    skinning palettes read, a quarter fewer bytes written.
+enum class WorldLayout : std::uint8_t { kColumnMajor4x4, kRowMajor3x4 };
+constexpr std::size_t world_floats_per_node(WorldLayout layout) {
+  return layout == WorldLayout::kRowMajor3x4 ? 12 : 16;
+}
+
+// Options of an Evaluator: which implementation runs it and how it lays out its matrices.
 struct NIFF2_API EvaluatorOptions {
   // "scalar", "sse2", "avx2" or "avx512" to run one implementation (tests, benchmarks); empty:
   // the process-wide choice (niff2::active_isa_name(), NIFF2_FORCE_ISA). An ISA this CPU cannot
   // run throws std::invalid_argument.
   std::string isa;
+  // The layout of the world matrices written (world_floats() follows it).
+  WorldLayout world_layout = WorldLayout::kColumnMajor4x4;
 };
 
 // Options of a Crowd: which implementation runs it, and how it spreads, stores and reads.
@@ -126,9 +140,11 @@ struct NIFF2_API CrowdOptions {
   // Results are bitwise the same either way.
   enum class SegmentCache : std::uint8_t { kAuto, kOn, kOff };
   SegmentCache segment_cache = SegmentCache::kAuto;
+  WorldLayout world_layout = WorldLayout::kColumnMajor4x4;  // as EvaluatorOptions::world_layout
 
-  // A crowd's options also choose an Evaluator's implementation (the rest does not concern it).
-  operator EvaluatorOptions() const { return {isa}; }  // NOLINT: implicit by design
+  // A crowd's options also choose an Evaluator's implementation and layout (the rest does not
+  // concern it).
+  operator EvaluatorOptions() const { return {isa, world_layout}; }  // NOLINT: implicit by design
 };
 
 // The one options struct of both classes before they were told apart; code written with it
@@ -159,7 +175,7 @@ class NIFF2_API Evaluator {
   Evaluator(Evaluator&&) noexcept;
   Evaluator& operator=(Evaluator&&) noexcept;
 
-  std::size_t world_floats() const;  // node_count() * 16
+  std::size_t world_floats() const;  // node_count() * world_floats_per_node(world_layout)
   // The same frame for every file (clamped per channel, §1). world.size() >= world_floats().
   void evaluate(double frame, std::span<float> world);
   // One frame per file (file_frames.size() == file_count()).
