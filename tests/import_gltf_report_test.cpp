@@ -111,22 +111,21 @@ TEST(ImportGltfReport, IssuesAreDiagnostics) {
   static_assert(std::is_same_v<gltf::Issue, Diagnostic>);
   static_assert(std::is_same_v<gltf::Issue::Severity, Diagnostic::Severity>);
   GltfDoc d;
-  const int n = d.node("Mover");
+  const int n = d.node("Left Arm");
   d.animate(n, "translation", {"LINEAR", {0, 1}, {0, 0, 0, 1, 0, 0}, 3});
   gltf::ImportOptions o;
-  o.animation = 1;
+  o.max_error = -1;  // a bad option: about no part of the input, so no path
   const auto r = gltf::import_bytes(d.bytes(), "", o);
   const gltf::Issue* bad = find_issue(r.report, "bad-option");
   ASSERT_NE(bad, nullptr) << issues_text(r.report);
   EXPECT_EQ(bad->file, 0u);
   EXPECT_EQ(bad->offset, 0u);
-  EXPECT_EQ(gltf::to_text(*bad), "error bad-option -: " + bad->message);
+  EXPECT_EQ(gltf::to_text(*bad), "error bad-option -: max_error must be positive and finite");
   EXPECT_EQ(to_text(*bad), gltf::to_text(*bad));
-  d.node("");
   const auto renamed = gltf::import_bytes(d.bytes(), "", {});
   const gltf::Issue* info = find_issue(renamed.report, "renamed-node");
   ASSERT_NE(info, nullptr) << issues_text(renamed.report);
-  EXPECT_EQ(to_text(*info), "info renamed-node nodes[1]: " + info->message);
+  EXPECT_EQ(to_text(*info), "info renamed-node nodes[0]: " + info->message);
 }
 
 // ImportOptions::max_frame bounds the work an untrusted file can ask for: a channel ending after
