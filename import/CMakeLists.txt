@@ -4,12 +4,15 @@
 # tinygltf (Debian libtinygltf-dev) is used header-only: tinygltf_impl.cpp compiles its
 # implementation, without image support, so only tiny_gltf.h and nlohmann/json.hpp
 # (nlohmann-json3-dev) are needed, at build time only: nothing of them reaches the installed
-# library's interface. Both are added as system include directories of the two TUs that include
+# library's interface. Both are added as system include directories of the TUs that include
 # tiny_gltf.h, so their own warnings stay out of ours.
 find_path(NIFF2_TINYGLTF_INCLUDE_DIR tiny_gltf.h REQUIRED)
 find_path(NIFF2_NLOHMANN_JSON_INCLUDE_DIR nlohmann/json.hpp REQUIRED)
 set(_tinygltf_tus ${CMAKE_CURRENT_SOURCE_DIR}/tinygltf_impl.cpp
-                  ${CMAKE_CURRENT_SOURCE_DIR}/gltf_load.cpp)
+                  ${CMAKE_CURRENT_SOURCE_DIR}/gltf_load.cpp
+                  ${CMAKE_CURRENT_SOURCE_DIR}/gltf_accessors.cpp
+                  ${CMAKE_CURRENT_SOURCE_DIR}/gltf_nodes.cpp
+                  ${CMAKE_CURRENT_SOURCE_DIR}/gltf_animation.cpp)
 set(_tinygltf_flags "")
 foreach(dir IN LISTS NIFF2_TINYGLTF_INCLUDE_DIR NIFF2_NLOHMANN_JSON_INCLUDE_DIR)
   # Never -isystem a compiler's own include directory (it breaks #include_next in libstdc++).
