@@ -275,7 +275,7 @@ const RigScene* oyaji() {
   static const std::optional<RigScene> r = []() -> std::optional<RigScene> {
     for (const auto& p : testlib::shared_files("samples")) {
       if (p.filename() != "OyajiGirl.niff") continue;
-      const auto bytes = testlib::read_bytes(p);
+      const auto bytes = read_bytes(p);
       if (!bytes) return std::nullopt;
       auto file = read_file(*bytes);
       if (!file) return std::nullopt;

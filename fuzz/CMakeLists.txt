@@ -35,5 +35,5 @@ if(TARGET niff2_import)
   add_executable(niff2_gen_corpus ${CMAKE_CURRENT_SOURCE_DIR}/gen_corpus.cpp)
   target_link_libraries(niff2_gen_corpus PRIVATE niff2::engine niff2_testlib niff2_warnings)
   # --gltf: the glTF seeds come from the tests' glTF writer (header-only, nlohmann-json).
-  target_include_directories(niff2_gen_corpus PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+  target_include_directories(niff2_gen_corpus PRIVATE ${PROJECT_SOURCE_DIR}/tests/import)
 endif()

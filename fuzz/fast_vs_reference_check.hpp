@@ -12,7 +12,7 @@
 //      there are several: the Evaluator and a Crowd (three instances in one block: the clip
 //      clamped, the clip looped, and a second clip of the same rig) agree with
 //      reference::evaluate to SEMANTICS §7's 1e-4·max(1, |ref|) per matrix entry (the rule of
-//      testlib/tolerance.hpp, as in tests/engine_test_util.hpp compare()).
+//      testlib/tolerance.hpp, as in tests/crowd/engine_test_util.hpp compare()).
 // A mismatch aborts with the worst entry on stderr.
 //
 // "In range" (SEMANTICS §7: "on well-conditioned inputs") is decided per node and per frame, so
@@ -39,7 +39,7 @@
 //      nonzero and under 2^-102 in magnitude. Below float's normal range (2^-126) a float has
 //      fewer than 24 significant bits, too few for §7's relative tolerance once a later
 //      division (a ClassicalScaleConstraint's κ_T ⊘ κ_p) carries the rounding into values of
-//      order 1 (tests/engine_subnormal_test.cpp shows this is the whole error). The 2^24 margin
+//      order 1 (tests/crowd/engine_subnormal_test.cpp shows this is the whole error). The 2^24 margin
 //      covers the products such an entry goes through before the engine stores it.
 // a, b and d pass to every node that depends on the node (Scene::dependencies(), and every node
 // of an IK chain on every other), since its result is computed from the node's; c is measured

@@ -10,8 +10,8 @@
 // that each stop the reader at a different check: truncations, bad and huge size words, huge
 // counts in a file whose file_size is right (so the reader gets as far as the count).
 //
-// glTF: small documents made with tests/import_gltf_support.hpp, each as .gltf (JSON, buffer in
-// a data: URI) and .glb: every sampler interpolation on every TRS path, a hierarchy, key times
+// glTF: small documents made with tests/import/import_gltf_support.hpp, each as .gltf (JSON, buffer
+// in a data: URI) and .glb: every sampler interpolation on every TRS path, a hierarchy, key times
 // off integer frames, a matrix node, unsupported parts (mesh, skin, camera, morph weights, a
 // second animation, extensions), and damaged ones (two parents, a cycle, a bad sampler, an
 // external buffer URI, a truncated GLB).

@@ -15,7 +15,7 @@
 #include <memory>
 #include <vector>
 
-#include "samples.hpp"
+#include "niff2/io.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size);
 // A target may define this to print what it counted over the replay (how many inputs reached
@@ -27,9 +27,10 @@ namespace {
 namespace fs = std::filesystem;
 
 bool replay(const fs::path& path) {
-  const auto bytes = niff2::testlib::read_bytes(path);
+  const auto bytes = niff2::read_bytes(path);
   if (!bytes) {
-    std::fprintf(stderr, "replay: cannot read %s\n", path.c_str());
+    std::fprintf(stderr, "replay: cannot read %s: %s\n", path.c_str(),
+                 bytes.error().message.c_str());
     return false;
   }
   const auto copy = std::make_unique<std::uint8_t[]>(std::max<std::size_t>(bytes->size(), 1));

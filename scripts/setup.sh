@@ -9,7 +9,7 @@ packages=(
   libcli11-dev nlohmann-json3-dev libtinygltf-dev libstb-dev
   clang-14 libclang-rt-14-dev clang-format-14 qemu-user
   curl xz-utils  # scripts/tsan.sh fetches Debian's oneTBB source
-  python3  # tests/cli: the JSON checks (sample against reference, UTF-8 escapes)
+  python3  # tests/tools/cli: the JSON checks (sample against reference, UTF-8 escapes)
 )
 
 missing=()

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# ThreadSanitizer tree (preset tsan): the concurrency tests (tests/engine_threads_test.cpp,
+# ThreadSanitizer tree (preset tsan): the concurrency tests (tests/crowd/engine_threads_test.cpp,
 # EnginePlayback) with every library instrumented.
 #
 # TSan sees synchronisation only in instrumented code. Debian's libtbb.so is not instrumented,

@@ -1,4 +1,4 @@
-// The rigs of bench_crowd.cpp (and tests/engine_playback_test.cpp, engine_memory_test.cpp,
+// The rigs of bench_crowd.cpp (and tests/crowd/engine_playback_test.cpp, engine_memory_test.cpp,
 // engine_isa_test.cpp, engine_differential_test.cpp): a 64-node humanoid skeleton with dense
 // HERMITE channels, and the same skeleton with IK legs and constraints.
 //

@@ -9,8 +9,7 @@
 
 namespace niff2::testlib {
 
-// The whole file, or nullopt when it cannot be opened.
-std::optional<std::vector<std::uint8_t>> read_bytes(const std::filesystem::path& path);
+// Writes the whole file; false when it cannot be written. (Reading: niff2::read_bytes, io.hpp.)
 bool write_bytes(const std::filesystem::path& path, const std::vector<std::uint8_t>& bytes);
 
 // ../shared next to the project (or $NIFF2_SHARED_DIR); nullopt when the folder is absent.

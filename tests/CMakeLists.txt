@@ -1,10 +1,17 @@
 find_package(GTest 1.12 REQUIRED)
 include(GoogleTest)
 
-# One test binary; every tests/*.cpp is a part of it.
-# The importer's and the tool's pictures' tests only when those are built (NIFF2_IMPORT,
-# NIFF2_BUILD_TOOLS).
-file(GLOB NIFF2_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+# One test binary; every tests/<folder>/*.cpp is a part of it, one folder per source folder
+# (engine/<folder>, import/, tools/, content/, testlib/). The importer's and the tool's
+# pictures' tests only when those are built (NIFF2_IMPORT, NIFF2_BUILD_TOOLS).
+set(_test_folders format scene reference compile crowd kernels import tools content testlib)
+set(NIFF2_TEST_SOURCES "")
+set(_test_include_dirs "")
+foreach(folder IN LISTS _test_folders)
+  file(GLOB _sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*.cpp)
+  list(APPEND NIFF2_TEST_SOURCES ${_sources})
+  list(APPEND _test_include_dirs ${CMAKE_CURRENT_SOURCE_DIR}/${folder})  # its test helpers
+endforeach()
 set(_optional_libraries "")
 if(TARGET niff2_import)
   list(APPEND _optional_libraries niff2::import)
@@ -20,12 +27,14 @@ add_executable(niff2_tests ${NIFF2_TEST_SOURCES})
 target_link_libraries(niff2_tests PRIVATE niff2::engine ${_optional_libraries} niff2_content
                                           niff2_testlib GTest::gtest_main niff2_warnings)
 # engine/ for white-box tests of engine internals, the root for import/'s internal headers.
-target_include_directories(niff2_tests PRIVATE ${PROJECT_SOURCE_DIR}/engine ${PROJECT_SOURCE_DIR})
+# Each test folder for the helpers its tests share (engine_test_util.hpp, ...).
+target_include_directories(niff2_tests PRIVATE ${PROJECT_SOURCE_DIR}/engine ${PROJECT_SOURCE_DIR}
+                                               ${_test_include_dirs})
 # Real sample files live outside the project (never copied in); tests skip when absent.
 get_filename_component(NIFF2_SHARED_DIR ${PROJECT_SOURCE_DIR}/../shared ABSOLUTE)
 target_compile_definitions(niff2_tests PRIVATE NIFF2_SHARED_DIR="${NIFF2_SHARED_DIR}")
 # The bundled biped of this checkout, by absolute path (__FILE__ may be relative, e.g. under ccache).
-set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/biped_test.cpp PROPERTIES
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/content/biped_test.cpp PROPERTIES
                             COMPILE_DEFINITIONS NIFF2_BIPED_NIFF="${PROJECT_SOURCE_DIR}/data/biped.niff")
 gtest_discover_tests(niff2_tests DISCOVERY_MODE PRE_TEST NO_PRETTY_VALUES
                      PROPERTIES ENVIRONMENT "NIFF2_SHARED_DIR=${NIFF2_SHARED_DIR}")
@@ -60,7 +69,7 @@ endif()
 
 # The command line, end to end (exit codes and output forms of shared/spec/CLI.md).
 if(TARGET niff2)
-  add_test(NAME niff2_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli_test.sh
+  add_test(NAME niff2_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/tools/cli/cli_test.sh
                                   $<TARGET_FILE:niff2> ${NIFF2_SHARED_DIR})
 endif()
 

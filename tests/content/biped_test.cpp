@@ -65,8 +65,8 @@ class Biped : public ::testing::Test {
 };
 
 TEST_F(Biped, WrittenBytesEqualTheBundledFile) {
-  const auto on_disk = testlib::read_bytes(bundled_path());
-  ASSERT_TRUE(on_disk.has_value()) << bundled_path() << " is missing (niff2 make-biped writes it)";
+  const auto on_disk = read_bytes(bundled_path());
+  ASSERT_TRUE(on_disk.ok()) << bundled_path() << " is missing (niff2 make-biped writes it)";
   const std::vector<std::uint8_t> bytes = write_file(file_);
   EXPECT_LT(bytes.size(), 100u * 1024u);
   ASSERT_EQ(bytes.size(), on_disk->size()) << "regenerate with: niff2 make-biped data/biped.niff";

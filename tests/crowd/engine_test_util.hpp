@@ -26,7 +26,7 @@
 namespace niff2::engine_test {
 
 inline std::optional<File> load_file(const std::filesystem::path& path) {
-  const auto bytes = testlib::read_bytes(path);
+  const auto bytes = read_bytes(path);
   if (!bytes) return std::nullopt;
   auto result = read_file(*bytes);
   if (!result) return std::nullopt;

@@ -156,7 +156,7 @@ std::vector<Input> small_inputs() {
                            {"demo", write_file(testlib::make_demo_file())},
                            {"random_3", write_file(testlib::make_random_file(3))}};
   if (const auto dir = testlib::shared_dir()) {
-    if (auto b = testlib::read_bytes(*dir / "samples" / "yellow-cube.niff"))
+    if (auto b = read_bytes(*dir / "samples" / "yellow-cube.niff"))
       in.push_back({"yellow-cube.niff", std::move(*b)});
   }
   return in;
@@ -270,7 +270,7 @@ TEST(FormatRobustness, RandomCorruptionOfSamples) {
   for (auto& f : testlib::shared_files("thirdparty/blend2niff")) files.push_back(f);
   if (files.empty()) GTEST_SKIP() << "no ../shared/samples or ../shared/thirdparty/blend2niff";
   for (std::size_t i = 0; i < files.size(); ++i) {
-    Input in{files[i].filename().string(), *testlib::read_bytes(files[i])};
+    Input in{files[i].filename().string(), *read_bytes(files[i])};
     const std::size_t trials = in.bytes.size() > 500'000 ? 20 : in.bytes.size() > 50'000 ? 80 : 300;
     expect_survives_corruption(in, trials, 1000 + i);
   }

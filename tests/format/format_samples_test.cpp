@@ -68,8 +68,8 @@ TEST(FormatSamples, EveryFileRoundTripsByteExact) {
   if (files.empty()) GTEST_SKIP() << "no ../shared/samples or ../shared/thirdparty/blend2niff";
   for (const auto& path : files) {
     SCOPED_TRACE(path.filename().string());
-    const auto bytes = testlib::read_bytes(path);
-    ASSERT_TRUE(bytes.has_value());
+    const auto bytes = read_bytes(path);
+    ASSERT_TRUE(bytes.ok());
     auto first = read_file(*bytes);
     ASSERT_TRUE(first.ok()) << first.error().path << ": " << first.error().message;
     const auto written = write_file(*first);
@@ -89,7 +89,7 @@ TEST(FormatSamples, FactsCheckedByAnIndependentWalker) {
     if (it == kFacts.end()) continue;
     SCOPED_TRACE(it->first);
     const Facts& want = it->second;
-    auto r = read_file(*testlib::read_bytes(path));
+    auto r = read_file(*read_bytes(path));
     ASSERT_TRUE(r.ok());
     const File& f = *r;
     EXPECT_EQ(f.header.version, want.version);
@@ -129,7 +129,7 @@ TEST(FormatSamples, FactsCheckedByAnIndependentWalker) {
 std::optional<File> sample(const char* sub, const char* name) {
   const auto dir = testlib::shared_dir();
   if (!dir) return std::nullopt;
-  const auto bytes = testlib::read_bytes(*dir / sub / name);
+  const auto bytes = read_bytes(*dir / sub / name);
   if (!bytes) return std::nullopt;
   auto r = read_file(*bytes);
   if (!r.ok()) {

@@ -89,7 +89,7 @@ struct Loaded {
 std::vector<Loaded> load_all(const std::string& sub) {
   std::vector<Loaded> out;
   for (const auto& path : testlib::shared_files(sub)) {
-    const auto bytes = testlib::read_bytes(path);
+    const auto bytes = read_bytes(path);
     EXPECT_TRUE(bytes) << path;
     if (!bytes) continue;
     auto r = read_file(*bytes);

@@ -23,7 +23,7 @@ std::vector<std::filesystem::path> sample_files() {
 }
 
 std::optional<File> load(const std::filesystem::path& path) {
-  const auto bytes = testlib::read_bytes(path);
+  const auto bytes = read_bytes(path);
   if (!bytes) return std::nullopt;
   auto result = read_file(*bytes);
   if (!result) return std::nullopt;

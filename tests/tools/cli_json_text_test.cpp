@@ -6,7 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "../tools/niff2/json_text.hpp"
+#include "tools/niff2/json_text.hpp"
 
 namespace niff2::cli {
 namespace {

@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <string>
 
-#include "../tools/niff2/options.hpp"
+#include "tools/niff2/options.hpp"
 
 namespace niff2::cli {
 namespace {

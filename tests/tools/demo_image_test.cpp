@@ -7,7 +7,7 @@
 #include <set>
 #include <vector>
 
-#include "../tools/niff2/demo_image.hpp"
+#include "tools/niff2/demo_image.hpp"
 
 namespace niff2::demo {
 namespace {

@@ -2,7 +2,7 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 
 # SVG pictures of the tool (`plot`, `bench --plot`): curves sampled with the reference rules
-# (engine/reference/rules.hpp). A library of its own so that tests/plot_svg_test.cpp can read
+# (engine/reference/rules.hpp). A library of its own so that tests/tools/plot_svg_test.cpp can read
 # the SVG it writes; not installed.
 add_library(niff2_plot STATIC ${CMAKE_CURRENT_SOURCE_DIR}/plot.cpp ${CMAKE_CURRENT_SOURCE_DIR}/svg.cpp)
 target_include_directories(niff2_plot PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}

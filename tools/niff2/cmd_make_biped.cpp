@@ -1,5 +1,5 @@
 // `niff2 make-biped OUT`: write the bundled character, the walking biped of testlib/biped.hpp
-// (data/biped.niff is this command's output; tests/biped_test.cpp checks they stay equal).
+// (data/biped.niff is this command's output; tests/content/biped_test.cpp checks they stay equal).
 
 #include <iostream>
 #include <memory>

@@ -10,7 +10,7 @@
 //     a code point may also have been in the text as valid UTF-8. Without the sibling, the text
 //     is the bytes exactly.
 //
-// Header-only: tests/cli_json_text_test.cpp checks it directly.
+// Header-only: tests/tools/cli_json_text_test.cpp checks it directly.
 #pragma once
 
 #include <cstddef>

@@ -7,7 +7,7 @@
 //   niff2::cli::add_real_option(*cmd, "--rate", o->rate, "steps per second", {1e-3, 1e6});
 //   niff2::cli::add_count_option(*cmd, "--instances,-n", o->instances, "instances", {1, 10000000});
 //
-// Header-only: tests/cli_options_test.cpp checks the validators directly.
+// Header-only: tests/tools/cli_options_test.cpp checks the validators directly.
 #pragma once
 
 #include <CLI/CLI.hpp>

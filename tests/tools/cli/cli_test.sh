@@ -52,7 +52,7 @@ check "sample generated" 0 "$niff2" sample "$tmp/demo.niff" --frame 0 --frame 12
 expect_out "sample JSON form" '^\{"files":\["[^"]*demo.niff"\],"frames":\[\{"frame":0\.0,"nodes":\[\{"file":0,"list":"obj","index":0,"name":"obj0","world":\['
 
 # The bundled character and the main job (a short crowd demo and its picture).
-root=$(cd "$(dirname "$0")/../.." && pwd)
+root=$(cd "$(dirname "$0")/../../.." && pwd)
 check "make-biped" 0 "$niff2" make-biped "$tmp/biped.niff"
 check "make-biped reproduces data/biped.niff" 0 cmp "$tmp/biped.niff" "$root/data/biped.niff"
 check "validate biped" 0 "$niff2" validate --strict "$root/data/biped.niff"
@@ -312,7 +312,7 @@ if [[ -d $shared/thirdparty/blend2niff ]]; then
 fi
 
 # ---- The default (fast) engine's `sample` JSON against `--engine reference` -------------------
-# Every entry within SEMANTICS §7's tolerance (tests/cli/sample_within_tolerance.py).
+# Every entry within SEMANTICS §7's tolerance (tests/tools/cli/sample_within_tolerance.py).
 sample_matches_reference() {  # sample_matches_reference NAME FILE SAMPLE_ARGS...
   local name=$1 file=$2
   shift 2
@@ -340,7 +340,7 @@ fi
 
 # ---- import-gltf: versions, buffer paths, non-finite errors, file names, --max-error ----------
 # (issue 14 items 9 to 14; this block belongs to the glTF importer's owner)
-corpus=$(cd "$(dirname "$0")/../../fuzz/corpus/import_gltf" && pwd)
+corpus=$(cd "$(dirname "$0")/../../../fuzz/corpus/import_gltf" && pwd)
 echo '{"asset":{"version":"1.0"},"scenes":[{"nodes":[0]}],"nodes":[{"name":"A"}]}' >"$tmp/v1.gltf"
 check "import-gltf glTF 1.0 refused" 2 "$niff2" import-gltf "$tmp/v1.gltf" "$tmp/x.niff"
 expect_out "import-gltf glTF 1.0 message" '^error unsupported-version asset.version: .*only glTF 2.x'
