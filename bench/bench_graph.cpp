@@ -79,7 +79,7 @@ const char* shape_name(Shape s) {
 
 // Every Obj has one AnimGroup with two keyed channels, so every stage has real work per node.
 std::vector<std::uint8_t> make_graph_file(Shape shape, u32 n) {
-  testlib::ModelBuilder b;
+  content::ModelBuilder b;
   for (u32 i = 0; i < n; ++i) {
     auto g = b.group();
     g.translation_key(0, {1, 0, 0}).translation_key(10, {1, 0.5f, 0});

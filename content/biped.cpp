@@ -12,7 +12,7 @@
 #include "model_builder.hpp"
 #include "niff2/io.hpp"
 
-namespace niff2::testlib {
+namespace niff2::content {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
@@ -399,4 +399,4 @@ File make_biped() {
   return f;
 }
 
-}  // namespace niff2::testlib
+}  // namespace niff2::content

@@ -1,7 +1,7 @@
 // The bundled character: a walking biped, generated in code (data/biped.niff is its output,
 // `niff2 make-biped OUT` writes it again).
 //
-//   niff2::File walk = niff2::testlib::make_biped();          // sizes finalised, validates clean
+//   niff2::File walk = niff2::content::make_biped();          // sizes finalised, validates clean
 //   std::vector<std::uint8_t> bytes = niff2::write_file(walk); // == data/biped.niff
 //
 // Conventions: Y up, metres, the figure faces +Z and walks in place (a treadmill walk: the
@@ -44,7 +44,7 @@
 
 #include "niff2/file.hpp"
 
-namespace niff2::testlib {
+namespace niff2::content {
 
 inline constexpr std::uint32_t kBipedCycleFrames = 32;
 inline constexpr std::uint32_t kBipedFrameRate = 30;
@@ -52,4 +52,4 @@ inline constexpr std::uint32_t kBipedFrameRate = 30;
 // The walking biped described above. Same result on every call.
 File make_biped();
 
-}  // namespace niff2::testlib
+}  // namespace niff2::content

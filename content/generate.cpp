@@ -11,7 +11,7 @@
 
 #include "niff2/io.hpp"
 
-namespace niff2::testlib {
+namespace niff2::content {
 namespace {
 
 constexpr float kPi = 3.14159265358979f;
@@ -702,4 +702,4 @@ std::vector<std::uint8_t> be_file(BeBytes header, const std::vector<BeBytes>& li
   return header.data();
 }
 
-}  // namespace niff2::testlib
+}  // namespace niff2::content

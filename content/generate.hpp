@@ -1,6 +1,6 @@
 // Valid NIFF files built in code, for tests, fuzz seeds and benchmarks.
 //
-//   niff2::File f = niff2::testlib::make_random_file(42);   // sizes already finalised
+//   niff2::File f = niff2::content::make_random_file(42);   // sizes already finalised
 //   std::vector<std::uint8_t> bytes = niff2::write_file(f);
 //
 // Every generator lists every list a file of its version must have, in the physical order of
@@ -21,7 +21,7 @@
 
 #include "niff2/file.hpp"
 
-namespace niff2::testlib {
+namespace niff2::content {
 
 // An empty list of the file's lists (opaque ones included): 24 bytes `tag, 24, 24, 0, 0, 0`,
 // ColorList and VectorList 28 bytes `tag, 28, 28, 0, 0, 0, 0`; SceneList a 44-byte header.
@@ -97,4 +97,4 @@ BeBytes be_element_list(std::uint32_t list_tag, const std::vector<BeBytes>& elem
                         std::uint32_t ueb_word = 0);
 std::vector<std::uint8_t> be_file(BeBytes header, const std::vector<BeBytes>& lists);
 
-}  // namespace niff2::testlib
+}  // namespace niff2::content

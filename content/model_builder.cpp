@@ -2,7 +2,7 @@
 
 #include <utility>
 
-namespace niff2::testlib {
+namespace niff2::content {
 
 namespace {
 
@@ -394,4 +394,4 @@ EffectorBuilder& EffectorBuilder::hang(u32 obj) {
   return *this;
 }
 
-}  // namespace niff2::testlib
+}  // namespace niff2::content

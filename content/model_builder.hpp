@@ -1,7 +1,7 @@
 // A small fluent builder for NIFF models in code: Objs, AnimGroups with channels, constraints and
 // NIFF 1.0 records, IK chains (ChainRoot, Joint, Effector), names and external references.
 //
-//   niff2::testlib::ModelBuilder b;
+//   niff2::content::ModelBuilder b;
 //   const u32 parent = b.obj("parent").anim(b.group().unique_scale(2, 1, 1));
 //   b.obj("child").parent(parent).anim(b.group().translation(1, 0, 0).rotate_z(kHalfPi));
 //   niff2::File file = b.build();
@@ -19,7 +19,7 @@
 #include "niff2/file.hpp"
 #include "niff2/scene.hpp"
 
-namespace niff2::testlib {
+namespace niff2::content {
 
 using F3 = std::array<float, 3>;
 
@@ -178,4 +178,4 @@ class ModelBuilder {
   File file_;
 };
 
-}  // namespace niff2::testlib
+}  // namespace niff2::content

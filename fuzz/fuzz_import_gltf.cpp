@@ -79,7 +79,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (!back)
     fail("the imported file does not read back", back.error().path + ": " + back.error().message);
   niff2::File copy = *back;
-  niff2::testlib::clear_offsets(copy);
+  niff2::content::clear_offsets(copy);
   if (!(copy == *result.file)) fail("the imported file reads back different");
 
   for (const niff2::Diagnostic& d : niff2::validate_file(*back))

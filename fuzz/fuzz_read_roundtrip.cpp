@@ -51,14 +51,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
 
   niff2::File built = *first;
   niff2::finalize_sizes(built);
-  niff2::testlib::clear_offsets(built);
+  niff2::content::clear_offsets(built);
   auto third = niff2::read_file(niff2::write_file(built));
   if (!third) {
     std::fprintf(stderr, "fuzz_read_roundtrip: %s at %zu: %s\n", third.error().path.c_str(),
                  third.error().offset, third.error().message.c_str());
     fail("a finalized model does not read back");
   }
-  niff2::testlib::clear_offsets(*third);
+  niff2::content::clear_offsets(*third);
   if (!(*third == built)) fail("a finalized model reads back different");
   return 0;
 }

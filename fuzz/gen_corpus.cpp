@@ -41,21 +41,21 @@ using niff2::u32;
 using Bytes = std::vector<std::uint8_t>;
 
 Bytes patched(Bytes b, std::size_t at, u32 v) {
-  niff2::testlib::store_be32(b, at, v);
+  niff2::content::store_be32(b, at, v);
   return b;
 }
 
 // The first n bytes, with file_size saying n (so the reader walks into the cut).
 Bytes cut(const Bytes& b, std::size_t n) {
   Bytes c(b.begin(), b.begin() + static_cast<std::ptrdiff_t>(n));
-  niff2::testlib::store_be32(c, 4, static_cast<u32>(n));
+  niff2::content::store_be32(c, 4, static_cast<u32>(n));
   return c;
 }
 
 // A random file whose first three Objs are named Ext0, Ext1, Ext2 (generate.hpp's external
 // target names).
 niff2::File library_file(std::uint64_t seed) {
-  niff2::File file = niff2::testlib::make_random_file(seed);
+  niff2::File file = niff2::content::make_random_file(seed);
   auto* objs = file.find<niff2::ObjList>();
   auto* names = file.find<niff2::NameList>();
   if (!objs || !names) return file;
@@ -225,7 +225,7 @@ int main(int argc, char** argv) {
     bool ok = true;
     std::size_t total = 0;
     for (std::uint64_t seed = first_seed; seed < first_seed + count; ++seed) {
-      std::vector<Bytes> files = {niff2::write_file(niff2::testlib::make_random_file(seed))};
+      std::vector<Bytes> files = {niff2::write_file(niff2::content::make_random_file(seed))};
       for (std::uint64_t lib = 0; lib < 1 + seed % 3; ++lib)
         files.push_back(niff2::write_file(library_file(1000 + 10 * seed + lib)));
       const Bytes joined = niff2::fuzz::join_files(files);
@@ -263,7 +263,7 @@ int main(int argc, char** argv) {
     total += bytes.size();
   };
 
-  using namespace niff2::testlib;
+  using namespace niff2::content;
   emit("minimal_niff2.niff", niff2::write_file(make_minimal_niff2()));
   emit("minimal_niff1.nif", niff2::write_file(make_minimal_niff1()));
   emit("demo_1obj_1key.niff", niff2::write_file(make_demo_file(1, 1)));

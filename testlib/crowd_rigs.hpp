@@ -87,7 +87,7 @@ inline std::vector<u32> key_frames(std::size_t keys, u32 frames) {
 }
 
 // Translation, RotateX/Y/Z and UniqueScale HERMITE keys on one group.
-inline void add_dense_channels(testlib::GroupBuilder g, RigRng& rng, std::size_t keys, u32 frames,
+inline void add_dense_channels(content::GroupBuilder g, RigRng& rng, std::size_t keys, u32 frames,
                                std::array<float, 3> offset) {
   const std::vector<u32> at = key_frames(keys, frames);
   ChannelBlock& cb = *g.raw().channels;
@@ -123,7 +123,7 @@ inline void add_dense_channels(testlib::GroupBuilder g, RigRng& rng, std::size_t
 // `keys` keys per channel over [0, frames]. Different seeds give different keys, same structure.
 inline File make_plain_rig(std::uint64_t seed, std::size_t keys = 32, u32 frames = 240) {
   RigRng rng(seed);
-  testlib::ModelBuilder b;
+  content::ModelBuilder b;
   const auto parents = skeleton_parents();
   for (std::size_t i = 0; i < kRigNodes; ++i) {
     auto g = b.group();
@@ -140,7 +140,7 @@ inline File make_plain_rig(std::uint64_t seed, std::size_t keys = 32, u32 frames
 // animated look target (Direction), and a prop follows the right hand (Position + Orientation).
 inline File make_constrained_rig(std::uint64_t seed, std::size_t keys = 32, u32 frames = 240) {
   RigRng rng(seed);
-  testlib::ModelBuilder b;
+  content::ModelBuilder b;
   const auto parents = skeleton_parents();
   std::vector<u32> obj(kRigNodes);
   // Skeleton nodes except the leg chains (thigh, calf: replaced by joints).

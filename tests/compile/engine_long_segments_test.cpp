@@ -17,8 +17,8 @@
 namespace niff2 {
 namespace {
 
-using testlib::F3;
-using testlib::ModelBuilder;
+using content::F3;
+using content::ModelBuilder;
 
 constexpr u32 kLongStart = 10, kLongEnd = 196862;  // the fuzzer's 196852-frame segment
 
@@ -86,7 +86,7 @@ TEST(EngineLongSegments, SplitIntoPiecesOnlyWhereNeeded) {
 }
 
 TEST(EngineLongSegments, SamplesOfNormalClipsAreNotSplit) {
-  const File biped = testlib::make_biped();
+  const File biped = content::make_biped();
   EXPECT_EQ(compile(Scene(biped, "biped.niff"))->stats().split_segments, 0u);
 }
 

@@ -24,7 +24,7 @@ namespace niff2 {
 namespace {
 
 using V3 = std::array<double, 3>;
-constexpr double kCycle = testlib::kBipedCycleFrames;
+constexpr double kCycle = content::kBipedCycleFrames;
 
 std::filesystem::path bundled_path() {
   return std::filesystem::path(NIFF2_BIPED_NIFF);  // tests/CMakeLists.txt: the checkout's data/
@@ -42,7 +42,7 @@ double norm(const V3& a) {
 
 class Biped : public ::testing::Test {
  protected:
-  Biped() : file_(testlib::make_biped()), scene_(file_, "biped.niff") {}
+  Biped() : file_(content::make_biped()), scene_(file_, "biped.niff") {}
 
   NodeId node(const std::string& name) const {
     for (std::size_t i = 0; i < scene_.nodes().size(); ++i)
@@ -144,7 +144,7 @@ TEST_F(Biped, EveryChannelLoops) {
   auto check = [](const auto& keys, const std::string& what) {
     if (keys.size() <= 1) return;
     EXPECT_EQ(keys.front().key, 0u) << what;
-    EXPECT_EQ(keys.back().key, testlib::kBipedCycleFrames) << what;
+    EXPECT_EQ(keys.back().key, content::kBipedCycleFrames) << what;
     EXPECT_EQ(keys.front().value, keys.back().value) << what;
     EXPECT_EQ(keys.front().differential, keys.back().differential) << what;
     EXPECT_EQ(keys.front().interpolation, keys.back().interpolation) << what;

@@ -20,14 +20,14 @@
 namespace niff2 {
 namespace {
 
-using testlib::clear_offsets;
-using testlib::make_demo_file;
-using testlib::make_minimal_niff1;
-using testlib::make_minimal_niff2;
-using testlib::make_random_file;
+using content::clear_offsets;
+using content::make_demo_file;
+using content::make_minimal_niff1;
+using content::make_minimal_niff2;
+using content::make_random_file;
 
 u32 be32(const std::vector<std::uint8_t>& b, std::size_t at) {
-  return testlib::load_be32(b, at);
+  return content::load_be32(b, at);
 }
 
 // §2.2, written out again here rather than taken from kListTagPhysicalOrder.

@@ -20,8 +20,8 @@
 namespace niff2 {
 namespace {
 
-using testlib::F3;
-using testlib::ModelBuilder;
+using content::F3;
+using content::ModelBuilder;
 
 template <std::size_t N>
 Key<N> key(u32 frame, std::array<float, N> value, u32 interpolation,
@@ -37,13 +37,13 @@ Key<N> key(u32 frame, std::array<float, N> value, u32 interpolation,
 }
 
 // An animated translation on a group (so children move).
-void moving(testlib::GroupBuilder g, float scale = 1) {
+void moving(content::GroupBuilder g, float scale = 1) {
   g.translation_key(0, {0.5f * scale, 0.0f, 0.1f}, interp::kHermite, {0.02f, 0.01f, 0.0f});
   g.translation_key(12, {0.9f * scale, 0.6f, -0.2f}, interp::kLinear);
   g.translation_key(30, {0.1f, 1.1f * scale, 0.4f}, interp::kConst);
 }
 
-void rotating(testlib::GroupBuilder g) {
+void rotating(content::GroupBuilder g) {
   ChannelBlock& cb = *g.raw().channels;
   cb.rotate_x = {key<1>(0, {0.1f}, interp::kHermite, {0.05f}), key<1>(20, {1.3f}, interp::kLinear),
                  key<1>(40, {-0.7f}, interp::kConst)};

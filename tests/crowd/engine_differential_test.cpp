@@ -48,7 +48,7 @@ TEST_P(EngineDifferential, AllSamplesAsOneSceneMatchReference) {
 
 TEST_P(EngineDifferential, DemoFileMatchesReference) {
   for (std::size_t objs : {1, 4, 17, 64}) {
-    const File file = testlib::make_demo_file(objs, 7);
+    const File file = content::make_demo_file(objs, 7);
     const Scene scene(file, "demo.niff");
     const auto worst = differential(scene, probe_frames(scene), GetParam());
     EXPECT_LE(worst.excess, 1.0) << objs << " objs: " << worst.where;
@@ -57,7 +57,7 @@ TEST_P(EngineDifferential, DemoFileMatchesReference) {
 
 TEST_P(EngineDifferential, RandomFilesMatchReference) {
   for (std::uint64_t seed = 0; seed < 120; ++seed) {
-    const File file = testlib::make_random_file(seed);
+    const File file = content::make_random_file(seed);
     const Scene scene(file, "random.niff");
     const auto worst = differential(scene, probe_frames(scene), GetParam());
     EXPECT_LE(worst.excess, 1.0) << "seed " << seed << ": " << worst.where;

@@ -93,11 +93,11 @@ TEST(EngineIsa, EvaluatorOptionsChooseTheImplementationAsTheOldEngineOptionsDid)
 TEST(EngineIsa, GeneratedFilesBitwiseIdenticalAcrossIsas) {
   if (engine_test::isas().size() < 2) GTEST_SKIP() << "this CPU runs only the scalar ISA";
   for (std::uint64_t seed = 0; seed < 60; ++seed) {
-    const File file = testlib::make_random_file(seed);
+    const File file = content::make_random_file(seed);
     const Scene scene(file, "random.niff");
     expect_isas_identical(scene, "seed " + std::to_string(seed));
   }
-  const File demo = testlib::make_demo_file(33, 6);
+  const File demo = content::make_demo_file(33, 6);
   expect_isas_identical(Scene(demo, "demo.niff"), "demo");
   const File rig = crowd_rigs::make_constrained_rig(9);
   expect_isas_identical(Scene(rig, "rig.niff"), "constrained rig");

@@ -128,7 +128,7 @@ TEST(EngineMemory, GeneratedFilesWithinBudget) {
   Budget sum;
   sum.name = "random files 0..99";
   for (std::uint64_t seed = 0; seed < 100; ++seed) {
-    const File file = testlib::make_random_file(seed);
+    const File file = content::make_random_file(seed);
     const Scene scene(file, "random.niff");
     const Budget b = measure(scene, "seed " + std::to_string(seed));
     EXPECT_LE(b.state, 64 * b.nodes) << b.name;

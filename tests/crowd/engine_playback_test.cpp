@@ -136,7 +136,7 @@ void expect_cursors_match_fresh(const Scene& scene, const std::string& what) {
 
 TEST(EnginePlayback, CursorsMatchFreshEvaluation) {
   for (std::uint64_t seed = 0; seed < 30; ++seed) {
-    const File file = testlib::make_random_file(seed);
+    const File file = content::make_random_file(seed);
     expect_cursors_match_fresh(Scene(file, "random.niff"), "seed " + std::to_string(seed));
   }
   const File rig = crowd_rigs::make_constrained_rig(2, 32, 240);
@@ -153,7 +153,7 @@ TEST(EnginePlayback, CursorsMatchFreshEvaluation) {
 struct CrowdFixture {
   File plain = crowd_rigs::make_plain_rig(21, 12, 100);
   File constrained = crowd_rigs::make_constrained_rig(22, 12, 100);
-  File demo = testlib::make_demo_file(9, 6);
+  File demo = content::make_demo_file(9, 6);
   File plain2 = crowd_rigs::make_plain_rig(23, 12, 100);
   std::vector<std::shared_ptr<const CompiledClip>> clips;
   CrowdFixture() {

@@ -18,7 +18,7 @@
 namespace niff2 {
 namespace {
 
-using testlib::ModelBuilder;
+using content::ModelBuilder;
 
 constexpr float kTinyScale = -2.2981294814927e-43f;  // the fuzzer's key value: −164 · 2^-149
 constexpr double kQuantum = 0x1p-149;                // float's spacing below 2^-126

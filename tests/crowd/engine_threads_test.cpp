@@ -30,7 +30,7 @@ bool same_bits(const std::vector<float>& a, const std::vector<float>& b) {
 }
 
 struct Biped {
-  File file = testlib::make_biped();
+  File file = content::make_biped();
   Scene scene{file, "biped.niff"};
   std::shared_ptr<const CompiledClip> clip = compile(scene);
 };

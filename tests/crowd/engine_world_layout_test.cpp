@@ -45,7 +45,7 @@ class Aligned {
 std::vector<std::shared_ptr<const CompiledClip>> clips() {
   const File plain = crowd_rigs::make_plain_rig(31, 12, 100);
   const File constrained = crowd_rigs::make_constrained_rig(32, 12, 100);
-  const File demo = testlib::make_demo_file(9, 6);
+  const File demo = content::make_demo_file(9, 6);
   // A compiled clip keeps nothing of its Scene or File.
   return {compile(Scene(plain, "plain.niff")), compile(Scene(constrained, "constrained.niff")),
           compile(Scene(demo, "demo.niff"))};

@@ -16,10 +16,10 @@
 namespace niff2 {
 namespace {
 
-using testlib::be_element_list;
-using testlib::be_file;
-using testlib::be_niff2_header;
-using testlib::BeBytes;
+using content::be_element_list;
+using content::be_file;
+using content::be_niff2_header;
+using content::BeBytes;
 using ByteVec = std::vector<std::uint8_t>;
 
 constexpr u32 kNaNPayload = 0x7fc00123;     // quiet NaN with a payload

@@ -62,7 +62,7 @@ std::vector<std::uint8_t> pattern(std::size_t n) {
 }
 
 TEST_F(ReadPathTest, RegularFileReadsLikeTheBytes) {
-  const auto bytes = niff2::write_file(niff2::testlib::make_demo_file());
+  const auto bytes = niff2::write_file(niff2::content::make_demo_file());
   const fs::path p = write("demo.niff", bytes);
   const auto read = niff2::read_bytes(p);
   ASSERT_TRUE(read) << read.error().message;

@@ -110,10 +110,10 @@ void operator delete[](void* p, std::align_val_t, const std::nothrow_t&) noexcep
 namespace niff2 {
 namespace {
 
-using testlib::be_element_list;
-using testlib::be_file;
-using testlib::be_niff2_header;
-using testlib::BeBytes;
+using content::be_element_list;
+using content::be_file;
+using content::be_niff2_header;
+using content::BeBytes;
 using ByteVec = std::vector<std::uint8_t>;
 
 struct AllocStats {
@@ -136,10 +136,10 @@ ByteVec prefix(const ByteVec& b, std::size_t n) {
 // The offsets where a list starts or the file ends, walked with our own loads (§2.2).
 std::vector<std::size_t> list_boundaries(const ByteVec& b) {
   std::vector<std::size_t> out;
-  std::size_t pos = testlib::load_be32(b, 12);
+  std::size_t pos = content::load_be32(b, 12);
   out.push_back(pos);
   while (pos < b.size()) {
-    pos += testlib::load_be32(b, pos + 8);
+    pos += content::load_be32(b, pos + 8);
     out.push_back(pos);
   }
   return out;
@@ -151,10 +151,10 @@ struct Input {
 };
 
 std::vector<Input> small_inputs() {
-  std::vector<Input> in = {{"minimal_niff2", write_file(testlib::make_minimal_niff2())},
-                           {"minimal_niff1", write_file(testlib::make_minimal_niff1())},
-                           {"demo", write_file(testlib::make_demo_file())},
-                           {"random_3", write_file(testlib::make_random_file(3))}};
+  std::vector<Input> in = {{"minimal_niff2", write_file(content::make_minimal_niff2())},
+                           {"minimal_niff1", write_file(content::make_minimal_niff1())},
+                           {"demo", write_file(content::make_demo_file())},
+                           {"random_3", write_file(content::make_random_file(3))}};
   if (const auto dir = testlib::shared_dir()) {
     if (auto b = read_bytes(*dir / "samples" / "yellow-cube.niff"))
       in.push_back({"yellow-cube.niff", std::move(*b)});
@@ -184,7 +184,7 @@ TEST(FormatRobustness, TruncationWithFileSizePatchedFailsInsideAStructure) {
     const auto boundaries = list_boundaries(in.bytes);
     for (std::size_t n = 8; n < in.bytes.size(); ++n) {
       ByteVec cut = prefix(in.bytes, n);
-      testlib::store_be32(cut, 4, static_cast<u32>(n));
+      content::store_be32(cut, 4, static_cast<u32>(n));
       const auto r = read_file(cut);
       const auto at = std::find(boundaries.begin(), boundaries.end(), n);
       if (at == boundaries.end()) {
@@ -204,13 +204,13 @@ TEST(FormatRobustness, TruncationWithFileSizePatchedFailsInsideAStructure) {
 // when not even the tag is there, so no ReadError but too-large has an empty path. fuzz_read
 // found the empty path (fuzz/corpus/read/regress_cut_list_head_path.niff).
 TEST(FormatRobustness, CutListHeadHasAPath) {
-  const ByteVec whole = testlib::be_file(testlib::be_niff2_header(), {});
+  const ByteVec whole = content::be_file(content::be_niff2_header(), {});
   ASSERT_EQ(whole.size(), 136u);
   for (std::size_t extra : {1u, 3u, 4u, 8u}) {
     SCOPED_TRACE(extra);
     ByteVec b = whole;
     for (std::size_t i = 0; i < extra; ++i) b.push_back(i % 4 == 1 ? 0x02 : 0x00);  // ObjList
-    testlib::store_be32(b, 4, static_cast<u32>(b.size()));
+    content::store_be32(b, 4, static_cast<u32>(b.size()));
     const auto r = read_file(b);
     ASSERT_FALSE(r.ok());
     EXPECT_EQ(r.error().code, read_error::kTruncated);
@@ -221,7 +221,7 @@ TEST(FormatRobustness, CutListHeadHasAPath) {
 
 // ---- random corruption -------------------------------------------------------------------
 
-using Rng = testlib::SplitMix64;
+using Rng = content::SplitMix64;
 
 void corrupt(ByteVec& b, Rng& rng) {
   const std::size_t mutations = 1 + rng.below(4);
@@ -233,7 +233,7 @@ void corrupt(ByteVec& b, Rng& rng) {
     }
     const std::size_t at = 4 * rng.below(b.size() / 4);
     const u32 words[4] = {0, 0xffffffffu, 0x7fffffffu, static_cast<u32>(rng.next())};
-    testlib::store_be32(b, at, words[kind - 1]);
+    content::store_be32(b, at, words[kind - 1]);
   }
 }
 
@@ -256,12 +256,12 @@ void expect_survives_corruption(const Input& in, std::size_t trials, std::uint64
 }
 
 TEST(FormatRobustness, RandomCorruptionOfGeneratedFiles) {
-  std::vector<Input> inputs = {{"minimal_niff2", write_file(testlib::make_minimal_niff2())},
-                               {"minimal_niff1", write_file(testlib::make_minimal_niff1())},
-                               {"demo", write_file(testlib::make_demo_file())}};
+  std::vector<Input> inputs = {{"minimal_niff2", write_file(content::make_minimal_niff2())},
+                               {"minimal_niff1", write_file(content::make_minimal_niff1())},
+                               {"demo", write_file(content::make_demo_file())}};
   for (std::uint64_t seed = 0; seed < 10; ++seed)
     inputs.push_back(
-        {"random_" + std::to_string(seed), write_file(testlib::make_random_file(seed))});
+        {"random_" + std::to_string(seed), write_file(content::make_random_file(seed))});
   for (std::size_t i = 0; i < inputs.size(); ++i) expect_survives_corruption(inputs[i], 400, i);
 }
 
@@ -457,7 +457,7 @@ TEST(FormatRobustness, ElementCountFittingOnlyTheSizeArrayAllocatesLittle) {
 
 TEST(FormatRobustness, AllocationCounterSeesTheReadersAllocations) {
   // The counter is live: reading a real file allocates at least its opaque list bytes.
-  const ByteVec b = write_file(testlib::make_demo_file());
+  const ByteVec b = write_file(content::make_demo_file());
   const AllocStats stats = count_allocations([&] { ASSERT_TRUE(read_file(b).ok()); });
   EXPECT_GT(stats.total, b.size() / 2);
   EXPECT_LE(stats.total, allocation_bound(b.size()));
@@ -466,7 +466,7 @@ TEST(FormatRobustness, AllocationCounterSeesTheReadersAllocations) {
 // ---- ReadOptions -------------------------------------------------------------------------
 
 TEST(FormatRobustness, MaxInputBytesIsHonoured) {
-  const ByteVec b = write_file(testlib::make_minimal_niff2());
+  const ByteVec b = write_file(content::make_minimal_niff2());
   ASSERT_EQ(b.size(), 856u);
   EXPECT_TRUE(read_file(b, ReadOptions{856}).ok());
   const auto r = read_file(b, ReadOptions{855});

@@ -10,7 +10,7 @@
 namespace niff2 {
 namespace {
 
-using testlib::ModelBuilder;
+using content::ModelBuilder;
 
 TEST(EvaluateClip, RangeOverEveryKeyArray) {
   ModelBuilder b;

@@ -12,7 +12,7 @@
 namespace niff2 {
 namespace {
 
-using testlib::ModelBuilder;
+using content::ModelBuilder;
 using V = std::array<double, 3>;
 
 constexpr double kTol = 1e-6;

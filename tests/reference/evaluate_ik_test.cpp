@@ -20,8 +20,8 @@
 namespace niff2 {
 namespace {
 
-using testlib::F3;
-using testlib::ModelBuilder;
+using content::F3;
+using content::ModelBuilder;
 using V = std::array<double, 3>;
 
 constexpr double kTol = 1e-5;  // inputs are floats

@@ -12,7 +12,7 @@
 namespace niff2 {
 namespace {
 
-using testlib::ModelBuilder;
+using content::ModelBuilder;
 
 int count_code(const Scene& s, const std::string& code) {
   return static_cast<int>(std::count_if(s.diagnostics().begin(), s.diagnostics().end(),

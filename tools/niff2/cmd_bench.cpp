@@ -62,7 +62,7 @@ Point measure(const std::shared_ptr<const niff2::CompiledClip>& clip, const std:
   eo.isa = isa;
   eo.max_threads = o.threads;
   niff2::Crowd crowd(eo);
-  niff2::testlib::SplitMix64 rng(o.seed);
+  niff2::content::SplitMix64 rng(o.seed);
   auto uniform = [&rng] { return static_cast<double>(rng.next() >> 11) * 0x1.0p-53; };
   const niff2::ClipRange range = clip->range(0);
   for (std::size_t i = 0; i < instances; ++i)

@@ -105,7 +105,7 @@ struct Playback {
 
 // Each instance starts at its own phase of the clip, at its own speed, looped.
 void add_instances(const DemoOptions& o, Playback& p, niff2::Crowd& crowd) {
-  niff2::testlib::SplitMix64 rng(o.seed);
+  niff2::content::SplitMix64 rng(o.seed);
   auto uniform = [&rng] { return static_cast<double>(rng.next() >> 11) * 0x1.0p-53; };
   const double length = p.range.end - p.range.start;
   for (std::size_t i = 0; i < o.instances; ++i) {

@@ -13,7 +13,7 @@
 namespace {
 
 void run_make_biped(const std::string& out, int& exit_code) {
-  const niff2::File file = niff2::testlib::make_biped();
+  const niff2::File file = niff2::content::make_biped();
   const auto bytes = niff2::write_file(file);
   if (!niff2::cli::write_bytes(out, bytes)) {
     std::cerr << "error unwritable " << out << ":0x0 : cannot write the file\n";
@@ -24,8 +24,8 @@ void run_make_biped(const std::string& out, int& exit_code) {
             << " Objs, " << niff2::count(file.chain_roots()) << " ChainRoots, "
             << niff2::count(file.joints()) << " Joints, " << niff2::count(file.effectors())
             << " Effectors, " << niff2::count(file.anims()) << " AnimGroups; a "
-            << niff2::testlib::kBipedCycleFrames << "-frame walk cycle at "
-            << niff2::testlib::kBipedFrameRate << " frames per second)\n";
+            << niff2::content::kBipedCycleFrames << "-frame walk cycle at "
+            << niff2::content::kBipedFrameRate << " frames per second)\n";
   exit_code = 0;
 }
 

@@ -26,8 +26,8 @@ struct SizeLine {
 };
 
 SizeLine sample_size_line(std::size_t objs) {
-  const std::size_t one = niff2::write_file(niff2::testlib::make_demo_file(objs, 1)).size();
-  const std::size_t two = niff2::write_file(niff2::testlib::make_demo_file(objs, 2)).size();
+  const std::size_t one = niff2::write_file(niff2::content::make_demo_file(objs, 1)).size();
+  const std::size_t two = niff2::write_file(niff2::content::make_demo_file(objs, 2)).size();
   return {one, two - one};
 }
 
@@ -50,7 +50,7 @@ void run_make_sample(const std::string& out, std::size_t objs, std::size_t keys,
     exit_code = 2;
     return;
   }
-  const auto bytes = niff2::write_file(niff2::testlib::make_demo_file(objs, keys));
+  const auto bytes = niff2::write_file(niff2::content::make_demo_file(objs, keys));
   if (!niff2::cli::write_bytes(out, bytes)) {
     std::cerr << "error unwritable " << out << ":0x0 : cannot write the file\n";
     exit_code = 2;

@@ -82,7 +82,7 @@ std::optional<std::vector<LoadedFile>> load_files_or_biped(const std::vector<std
   } else {
     LoadedFile f;
     f.path = "biped.niff";
-    f.file = testlib::make_biped();
+    f.file = content::make_biped();
     loaded.push_back(std::move(f));
     note = "the bundled biped, generated in memory (data/biped.niff not found)";
   }
