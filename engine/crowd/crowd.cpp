@@ -15,11 +15,11 @@
 
 namespace niff2 {
 
-namespace engine {
+namespace crowd {
 
 struct CrowdData {
   CrowdOptions options;
-  Kernels kernels;
+  const simd::Implementation* kernels = nullptr;  // the ISA of CrowdOptions::isa
 
   // What a step reads of an instance is here or in the arrays below, not behind its clip: with
   // distinct clips, every pointer followed into a clip is a cache miss per instance per step.
@@ -123,7 +123,7 @@ struct CrowdData {
   // Advances and evaluates `n` members of group g starting at members[begin].
   // Streaming stores for this call's world span (CrowdOptions::world_stores).
   bool stream(const float* world) const {
-    if (kernels.crowd->isa == kernels::Isa::kScalar) return false;
+    if (kernels->isa == simd::Isa::kScalar) return false;
     if ((reinterpret_cast<std::uintptr_t>(world) & 63u) != 0) return false;
     switch (options.world_stores) {
       case CrowdOptions::WorldStores::kCached:
@@ -162,14 +162,14 @@ struct CrowdData {
       jobs[l].file_times = ft;
       jobs[l].world = world + in.world_at;
     }
-    evaluate_block(*g.layout, jobs, n, s, kernels, {stream(world), options.world_layout},
+    evaluate_block(*g.layout, jobs, n, s, *kernels, {stream(world), options.world_layout},
                    2 * jumped > n ? nullptr : cache);
   }
 };
 
-}  // namespace engine
+}  // namespace crowd
 
-CrowdScratch::CrowdScratch() : data_(std::make_unique<engine::ScratchData>()) {}
+CrowdScratch::CrowdScratch() : data_(std::make_unique<crowd::ScratchData>()) {}
 CrowdScratch::~CrowdScratch() = default;
 CrowdScratch::CrowdScratch(CrowdScratch&&) noexcept = default;
 CrowdScratch& CrowdScratch::operator=(CrowdScratch&&) noexcept = default;
@@ -177,8 +177,8 @@ std::size_t CrowdScratch::bytes() const {
   return data_->bytes();
 }
 
-Crowd::Crowd(CrowdOptions options) : data_(std::make_unique<engine::CrowdData>()) {
-  data_->kernels = engine::select_kernels(options.isa);
+Crowd::Crowd(CrowdOptions options) : data_(std::make_unique<crowd::CrowdData>()) {
+  data_->kernels = &simd::select_implementation(options.isa);
   if (options.max_threads > 0)
     data_->arena = std::make_unique<tbb::task_arena>(options.max_threads);
   data_->options = std::move(options);
@@ -189,7 +189,7 @@ Crowd& Crowd::operator=(Crowd&&) noexcept = default;
 
 std::size_t Crowd::add(CrowdInstance instance) {
   if (!instance.clip) throw std::invalid_argument("Crowd::add: no clip");
-  engine::CrowdData& d = *data_;
+  crowd::CrowdData& d = *data_;
   const engine::ClipData& c = engine::ClipAccess::data(*instance.clip);
   std::uint32_t group = 0;
   while (group < d.groups.size() && d.groups[group].layout != c.layout &&
@@ -198,9 +198,9 @@ std::size_t Crowd::add(CrowdInstance instance) {
   if (group == d.groups.size()) {
     d.groups.emplace_back();
     d.groups.back().layout = c.layout;
-    d.groups.back().cache_floats = engine::segment_cache_floats(*c.layout);
+    d.groups.back().cache_floats = crowd::segment_cache_floats(*c.layout);
   }
-  engine::CrowdData::Group& g = d.groups[group];
+  crowd::CrowdData::Group& g = d.groups[group];
   const auto index = static_cast<std::uint32_t>(d.instances.size());
   g.members.push_back(index);
   if (std::find(g.clips.begin(), g.clips.end(), &c) == g.clips.end()) {
@@ -210,7 +210,7 @@ std::size_t Crowd::add(CrowdInstance instance) {
   d.update_cache(g);
   d.blocks_dirty = true;
 
-  engine::CrowdData::Instance in;
+  crowd::CrowdData::Instance in;
   in.time = instance.start;
   in.speed = instance.speed;
   in.loop = instance.loop;
@@ -221,7 +221,7 @@ std::size_t Crowd::add(CrowdInstance instance) {
   in.cursor_at = d.cursors.size();
   in.world_at = d.world_floats;
   d.cursors.resize(d.cursors.size() + c.layout->total_tracks());
-  engine::reset_cursors(c, d.cursors.data() + in.cursor_at);
+  crowd::reset_cursors(c, d.cursors.data() + in.cursor_at);
   d.world_floats += instance.clip->node_count() * world_floats_per_node(d.options.world_layout);
   in.clip = std::move(instance.clip);
   d.instances.push_back(std::move(in));
@@ -244,7 +244,7 @@ double Crowd::time(std::size_t instance) const {
   return data_->instances.at(instance).time;
 }
 void Crowd::seek(std::size_t instance, double time) {
-  engine::CrowdData::Instance& in = data_->instances.at(instance);
+  crowd::CrowdData::Instance& in = data_->instances.at(instance);
   in.time = time;
   in.jumped = true;
 }
@@ -256,19 +256,19 @@ std::size_t Crowd::state_bytes() const {
   std::size_t cache = 0;
   for (const auto& g : data_->groups) cache += g.cache.size() * sizeof(float);
   return data_->cursors.size() * sizeof(std::int32_t) +
-         data_->instances.size() * sizeof(engine::CrowdData::Instance) +
+         data_->instances.size() * sizeof(crowd::CrowdData::Instance) +
          data_->ranges.size() * sizeof(ClipRange) + cache;
 }
 
 CrowdScratch Crowd::make_scratch() const {
   CrowdScratch s;
-  for (const auto& g : data_->groups) engine::ScratchAccess::data(s).ensure(*g.layout);
+  for (const auto& g : data_->groups) crowd::ScratchAccess::data(s).ensure(*g.layout);
   return s;
 }
 
 void Crowd::advance_range(double dt, std::size_t begin, std::size_t end, std::span<float> world,
                           CrowdScratch& scratch) {
-  engine::CrowdData& d = *data_;
+  crowd::CrowdData& d = *data_;
   if (begin > end || end > d.instances.size())
     throw std::out_of_range("Crowd::advance_range: bad instance range");
   if (world.size() < d.world_floats)
@@ -289,23 +289,22 @@ void Crowd::advance_range(double dt, std::size_t begin, std::size_t end, std::sp
       const std::size_t stop = std::min(block_end, hi);
       const bool whole = at == block_begin && stop == block_end;
       d.run_block(g, g.members.data() + at, static_cast<std::uint32_t>(stop - at), dt, world.data(),
-                  engine::ScratchAccess::data(scratch),
-                  whole && !g.cache.empty() ? g.block_cache(b) : nullptr);
+                  crowd::ScratchAccess::data(scratch), whole && !g.cache.empty() ? g.block_cache(b) : nullptr);
       at = stop;
     }
   }
 }
 
 void Crowd::advance(double dt, std::span<float> world) {
-  engine::CrowdData& d = *data_;
+  crowd::CrowdData& d = *data_;
   if (world.size() < d.world_floats)
     throw std::invalid_argument("Crowd::advance: world span too small");
   if (d.blocks_dirty) d.rebuild_blocks();
   auto body = [&d, dt, &world](const tbb::blocked_range<std::size_t>& r) {
-    engine::ScratchData& s = d.scratch.local();
+    crowd::ScratchData& s = d.scratch.local();
     for (std::size_t b = r.begin(); b != r.end(); ++b) {
       const auto& blk = d.blocks[b];
-      engine::CrowdData::Group& g = d.groups[blk.group];
+      crowd::CrowdData::Group& g = d.groups[blk.group];
       d.run_block(g, d.block_members.data() + blk.begin, blk.count, dt, world.data(), s,
                   blk.cache_block < 0 ? nullptr
                                       : g.block_cache(static_cast<std::uint32_t>(blk.cache_block)));

@@ -11,11 +11,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-#include <optional>
-#include <stdexcept>
-#include <string>
 
-namespace niff2::engine {
+namespace niff2::crowd {
 
 // ---- scratch ------------------------------------------------------------------------------------
 
@@ -37,8 +34,7 @@ void ScratchData::ensure(const Layout& layout) {
   state.assign((sp + 1) * kStateFloats * kBlockLanes, 0.0f);
   dummy_world.assign(static_cast<std::size_t>(nodes) * 16, 0.0f);
   staging.assign(staged_floats(nodes) * kBlockLanes, 0.0f);
-  chain_scratch.assign(static_cast<std::size_t>(chains) * special::kChainDoubles * kBlockLanes,
-                       0.0);
+  chain_scratch.assign(static_cast<std::size_t>(chains) * detail::kChainDoubles * kBlockLanes, 0.0);
   file_times.assign(static_cast<std::size_t>(files) * kBlockLanes, 0.0);
   lane_times.assign(static_cast<std::size_t>(files) * kBlockLanes, 0.0f);
 }
@@ -51,22 +47,6 @@ std::size_t ScratchData::bytes() const {
 }
 
 // ---- helpers ------------------------------------------------------------------------------------
-
-Kernels select_kernels(const std::string& isa) {
-  kernels::Isa chosen = kernels::active_isa();
-  if (!isa.empty()) {
-    const auto parsed = kernels::parse_isa_name(isa);
-    if (!parsed) throw std::invalid_argument("unknown ISA '" + isa + "'");
-    chosen = *parsed;
-  }
-  Kernels k;
-  k.crowd = crowd_kernels_for(chosen);
-  k.math = kernels::kernels_for(chosen);
-  if (k.crowd == nullptr || k.math == nullptr)
-    throw std::invalid_argument("this CPU cannot run ISA '" +
-                                std::string(kernels::isa_name(chosen)) + "'");
-  return k;
-}
 
 std::size_t segment_cache_floats(const Layout& layout) {
   std::size_t n = 0;
@@ -108,7 +88,7 @@ void stream_copy(const float* src, float* dst, std::size_t n) {
 class Block {
  public:
   Block(const Layout& layout, const LaneJob* lanes, std::uint32_t lane_count, ScratchData& scratch,
-        const Kernels& kernels, WorldWrite write, float* cache)
+        const simd::Implementation& kernels, WorldWrite write, float* cache)
       : layout_(layout),
         lanes_(lanes),
         lane_count_(lane_count),
@@ -159,11 +139,11 @@ class Block {
         a.stream = write_.stream && !staged;
         a.rows = rows;
         a.kappa = layout_.needs_kappa;
-        kernels_.crowd->hierarchy(a);
+        kernels_.hierarchy(a);
       }
       for (std::uint32_t i = lv.special_begin; i < lv.special_end; ++i) {
         special.node = &layout_.special[i];
-        kernels_.crowd->special(special);
+        kernels_.special(special);
       }
     }
     if (staged)
@@ -219,9 +199,9 @@ class Block {
         a.values = values[ci] + static_cast<std::size_t>(sec.track_begin) *
                                     static_cast<std::size_t>(value_fields(sec.cls)) * kBlockLanes;
         a.times = scratch_.lane_times.data() + static_cast<std::size_t>(sec.file) * kBlockLanes;
-        kernels_.crowd->cached_section[ci](a);
+        kernels_.cached_section[ci](a);
       } else {
-        kernels_.crowd->section[ci](a);
+        kernels_.section[ci](a);
       }
     }
   }
@@ -248,7 +228,7 @@ class Block {
           a.order = static_cast<kernels::EulerOrder>(run.euler_order);
           for (int i = 0; i < 3; ++i) a.angle[i] = euler_in(i);
           std::copy(r, r + 9, a.r);
-          kernels_.math->euler(a);
+          kernels_.euler(a);
           break;
         }
         case RotationKind::kAxis: {
@@ -258,7 +238,7 @@ class Block {
           a.angle = aux_in(3);
           for (int i = 0; i < 3; ++i) a.fallback_axis[i] = aux_in(4 + i);
           std::copy(r, r + 9, a.r);
-          kernels_.math->rotate_axis(a);
+          kernels_.rotate_axis(a);
           break;
         }
         case RotationKind::kOxy: {
@@ -267,7 +247,7 @@ class Block {
           for (int i = 0; i < 3; ++i) a.x[i] = aux_in(i);
           for (int i = 0; i < 3; ++i) a.y[i] = aux_in(3 + i);
           std::copy(r, r + 9, a.r);
-          kernels_.math->orthonormalize_xy(a);
+          kernels_.orthonormalize_xy(a);
           break;
         }
         case RotationKind::kNone:
@@ -308,7 +288,7 @@ class Block {
   const LaneJob* lanes_;
   std::uint32_t lane_count_;
   ScratchData& scratch_;
-  const Kernels& kernels_;
+  const simd::Implementation& kernels_;
   std::uint32_t plane_slots_;  // slots from one block plane to the next (plane_slots())
   WorldWrite write_;
   float* cache_;  // the block's segment cache, or nullptr
@@ -317,9 +297,10 @@ class Block {
 }  // namespace
 
 void evaluate_block(const Layout& layout, const LaneJob* lanes, std::uint32_t n,
-                    ScratchData& scratch, const Kernels& k, WorldWrite write, float* cache) {
+                    ScratchData& scratch, const simd::Implementation& kernels, WorldWrite write,
+                    float* cache) {
   scratch.ensure(layout);
-  Block(layout, lanes, n, scratch, k, write, cache).run();
+  Block(layout, lanes, n, scratch, kernels, write, cache).run();
 }
 
-}  // namespace niff2::engine
+}  // namespace niff2::crowd

@@ -4,15 +4,15 @@
 
 #include <cstddef>
 #include <cstdint>
-#include <string>
 #include <vector>
 
 #include "compile/clip_data.hpp"
 #include "crowd/crowd_kernels.hpp"
 #include "crowd/special_block.hpp"
 #include "kernels/kernels.hpp"
+#include "simd/implementation.hpp"
 
-namespace niff2::engine {
+namespace niff2::crowd {
 
 // What a block needs besides the layout, per lane.
 struct LaneJob {
@@ -42,7 +42,7 @@ struct ScratchData {
   // 3×4 matrices of every lane (kBlockLanes × staged_floats(nodes)), written out to the lanes'
   // spans with streaming stores after the block (WorldWrite: stream and kRowMajor3x4).
   kernels::FloatBuffer staging;
-  std::vector<double> chain_scratch;  // chains × special::kChainDoubles × kBlockLanes
+  std::vector<double> chain_scratch;  // chains × detail::kChainDoubles × kBlockLanes
   std::vector<double> file_times;     // kBlockLanes × files (Crowd's per-lane times)
   kernels::FloatBuffer lane_times;    // files × kBlockLanes sample times (cached sections)
 
@@ -57,19 +57,10 @@ struct ScratchAccess {
   static ScratchData& data(CrowdScratch& scratch) { return *scratch.data_; }
 };
 
-// The ISA tables an evaluation uses.
-struct Kernels {
-  const CrowdKernelTable* crowd = nullptr;
-  const kernels::KernelTable* math = nullptr;
-};
-// EvaluatorOptions::isa → tables ("" = the process's active ISA). Throws std::invalid_argument
-// for an unknown name or an ISA this CPU cannot run.
-Kernels select_kernels(const std::string& isa);
-
 // Sets a clip's cursors to each track's first record.
 void reset_cursors(const ClipData& clip, std::int32_t* cursors);
 
-// Floats of one block's segment cache (CrowdKernelTable::cached_section) for a layout: the
+// Floats of one block's segment cache (simd::Implementation::cached_section) for a layout: the
 // bounds of every track (kBoundFields × kBlockLanes a track), then the values of every track
 // (value_fields × kBlockLanes), class after class like the cursors in both parts.
 // A zero-filled cache is valid: every lane's segments are then stale (lo = hi = 0).
@@ -95,12 +86,12 @@ struct WorldWrite {
 // to the next for the same lanes: the tracks are then read from it instead of the records
 // (bitwise the same values). nullptr: from the records, through the cursors.
 void evaluate_block(const Layout& layout, const LaneJob* lanes, std::uint32_t n,
-                    ScratchData& scratch, const Kernels& k, WorldWrite write = {},
-                    float* cache = nullptr);
+                    ScratchData& scratch, const simd::Implementation& kernels,
+                    WorldWrite write = {}, float* cache = nullptr);
 
 // The float a track is sampled at for time t: the largest float <= t (so the segment chosen is
 // the one the double-precision rules choose for t, §1), with NaN and -inf to -1e30 and +inf to
 // 1e30 (every key lies between).
 float sample_time(double t);
 
-}  // namespace niff2::engine
+}  // namespace niff2::crowd

@@ -2,10 +2,10 @@
 // numbers read from a block's planes as double vectors, one block lane a vector lane, and the
 // results written back (world matrices, node states, the solved chains' scratch).
 //
-// P is a lane policy of doubles (DoubleLanes<Arch> in crowd_lanes.hpp, ScalarDoubles in
-// crowd_scalar.cpp): the number policy of reference/vector_bodies.hpp plus loads and stores
-// (load, store, loadf, storef, storef_pair) and max0(v) = std::max(0.0, v). Everything here is
-// a template on it (ODR rule of crowd_bodies.hpp).
+// P is a lane policy of doubles (DoubleLanes<Arch> in simd/lanes.hpp, ScalarDoubles in
+// simd/scalar/implementation.cpp): the number policy of reference/vector_bodies.hpp plus loads and
+// stores (load, store, loadf, storef, storef_pair) and max0(v) = std::max(0.0, v). Everything here
+// is a template on it (ODR rule of crowd_bodies.hpp).
 #pragma once
 
 #include <cstddef>
@@ -14,7 +14,7 @@
 #include "crowd/crowd_kernels.hpp"
 #include "reference/rule_bodies.hpp"
 
-namespace niff2::engine::special {
+namespace niff2::crowd::detail {
 
 using reference::detail::Mat;
 using reference::detail::NodeState;
@@ -89,7 +89,7 @@ class LaneChunk {
   Mat<P> local_rotation(std::uint8_t flags, std::uint32_t slot) const {
     Mat<P> r;
     const D zero(0.0), one(1.0);
-    for (int k = 0; k < 9; ++k)  // + 0: one sign of zero on every ISA (bodies::hierarchy)
+    for (int k = 0; k < 9; ++k)  // + 0: one sign of zero on every ISA (detail::hierarchy)
       r.m[k] = (flags & kHasRotation) ? rotation(slot, k) + zero : ((k % 4 == 0) ? one : zero);
     return r;
   }
@@ -173,4 +173,4 @@ void write_states(const SpecialArgs& args, std::uint32_t slot, const NodeState<P
   }
 }
 
-}  // namespace niff2::engine::special
+}  // namespace niff2::crowd::detail

@@ -43,11 +43,13 @@ namespace niff2 {
 namespace engine {
 struct ClipData;
 struct ClipAccess;  // the engine's way to a CompiledClip's data (engine/compile/clip_data.hpp)
+}  // namespace engine
+namespace crowd {
 struct ScratchData;
-struct ScratchAccess;  // the engine's way to a CrowdScratch's buffers (engine/crowd/playback.hpp)
+struct ScratchAccess;  // the crowd's way to a CrowdScratch's buffers (engine/crowd/playback.hpp)
 struct CrowdData;
 struct EvaluatorData;
-}  // namespace engine
+}  // namespace crowd
 
 // Sizes of a compiled clip (docs/data-layout.md, "Compiled clips").
 struct NIFF2_API ClipStats {
@@ -162,8 +164,8 @@ class NIFF2_API CrowdScratch {
   std::size_t bytes() const;
 
  private:
-  friend struct engine::ScratchAccess;
-  std::unique_ptr<engine::ScratchData> data_;
+  friend struct crowd::ScratchAccess;
+  std::unique_ptr<crowd::ScratchData> data_;
 };
 
 // One instance, random access: evaluate the clip at any frame, in any order. Keeps segment
@@ -184,7 +186,7 @@ class NIFF2_API Evaluator {
   void evaluate_looped(double frame, std::span<float> world);
 
  private:
-  std::unique_ptr<engine::EvaluatorData> data_;
+  std::unique_ptr<crowd::EvaluatorData> data_;
 };
 
 enum class LoopMode : std::uint8_t {
@@ -234,7 +236,7 @@ class NIFF2_API Crowd {
   std::size_t state_bytes() const;
 
  private:
-  std::unique_ptr<engine::CrowdData> data_;
+  std::unique_ptr<crowd::CrowdData> data_;
 };
 
 }  // namespace niff2
