@@ -289,7 +289,8 @@ void Crowd::advance_range(double dt, std::size_t begin, std::size_t end, std::sp
       const std::size_t stop = std::min(block_end, hi);
       const bool whole = at == block_begin && stop == block_end;
       d.run_block(g, g.members.data() + at, static_cast<std::uint32_t>(stop - at), dt, world.data(),
-                  crowd::ScratchAccess::data(scratch), whole && !g.cache.empty() ? g.block_cache(b) : nullptr);
+                  crowd::ScratchAccess::data(scratch),
+                  whole && !g.cache.empty() ? g.block_cache(b) : nullptr);
       at = stop;
     }
   }
