@@ -11,7 +11,7 @@
 //                                   the 16 clips' records instead)
 //   crowd_rig_oyaji_{cache,records}/1/<isa>  crowd_rig_oyaji with the cache forced on and off
 //   crowd_distinct_3x4/1/<isa>      crowd_distinct and crowd_shared writing 3×4 row-major
-//   crowd_shared_3x4/1/<isa>        matrices (EngineOptions::world_layout, 48 bytes a node)
+//   crowd_shared_3x4/1/<isa>        matrices (CrowdOptions::world_layout, 48 bytes a node)
 //   random_access/<threads>/<isa>   crowd_distinct with every instance jumping to a random frame
 //                                   every step
 //   crowd_rig/1/<isa>               1,000 instances of the rig with IK legs and constraints
@@ -31,7 +31,7 @@
 //                           plus the crowd's playback state, over instances × nodes
 //           bytes_moved_per_node (memory_floor) bytes read and written per node per step
 //           world_bytes_per_node the bytes of one world matrix written (64 for 4×4, 48 for 3×4)
-// Threads are the Crowd's TBB arena size (EngineOptions::max_threads).
+// Threads are the Crowd's TBB arena size (CrowdOptions::max_threads).
 #include <benchmark/benchmark.h>
 #include <emmintrin.h>
 
@@ -93,7 +93,7 @@ const ClipSet& one_clip() {
   return set;
 }
 
-// World matrices, 64-byte aligned (so the crowd may stream them, EngineOptions::world_stores).
+// World matrices, 64-byte aligned (so the crowd may stream them, CrowdOptions::world_stores).
 class WorldBuffer {
  public:
   explicit WorldBuffer(std::size_t n)
@@ -128,8 +128,8 @@ void set_counters(benchmark::State& state, double ns, double cpu_ns, std::size_t
 // Instances of `set` (instance i plays clip i % size), phases spread over the clip.
 void bm_crowd(benchmark::State& state, const ClipSet* set, std::size_t instances, int threads,
               std::string isa, bool jump, WorldLayout world_layout = WorldLayout::kColumnMajor4x4,
-              EngineOptions::SegmentCache cache = EngineOptions::SegmentCache::kAuto) {
-  EngineOptions options{isa, threads};
+              CrowdOptions::SegmentCache cache = CrowdOptions::SegmentCache::kAuto) {
+  CrowdOptions options{isa, threads};
   options.world_layout = world_layout;
   options.segment_cache = cache;
   Crowd crowd(options);
@@ -185,10 +185,10 @@ void bm_crowd(benchmark::State& state, const ClipSet* set, std::size_t instances
 // crowd / floor says how far the engine is from what the memory system alone allows.
 void bm_memory_floor(benchmark::State& state, std::size_t instances) {
   // The crowd's figures, not assumed: its segment cache per instance (crowd_distinct keeps one;
-  // crowd_shared's instances read their shared clips' records instead, EngineOptions::
+  // crowd_shared's instances read their shared clips' records instead, CrowdOptions::
   // segment_cache kAuto, so its floor is what a cached crowd_shared would move).
-  EngineOptions cached;
-  cached.segment_cache = EngineOptions::SegmentCache::kOn;
+  CrowdOptions cached;
+  cached.segment_cache = CrowdOptions::SegmentCache::kOn;
   Crowd probe(cached);
   const auto clip = shared_clips().clips[0];
   for (int i = 0; i < 32; ++i) probe.add({clip});
@@ -280,7 +280,7 @@ const RigScene* oyaji() {
   static const std::optional<RigScene> r = []() -> std::optional<RigScene> {
     for (const auto& p : testlib::shared_files("samples")) {
       if (p.filename() != "OyajiGirl.niff") continue;
-      const auto bytes = testlib::read_bytes(p);
+      const auto bytes = read_bytes(p);
       if (!bytes) return std::nullopt;
       auto file = read_file(*bytes);
       if (!file) return std::nullopt;
@@ -298,12 +298,12 @@ double rig_phase(std::size_t i, double end) {
 }
 
 void bm_rig_fast(benchmark::State& state, const RigScene* rig, std::string isa,
-                 EngineOptions::SegmentCache cache = EngineOptions::SegmentCache::kAuto) {
+                 CrowdOptions::SegmentCache cache = CrowdOptions::SegmentCache::kAuto) {
   if (rig == nullptr) {
     state.SkipWithError("no shared/samples/OyajiGirl.niff (set NIFF2_SHARED_DIR)");
     return;
   }
-  EngineOptions options{isa, 1};
+  CrowdOptions options{isa, 1};
   options.segment_cache = cache;
   Crowd crowd(options);
   for (std::size_t i = 0; i < kRigInstances; ++i)
@@ -398,7 +398,7 @@ int register_all() {
                                  [=](benchmark::State& s) {
                                    bm_crowd(s, &shared_clips(), 10000, 1, isa, false,
                                             WorldLayout::kColumnMajor4x4,
-                                            EngineOptions::SegmentCache::kOn);
+                                            CrowdOptions::SegmentCache::kOn);
                                  })
         ->UseRealTime()
         ->Unit(benchmark::kMillisecond);
@@ -435,8 +435,8 @@ int register_all() {
         ->UseRealTime()
         ->Unit(benchmark::kMillisecond);
     for (const auto& [name, cache] :
-         {std::pair{"crowd_rig_oyaji_cache/1/", EngineOptions::SegmentCache::kOn},
-          std::pair{"crowd_rig_oyaji_records/1/", EngineOptions::SegmentCache::kOff}})
+         {std::pair{"crowd_rig_oyaji_cache/1/", CrowdOptions::SegmentCache::kOn},
+          std::pair{"crowd_rig_oyaji_records/1/", CrowdOptions::SegmentCache::kOff}})
       benchmark::RegisterBenchmark(
           join({name, isa}).c_str(),
           [=](benchmark::State& s) { bm_rig_fast(s, oyaji(), isa, cache); })

@@ -19,14 +19,14 @@ namespace niff2 {
 namespace crowd {
 
 struct CrowdData {
-  EngineOptions options;
-  const simd::Implementation* kernels = nullptr;  // the ISA of EngineOptions::isa
+  CrowdOptions options;
+  const simd::Implementation* kernels = nullptr;  // the ISA of CrowdOptions::isa
 
   // What a step reads of an instance is here or in the arrays below, not behind its clip: with
   // distinct clips, every pointer followed into a clip is a cache miss per instance per step.
   struct Instance {
     std::shared_ptr<const CompiledClip> clip;
-    const ClipData* data = nullptr;  // &clip->data()
+    const ClipData* data = nullptr;  // &ClipAccess::data(*clip)
     double time = 0;
     double speed = 1;
     LoopMode loop = LoopMode::kClamp;
@@ -96,15 +96,15 @@ struct CrowdData {
     blocks_dirty = false;
   }
 
-  // EngineOptions::segment_cache for group g: the cache when it is the smaller of the two things
+  // CrowdOptions::segment_cache for group g: the cache when it is the smaller of the two things
   // a step may read, the members' cached segments or their clips' records.
   bool wants_cache(const Group& g) const {
     switch (options.segment_cache) {
-      case EngineOptions::SegmentCache::kOn:
+      case CrowdOptions::SegmentCache::kOn:
         return true;
-      case EngineOptions::SegmentCache::kOff:
+      case CrowdOptions::SegmentCache::kOff:
         return false;
-      case EngineOptions::SegmentCache::kAuto:
+      case CrowdOptions::SegmentCache::kAuto:
       default:
         return g.clip_bytes > g.members.size() * (g.cache_floats / kBlockLanes) * sizeof(float);
     }
@@ -122,7 +122,7 @@ struct CrowdData {
   std::unique_ptr<tbb::task_arena> arena;
 
   // Advances and evaluates `n` members of group g starting at members[begin].
-  // Streaming stores for this call's world span (EngineOptions::world_stores).
+  // Streaming stores for this call's world span (CrowdOptions::world_stores).
   bool stream(const float* world) const {
     return streams_world(options.world_stores, kernels->isa == simd::Isa::kScalar, world,
                          world_floats);
@@ -169,7 +169,7 @@ std::size_t CrowdScratch::bytes() const {
   return data_->bytes();
 }
 
-Crowd::Crowd(EngineOptions options) : data_(std::make_unique<crowd::CrowdData>()) {
+Crowd::Crowd(CrowdOptions options) : data_(std::make_unique<crowd::CrowdData>()) {
   data_->kernels = &simd::select_implementation(options.isa);
   if (options.max_threads > 0)
     data_->arena = std::make_unique<tbb::task_arena>(options.max_threads);
@@ -182,7 +182,7 @@ Crowd& Crowd::operator=(Crowd&&) noexcept = default;
 std::size_t Crowd::add(CrowdInstance instance) {
   if (!instance.clip) throw std::invalid_argument("Crowd::add: no clip");
   crowd::CrowdData& d = *data_;
-  const engine::ClipData& c = instance.clip->data();
+  const engine::ClipData& c = engine::ClipAccess::data(*instance.clip);
   std::uint32_t group = 0;
   while (group < d.groups.size() && d.groups[group].layout != c.layout &&
          !(*d.groups[group].layout == *c.layout))
@@ -254,7 +254,7 @@ std::size_t Crowd::state_bytes() const {
 
 CrowdScratch Crowd::make_scratch() const {
   CrowdScratch s;
-  for (const auto& g : data_->groups) s.data().ensure(*g.layout);
+  for (const auto& g : data_->groups) crowd::ScratchAccess::data(s).ensure(*g.layout);
   return s;
 }
 
@@ -281,7 +281,8 @@ void Crowd::advance_range(double dt, std::size_t begin, std::size_t end, std::sp
       const std::size_t stop = std::min(block_end, hi);
       const bool whole = at == block_begin && stop == block_end;
       d.run_block(g, g.members.data() + at, static_cast<std::uint32_t>(stop - at), dt, world.data(),
-                  scratch.data(), whole && !g.cache.empty() ? g.block_cache(b) : nullptr);
+                  crowd::ScratchAccess::data(scratch),
+                  whole && !g.cache.empty() ? g.block_cache(b) : nullptr);
       at = stop;
     }
   }

@@ -12,7 +12,7 @@ namespace crowd {
 
 struct EvaluatorData {
   std::shared_ptr<const CompiledClip> clip;
-  const simd::Implementation* kernels = nullptr;  // the ISA of EngineOptions::isa
+  const simd::Implementation* kernels = nullptr;  // the ISA of EvaluatorOptions::isa
   WorldLayout world_layout = WorldLayout::kColumnMajor4x4;
   std::vector<std::int32_t> cursors;
   std::vector<double> frames;
@@ -21,14 +21,14 @@ struct EvaluatorData {
 
 }  // namespace crowd
 
-Evaluator::Evaluator(std::shared_ptr<const CompiledClip> clip, EngineOptions options)
+Evaluator::Evaluator(std::shared_ptr<const CompiledClip> clip, EvaluatorOptions options)
     : data_(std::make_unique<crowd::EvaluatorData>()) {
   if (!clip) throw std::invalid_argument("Evaluator: no clip");
   crowd::EvaluatorData& d = *data_;
   d.kernels = &simd::select_implementation(options.isa);
   d.world_layout = options.world_layout;
   d.clip = std::move(clip);
-  const engine::ClipData& c = d.clip->data();
+  const engine::ClipData& c = engine::ClipAccess::data(*d.clip);
   d.cursors.resize(c.layout->total_tracks());
   crowd::reset_cursors(c, d.cursors.data());
   d.frames.resize(c.layout->file_count);
@@ -56,7 +56,7 @@ void Evaluator::evaluate_looped(double frame, std::span<float> world) {
 
 void Evaluator::evaluate(std::span<const double> file_frames, std::span<float> world) {
   crowd::EvaluatorData& d = *data_;
-  const engine::ClipData& c = d.clip->data();
+  const engine::ClipData& c = engine::ClipAccess::data(*d.clip);
   if (file_frames.size() != c.layout->file_count)
     throw std::invalid_argument("Evaluator::evaluate: one frame per file expected");
   if (world.size() < world_floats())

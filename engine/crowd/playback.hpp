@@ -52,6 +52,11 @@ struct ScratchData {
   std::size_t bytes() const;
 };
 
+// A CrowdScratch's buffers, which the public class keeps private: the crowd reaches them here.
+struct ScratchAccess {
+  static ScratchData& data(CrowdScratch& scratch) { return *scratch.data_; }
+};
+
 // Sets a clip's cursors to each track's first record.
 void reset_cursors(const ClipData& clip, std::int32_t* cursors);
 

@@ -13,7 +13,7 @@
 #include "reference/rules.hpp"
 #include "scene/scene_building.hpp"
 
-namespace niff2::scene_detail {
+namespace niff2::scene {
 
 namespace link_offset = format::link_offset;
 
@@ -181,4 +181,4 @@ SlotResolution TargetResolver::resolve_slot(std::size_t fi, const ChannelBlock& 
   return r;
 }
 
-}  // namespace niff2::scene_detail
+}  // namespace niff2::scene

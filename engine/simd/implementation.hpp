@@ -34,7 +34,7 @@ struct Implementation {
 const Implementation* implementation_for(Isa isa);
 // The implementation of active_isa().
 const Implementation& active_implementation();
-// EngineOptions::isa → implementation: "" is the process's active one. Throws
+// EvaluatorOptions::isa → implementation: "" is the process's active one. Throws
 // std::invalid_argument for an unknown name or an ISA this CPU cannot run.
 const Implementation& select_implementation(std::string_view isa);
 

@@ -43,9 +43,11 @@ namespace niff2 {
 
 namespace engine {
 struct ClipData;
+struct ClipAccess;  // the engine's way to a CompiledClip's data (engine/compile/clip_data.hpp)
 }  // namespace engine
 namespace crowd {
 struct ScratchData;
+struct ScratchAccess;  // the crowd's way to a CrowdScratch's buffers (engine/crowd/playback.hpp)
 struct CrowdData;
 struct EvaluatorData;
 }  // namespace crowd
@@ -87,9 +89,8 @@ class NIFF2_API CompiledClip {
   ClipRange range(std::size_t file) const;  // evaluation-rules.md §7 clip range of file `file`
   const ClipStats& stats() const;
 
-  const engine::ClipData& data() const { return *data_; }  // engine internals
-
  private:
+  friend struct engine::ClipAccess;
   friend NIFF2_API std::shared_ptr<const CompiledClip> compile(const Scene& scene);
   explicit CompiledClip(std::unique_ptr<engine::ClipData> data);
   std::unique_ptr<engine::ClipData> data_;
@@ -98,7 +99,8 @@ class NIFF2_API CompiledClip {
 // Builds the compiled clip of every node of the scene (all files).
 NIFF2_API std::shared_ptr<const CompiledClip> compile(const Scene& scene);
 
-// How world matrices are laid out in the caller's span (EngineOptions::world_layout).
+// How world matrices are laid out in the caller's span (EvaluatorOptions::world_layout,
+// CrowdOptions::world_layout).
 //   kColumnMajor4x4  16 floats a node: world[node * 16 + col * 4 + row], like
 //                    reference::NodePose::world.
 //   kRowMajor3x4     12 floats a node: world[node * 12 + row * 4 + col], the first three rows of
@@ -109,34 +111,48 @@ constexpr std::size_t world_floats_per_node(WorldLayout layout) {
   return layout == WorldLayout::kRowMajor3x4 ? 12 : 16;
 }
 
-// Options shared by Evaluator and Crowd.
-struct NIFF2_API EngineOptions {
+// Options of an Evaluator: which implementation runs it and how it lays out its matrices.
+struct NIFF2_API EvaluatorOptions {
   // "scalar", "sse2", "avx2" or "avx512" to run one implementation (tests, benchmarks); empty:
   // the process-wide choice (niff2::active_isa_name(), NIFF2_FORCE_ISA). An ISA this CPU cannot
   // run throws std::invalid_argument.
   std::string isa;
-  // Crowd::advance only: the most TBB worker threads to use (0: TBB's default).
-  int max_threads = 0;
-  // Crowd only: how world matrices are written. Streaming (non-temporal) stores bypass the
-  // caches: a big crowd's matrices then do not evict the clip data the next instances need, and
-  // the memory bus carries each matrix once instead of twice (no read for ownership). They
-  // need a 64-byte aligned world span (otherwise ordinary stores are used). kAuto streams
-  // when the crowd's matrices exceed 2 MiB (twice a core's L2 on the reference machine).
-  enum class WorldStores : std::uint8_t { kAuto, kCached, kStreaming };
-  WorldStores world_stores = WorldStores::kAuto;
-  // Crowd only: whether each block of 16 instances keeps its current key segments in a segment
-  // cache of its own (docs/data-layout.md, "Segment cache"; up to 160 bytes per track and
-  // instance). A step then reads the cache as one contiguous stream and goes to the clips'
-  // records only when an instance crosses a key; without it, every step reads each instance's
-  // current records. kAuto keeps the cache for the instances of one rig when their distinct
-  // clips' records outweigh it (many distinct clips: the records would be read from all over
-  // memory), and reads the records when few clips are shared by many instances (they stay in
-  // the caches). Results are bitwise the same either way.
-  enum class SegmentCache : std::uint8_t { kAuto, kOn, kOff };
-  SegmentCache segment_cache = SegmentCache::kAuto;
-  // The layout of the world matrices written (Evaluator and Crowd; world_floats() follows it).
+  // The layout of the world matrices written (world_floats() follows it).
   WorldLayout world_layout = WorldLayout::kColumnMajor4x4;
 };
+
+// Options of a Crowd: which implementation runs it, and how it spreads, stores and reads.
+struct NIFF2_API CrowdOptions {
+  std::string isa;  // as EvaluatorOptions::isa
+  // Crowd::advance: the most TBB worker threads to use (0: TBB's default).
+  int max_threads = 0;
+  // How world matrices are written. Streaming (non-temporal) stores bypass the caches: a big
+  // crowd's matrices then do not evict the clip data the next instances need, and the memory
+  // bus carries each matrix once instead of twice (no read for ownership). They need a 64-byte
+  // aligned world span (otherwise ordinary stores are used). kAuto streams when the crowd's
+  // matrices exceed 2 MiB (twice a core's L2 on the reference machine).
+  enum class WorldStores : std::uint8_t { kAuto, kCached, kStreaming };
+  WorldStores world_stores = WorldStores::kAuto;
+  // Whether each block of 16 instances keeps its current key segments in a segment cache of its
+  // own (docs/data-layout.md, "Segment cache"; up to 160 bytes per track and instance). A step
+  // then reads the cache as one contiguous stream and goes to the clips' records only when an
+  // instance crosses a key; without it, every step reads each instance's current records.
+  // kAuto keeps the cache for the instances of one rig when their distinct clips' records
+  // outweigh it (many distinct clips: the records would be read from all over memory), and
+  // reads the records when few clips are shared by many instances (they stay in the caches).
+  // Results are bitwise the same either way.
+  enum class SegmentCache : std::uint8_t { kAuto, kOn, kOff };
+  SegmentCache segment_cache = SegmentCache::kAuto;
+  WorldLayout world_layout = WorldLayout::kColumnMajor4x4;  // as EvaluatorOptions::world_layout
+
+  // A crowd's options also choose an Evaluator's implementation and layout (the rest does not
+  // concern it).
+  operator EvaluatorOptions() const { return {isa, world_layout}; }  // NOLINT: implicit by design
+};
+
+// The one options struct of both classes before they were told apart; code written with it
+// keeps compiling: it is a CrowdOptions, which an Evaluator takes as its EvaluatorOptions.
+using EngineOptions = CrowdOptions;
 
 // Per-thread scratch memory for one evaluation call (block buffers). Make one per thread with
 // Crowd::make_scratch(); reuse it for every call on that thread. Movable, not copyable.
@@ -147,9 +163,9 @@ class NIFF2_API CrowdScratch {
   CrowdScratch(CrowdScratch&&) noexcept;
   CrowdScratch& operator=(CrowdScratch&&) noexcept;
   std::size_t bytes() const;
-  crowd::ScratchData& data() { return *data_; }
 
  private:
+  friend struct crowd::ScratchAccess;
   std::unique_ptr<crowd::ScratchData> data_;
 };
 
@@ -157,7 +173,7 @@ class NIFF2_API CrowdScratch {
 // cursors between calls, so nearby frames are cheap and far jumps cost a binary search per track.
 class NIFF2_API Evaluator {
  public:
-  explicit Evaluator(std::shared_ptr<const CompiledClip> clip, EngineOptions options = {});
+  explicit Evaluator(std::shared_ptr<const CompiledClip> clip, EvaluatorOptions options = {});
   ~Evaluator();
   Evaluator(Evaluator&&) noexcept;
   Evaluator& operator=(Evaluator&&) noexcept;
@@ -192,7 +208,7 @@ struct NIFF2_API CrowdInstance {
 // together, 16 at a time, whatever clip each of them plays.
 class NIFF2_API Crowd {
  public:
-  explicit Crowd(EngineOptions options = {});
+  explicit Crowd(CrowdOptions options = {});
   ~Crowd();
   Crowd(Crowd&&) noexcept;
   Crowd& operator=(Crowd&&) noexcept;

@@ -1,0 +1,150 @@
+// Every ISA the CPU runs returns bitwise identical world matrices (docs/fast-engine.md,
+// "Determinism"): the Evaluator and the Crowd on generated files, hand-built rigs and the samples,
+// compared byte for byte with the scalar implementation.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include "crowd_rigs.hpp"
+#include "engine_test_util.hpp"
+#include "generate.hpp"
+
+namespace niff2 {
+namespace {
+
+std::vector<float> evaluate_all(const std::shared_ptr<const CompiledClip>& clip,
+                                const std::string& isa, const std::vector<double>& frames) {
+  Evaluator ev(clip, EvaluatorOptions{isa});
+  std::vector<float> out;
+  std::vector<float> world(ev.world_floats());
+  for (double t : frames) {
+    ev.evaluate(t, world);
+    out.insert(out.end(), world.begin(), world.end());
+    ev.evaluate_looped(t, world);
+    out.insert(out.end(), world.begin(), world.end());
+  }
+  return out;
+}
+
+// Index of the first float whose bits differ, or -1.
+long first_difference(const std::vector<float>& a, const std::vector<float>& b) {
+  if (a.size() != b.size()) return 0;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    if (std::memcmp(&a[i], &b[i], sizeof(float)) != 0) return static_cast<long>(i);
+  return -1;
+}
+
+void expect_isas_identical(const Scene& scene, const std::string& what) {
+  const auto clip = compile(scene);
+  const auto frames = engine_test::probe_frames(scene);
+  const std::vector<float> scalar = evaluate_all(clip, "scalar", frames);
+  for (const std::string& isa : engine_test::isas()) {
+    if (isa == "scalar") continue;
+    const std::vector<float> other = evaluate_all(clip, isa, frames);
+    const long at = first_difference(scalar, other);
+    EXPECT_EQ(at, -1) << what << ": " << isa << " differs from scalar at float " << at << " ("
+                      << (at >= 0 ? other[static_cast<std::size_t>(at)] : 0) << " vs "
+                      << (at >= 0 ? scalar[static_cast<std::size_t>(at)] : 0) << ")";
+  }
+}
+
+// An Evaluator takes only what it uses (EvaluatorOptions: the implementation, the world layout);
+// a Crowd's options add threads, stores and the segment cache. The one struct of both,
+// EngineOptions, still compiles where it did: as a Crowd's options and as an Evaluator's, which
+// reads its isa and world layout.
+static_assert(std::is_same_v<EngineOptions, CrowdOptions>);
+static_assert(!std::is_constructible_v<Crowd, EvaluatorOptions>);
+
+TEST(EngineIsa, EvaluatorOptionsChooseTheImplementationAsTheOldEngineOptionsDid) {
+  const File plain = crowd_rigs::make_plain_rig(3, 7, 40);
+  const auto clip = compile(Scene(plain, "a.niff"));
+  EXPECT_THROW(Evaluator(clip, EvaluatorOptions{"no-such-isa"}), std::invalid_argument);
+  EXPECT_THROW(Evaluator(clip, EngineOptions{"no-such-isa", 0}), std::invalid_argument);
+  const std::vector<double> frames{0, 3.5, 17, 41};
+  for (const std::string& isa : engine_test::isas()) {
+    Evaluator old_spelling(clip, EngineOptions{isa, 0});
+    Evaluator from_crowd_options(clip, CrowdOptions{isa, 2});
+    Evaluator evaluator(clip, EvaluatorOptions{isa});
+    std::vector<float> a(evaluator.world_floats()), b(a.size()), c(a.size());
+    for (double t : frames) {
+      old_spelling.evaluate(t, a);
+      from_crowd_options.evaluate(t, b);
+      evaluator.evaluate(t, c);
+      EXPECT_EQ(first_difference(a, c), -1) << isa << " at " << t;
+      EXPECT_EQ(first_difference(b, c), -1) << isa << " at " << t;
+    }
+    CrowdOptions rows{isa, 1};
+    rows.world_layout = WorldLayout::kRowMajor3x4;
+    EXPECT_EQ(Evaluator(clip, rows).world_floats(), clip->node_count() * 12) << isa;
+    Crowd crowd(EngineOptions{isa, 1});
+    crowd.add({clip, 3.5, 1, LoopMode::kClamp});
+    std::vector<float> world(crowd.world_floats());
+    crowd.advance(0, world);
+    evaluator.evaluate(3.5, c);
+    EXPECT_EQ(first_difference(world, c), -1) << isa;
+  }
+}
+
+TEST(EngineIsa, GeneratedFilesBitwiseIdenticalAcrossIsas) {
+  if (engine_test::isas().size() < 2) GTEST_SKIP() << "this CPU runs only the scalar ISA";
+  for (std::uint64_t seed = 0; seed < 60; ++seed) {
+    const File file = content::make_random_file(seed);
+    const Scene scene(file, "random.niff");
+    expect_isas_identical(scene, "seed " + std::to_string(seed));
+  }
+  const File demo = content::make_demo_file(33, 6);
+  expect_isas_identical(Scene(demo, "demo.niff"), "demo");
+  const File rig = crowd_rigs::make_constrained_rig(9);
+  expect_isas_identical(Scene(rig, "rig.niff"), "constrained rig");
+}
+
+TEST(EngineIsa, SamplesBitwiseIdenticalAcrossIsas) {
+  if (engine_test::isas().size() < 2) GTEST_SKIP() << "this CPU runs only the scalar ISA";
+  const auto files = testlib::shared_files("samples");
+  NIFF2_SAMPLES_OR_SKIP(files);
+  for (const auto& path : files) {
+    const auto file = engine_test::load_file(path);
+    ASSERT_TRUE(file.has_value());
+    expect_isas_identical(Scene(*file, path.string()), path.filename().string());
+  }
+}
+
+// A crowd of mixed rigs with partial blocks, stepped forward under each ISA.
+TEST(EngineIsa, CrowdBitwiseIdenticalAcrossIsas) {
+  if (engine_test::isas().size() < 2) GTEST_SKIP() << "this CPU runs only the scalar ISA";
+  const File plain = crowd_rigs::make_plain_rig(4, 9, 60);
+  const File constrained = crowd_rigs::make_constrained_rig(5, 9, 60);
+  const auto a = compile(Scene(plain, "a.niff"));
+  const auto b = compile(Scene(constrained, "b.niff"));
+  auto run = [&](const std::string& isa, CrowdOptions::SegmentCache cache) {
+    CrowdOptions options{isa, 1};
+    options.segment_cache = cache;
+    Crowd crowd(options);
+    for (int i = 0; i < 37; ++i)
+      crowd.add({i % 3 == 0 ? b : a, 1.7 * i, 0.5 + 0.1 * (i % 5),
+                 i % 2 ? LoopMode::kLoop : LoopMode::kClamp});
+    std::vector<float> world(crowd.world_floats()), all;
+    for (int step = 0; step < 12; ++step) {
+      crowd.advance(step == 0 ? 0.0 : 3.25, world);
+      all.insert(all.end(), world.begin(), world.end());
+    }
+    return all;
+  };
+  // Read through the segment cache and from the records: the same bits as well.
+  const std::vector<float> scalar = run("scalar", CrowdOptions::SegmentCache::kOff);
+  for (const std::string& isa : engine_test::isas()) {
+    if (isa != "scalar") {
+      EXPECT_EQ(first_difference(scalar, run(isa, CrowdOptions::SegmentCache::kOff)), -1) << isa;
+    }
+    EXPECT_EQ(first_difference(scalar, run(isa, CrowdOptions::SegmentCache::kOn)), -1)
+        << isa << " with the segment cache";
+  }
+}
+
+}  // namespace
+}  // namespace niff2

@@ -1,0 +1,171 @@
+// Memory budgets of the fast engine (docs/data-layout.md): a compiled clip's key data is at most
+// 2.5× the bytes of the key records it came from, and a crowd keeps at most 64 bytes of playback
+// state per node besides its segment cache, which holds at most one segment and its offset (160
+// bytes at most) per track. The byte counts are recomputed here from the File model (record sizes
+// of niff2-anim-format.md), not taken from the engine's own statistics alone.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "crowd_rigs.hpp"
+#include "engine_test_util.hpp"
+#include "generate.hpp"
+
+namespace niff2 {
+namespace {
+
+// Key record bytes of every AnimGroup a node of the scene uses (each group once).
+std::size_t key_bytes(const Scene& scene) {
+  std::vector<const AnimGroup*> groups;
+  for (const SceneNode& n : scene.nodes())
+    if (n.group) groups.push_back(n.group);
+  std::sort(groups.begin(), groups.end());
+  groups.erase(std::unique(groups.begin(), groups.end()), groups.end());
+  std::size_t bytes = 0;
+  for (const AnimGroup* g : groups) {
+    if (g->channels) {
+      const ChannelBlock& cb = *g->channels;
+      bytes += cb.rotate_axis.size() * 40 + cb.rotate_x.size() * 16 + cb.rotate_y.size() * 16 +
+               cb.rotate_z.size() * 16 + cb.orientation_xy.size() * 56 +
+               cb.translation.size() * 32 + cb.unique_scale.size() * 32 +
+               cb.classical_scale.size() * 32;
+    }
+    for (const AnimRecord& r : g->records) {
+      if (std::holds_alternative<AnimTransform>(r.body)) bytes += 52;
+      if (std::holds_alternative<AnimKeyBody>(r.body)) bytes += 64;
+      if (std::holds_alternative<AnimBillboardBody>(r.body)) bytes += 20;
+    }
+  }
+  return bytes;
+}
+
+struct Budget {
+  std::string name;
+  std::size_t keys = 0, data = 0, total = 0, state = 0, nodes = 0;
+  std::size_t cache = 0, tracks = 0;  // an instance's share of its block's segment cache
+  std::size_t split = 0;  // segments stored as several records (ClipStats::split_segments)
+};
+
+Budget measure(const Scene& scene, const std::string& name) {
+  const auto clip = compile(scene);
+  const ClipStats& st = clip->stats();
+  Budget b;
+  b.name = name;
+  b.keys = key_bytes(scene);
+  b.data = st.segment_bytes + st.track_bytes;
+  b.total = st.compiled_bytes();
+  b.nodes = st.nodes;
+  b.split = st.split_segments;
+  // The crowd's own accounting of one instance's state, minus the per-instance header.
+  CrowdOptions records;  // cursors, no cache (measured below)
+  records.segment_cache = CrowdOptions::SegmentCache::kOff;
+  Crowd one(records), two(records);
+  one.add({clip});
+  two.add({clip});
+  two.add({clip});
+  b.state = two.state_bytes() - one.state_bytes();
+  // The cache is allocated a block (16 instances) at a time.
+  CrowdOptions cached;
+  cached.segment_cache = CrowdOptions::SegmentCache::kOn;
+  Crowd block(cached), blocks(cached);
+  for (int i = 0; i < 16; ++i) block.add({clip});
+  for (int i = 0; i < 32; ++i) blocks.add({clip});
+  b.cache = (blocks.state_bytes() - block.state_bytes()) / 16 - b.state;
+  b.tracks = st.tracks;
+  EXPECT_EQ(st.key_record_bytes, b.keys) << name;
+  return b;
+}
+
+double ratio(std::size_t a, std::size_t b) {
+  return b ? static_cast<double>(a) / static_cast<double>(b) : 0.0;
+}
+
+void report(const Budget& b) {
+  std::printf(
+      "%-28s nodes %5zu  keys %9zu B  data %9zu B (%.2fx)  total %9zu B (%.2fx)  state %6.1f "
+      "B/node  cache %6.1f B/node  split %zu\n",
+      b.name.c_str(), b.nodes, b.keys, b.data, ratio(b.data, b.keys), b.total,
+      ratio(b.total, b.keys), ratio(b.state, b.nodes), ratio(b.cache, b.nodes), b.split);
+}
+
+TEST(EngineMemory, BenchmarkRigsWithinBudget) {
+  for (const auto& [name, file] :
+       {std::pair{std::string("plain_rig_32keys"), crowd_rigs::make_plain_rig(1)},
+        std::pair{std::string("constrained_rig"), crowd_rigs::make_constrained_rig(3)},
+        std::pair{std::string("plain_rig_2keys"), crowd_rigs::make_plain_rig(2, 2)}}) {
+    const Scene scene(file, name);
+    const Budget b = measure(scene, name);
+    report(b);
+    EXPECT_LE(b.total, 2.5 * static_cast<double>(b.keys)) << name;
+    EXPECT_LE(b.state, 64 * b.nodes) << name;
+    EXPECT_LE(b.cache, 160 * b.tracks) << name;
+    EXPECT_EQ(b.split, 0u) << name;  // docs/data-layout.md "Long segments": records unchanged
+  }
+}
+
+TEST(EngineMemory, SamplesWithinBudget) {
+  const auto files = testlib::shared_files("samples");
+  NIFF2_SAMPLES_OR_SKIP(files);
+  for (const auto& path : files) {
+    const auto file = engine_test::load_file(path);
+    ASSERT_TRUE(file.has_value());
+    const Scene scene(*file, path.string());
+    const Budget b = measure(scene, path.filename().string());
+    report(b);
+    // The key data; node tables (Budget::total) add a few hundred bytes, which dominate files
+    // with almost no keys (LMS-lod.niff: 156 bytes of STATIC records for 18 nodes).
+    EXPECT_LE(b.data, 2.5 * static_cast<double>(b.keys)) << b.name;
+    EXPECT_LE(b.state, 64 * b.nodes) << b.name;
+    EXPECT_LE(b.cache, 160 * b.tracks) << b.name;
+    EXPECT_EQ(b.split, 0u) << b.name;
+  }
+}
+
+TEST(EngineMemory, GeneratedFilesWithinBudget) {
+  Budget sum;
+  sum.name = "random files 0..99";
+  for (std::uint64_t seed = 0; seed < 100; ++seed) {
+    const File file = content::make_random_file(seed);
+    const Scene scene(file, "random.niff");
+    const Budget b = measure(scene, "seed " + std::to_string(seed));
+    EXPECT_LE(b.state, 64 * b.nodes) << b.name;
+    EXPECT_LE(b.cache, 160 * b.tracks) << b.name;
+    sum.keys += b.keys;
+    sum.data += b.data;
+    sum.total += b.total;
+    sum.state += b.state;
+    sum.cache += b.cache;
+    sum.nodes += b.nodes;
+    sum.split += b.split;
+  }
+  report(sum);
+  EXPECT_LE(sum.data, 2.5 * static_cast<double>(sum.keys));
+  // One segment is split: seed 81's OrientationXY X between nearly opposite vectors, which passes
+  // within 0.0054 of 0 (at frame 14.01), where a vector's rounding counts against its length
+  // (docs/data-layout.md "Long segments"). Every other segment keeps its one record.
+  EXPECT_EQ(sum.split, 1u);
+}
+
+// CrowdOptions::SegmentCache::kAuto: a crowd of distinct clips keeps the cache (their records
+// outweigh it), many instances of one clip read the shared records and keep no cache.
+TEST(EngineMemory, AutoSegmentCacheOnlyWhereRecordsOutweighIt) {
+  std::vector<std::shared_ptr<const CompiledClip>> clips;
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    const File file = crowd_rigs::make_plain_rig(seed);
+    clips.push_back(compile(Scene(file, "rig.niff")));
+  }
+  const std::size_t nodes = clips[0]->node_count();
+  Crowd distinct, shared;
+  for (const auto& c : clips) distinct.add({c});
+  for (int i = 0; i < 256; ++i) shared.add({clips[0]});
+  // Distinct: a whole block's cache (16 lanes × 64 tracks × 160 B) for 4 instances.
+  EXPECT_GE(distinct.state_bytes(), 16 * nodes * 156);
+  // Shared: cursors and headers only, 4.9 B a node and 64 B an instance.
+  EXPECT_LE(shared.state_bytes(), 256 * (nodes * 8 + 128));
+}
+
+}  // namespace
+}  // namespace niff2
