@@ -434,14 +434,16 @@ int register_all() {
                                  [=](benchmark::State& s) { bm_rig_fast(s, oyaji(), isa); })
         ->UseRealTime()
         ->Unit(benchmark::kMillisecond);
-    for (const auto& [name, cache] :
+    for (const auto& variant :
          {std::pair{"crowd_rig_oyaji_cache/1/", CrowdOptions::SegmentCache::kOn},
-          std::pair{"crowd_rig_oyaji_records/1/", CrowdOptions::SegmentCache::kOff}})
+          std::pair{"crowd_rig_oyaji_records/1/", CrowdOptions::SegmentCache::kOff}}) {
+      const CrowdOptions::SegmentCache cache = variant.second;  // (clang 14: no captured bindings)
       benchmark::RegisterBenchmark(
-          join({name, isa}).c_str(),
+          join({variant.first, isa}).c_str(),
           [=](benchmark::State& s) { bm_rig_fast(s, oyaji(), isa, cache); })
           ->UseRealTime()
           ->Unit(benchmark::kMillisecond);
+    }
   }
   benchmark::RegisterBenchmark("crowd_rig_oyaji_reference",
                                [](benchmark::State& s) { bm_rig_reference(s, oyaji()); })
