@@ -74,14 +74,20 @@ float sample_time(double t) {
 namespace {
 
 // n floats (a multiple of 4) from 64-byte aligned src to 16-byte aligned dst with non-temporal
-// stores, in address order, so the write-combining buffers fill whole lines. Memory moves only:
-// the bits are the same on every ISA.
+// stores (stream_fence() after the last), in address order, so the write-combining buffers fill
+// whole lines. Memory moves only: the bits are the same on every ISA.
 void stream_copy(const float* src, float* dst, std::size_t n) {
 #if defined(__SSE2__)
   for (std::size_t i = 0; i < n; i += 4) _mm_stream_ps(dst + i, _mm_load_ps(src + i));
-  _mm_sfence();
 #else
   std::memcpy(dst, src, n * sizeof(float));
+#endif
+}
+
+// Orders the non-temporal stores before the call returns (once a block, after every lane's copy).
+void stream_fence() {
+#if defined(__SSE2__)
+  _mm_sfence();
 #endif
 }
 
@@ -146,9 +152,11 @@ class Block {
         kernels_.special(special);
       }
     }
-    if (staged)
+    if (staged) {
       for (std::uint32_t l = 0; l < lane_count_; ++l)
         stream_copy(world[l], lanes_[l].world, static_cast<std::size_t>(layout_.node_count) * 12);
+      stream_fence();
+    }
   }
 
  private:
