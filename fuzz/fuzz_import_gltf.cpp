@@ -28,6 +28,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <span>
@@ -147,7 +148,12 @@ WorldDifference world_difference(const niff2::Scene& scene, const SpecModel& m, 
       for (int r = 0; r < 3; ++r) {
         const auto k = static_cast<std::size_t>(c * 4 + r);
         const double want = at[i][k];
-        d.error = std::max(d.error, std::abs(pose[id].world[k] - want));
+        // As the importer's world check: a matrix that is not finite has an infinite error
+        // (std::max alone would drop a NaN).
+        const double got = pose[id].world[k];
+        d.error = std::max(d.error, std::isfinite(got) && std::isfinite(want)
+                                        ? std::abs(got - want)
+                                        : std::numeric_limits<double>::infinity());
         d.slack = std::max({d.slack, 1e-6 * std::max(1.0, std::abs(want)),
                             std::abs(before[i][k] - want), std::abs(after[i][k] - want)});
       }

@@ -82,6 +82,15 @@ std::optional<SourceCurve> load_sampler(const tinygltf::Model& m,
           std::to_string(n) + " keys (expected " + std::to_string(n * per_key) + ")";
     return std::nullopt;
   }
+  // A rotation key of length 0 is no rotation: glTF's normalisation of it is undefined.
+  if (rotation)
+    for (std::size_t k = 0; k < n; ++k) {
+      const double* q = &(*values)[(k * per_key + (per_key == 3 ? 1 : 0)) * w];
+      if (q[0] == 0 && q[1] == 0 && q[2] == 0 && q[3] == 0) {
+        err = "output key " + std::to_string(k) + " is the quaternion (0, 0, 0, 0), not a rotation";
+        return std::nullopt;
+      }
+    }
   c.times = std::move(*times);
   if (per_key == 1) {
     c.values = std::move(*values);

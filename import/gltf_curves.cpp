@@ -9,7 +9,7 @@ namespace niff2::gltf::detail {
 
 Quat quat_normalize(const Quat& q) {
   const double n = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
-  if (!(n > 1e-300)) return {0, 0, 0, 1};
+  if (!(n > 0)) return {0, 0, 0, 1};  // glTF leaves it undefined (docs/gltf-import.md)
   return {q[0] / n, q[1] / n, q[2] / n, q[3] / n};
 }
 

@@ -19,9 +19,13 @@ namespace {
 
 using Severity = Diagnostic::Severity;
 
-std::array<double, 4> normalized_quat(std::array<double, 4> q) {
+// q / |q|, or nothing when q is (0, 0, 0, 0). Scaled by its largest component first, so that a
+// short quaternion's squared length does not underflow to 0.
+std::optional<std::array<double, 4>> normalized_quat(std::array<double, 4> q) {
+  const double m = std::max({std::abs(q[0]), std::abs(q[1]), std::abs(q[2]), std::abs(q[3])});
+  if (!(m > 0) || !std::isfinite(m)) return std::nullopt;
+  for (double& c : q) c /= m;
   const double n = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
-  if (!(n > 1e-12) || !std::isfinite(n)) return {0, 0, 0, 1};
   for (double& c : q) c /= n;
   return q;
 }
@@ -44,7 +48,7 @@ std::array<double, 4> quat_from_matrix(const double r[9]) {
     const double s = 2 * std::sqrt(1 + m(2, 2) - m(0, 0) - m(1, 1));
     q = {(m(0, 2) + m(2, 0)) / s, (m(1, 2) + m(2, 1)) / s, s / 4, (m(1, 0) - m(0, 1)) / s};
   }
-  return normalized_quat(q);
+  return normalized_quat(q).value_or(std::array<double, 4>{0, 0, 0, 1});
 }
 
 // A node's matrix as T·R·S (glTF §3.5.3: matrices of nodes must be decomposable); reports
@@ -111,8 +115,13 @@ bool load_nodes(const tinygltf::Model& m, SourceModel& out, Reporter& report) {
       else if (!g.translation.empty())
         report(Severity::kError, "bad-node", path, "translation is not 3 finite numbers");
       if (g.rotation.size() == 4 && all_finite(g.rotation)) {
-        node.rotation =
+        const auto q =
             normalized_quat({g.rotation[0], g.rotation[1], g.rotation[2], g.rotation[3]});
+        if (q)
+          node.rotation = *q;
+        else
+          report(Severity::kWarning, "zero-rotation", path,
+                 "rotation is the quaternion (0, 0, 0, 0), not a rotation; the identity is used");
       } else if (!g.rotation.empty()) {
         report(Severity::kError, "bad-node", path, "rotation is not 4 finite numbers");
       }

@@ -288,6 +288,58 @@ TEST(ImportGltfReport, ABadSamplerKeepsTheRestValue) {
   EXPECT_EQ(r.report.channels[0].node, 1u);
 }
 
+// A rotation key of (0, 0, 0, 0) is no rotation. It was normalised to the identity at that key
+// alone, so the importer's own world check saw a jump there that the glTF evaluation (NaN at
+// the key) did not (fuzz/corpus/import_gltf/regress_zero_quaternion_key.glb).
+TEST(ImportGltfReport, AZeroQuaternionKeyIsABadSampler) {
+  for (const std::string interpolation : {"LINEAR", "STEP", "CUBICSPLINE"}) {
+    GltfDoc d;
+    const int n = d.node("Spinner", {0, 0, 0}, {0, 0.6, 0, 0.8});
+    std::vector<float> keys = {0, 0, 0, 1, 0, 1, 0, 0, 0, 0, 0, 0};
+    if (interpolation == "CUBICSPLINE") {  // [in-tangent, value, out-tangent] per key
+      std::vector<float> cubic;
+      for (std::size_t k = 0; k < 3; ++k) {
+        cubic.insert(cubic.end(), 4, 0.0f);
+        cubic.insert(cubic.end(), keys.begin() + 4 * k, keys.begin() + 4 * k + 4);
+        cubic.insert(cubic.end(), 4, 0.0f);
+      }
+      keys = cubic;
+    }
+    d.animate(n, "rotation", {interpolation, {0, 1, 2}, keys, 4});
+    const auto r = gltf::import_bytes(d.bytes(), "", {});
+    ASSERT_TRUE(r.file) << issues_text(r.report);
+    const auto* bad = find_issue(r.report, "bad-sampler");
+    ASSERT_NE(bad, nullptr) << interpolation << "\n" << issues_text(r.report);
+    EXPECT_NE(bad->message.find("key 2 is the quaternion (0, 0, 0, 0)"), std::string::npos)
+        << bad->message;
+    EXPECT_TRUE(r.report.channels.empty()) << interpolation;
+    const ChannelBlock& b = *r.file->anims()->elements[0].channels;
+    ASSERT_EQ(b.orientation_xy.size(), 1u) << interpolation;  // the rest rotation, 73.7° about Y
+    EXPECT_NEAR(b.orientation_xy[0].value[0], 0.28, 1e-6);
+    EXPECT_NEAR(b.orientation_xy[0].value[2], -0.96, 1e-6);
+  }
+}
+
+// A rest rotation of (0, 0, 0, 0) becomes the identity, and the report says so.
+TEST(ImportGltfReport, AZeroRestRotationIsTheIdentityWithAWarning) {
+  GltfDoc d;
+  d.node("Flat", {0, 0, 0}, {0, 0, 0, 0});
+  d.node("Short", {0, 0, 0}, {0, 1e-200, 0, 1e-200});  // no underflow: 90° about Y
+  const auto r = gltf::import_bytes(d.bytes(), "", {});
+  ASSERT_TRUE(r.file) << issues_text(r.report);
+  const auto* w = find_issue(r.report, "zero-rotation");
+  ASSERT_NE(w, nullptr) << issues_text(r.report);
+  EXPECT_EQ(w->severity, gltf::Issue::Severity::kWarning);
+  EXPECT_EQ(w->path, "nodes[0]");
+  EXPECT_FALSE(r.report.has_errors()) << issues_text(r.report);
+  const auto& flat = r.file->anims()->elements[0].channels->orientation_xy;
+  ASSERT_EQ(flat.size(), 1u);
+  EXPECT_FLOAT_EQ(flat[0].value[0], 1.0f);  // X axis unturned
+  const auto& turned = r.file->anims()->elements[1].channels->orientation_xy;
+  ASSERT_EQ(turned.size(), 1u);
+  EXPECT_NEAR(turned[0].value[2], -1.0, 1e-6);  // X axis → −Z
+}
+
 TEST(ImportGltfReport, TextFormListsChannelsWorldAndIssues) {
   GltfDoc d;
   const int n = d.node("Mover");

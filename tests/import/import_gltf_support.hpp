@@ -196,10 +196,14 @@ class GltfDoc {
 
 // ---- the glTF spec's evaluation -------------------------------------------------------------
 
+// glTF leaves a quaternion of length 0 undefined (one between the keys q and −q of a
+// CUBICSPLINE, say); this evaluator takes the identity there, as the importer does
+// (docs/gltf-import.md).
 inline std::vector<double> normalized(std::vector<double> q) {
   double n = 0;
   for (double c : q) n += c * c;
   n = std::sqrt(n);
+  if (!(n > 0)) return {0, 0, 0, 1};
   for (double& c : q) c /= n;
   return q;
 }
