@@ -12,7 +12,10 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   ++niff2::fuzz::tally.inputs;
   auto file = niff2::read_file(std::span<const std::uint8_t>(data, size));
-  if (!file) return 0;
+  // Bytes the reader rejects have nothing to compare (fuzz_read checks them): -1 keeps
+  // libFuzzer from adding them to this target's corpus, where they would only cover reader
+  // error paths.
+  if (!file) return -1;
   const niff2::fuzz::NamedFile named[] = {{std::move(*file), "fuzz.niff"}};
   const std::size_t sizes[] = {size};
   niff2::fuzz::check_fast_vs_reference("fuzz_fast_vs_reference", named, sizes);

@@ -25,7 +25,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     files.push_back({std::move(*file), niff2::fuzz::file_name(i)});
     sizes.push_back(parts[i].size());
   }
-  if (files.empty()) return 0;
+  if (files.empty()) return -1;  // nothing to compare: not kept (fuzz_fast_vs_reference.cpp)
   niff2::fuzz::check_fast_vs_reference("fuzz_scene_files_vs_reference", files, sizes);
   return 0;
 }

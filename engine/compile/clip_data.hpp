@@ -25,7 +25,7 @@
 #include "niff2/scene.hpp"
 #include "reference/rule_bodies.hpp"
 
-namespace niff2::engine {
+namespace niff2::compiler {
 
 // Instances evaluated together; also the lane count of every block plane.
 inline constexpr std::uint32_t kBlockLanes = 16;
@@ -254,4 +254,4 @@ struct ClipAccess {
   static const ClipData& data(const CompiledClip& clip) { return *clip.data_; }
 };
 
-}  // namespace niff2::engine
+}  // namespace niff2::compiler

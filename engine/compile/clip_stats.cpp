@@ -7,7 +7,7 @@
 #include "compile/compile_steps.hpp"
 #include "format/layout.hpp"
 
-namespace niff2::engine {
+namespace niff2::compiler {
 
 namespace {
 
@@ -53,4 +53,4 @@ ClipStats clip_stats(const Layout& layout, const ClipData& data, std::size_t key
   return stats;
 }
 
-}  // namespace niff2::engine
+}  // namespace niff2::compiler

@@ -14,7 +14,7 @@
 
 namespace niff2 {
 
-namespace engine {
+namespace compiler {
 
 std::size_t Layout::bytes() const {
   return sizeof(Layout) + sections.size() * sizeof(Section) +
@@ -47,9 +47,9 @@ std::unique_ptr<ClipData> compile_clip(const Scene& scene) {
 }
 
 }  // namespace
-}  // namespace engine
+}  // namespace compiler
 
-CompiledClip::CompiledClip(std::unique_ptr<engine::ClipData> data) : data_(std::move(data)) {}
+CompiledClip::CompiledClip(std::unique_ptr<compiler::ClipData> data) : data_(std::move(data)) {}
 CompiledClip::~CompiledClip() = default;
 
 std::size_t CompiledClip::node_count() const {
@@ -66,7 +66,7 @@ const ClipStats& CompiledClip::stats() const {
 }
 
 std::shared_ptr<const CompiledClip> compile(const Scene& scene) {
-  return std::shared_ptr<const CompiledClip>(new CompiledClip(engine::compile_clip(scene)));
+  return std::shared_ptr<const CompiledClip>(new CompiledClip(compiler::compile_clip(scene)));
 }
 
 }  // namespace niff2

@@ -11,7 +11,7 @@
 #include "compile/record_writer.hpp"
 #include "niff2/scene.hpp"
 
-namespace niff2::engine {
+namespace niff2::compiler {
 
 // Which slot holds which node, and each node's LocalSpec.
 struct SlotAssignment {
@@ -41,4 +41,4 @@ std::size_t scene_key_record_bytes(const Scene& scene);
 ClipStats clip_stats(const Layout& layout, const ClipData& data, std::size_t key_record_bytes,
                      const SplitBudget& budget);
 
-}  // namespace niff2::engine
+}  // namespace niff2::compiler

@@ -4,7 +4,7 @@
 #include "kernels/kernels.hpp"
 #include "reference/rules.hpp"
 
-namespace niff2::engine {
+namespace niff2::compiler {
 
 namespace {
 
@@ -163,4 +163,4 @@ LocalSpec node_spec(const SceneNode& node) {
   return {};
 }
 
-}  // namespace niff2::engine
+}  // namespace niff2::compiler

@@ -14,7 +14,7 @@
 #include "niff2/file.hpp"
 #include "niff2/scene.hpp"
 
-namespace niff2::engine {
+namespace niff2::compiler {
 
 enum class Source : std::uint8_t { kNone, kChannels, kNiff1Key, kNiff1Hold };
 
@@ -46,4 +46,4 @@ struct LocalSpec {
 // (a billboard, whose aim frame is its special step; a parent or root frame).
 LocalSpec node_spec(const SceneNode& node);
 
-}  // namespace niff2::engine
+}  // namespace niff2::compiler

@@ -6,7 +6,7 @@
 
 #include "kernels/kernels.hpp"
 
-namespace niff2::engine {
+namespace niff2::compiler {
 
 namespace {
 
@@ -164,4 +164,4 @@ void RecordWriter::push(float lo, float hi, float k, const std::vector<Polynomia
   out_.resize(start + static_cast<std::size_t>(class_stride(class_)), 0.0f);
 }
 
-}  // namespace niff2::engine
+}  // namespace niff2::compiler

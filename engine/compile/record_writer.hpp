@@ -15,7 +15,7 @@
 #include "compile/segment_conditioning.hpp"
 #include "niff2/file.hpp"
 
-namespace niff2::engine {
+namespace niff2::compiler {
 
 // A track's first and last record, as float offsets into its class's record table.
 using TrackRange = std::pair<std::int32_t, std::int32_t>;
@@ -82,4 +82,4 @@ class RecordWriter {
   std::vector<Measure> measures_;
 };
 
-}  // namespace niff2::engine
+}  // namespace niff2::compiler

@@ -1,7 +1,7 @@
 // Step 4 of compile: roles and their tracks (roles.hpp).
 #include "compile/roles.hpp"
 
-namespace niff2::engine {
+namespace niff2::compiler {
 
 namespace {
 
@@ -173,4 +173,4 @@ TrackRange write_track(const LocalSpec& s, Role r, RecordWriter& w) {
   }
 }
 
-}  // namespace niff2::engine
+}  // namespace niff2::compiler

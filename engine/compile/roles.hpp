@@ -13,7 +13,7 @@
 #include "compile/record_writer.hpp"
 #include "compile/segment_conditioning.hpp"
 
-namespace niff2::engine {
+namespace niff2::compiler {
 
 enum Role : int {
   kRoleTranslation,
@@ -45,4 +45,4 @@ bool has_role(const LocalSpec& s, Role r);
 // present) written by w.
 TrackRange write_track(const LocalSpec& s, Role r, RecordWriter& w);
 
-}  // namespace niff2::engine
+}  // namespace niff2::compiler

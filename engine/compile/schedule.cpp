@@ -10,7 +10,7 @@
 
 #include "compile/compile_steps.hpp"
 
-namespace niff2::engine {
+namespace niff2::compiler {
 
 namespace {
 
@@ -182,4 +182,4 @@ void mark_unread_states(Layout& layout) {
     if (!read[b.slot]) b.flags = static_cast<std::uint8_t>(b.flags | kStateUnread);
 }
 
-}  // namespace niff2::engine
+}  // namespace niff2::compiler

@@ -11,7 +11,7 @@
 #include "compile/compile_steps.hpp"
 #include "compile/roles.hpp"
 
-namespace niff2::engine {
+namespace niff2::compiler {
 
 namespace {
 
@@ -120,4 +120,4 @@ void build_rotations(const SlotAssignment& slots, Layout& layout) {
   }
 }
 
-}  // namespace niff2::engine
+}  // namespace niff2::compiler

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <limits>
 
-namespace niff2::engine {
+namespace niff2::compiler {
 
 namespace {
 
@@ -104,4 +104,4 @@ bool well_conditioned(const std::vector<Polynomial>& polys, std::span<const Meas
   return true;
 }
 
-}  // namespace niff2::engine
+}  // namespace niff2::compiler

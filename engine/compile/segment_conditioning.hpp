@@ -11,7 +11,7 @@
 #include <span>
 #include <vector>
 
-namespace niff2::engine {
+namespace niff2::compiler {
 
 // c0 + u(c1 + u(c2 + u c3)), u from the segment's key.
 using Polynomial = std::array<double, 4>;
@@ -36,4 +36,4 @@ enum class Measure : std::uint8_t {
 bool well_conditioned(const std::vector<Polynomial>& polys, std::span<const Measure> measures,
                       double a, double b);
 
-}  // namespace niff2::engine
+}  // namespace niff2::compiler

@@ -8,7 +8,7 @@
 
 #include "compile/compile_steps.hpp"
 
-namespace niff2::engine {
+namespace niff2::compiler {
 
 SlotAssignment assign_slots(const Scene& scene, Layout& layout) {
   const std::size_t n = scene.nodes().size();
@@ -36,4 +36,4 @@ SlotAssignment assign_slots(const Scene& scene, Layout& layout) {
   return slots;
 }
 
-}  // namespace niff2::engine
+}  // namespace niff2::compiler

@@ -182,7 +182,7 @@ Crowd& Crowd::operator=(Crowd&&) noexcept = default;
 std::size_t Crowd::add(CrowdInstance instance) {
   if (!instance.clip) throw std::invalid_argument("Crowd::add: no clip");
   crowd::CrowdData& d = *data_;
-  const engine::ClipData& c = engine::ClipAccess::data(*instance.clip);
+  const compiler::ClipData& c = compiler::ClipAccess::data(*instance.clip);
   std::uint32_t group = 0;
   while (group < d.groups.size() && d.groups[group].layout != c.layout &&
          !(*d.groups[group].layout == *c.layout))
@@ -275,9 +275,9 @@ void Crowd::advance_range(double dt, std::size_t begin, std::size_t end, std::sp
                          end) -
         g.members.begin());
     while (at < hi) {
-      const auto b = static_cast<std::uint32_t>(at / engine::kBlockLanes);
-      const std::size_t block_begin = static_cast<std::size_t>(b) * engine::kBlockLanes;
-      const std::size_t block_end = std::min(block_begin + engine::kBlockLanes, g.members.size());
+      const auto b = static_cast<std::uint32_t>(at / compiler::kBlockLanes);
+      const std::size_t block_begin = static_cast<std::size_t>(b) * compiler::kBlockLanes;
+      const std::size_t block_end = std::min(block_begin + compiler::kBlockLanes, g.members.size());
       const std::size_t stop = std::min(block_end, hi);
       const bool whole = at == block_begin && stop == block_end;
       d.run_block(g, g.members.data() + at, static_cast<std::uint32_t>(stop - at), dt, world.data(),

@@ -11,9 +11,9 @@
 
 namespace niff2::crowd {
 
-// The compiled clip's types (engine/compile, namespace niff2::engine: Layout, tracks, records,
+// The compiled clip's types (engine/compile, namespace niff2::compiler: Layout, tracks, records,
 // kBlockLanes) are the words this folder is written in.
-using namespace niff2::engine;
+using namespace niff2::compiler;
 
 // The segment record (as a float offset) of a track valid at time t (lo <= t < hi; t finite and
 // within ±1e30). `cur` is the cursor from the previous call: if it is still valid it is returned;

@@ -28,7 +28,7 @@ Evaluator::Evaluator(std::shared_ptr<const CompiledClip> clip, EvaluatorOptions 
   d.kernels = &simd::select_implementation(options.isa);
   d.world_layout = options.world_layout;
   d.clip = std::move(clip);
-  const engine::ClipData& c = engine::ClipAccess::data(*d.clip);
+  const compiler::ClipData& c = compiler::ClipAccess::data(*d.clip);
   d.cursors.resize(c.layout->total_tracks());
   crowd::reset_cursors(c, d.cursors.data());
   d.frames.resize(c.layout->file_count);
@@ -56,7 +56,7 @@ void Evaluator::evaluate_looped(double frame, std::span<float> world) {
 
 void Evaluator::evaluate(std::span<const double> file_frames, std::span<float> world) {
   crowd::EvaluatorData& d = *data_;
-  const engine::ClipData& c = engine::ClipAccess::data(*d.clip);
+  const compiler::ClipData& c = compiler::ClipAccess::data(*d.clip);
   if (file_frames.size() != c.layout->file_count)
     throw std::invalid_argument("Evaluator::evaluate: one frame per file expected");
   if (world.size() < world_floats())

@@ -19,8 +19,8 @@ struct Implementation {
   // read through the lanes' cursors from the records, or from the block's segment cache
   // (refreshed from the records only for the lanes whose segment no longer covers their time);
   // a run of batched hierarchy steps; one special node.
-  void (*section[engine::kTrackClassCount])(const crowd::SectionArgs&);
-  void (*cached_section[engine::kTrackClassCount])(const crowd::SectionArgs&);
+  void (*section[compiler::kTrackClassCount])(const crowd::SectionArgs&);
+  void (*cached_section[compiler::kTrackClassCount])(const crowd::SectionArgs&);
   void (*hierarchy)(const crowd::HierarchyArgs&);
   void (*special)(const crowd::SpecialArgs&);
   // The rotation kernels over SoA planes (kernels/kernel_bodies.hpp).

@@ -138,7 +138,7 @@ struct SimdLanes {
   template <int K>
   static void transpose_rows(const float* rows, std::size_t row_stride, float* dst,
                              std::size_t plane_stride) {
-    constexpr std::size_t L = engine::kBlockLanes;
+    constexpr std::size_t L = compiler::kBlockLanes;
     for (std::size_t l0 = 0; l0 < L; l0 += width) {
       for (int q0 = 0; q0 < K; q0 += static_cast<int>(width)) {
         V r[width];

@@ -12,7 +12,7 @@ namespace niff2::simd {
 
 template <class L, class LD>
 constexpr Implementation make_implementation(Isa isa) {
-  using engine::TrackClass;
+  using compiler::TrackClass;
   return Implementation{
       isa,
       {&crowd::detail::section<L, TrackClass::kScalar>,

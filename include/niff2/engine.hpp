@@ -41,10 +41,10 @@
 
 namespace niff2 {
 
-namespace engine {
+namespace compiler {
 struct ClipData;
 struct ClipAccess;  // the engine's way to a CompiledClip's data (engine/compile/clip_data.hpp)
-}  // namespace engine
+}  // namespace compiler
 namespace crowd {
 struct ScratchData;
 struct ScratchAccess;  // the crowd's way to a CrowdScratch's buffers (engine/crowd/playback.hpp)
@@ -90,10 +90,10 @@ class NIFF2_API CompiledClip {
   const ClipStats& stats() const;
 
  private:
-  friend struct engine::ClipAccess;
+  friend struct compiler::ClipAccess;
   friend NIFF2_API std::shared_ptr<const CompiledClip> compile(const Scene& scene);
-  explicit CompiledClip(std::unique_ptr<engine::ClipData> data);
-  std::unique_ptr<engine::ClipData> data_;
+  explicit CompiledClip(std::unique_ptr<compiler::ClipData> data);
+  std::unique_ptr<compiler::ClipData> data_;
 };
 
 // Builds the compiled clip of every node of the scene (all files).

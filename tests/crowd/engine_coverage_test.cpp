@@ -489,7 +489,7 @@ std::vector<Case> cases() {
 
 // White-box: the merge decisions behind the merged_tracks cases (clip_data.hpp track classes).
 TEST(EngineCompile, ChannelsOnTheSameFramesShareOneTrack) {
-  const std::array<std::array<std::uint32_t, engine::kTrackClassCount>, 5> expected = {{
+  const std::array<std::array<std::uint32_t, compiler::kTrackClassCount>, 5> expected = {{
       // scalar, vec3, axis, vec6, vec9, hold9 tracks for the three Objs
       {0, 0, 0, 3, 0, 0},  // T + Euler
       {0, 0, 0, 0, 3, 0},  // T + Euler + UniqueScale
@@ -505,7 +505,7 @@ TEST(EngineCompile, ChannelsOnTheSameFramesShareOneTrack) {
     ASSERT_NE(it, all.end());
     const File file = it->make();
     const auto clip = compile(Scene(file, "m.niff"));
-    EXPECT_EQ(engine::ClipAccess::data(*clip).layout->track_count,
+    EXPECT_EQ(compiler::ClipAccess::data(*clip).layout->track_count,
               expected[static_cast<std::size_t>(v)])
         << v;
   }

@@ -158,7 +158,7 @@ TEST(KernelIsa, SupportedListAndImplementations) {
     EXPECT_EQ(impl != nullptr, cpu_supports(isa)) << isa_name(isa);
     if (impl) {
       EXPECT_EQ(impl->isa, isa);
-      for (int c = 0; c < engine::kTrackClassCount; ++c) {
+      for (int c = 0; c < compiler::kTrackClassCount; ++c) {
         EXPECT_NE(impl->section[c], nullptr) << isa_name(isa) << " class " << c;
         EXPECT_NE(impl->cached_section[c], nullptr) << isa_name(isa) << " class " << c;
       }

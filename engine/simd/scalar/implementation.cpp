@@ -54,7 +54,7 @@ struct ScalarLanes {
   template <int K>
   static void transpose_rows(const float* rows, std::size_t row_stride, float* dst,
                              std::size_t plane_stride) {
-    for (std::size_t l = 0; l < engine::kBlockLanes; ++l)
+    for (std::size_t l = 0; l < compiler::kBlockLanes; ++l)
       for (int q = 0; q < K; ++q)
         dst[static_cast<std::size_t>(q) * plane_stride + l] = rows[l * row_stride + q];
   }
@@ -67,7 +67,7 @@ struct ScalarLanes {
     }
   }
   template <int M, bool Cubic>
-  static float horner_vector(const float* c, float u) {  // unused: width 1 < engine::kBlockLanes
+  static float horner_vector(const float* c, float u) {  // unused: width 1 < compiler::kBlockLanes
     float v = c[0];
     if constexpr (Cubic) v = v + u * (c[M] + u * (c[2 * M] + u * c[3 * M]));
     return v;
