@@ -24,6 +24,11 @@ foreach(src ${NIFF2_FUZZ_TARGETS})
   if(NIFF2_BUILD_TESTS)
     add_test(NAME ${name}_corpus
              COMMAND ${name}_replay ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${short})
+    if(name MATCHES "_vs_reference$")
+      # The differentials must compare most of what they are given (issue 14's 80 %): of the
+      # inputs, and of their node-frames (fast_vs_reference_check.hpp, print_tally).
+      set_tests_properties(${name}_corpus PROPERTIES ENVIRONMENT "NIFF2_FUZZ_MIN_COMPARED=80")
+    endif()
   endif()
   if(NIFF2_BUILD_FUZZ)
     add_executable(${name} ${src})

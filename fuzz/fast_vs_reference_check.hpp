@@ -109,6 +109,16 @@ inline void print_tally(const char* target) {
       target, tally.inputs, tally.read, tally.compared, percent(tally.compared, tally.inputs),
       percent(tally.compared, tally.read), tally.node_frames_compared, tally.node_frames,
       percent(tally.node_frames_compared, tally.node_frames));
+  // NIFF2_FUZZ_MIN_COMPARED=P (the corpus ctests): fail when under P % of the inputs or of
+  // their node-frames were compared, so that a condition grown too wide cannot pass unseen.
+  if (const char* min = std::getenv("NIFF2_FUZZ_MIN_COMPARED")) {
+    const double p = std::atof(min);
+    if (percent(tally.compared, tally.inputs) < p ||
+        percent(tally.node_frames_compared, tally.node_frames) < p) {
+      std::printf("%s: under NIFF2_FUZZ_MIN_COMPARED=%s %% compared\n", target, min);
+      std::exit(1);
+    }
+  }
 }
 
 inline bool verbose() {

@@ -1,6 +1,6 @@
-// The rigs of bench_crowd.cpp (and tests/crowd/engine_playback_test.cpp, engine_memory_test.cpp,
-// engine_isa_test.cpp, engine_differential_test.cpp): a 64-node humanoid skeleton with dense
-// HERMITE channels, and the same skeleton with IK legs and constraints.
+// The rigs of bench/bench_crowd.cpp, which the tests in tests/crowd/ check against the reference
+// (grep for crowd_rigs.hpp there): a 64-node humanoid skeleton with dense HERMITE channels, and
+// the same skeleton with IK legs and constraints.
 //
 //   niff2::File f = niff2::crowd_rigs::make_plain_rig(seed);   // distinct keys per seed
 //

@@ -41,7 +41,8 @@ gtest_discover_tests(niff2_tests DISCOVERY_MODE PRE_TEST NO_PRETTY_VALUES
 # Skipped (with what does not run) when ../shared is absent; a failure with
 # NIFF2_REQUIRE_SAMPLES=1 (.ci/run). The real-file tests themselves skip or fail the same way.
 add_test(NAME niff2_shared_samples
-         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/require_present.sh "../shared/samples (real files)"
+         COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/require_present.sh NIFF2_REQUIRE_SAMPLES
+                 "../shared/samples (real files)"
                  ${NIFF2_SHARED_DIR}/samples/OyajiGirl.niff ${NIFF2_SHARED_DIR}/samples/walk.nif
                  ${NIFF2_SHARED_DIR}/samples/kirikobu.niff)
 set_tests_properties(niff2_shared_samples PROPERTIES SKIP_RETURN_CODE 77)
@@ -59,9 +60,9 @@ if(NOT NIFF2_SANITIZE AND NOT NIFF2_SANITIZE_THREAD AND NOT NIFF2_BUILD_FUZZ
     endforeach()
   else()
     # Without qemu the lower-CPU runs would vanish from the list: a skip that says so instead,
-    # and a failure with NIFF2_REQUIRE_SAMPLES=1 (.ci/run).
+    # and a failure with NIFF2_REQUIRE_QEMU=1 (.ci/run, which installs qemu-user).
     add_test(NAME niff2_tests_qemu_missing
-             COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/require_present.sh
+             COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/require_present.sh NIFF2_REQUIRE_QEMU
                      "qemu-x86_64 (the SSE2 and AVX2 runs niff2_tests_qemu_Nehalem, _Haswell)")
     set_tests_properties(niff2_tests_qemu_missing PROPERTIES SKIP_RETURN_CODE 77)
   endif()
