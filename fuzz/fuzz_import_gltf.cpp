@@ -9,16 +9,18 @@
 //   3. a File writes, reads back (read(write(f)) == f, offsets aside), and the read-back file's
 //      validate_file and Scene diagnostics are each in the report (an error as "invalid-output",
 //      a warning as "output-warning", message "<code>: ...") — clean, or its errors reported;
-//   4. the report's max_world_error is an error an independent evaluation finds: the glTF as the
-//      importer's loader decodes it (detail::load_source; the channels the import took, which
-//      the report lists), evaluated by the tests' glTF-spec
-//      evaluator (tests/import_gltf_support.hpp, which shares no line with the importer's
-//      sampling or matrix stack), against reference::evaluate on the read-back file. At the
-//      frame the report names, that evaluation's largest 3×4 entry difference equals
-//      max_world_error; at the clip's first and last frame (always among the world check's
-//      frames) it is at most max_world_error. Both within a slack: 1e-6·max(1, |entry|) for the
-//      two evaluators' rounding, plus how far the independent evaluation moves within 1e-4 frames
-//      (the importer snaps key times that close to an integer frame; gltf_curves.hpp).
+//   4. a max_world_error that is not finite comes with a non-finite-error; a finite one is an
+//      error an independent evaluation finds: the glTF as the importer's loader decodes it
+//      (detail::load_source; the channels the import took, which the report lists), evaluated
+//      by the tests' glTF-spec evaluator (tests/import/import_gltf_support.hpp, which shares no
+//      line with the importer's sampling or matrix stack), against reference::evaluate on the
+//      read-back file. At the frame the report names, that evaluation's largest 3×4 entry
+//      difference equals max_world_error; at the clip's first and last frame (always among the
+//      world check's frames) it is at most max_world_error. Both within a slack:
+//      1e-6·max(1, |entry|) for the two evaluators' rounding, plus how far the independent
+//      evaluation moves within 1e-4 frames (the importer snaps key times that close to an
+//      integer frame; gltf_curves.hpp). An entry that is not finite on either side is an
+//      infinite error, as in the importer's world check.
 // Anything else aborts with a message on stderr. With NIFF2_FUZZ_VERBOSE set, each input prints
 // its import report.
 
@@ -164,7 +166,15 @@ WorldDifference world_difference(const niff2::Scene& scene, const SpecModel& m, 
 void check_world_error(const std::uint8_t* data, std::size_t size,
                        const niff2::gltf::ImportOptions& options,
                        const niff2::gltf::ImportReport& report, const niff2::File& back) {
-  if (report.world_samples == 0 || !std::isfinite(report.max_world_error)) return;
+  if (report.world_samples == 0) return;
+  if (!std::isfinite(report.max_world_error)) {  // measures nothing: it must be an error
+    if (!std::any_of(report.issues.begin(), report.issues.end(), [](const Issue& i) {
+          return i.code == "non-finite-error" && i.severity == Issue::Severity::kError;
+        }))
+      fail("a world error that is not finite without a non-finite-error",
+           std::to_string(report.max_world_error));
+    return;
+  }
   std::vector<Issue> ignored;
   const auto src = niff2::gltf::detail::load_source(std::span<const std::uint8_t>(data, size),
                                                     std::nullopt, options, ignored);

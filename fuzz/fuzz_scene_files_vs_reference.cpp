@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "fast_vs_reference_check.hpp"
+#include "readable_mutator.hpp"
 #include "scene_files.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
@@ -25,9 +26,19 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     files.push_back({std::move(*file), niff2::fuzz::file_name(i)});
     sizes.push_back(parts[i].size());
   }
-  if (files.empty()) return -1;  // nothing to compare: not kept (fuzz_fast_vs_reference.cpp)
+  if (files.empty()) return 0;  // nothing to compare (readable_mutator.hpp makes this rare)
   niff2::fuzz::check_fast_vs_reference("fuzz_scene_files_vs_reference", files, sizes);
   return 0;
+}
+
+// A mutation is kept when at least one of its files reads.
+extern "C" std::size_t LLVMFuzzerCustomMutator(std::uint8_t* data, std::size_t size,
+                                               std::size_t max_size, unsigned int /*seed*/) {
+  return niff2::fuzz::mutate_readable(data, size, max_size, [](std::span<const std::uint8_t> b) {
+    for (const auto part : niff2::fuzz::split_files(b))
+      if (niff2::read_file(part)) return true;
+    return false;
+  });
 }
 
 // Called by replay_main.cpp after the last input.
