@@ -1,0 +1,130 @@
+// Step 6 of compile (compile/sections.cpp): every role of every slot is fed by exactly one
+// section of its file, track track_begin + i feeds slot slot_begin + i, nodes sharing an
+// AnimGroup share its records, and the rotation runs cover exactly the rotated slots.
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "biped.hpp"
+#include "compile/compile_steps.hpp"
+#include "compile/roles.hpp"
+#include "generate.hpp"
+#include "model_builder.hpp"
+
+namespace niff2::compiler {
+namespace {
+
+void expect_section_contract(const Scene& scene) {
+  Layout layout;
+  ClipData data;
+  SplitBudget budget;
+  const SlotAssignment slots = assign_slots(scene, layout);
+  build_sections(scene, slots, budget, layout, data);
+  build_rotations(slots, layout);
+  const std::uint32_t n = layout.slot_count;
+
+  // Per class, the sections' track ranges tile [0, track_count) in order.
+  std::array<std::uint32_t, kTrackClassCount> next_track{};
+  // Per slot, how many sections cover it; per (slot, class, plane) which track.
+  std::vector<int> covered(n, 0);
+  for (const Section& sec : layout.sections) {
+    const auto ci = static_cast<std::size_t>(sec.cls);
+    EXPECT_EQ(sec.track_begin, next_track[ci]);
+    next_track[ci] += sec.count;
+    for (std::uint32_t i = 0; i < sec.count; ++i) {
+      const std::uint32_t slot = sec.slot_begin + i;
+      ASSERT_LT(slot, n);
+      const NodeId v = slots.node_of_slot[slot];
+      EXPECT_EQ(scene.node(v).ref.file, sec.file) << "slot " << slot;
+      ++covered[slot];
+      // A role of this slot writes this class to this plane.
+      bool role_found = false;
+      for (int r = 0; r < kRoleCount; ++r) {
+        const Role role = static_cast<Role>(r);
+        role_found |= has_role(slots.spec[v], role) && role_class(role) == sec.cls &&
+                      role_plane(role) == sec.plane;
+      }
+      EXPECT_TRUE(role_found) << "slot " << slot << " in a section none of its roles asks for";
+      // The track tiles time and its start table holds its records' lo.
+      const TrackTable& table = data.tracks[ci];
+      const std::int32_t first = table.first[sec.track_begin + i];
+      const std::int32_t last = table.last[sec.track_begin + i];
+      const std::int32_t stride = class_stride(sec.cls);
+      EXPECT_EQ(table.records[static_cast<std::size_t>(first + kRecordLo)], -kBigTime);
+      EXPECT_EQ(table.records[static_cast<std::size_t>(last + kRecordHi)], kBigTime);
+      for (std::int32_t r = first; r <= last; r += stride)
+        EXPECT_EQ(table.start[static_cast<std::size_t>(r / stride)],
+                  table.records[static_cast<std::size_t>(r + kRecordLo)]);
+    }
+  }
+  for (int c = 0; c < kTrackClassCount; ++c)
+    EXPECT_EQ(next_track[static_cast<std::size_t>(c)],
+              layout.track_count[static_cast<std::size_t>(c)]);
+  for (std::uint32_t s = 0; s < n; ++s) {
+    int roles = 0;
+    for (int r = 0; r < kRoleCount; ++r)
+      roles += has_role(slots.spec[slots.node_of_slot[s]], static_cast<Role>(r));
+    EXPECT_EQ(covered[s], roles) << "slot " << s;
+  }
+
+  // Rotation runs: every rotated slot once, with its own kind and order.
+  std::vector<int> rotated(n, 0);
+  for (const RotationRun& run : layout.rotations)
+    for (std::uint32_t s = run.slot_begin; s < run.slot_begin + run.count; ++s) {
+      const LocalSpec& spec = slots.spec[slots.node_of_slot[s]];
+      ++rotated[s];
+      EXPECT_EQ(spec.rotation, run.kind) << "slot " << s;
+      EXPECT_EQ(spec.euler_order, run.euler_order) << "slot " << s;
+    }
+  for (std::uint32_t s = 0; s < n; ++s)
+    EXPECT_EQ(rotated[s], slots.spec[slots.node_of_slot[s]].rotation != RotationKind::kNone ? 1 : 0)
+        << "slot " << s;
+}
+
+TEST(CompileSections, Biped) {
+  const File biped = content::make_biped();
+  expect_section_contract(Scene(biped, "biped.niff"));
+}
+
+TEST(CompileSections, RandomFiles) {
+  for (std::uint64_t seed = 1; seed <= 40; ++seed) {
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    const File file = content::make_random_file(seed);
+    expect_section_contract(Scene(file, "random.niff"));
+  }
+}
+
+TEST(CompileSections, TwoFiles) {
+  const File a = content::make_demo_file(7, 3), b = content::make_random_file(3);
+  expect_section_contract(Scene({{&a, "a.niff"}, {&b, "b.niff"}}));
+}
+
+TEST(CompileSections, NodesSharingAGroupShareItsRecords) {
+  // One AnimGroup on two Objs: the same records for both (one track per group and role), a
+  // different group its own.
+  content::ModelBuilder b;
+  const u32 shared = b.group().translation_key(0, {1, 2, 3}).translation_key(8, {3, 2, 1});
+  const u32 own = b.group().translation_key(0, {1, 2, 3}).translation_key(8, {3, 2, 1});
+  b.obj("a").anim(shared);
+  b.obj("b").anim(shared);
+  b.obj("c").anim(own);
+  const File file = b.build();
+  const Scene scene(file, "shared.niff");
+  Layout layout;
+  ClipData data;
+  SplitBudget budget;
+  const SlotAssignment slots = assign_slots(scene, layout);
+  build_sections(scene, slots, budget, layout, data);
+  ASSERT_EQ(layout.sections.size(), 1u);
+  const Section& sec = layout.sections[0];
+  const TrackTable& table = data.tracks[static_cast<std::size_t>(TrackClass::kVec3)];
+  auto first_of = [&](NodeId v) {
+    return table.first[sec.track_begin + slots.slot[v] - sec.slot_begin];
+  };
+  EXPECT_EQ(first_of(0), first_of(1));
+  EXPECT_NE(first_of(0), first_of(2));
+  EXPECT_EQ(table.start.size(), 4u);  // two records a group, written once each
+}
+
+}  // namespace
+}  // namespace niff2::compiler
