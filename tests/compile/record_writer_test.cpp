@@ -57,23 +57,25 @@ std::vector<u32> frames_of(const std::vector<Key<N>>& keys) {
 
 // Writes a Vec3 track of `keys` and checks it against reference::sample_keys at `frames`.
 void expect_samples_like_reference(const std::vector<Vec3Key>& keys,
-                                   const std::vector<double>& frames, SplitBudget& budget,
-                                   TrackClass cls = TrackClass::kVec3) {
+                                   const std::vector<double>& frames, SplitBudget& budget) {
   std::vector<float> records;
-  RecordWriter writer(cls, records, budget);
+  RecordWriter writer(TrackClass::kVec3, records, budget);
   std::vector<Component> components;
   append_components(keys, components);
-  if (cls == TrackClass::kAxis) append_zero(keys.size(), components);  // the angle
   const TrackRange range = writer.add(frames_of(keys), components);
-  expect_tiles_time(records, cls, range);
+  expect_tiles_time(records, TrackClass::kVec3, range);
+  double worst = 0;
+  std::string where;
   for (double t : frames) {
     const auto want = reference::sample_keys(keys, t);
     for (std::size_t c = 0; c < 3; ++c) {
-      const float got = track_value(records, cls, range, c, t);
-      EXPECT_LE(testlib::tolerance_excess(got, (*want)[c]), 1.0)
-          << "frame " << t << " component " << c;
+      const float got = track_value(records, TrackClass::kVec3, range, c, t);
+      const double excess = testlib::tolerance_excess(got, (*want)[c]);
+      if (excess > worst)
+        worst = excess, where = "frame " + std::to_string(t) + " component " + std::to_string(c);
     }
   }
+  EXPECT_LE(worst, 1.0) << where;
 }
 
 Vec3Key key(u32 frame, std::array<float, 3> value, u32 type, std::array<float, 3> slope = {}) {
@@ -110,11 +112,10 @@ const std::vector<Vec3Key> kLongSegment = {
     key(196862, {-0.25f, 1.5f, 0.5f}, interp::kLinear, {0.39f, 0.42f, -0.4f}),
     key(196870, {0, 0, 0}, interp::kConst)};
 
+// Every frame of the track, and fractions of frames near the long segment's ends.
 std::vector<double> long_segment_frames() {
-  std::vector<double> frames = {-1, 0, 5, 10, 10.5, 11};
-  for (double back : {0.0, 0.25, 1.0, 2.5, 7.0, 30.0, 100.0, 1000.0})
-    frames.push_back(196862 - back);
-  for (double t = 10; t < 196870; t += 977.25) frames.push_back(t);
+  std::vector<double> frames = {-1, 10.25, 10.5, 10.75, 196861.25, 196861.5, 196861.75};
+  for (u32 t = 0; t <= 196872; ++t) frames.push_back(t);
   return frames;
 }
 

@@ -95,8 +95,11 @@ TEST(CompileSections, RandomFiles) {
 }
 
 TEST(CompileSections, TwoFiles) {
-  const File a = content::make_demo_file(7, 3), b = content::make_random_file(3);
+  // The same rig twice: a section ends where its file does, though the next slot has the role.
+  const File a = content::make_demo_file(7, 3), b = content::make_demo_file(7, 3);
   expect_section_contract(Scene({{&a, "a.niff"}, {&b, "b.niff"}}));
+  const File c = content::make_random_file(3);
+  expect_section_contract(Scene({{&a, "a.niff"}, {&c, "c.niff"}}));
 }
 
 TEST(CompileSections, NodesSharingAGroupShareItsRecords) {
