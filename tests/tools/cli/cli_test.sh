@@ -38,6 +38,12 @@ refuse_out() {  # refuse_out NAME GREP_PATTERN: the last command's stdout must n
     failures=$((failures + 1))
   else echo "ok   $1"; fi
 }
+refuse_err() {  # refuse_err NAME GREP_PATTERN: the last command's stderr must not match
+  if grep -qE -- "$2" "$tmp/err"; then
+    echo "FAIL $1: stderr has /$2/"; grep -E -- "$2" "$tmp/err" | head -3 | sed 's/^/  | /'
+    failures=$((failures + 1))
+  else echo "ok   $1"; fi
+}
 
 # The generated sample: written, read, valid, round-trips, samples.
 check "make-sample" 0 "$niff2" make-sample "$tmp/demo.niff"
@@ -157,6 +163,29 @@ for engine in fast reference; do
   expect_err "sample NaN key, $engine: node and frame named" \
     '^error non-finite-world .*nan\.niff:0x0 obj\[0\] "obj0": the world matrix at frame 5 '
 done
+# Item 8: a last RotateX key past 2^24 (written over the generated file's last RotateX key of
+# AnimGroup[0]): the fast sample warns that the reference engine's result is the one to trust,
+# the reference sample does not.
+python3 - "$tmp/demo.niff" "$tmp/far.niff" <<'PY3'
+import struct, sys
+d = bytearray(open(sys.argv[1], 'rb').read())
+o = struct.unpack('>I', d[12:16])[0]
+while struct.unpack('>I', d[o:o+4])[0] != 0x000c0000:
+    o += struct.unpack('>I', d[o+8:o+12])[0]
+n = struct.unpack('>I', d[o+12:o+16])[0]
+block = o + 24 + 4 * n + 48
+rotate_axis, rotate_x = struct.unpack('>II', d[block+4:block+12])
+last = block + 148 + 40 * rotate_axis + 16 * (rotate_x - 1)   # interpolation, key, value, differential
+struct.pack_into('>I', d, last + 4, 1 << 25)
+open(sys.argv[2], 'wb').write(d)
+PY3
+check "validate key past 2^24: a warning" 0 "$niff2" validate "$tmp/far.niff"
+expect_out "validate key past 2^24 names it" 'key-beyond-float-precision'
+check "sample key past 2^24, fast" 0 "$niff2" sample "$tmp/far.niff" --frame 33554000
+expect_err "sample key past 2^24, fast: the reference is to be trusted" \
+  '^warning key-beyond-float-precision .*far\.niff:0x[0-9a-f]+ AnimList/AnimGroup\[0\]/RotateX\[[0-9]+\]: key 33554432 .*the one to trust'
+check "sample key past 2^24, reference" 0 "$niff2" sample "$tmp/far.niff" --frame 33554000 --engine reference
+refuse_err "sample key past 2^24, reference: no warning" 'key-beyond-float-precision'
 check "plot NaN key refused" 1 "$niff2" plot "$tmp/nan.niff" --group 0 --channel RotateX --out "$tmp/nan.svg"
 expect_err "plot NaN key: the key named" '^error non-finite-value .*AnimGroup\[0\]/RotateX\[0\]: '
 check "plot NaN key: no picture" 1 test -e "$tmp/nan.svg"
