@@ -8,6 +8,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -105,14 +106,29 @@ TEST_F(ReadPathTest, DirectoryIsUnreadable) {
   EXPECT_EQ(r.error().message, "cannot read the file: Is a directory");
 }
 
+bool read_is_permission_denied(const fs::path& p) {
+  const auto r = niff2::read_bytes(p);
+  return !r && r.error().code == read_error::kUnreadable &&
+         r.error().message == "cannot open the file: Permission denied";
+}
+
 TEST_F(ReadPathTest, PermissionDeniedIsUnreadable) {
-  if (::geteuid() == 0) GTEST_SKIP() << "root reads a file without read permission";
   const fs::path p = write("locked.nif", pattern(64));
   fs::permissions(p, fs::perms::none);
-  const auto r = niff2::read_bytes(p);
-  ASSERT_FALSE(r);
-  EXPECT_EQ(r.error().code, read_error::kUnreadable);
-  EXPECT_EQ(r.error().message, "cannot open the file: Permission denied");
+  if (::geteuid() != 0) {
+    EXPECT_TRUE(read_is_permission_denied(p)) << niff2::read_bytes(p).error().message;
+    return;
+  }
+  // Root reads a file without read permission (and CI runs as root): the read runs in a forked
+  // child that drops to nobody (65534) first. Exit 2: it could not; 1: the read did not fail so.
+  // "fast" (fork only): a re-executed child would make a directory of its own and leave it.
+  GTEST_FLAG_SET(death_test_style, "fast");
+  EXPECT_EXIT(
+      {
+        if (::setgid(65534) != 0 || ::setuid(65534) != 0) std::_Exit(2);
+        std::_Exit(read_is_permission_denied(p) ? 0 : 1);
+      },
+      ::testing::ExitedWithCode(0), "");
 }
 
 TEST_F(ReadPathTest, RegularFileAtTheLimitIsReadOneByteOverIsNot) {
