@@ -185,10 +185,10 @@ Vec3 vec3(const std::array<double, 3>& a) {
   return {a[0], a[1], a[2]};
 }
 
-// The sample of a channel local_sources found present (so sample_keys has a value).
+// The sample of a channel local_sources found present (non-empty, strictly increasing).
 template <std::size_t N>
 std::array<double, N> sample_present(const std::vector<Key<N>>& keys, double t) {
-  return *sample_keys(keys, t);
+  return sample_increasing_keys(keys, t);
 }
 
 LocalTransform sample_channels(const LocalSources& s, const ChannelBlock& cb, u32 rot_order,

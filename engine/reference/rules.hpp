@@ -63,6 +63,10 @@ NIFF2_API bool keys_increasing(const std::vector<Key<N>>& keys);
 template <std::size_t N>
 NIFF2_API std::optional<std::array<double, N>> sample_keys(const std::vector<Key<N>>& keys,
                                                            double t);
+// The same on keys already known to be non-empty and strictly increasing (a channel that
+// local_sources found present), without scanning them again.
+template <std::size_t N>
+std::array<double, N> sample_increasing_keys(const std::vector<Key<N>>& keys, double t);
 
 // The index of the key whose value a clamped sample returns, or of the segment start (§8.4).
 template <std::size_t N>

@@ -68,6 +68,11 @@ std::size_t segment_index(const std::vector<Key<N>>& keys, double t) {
 template <std::size_t N>
 std::optional<std::array<double, N>> sample_keys(const std::vector<Key<N>>& keys, double t) {
   if (keys.empty() || !keys_increasing(keys)) return std::nullopt;  // §8.1: absent
+  return sample_increasing_keys(keys, t);
+}
+
+template <std::size_t N>
+std::array<double, N> sample_increasing_keys(const std::vector<Key<N>>& keys, double t) {
   const std::size_t n = keys.size();
   const std::size_t i = segment_index(keys, t);
   const Key<N>& ki = keys[i];
@@ -102,10 +107,12 @@ std::optional<std::array<double, N>> sample_keys(const std::vector<Key<N>>& keys
 }
 
 // Explicit instantiations for the key sizes of the file model (§7.3 of the format notes).
-#define NIFF2_INSTANTIATE_SAMPLING(N)                                        \
-  template bool keys_increasing<N>(const std::vector<Key<N>>&);              \
-  template std::size_t segment_index<N>(const std::vector<Key<N>>&, double); \
-  template std::optional<std::array<double, N>> sample_keys<N>(const std::vector<Key<N>>&, double);
+#define NIFF2_INSTANTIATE_SAMPLING(N)                                                      \
+  template bool keys_increasing<N>(const std::vector<Key<N>>&);                            \
+  template std::size_t segment_index<N>(const std::vector<Key<N>>&, double);               \
+  template std::optional<std::array<double, N>> sample_keys<N>(const std::vector<Key<N>>&, \
+                                                               double);                    \
+  template std::array<double, N> sample_increasing_keys<N>(const std::vector<Key<N>>&, double);
 NIFF2_INSTANTIATE_SAMPLING(1)
 NIFF2_INSTANTIATE_SAMPLING(3)
 NIFF2_INSTANTIATE_SAMPLING(4)
