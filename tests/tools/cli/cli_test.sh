@@ -45,6 +45,28 @@ refuse_err() {  # refuse_err NAME GREP_PATTERN: the last command's stderr must n
   else echo "ok   $1"; fi
 }
 
+# rotate_x_patch IN OUT WHICH FIELD: a copy of a generated file with one RotateX key of its first
+# AnimGroup rewritten (WHICH: first | last; FIELD: nan-value | key-2^25), for the defect checks.
+rotate_x_patch() {
+  python3 - "$@" <<'PY'
+import struct, sys
+src, dst, which, field = sys.argv[1:5]
+d = bytearray(open(src, 'rb').read())
+o = struct.unpack('>I', d[12:16])[0]
+while struct.unpack('>I', d[o:o+4])[0] != 0x000c0000:  # the first AnimGroup
+    o += struct.unpack('>I', d[o+8:o+12])[0]
+n = struct.unpack('>I', d[o+12:o+16])[0]
+block = o + 24 + 4 * n + 48  # its channel block: fixed part of 148 bytes, then the key arrays
+rotate_axis, rotate_x = struct.unpack('>II', d[block+4:block+12])
+key = block + 148 + 40 * rotate_axis + 16 * (0 if which == 'first' else rotate_x - 1)
+if field == 'nan-value':  # a key is interpolation, key, value, differential
+    struct.pack_into('>f', d, key + 8, float('nan'))
+else:
+    struct.pack_into('>I', d, key + 4, 1 << 25)
+open(dst, 'wb').write(d)
+PY
+}
+
 # The generated sample: written, read, valid, round-trips, samples.
 check "make-sample" 0 "$niff2" make-sample "$tmp/demo.niff"
 check "info generated" 0 "$niff2" info "$tmp/demo.niff"
@@ -147,17 +169,7 @@ expect_out "plot names the channel as spelled by the format" 'AnimGroup\[0\] Tra
 # Item 3, CLI part: a NaN key value (RotateX[0] of AnimGroup[0], written over the generated
 # sample) makes world entries that are not finite: sample exits 1 and names the node and frame;
 # plot refuses the channel rather than draw NaN at 0.
-python3 - "$tmp/demo.niff" "$tmp/nan.niff" <<'PY2'
-import struct, sys
-d = bytearray(open(sys.argv[1], 'rb').read())
-o = struct.unpack('>I', d[12:16])[0]
-while struct.unpack('>I', d[o:o+4])[0] != 0x000c0000:
-    o += struct.unpack('>I', d[o+8:o+12])[0]
-n = struct.unpack('>I', d[o+12:o+16])[0]
-rotate_x0 = o + 24 + 4 * n + 48 + 148   # interpolation, key, value, differential
-struct.pack_into('>f', d, rotate_x0 + 8, float('nan'))
-open(sys.argv[2], 'wb').write(d)
-PY2
+rotate_x_patch "$tmp/demo.niff" "$tmp/nan.niff" first nan-value
 for engine in fast reference; do
   check "sample NaN key, $engine: exit 1" 1 "$niff2" sample "$tmp/nan.niff" --frame 0 --frame 5 --engine $engine
   expect_err "sample NaN key, $engine: node and frame named" \
@@ -166,19 +178,7 @@ done
 # Item 8: a last RotateX key past 2^24 (written over the generated file's last RotateX key of
 # AnimGroup[0]): the fast sample warns that the reference engine's result is the one to trust,
 # the reference sample does not.
-python3 - "$tmp/demo.niff" "$tmp/far.niff" <<'PY3'
-import struct, sys
-d = bytearray(open(sys.argv[1], 'rb').read())
-o = struct.unpack('>I', d[12:16])[0]
-while struct.unpack('>I', d[o:o+4])[0] != 0x000c0000:
-    o += struct.unpack('>I', d[o+8:o+12])[0]
-n = struct.unpack('>I', d[o+12:o+16])[0]
-block = o + 24 + 4 * n + 48
-rotate_axis, rotate_x = struct.unpack('>II', d[block+4:block+12])
-last = block + 148 + 40 * rotate_axis + 16 * (rotate_x - 1)   # interpolation, key, value, differential
-struct.pack_into('>I', d, last + 4, 1 << 25)
-open(sys.argv[2], 'wb').write(d)
-PY3
+rotate_x_patch "$tmp/demo.niff" "$tmp/far.niff" last key-2^25
 check "validate key past 2^24: a warning" 0 "$niff2" validate "$tmp/far.niff"
 expect_out "validate key past 2^24 names it" 'key-beyond-float-precision'
 check "sample key past 2^24, fast" 0 "$niff2" sample "$tmp/far.niff" --frame 33554000
