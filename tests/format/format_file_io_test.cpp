@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -112,6 +113,15 @@ bool read_is_permission_denied(const fs::path& p) {
          r.error().message == "cannot open the file: Permission denied";
 }
 
+// Whether a child of this process can become nobody (65534): root with CAP_SETUID and CAP_SETGID.
+bool can_drop_to_nobody() {
+  const pid_t pid = ::fork();
+  if (pid < 0) return false;
+  if (pid == 0) std::_Exit(::setgid(65534) == 0 && ::setuid(65534) == 0 ? 0 : 1);
+  int status = 0;
+  return ::waitpid(pid, &status, 0) == pid && WIFEXITED(status) && WEXITSTATUS(status) == 0;
+}
+
 TEST_F(ReadPathTest, PermissionDeniedIsUnreadable) {
   const fs::path p = write("locked.nif", pattern(64));
   fs::permissions(p, fs::perms::none);
@@ -121,6 +131,7 @@ TEST_F(ReadPathTest, PermissionDeniedIsUnreadable) {
   }
   // Root reads a file without read permission (and CI runs as root): the read runs in a forked
   // child that drops to nobody (65534) first. Exit 2: it could not; 1: the read did not fail so.
+  if (!can_drop_to_nobody()) GTEST_SKIP() << "root, but cannot become nobody (no CAP_SETUID)";
   // "fast" (fork only): a re-executed child would make a directory of its own and leave it.
   GTEST_FLAG_SET(death_test_style, "fast");
   EXPECT_EXIT(
