@@ -9,8 +9,17 @@ namespace niff2::gltf::detail {
 
 Quat quat_normalize(const Quat& q) {
   const double n = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
-  if (!(n > 0)) return {0, 0, 0, 1};  // glTF leaves it undefined (docs/gltf-import.md)
+  if (!(n > 0)) return {0, 0, 0, 1};
   return {q[0] / n, q[1] / n, q[2] / n, q[3] / n};
+}
+
+std::optional<Quat> unit_quat(Quat q) {
+  const double m = std::max({std::abs(q[0]), std::abs(q[1]), std::abs(q[2]), std::abs(q[3])});
+  if (!(m > 0) || !std::isfinite(m)) return std::nullopt;
+  for (double& c : q) c /= m;
+  const double n = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+  for (double& c : q) c /= n;
+  return q;
 }
 
 Mat3 quat_to_matrix(const Quat& q) {

@@ -7,6 +7,7 @@
 
 #include <array>
 #include <cstddef>
+#include <optional>
 #include <vector>
 
 #include "import/gltf_source.hpp"
@@ -19,7 +20,11 @@ using reference::Vec3;
 using Quat = std::array<double, 4>;  // x, y, z, w
 
 Mat3 quat_to_matrix(const Quat& q);  // q normalised
-Quat quat_normalize(const Quat& q);
+Quat quat_normalize(const Quat& q);  // (0, 0, 0, 0): the identity (glTF leaves it undefined)
+// q / |q| scaled by its largest component first (so a short q's squared length does not
+// underflow), or nothing for (0, 0, 0, 0) or a non-finite q: for the file's own quaternions,
+// whose zero the importer reports.
+std::optional<Quat> unit_quat(Quat q);
 Quat slerp(const Quat& a, Quat b, double tau);  // glTF's: the shorter way round
 // Angle of the rotation a⁻¹·b, in [0, π].
 double rotation_angle_between(const Mat3& a, const Mat3& b);

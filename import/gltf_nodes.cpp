@@ -12,23 +12,13 @@
 #include <utility>
 #include <vector>
 
+#include "import/gltf_curves.hpp"
 #include "import/gltf_load_steps.hpp"
 
 namespace niff2::gltf::detail {
 namespace {
 
 using Severity = Diagnostic::Severity;
-
-// q / |q|, or nothing when q is (0, 0, 0, 0). Scaled by its largest component first, so that a
-// short quaternion's squared length does not underflow to 0.
-std::optional<std::array<double, 4>> normalized_quat(std::array<double, 4> q) {
-  const double m = std::max({std::abs(q[0]), std::abs(q[1]), std::abs(q[2]), std::abs(q[3])});
-  if (!(m > 0) || !std::isfinite(m)) return std::nullopt;
-  for (double& c : q) c /= m;
-  const double n = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
-  for (double& c : q) c /= n;
-  return q;
-}
 
 // Quaternion (x, y, z, w) of an orthonormal column-major 3×3 matrix (Shepperd's method).
 std::array<double, 4> quat_from_matrix(const double r[9]) {
@@ -48,7 +38,7 @@ std::array<double, 4> quat_from_matrix(const double r[9]) {
     const double s = 2 * std::sqrt(1 + m(2, 2) - m(0, 0) - m(1, 1));
     q = {(m(0, 2) + m(2, 0)) / s, (m(1, 2) + m(2, 1)) / s, s / 4, (m(1, 0) - m(0, 1)) / s};
   }
-  return normalized_quat(q).value_or(std::array<double, 4>{0, 0, 0, 1});
+  return unit_quat(q).value_or(Quat{0, 0, 0, 1});
 }
 
 // A node's matrix as T·R·S (glTF §3.5.3: matrices of nodes must be decomposable); reports
@@ -115,8 +105,7 @@ bool load_nodes(const tinygltf::Model& m, SourceModel& out, Reporter& report) {
       else if (!g.translation.empty())
         report(Severity::kError, "bad-node", path, "translation is not 3 finite numbers");
       if (g.rotation.size() == 4 && all_finite(g.rotation)) {
-        const auto q =
-            normalized_quat({g.rotation[0], g.rotation[1], g.rotation[2], g.rotation[3]});
+        const auto q = unit_quat({g.rotation[0], g.rotation[1], g.rotation[2], g.rotation[3]});
         if (q)
           node.rotation = *q;
         else
