@@ -232,12 +232,26 @@ struct ChainParams {
 // coefficients and may read past a table's last record.
 inline constexpr std::size_t kRecordPadding = 16;
 
+// Where a track's records are. Consecutive tracks of a class whose records have the same bounds
+// (the same key frames: a rig keyed on common frames) form one *record group*, whose records are
+// interleaved in playback order, [record i][track of the group], and share one `start` run:
+//   record i of the track is at first + i · step, valid from start[times + i].
+// A step that crosses a key then reads the group's next records as one contiguous run, and a
+// jump searches one short array that every track of the group shares (it stays in L1 from the
+// first track's search to the last). A track alone in its group has step = class_stride.
+struct TrackSpan {
+  std::int32_t first = 0;  // offset of record 0
+  std::int32_t step = 0;   // floats from record i to record i + 1: stride × the group's tracks
+  std::int32_t times = 0;  // index into TrackTable::start of record 0's lo
+  std::int32_t count = 0;  // records (at least 1: they cover all time)
+  friend bool operator==(const TrackSpan&, const TrackSpan&) = default;
+};
+
 struct TrackTable {
-  kernels::FloatBuffer records;     // AoS, class_stride floats a record, then the padding
-  std::vector<std::int32_t> first;  // per track: offset of its first record
-  std::vector<std::int32_t> last;   // per track: offset of its last record
-  // Per record: its lo, contiguous per track, for the binary search of a jump (2 cache lines for
-  // 32 keys where the records themselves would be 5 to 32).
+  kernels::FloatBuffer records;  // AoS, class_stride floats a record, then the padding
+  std::vector<TrackSpan> spans;  // per track
+  // Per record group: its records' lo, in order, for the binary search of a jump (2 cache lines
+  // for 32 keys where the records themselves would be 5 to 32).
   std::vector<float> start;
 };
 

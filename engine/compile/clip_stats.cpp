@@ -41,11 +41,14 @@ ClipStats clip_stats(const Layout& layout, const ClipData& data, std::size_t key
   stats.key_record_bytes = key_record_bytes;
   stats.split_segments = budget.split;
   stats.unsplit_segments = budget.unsplit;
-  for (const TrackTable& t : data.tracks) {
-    stats.tracks += t.first.size();
-    stats.segments += t.start.size();  // one start per record
+  for (int c = 0; c < kTrackClassCount; ++c) {
+    const TrackTable& t = data.tracks[static_cast<std::size_t>(c)];
+    stats.tracks += t.spans.size();
+    if (!t.records.empty())
+      stats.segments += (t.records.size() - kRecordPadding) /
+                        static_cast<std::size_t>(class_stride(static_cast<TrackClass>(c)));
     stats.segment_bytes += (t.records.size() + t.start.size()) * sizeof(float);
-    stats.track_bytes += (t.first.size() + t.last.size()) * sizeof(std::int32_t);
+    stats.track_bytes += t.spans.size() * sizeof(TrackSpan);
   }
   stats.layout_bytes = layout.bytes() + data.chains.size() * sizeof(ChainParams) +
                        data.ranges.size() * sizeof(ClipRange);

@@ -2,13 +2,15 @@
 //
 // Invariant: track track_begin + i of a section feeds slot slot_begin + i, every slot of a
 // section has the section's role and file, and one track is written per (AnimGroup, role): the
-// nodes that share a group share its records.
+// nodes that share a group share its records. The tables are then laid out in record groups
+// (record_groups.hpp).
 #include <algorithm>
 #include <array>
 #include <map>
 #include <utility>
 
 #include "compile/compile_steps.hpp"
+#include "compile/record_groups.hpp"
 #include "compile/roles.hpp"
 
 namespace niff2::compiler {
@@ -54,7 +56,7 @@ class TrackWriter {
 void build_sections(const Scene& scene, const SlotAssignment& slots, SplitBudget& budget,
                     Layout& layout, ClipData& data) {
   TrackWriter writer(budget);
-  std::array<std::vector<std::int32_t>, kTrackClassCount> first, last;
+  std::array<std::vector<TrackRange>, kTrackClassCount> ranges;
   auto node_at = [&](std::uint32_t s) { return slots.node_of_slot[s]; };
   for (int r = 0; r < kRoleCount; ++r) {
     const Role role = static_cast<Role>(r);
@@ -70,14 +72,12 @@ void build_sections(const Scene& scene, const SlotAssignment& slots, SplitBudget
       Section section;
       section.cls = track_class;
       section.file = static_cast<std::uint16_t>(scene.node(v).ref.file);
-      section.track_begin = static_cast<std::uint32_t>(first[ci].size());
+      section.track_begin = static_cast<std::uint32_t>(ranges[ci].size());
       section.slot_begin = s;
       section.plane = role_plane(role);
       while (s < layout.slot_count && has_role(slots.spec[node_at(s)], role) &&
              scene.node(node_at(s)).ref.file == section.file) {
-        const auto [f, l] = writer.track_for(slots.spec[node_at(s)], role);
-        first[ci].push_back(f);
-        last[ci].push_back(l);
+        ranges[ci].push_back(writer.track_for(slots.spec[node_at(s)], role));
         ++s;
       }
       section.count = static_cast<std::uint32_t>(s - section.slot_begin);
@@ -85,18 +85,8 @@ void build_sections(const Scene& scene, const SlotAssignment& slots, SplitBudget
     }
   }
   for (int ci = 0; ci < kTrackClassCount; ++ci) {
-    const std::vector<float>& records = writer.records(ci);
-    layout.track_count[ci] = static_cast<std::uint32_t>(first[ci].size());
-    TrackTable& t = data.tracks[ci];
-    if (!records.empty()) {
-      t.records.assign(records.size() + kRecordPadding, 0.0f);
-      std::copy(records.begin(), records.end(), t.records.begin());
-    }
-    t.first = std::move(first[ci]);
-    t.last = std::move(last[ci]);
-    const std::size_t stride = static_cast<std::size_t>(class_stride(static_cast<TrackClass>(ci)));
-    t.start.resize(records.size() / stride);
-    for (std::size_t r = 0; r < t.start.size(); ++r) t.start[r] = records[r * stride + kRecordLo];
+    layout.track_count[ci] = static_cast<std::uint32_t>(ranges[ci].size());
+    data.tracks[ci] = group_records(static_cast<TrackClass>(ci), writer.records(ci), ranges[ci]);
   }
 }
 

@@ -6,6 +6,7 @@ list(APPEND NIFF2_ENGINE_SOURCES
   ${CMAKE_CURRENT_LIST_DIR}/record_writer.cpp
   ${CMAKE_CURRENT_LIST_DIR}/roles.cpp
   ${CMAKE_CURRENT_LIST_DIR}/slots.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/record_groups.cpp
   ${CMAKE_CURRENT_LIST_DIR}/sections.cpp
   ${CMAKE_CURRENT_LIST_DIR}/schedule.cpp
   ${CMAKE_CURRENT_LIST_DIR}/clip_stats.cpp

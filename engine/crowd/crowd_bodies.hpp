@@ -41,6 +41,7 @@ void section(const SectionArgs& a) {
   // Pass 1: every lane's cursor of every track checked (and searched when stale), the records'
   // further lines prefetched. The checks are independent loads, so with distinct clips many
   // misses are in flight at once, and a jump's searches overlap too.
+  SearchMemo memo[kBlockLanes];
   for (std::uint32_t j = 0; j < a.count; ++j) {
     for (std::uint32_t l = 0; l < a.lanes; ++l) {
       const SectionLane& ln = a.lane[l];
@@ -48,7 +49,7 @@ void section(const SectionArgs& a) {
       std::int32_t off = ln.cursor[j];
       const float* r = ln.records + off;
       if (!(t >= r[kRecordLo] && t < r[kRecordHi])) {  // crossed a key, or jumped
-        off = seek_segment(ln.records, ln.start, kStride, ln.first[j], ln.last[j], off, t);
+        off = seek_segment(ln.records, ln.start, ln.span[j], off, t, memo[l]);
         ln.cursor[j] = off;
         r = ln.records + off;
       }
@@ -138,6 +139,7 @@ void cached_section(const SectionArgs& a) {
   // wait for the record, and its stores to cache lines not yet read would each miss, fill the
   // store buffer and stop the other lanes' misses from overlapping.
   bool any_stale = false;
+  SearchMemo memo[kBlockLanes];
   for (std::uint32_t j = 0; j < a.count; ++j) {
     float* b = bounds + j * kBoundFloats;
     if (all_current(b)) continue;
@@ -150,9 +152,9 @@ void cached_section(const SectionArgs& a) {
       // once the record is there (reading it here would wait for a cache miss per lane). A
       // cached segment a time has passed has a finite hi, so the track has a next record.
       const std::int32_t off = lo < hi && times[l] >= hi
-                                   ? at_of(b, l) + kStride
-                                   : refresh_segment(ln.start, ln.records, kStride, ln.first[j],
-                                                     ln.last[j], at_of(b, l), lo, hi, times[l]);
+                                   ? at_of(b, l) + ln.span[j].step
+                                   : refresh_segment(ln.records, ln.start, ln.span[j], at_of(b, l),
+                                                     lo, hi, times[l], memo[l]);
       ln.cursor[j] = off;
       // The new offset now, lo and hi in pass 3 (they still mark the lane stale until then).
       __builtin_memcpy(b + kBoundAt * kLanes + l, &off, sizeof off);
@@ -197,9 +199,8 @@ void cached_section(const SectionArgs& a) {
       const SectionLane& ln = a.lane[l];
       const float* r = ln.records + at_of(b, l);
       if (!(times[l] < r[kRecordHi])) {  // pass 1's next record, passed as well: search on
-        const std::int32_t off =
-            refresh_segment(ln.start, ln.records, kStride, ln.first[j], ln.last[j], at_of(b, l),
-                            r[kRecordLo], r[kRecordHi], times[l]);
+        const std::int32_t off = refresh_segment(ln.records, ln.start, ln.span[j], at_of(b, l),
+                                                 r[kRecordLo], r[kRecordHi], times[l], memo[l]);
         ln.cursor[j] = off;
         __builtin_memcpy(b + kBoundAt * kLanes + l, &off, sizeof off);
         r = ln.records + off;

@@ -5,53 +5,54 @@ namespace niff2::crowd {
 
 namespace {
 
-// The record offset in [lo, hi] (stepping by stride) valid at t: the last whose start <= t, found
-// in the per-record `start` array (record index = offset / stride). Callers guarantee that the
-// record at lo starts at or before t (a track's first record starts at -kBigTime).
-std::int32_t last_not_after(const float* start, std::int32_t stride, std::int32_t lo,
-                            std::int32_t hi, float t) {
+// The index of the last of a track's `count` records whose start is <= t. start[0] <= t holds
+// for every caller: a track's first record starts at -kBigTime.
+std::int32_t last_not_after(const float* start, std::int32_t count, float t) {
   // Branch-free (the comparisons of a jump are unpredictable): the answer stays in
-  // [base, base + n), and start[lo] <= t holds for every caller.
-  const float* base = start + lo / stride;
-  std::int32_t n = (hi - lo) / stride + 1;
+  // [base, base + n).
+  const float* base = start;
+  std::int32_t n = count;
   while (n > 1) {
     const std::int32_t half = n / 2;
     base = base[half] <= t ? base + half : base;
     n -= half;
   }
-  return static_cast<std::int32_t>(base - start) * stride;
+  return static_cast<std::int32_t>(base - start);
+}
+
+// The record valid at t by a search of the track's group's starts, or the index the lane's last
+// search of the same group found.
+std::int32_t search(const float* start, const TrackSpan& span, float t, SearchMemo& memo) {
+  if (memo.times != span.times)
+    memo = {span.times, last_not_after(start + span.times, span.count, t)};
+  return span.first + memo.index * span.step;
+}
+
+// Whether `at` is one of the track's records (cursors and cached offsets always are, being this
+// clip's; the check keeps a broken one from reading outside the table).
+bool on_track(const TrackSpan& span, std::int32_t at) {
+  return at >= span.first && at <= span.first + (span.count - 1) * span.step;
 }
 
 }  // namespace
 
-std::int32_t seek_segment(const float* records, const float* start, std::int32_t stride,
-                          std::int32_t first, std::int32_t last, std::int32_t cur, float t) {
-  if (cur < first || cur > last) cur = first;  // a cursor from another clip: start over
-  const float* r = records + cur;
-  if (t >= r[kRecordLo] && t < r[kRecordHi]) return cur;
-  if (t >= r[kRecordHi]) {
-    // Forward. The next record first (playback moves a frame or less a step), then a binary
-    // search over the rest.
-    const std::int32_t next = cur + stride;
-    if (t < records[next + kRecordHi]) return next;
-    return last_not_after(start, stride, next + stride, last, t);
+std::int32_t seek_segment(const float* records, const float* start, const TrackSpan& span,
+                          std::int32_t cur, float t, SearchMemo& memo) {
+  if (on_track(span, cur)) {
+    const float* r = records + cur;
+    if (t >= r[kRecordLo] && t < r[kRecordHi]) return cur;
+    // Forward: the next record first (playback moves a frame or less a step). A record a time
+    // has passed has a finite hi, so the track has a next record.
+    if (t >= r[kRecordHi] && t < records[cur + span.step + kRecordHi]) return cur + span.step;
   }
-  // Backward: binary search over the records before the cursor.
-  return last_not_after(start, stride, first, cur - stride, t);
+  return search(start, span, t, memo);
 }
 
-std::int32_t refresh_segment(const float* start, const float* records, std::int32_t stride,
-                             std::int32_t first, std::int32_t last, std::int32_t at, float lo,
-                             float hi, float t) {
-  if (!(lo < hi) || at < first || at > last)  // nothing cached yet
-    return last_not_after(start, stride, first, last, t);
-  if (t >= hi) {
-    // The cached record is not the track's last (its hi is finite): the next one exists.
-    const std::int32_t next = at + stride;
-    if (t < records[next + kRecordHi]) return next;
-    return last_not_after(start, stride, next + stride, last, t);
-  }
-  return last_not_after(start, stride, first, at - stride, t);
+std::int32_t refresh_segment(const float* records, const float* start, const TrackSpan& span,
+                             std::int32_t at, float lo, float hi, float t, SearchMemo& memo) {
+  if (lo < hi && t >= hi && on_track(span, at) && t < records[at + span.step + kRecordHi])
+    return at + span.step;
+  return search(start, span, t, memo);
 }
 
 }  // namespace niff2::crowd

@@ -15,23 +15,31 @@ namespace niff2::crowd {
 // kBlockLanes) are the words this folder is written in.
 using namespace niff2::compiler;
 
-// The segment record (as a float offset) of a track valid at time t (lo <= t < hi; t finite and
-// within ±1e30). `cur` is the cursor from the previous call: if it is still valid it is returned;
-// the next record is tried before a binary search, so forward playback costs O(1) amortised and a
-// jump O(log keys). Baseline code, called by every ISA's section kernel for the lanes whose cursor
-// is stale.
-std::int32_t seek_segment(const float* records, const float* start, std::int32_t stride,
-                          std::int32_t first, std::int32_t last, std::int32_t cur, float t);
+// What a lane's last full search in one section call found: the tracks of a record group share
+// their records' bounds, so the next track of the group is at the same record index (the lane's
+// time is the same for every track of a section). times = -1: nothing yet.
+struct SearchMemo {
+  std::int32_t times = -1;  // TrackSpan::times of the group searched
+  std::int32_t index = 0;   // the record index found
+};
+
+// The segment record (as a float offset) of track `span` valid at time t (lo <= t < hi; t finite
+// and within ±1e30), for a lane whose cursor `cur` (the previous call's answer) is stale: the
+// next record is tried before a search, so forward playback costs O(1) amortised and a jump
+// O(log keys) once per record group and lane (memo). Baseline code, called by every ISA's
+// section kernel.
+std::int32_t seek_segment(const float* records, const float* start, const TrackSpan& span,
+                          std::int32_t cur, float t, SearchMemo& memo);
 
 // One section (Section in clip_data.hpp) for every lane of a block: track by track, each lane's
 // values, transposed into the block's input planes block[(q * padded_slots + slot) * 16 + l].
 struct SectionLane {
-  const float* records = nullptr;       // the class's record table of the lane's clip
-  const float* start = nullptr;         // TrackTable::start of that table
-  const std::int32_t* first = nullptr;  // per track (offset by the section's track_begin),
-  const std::int32_t* last = nullptr;   // read only for stale cursors
-  std::int32_t* cursor = nullptr;       // per track, updated in place
-  float t = 0;                          // the section's file time (finite, within ±1e30)
+  const float* records = nullptr;   // the class's record table of the lane's clip
+  const float* start = nullptr;     // TrackTable::start of that table
+  const TrackSpan* span = nullptr;  // per track (offset by the section's track_begin), read
+                                    // only for stale cursors
+  std::int32_t* cursor = nullptr;   // per track, updated in place
+  float t = 0;                      // the section's file time (finite, within ±1e30)
 };
 
 struct SectionArgs {
@@ -64,9 +72,8 @@ constexpr int value_fields(TrackClass c) {
 // seek_segment for a lane of a segment cache: the segment valid at t when the cached one,
 // [lo, hi) at offset `at`, is not (lo = hi = 0: nothing cached yet, a full search). Forward
 // playback reads only the next record's hi, which is on the line the refresh copies next.
-std::int32_t refresh_segment(const float* start, const float* records, std::int32_t stride,
-                             std::int32_t first, std::int32_t last, std::int32_t at, float lo,
-                             float hi, float t);
+std::int32_t refresh_segment(const float* records, const float* start, const TrackSpan& span,
+                             std::int32_t at, float lo, float hi, float t, SearchMemo& memo);
 
 // A run of batched hierarchy steps (§3) over every lane of the block.
 struct HierarchyArgs {

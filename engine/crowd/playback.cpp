@@ -60,7 +60,7 @@ std::size_t segment_cache_floats(const Layout& layout) {
 void reset_cursors(const ClipData& clip, std::int32_t* cursors) {
   std::size_t at = 0;
   for (const TrackTable& t : clip.tracks)
-    for (std::int32_t f : t.first) cursors[at++] = f;
+    for (const TrackSpan& span : t.spans) cursors[at++] = span.first;
 }
 
 float sample_time(double t) {
@@ -189,8 +189,7 @@ class Block {
         const TrackTable& table = job.clip->tracks[ci];
         lane[l].records = table.records.data();
         lane[l].start = table.start.data();
-        lane[l].first = table.first.data() + sec.track_begin;
-        lane[l].last = table.last.data() + sec.track_begin;
+        lane[l].span = table.spans.data() + sec.track_begin;
         lane[l].cursor = job.cursors + base[ci] + sec.track_begin;
         lane[l].t = sample_time(job.file_times[sec.file]);
       }

@@ -71,7 +71,7 @@ struct NIFF2_API ClipStats {
   // uses, each group counted once.
   std::size_t key_record_bytes = 0;
   std::size_t segment_bytes = 0;  // compiled segment records (incl. one pad record a class)
-  std::size_t track_bytes = 0;    // per-track tables (first/last segment)
+  std::size_t track_bytes = 0;    // per-track tables (where its records are)
   std::size_t layout_bytes = 0;   // node tables, sections, schedule
   std::size_t compiled_bytes() const { return segment_bytes + track_bytes + layout_bytes; }
   // Per-instance playback state a Crowd keeps for this clip: one segment cursor per track.

@@ -49,11 +49,12 @@ TEST(CompileClipStats, FiguresByHand) {
   EXPECT_EQ(st.special_nodes, 1u);  // the constrained one
   // Translation and RotateZ on different frames: two tracks a node for "a" and "b", both Vec3
   // (RotateZ alone is an Euler triple, its absent axes 0), written once for the group they
-  // share: 3 + 2 records. The Vec3 table: 16 floats a record, 16 of padding, one start a record.
+  // share: 3 + 2 records. The Vec3 table: 16 floats a record, 16 of padding, one start a record
+  // (the two tracks' keys are on different frames: two record groups).
   EXPECT_EQ(st.tracks, 4u);
   EXPECT_EQ(st.segments, 5u);
   EXPECT_EQ(st.segment_bytes, (5u * 16 + 16 + 5) * sizeof(float));
-  EXPECT_EQ(st.track_bytes, 4u * 2 * sizeof(std::int32_t));       // first and last of each
+  EXPECT_EQ(st.track_bytes, 4u * 4 * sizeof(std::int32_t));       // a TrackSpan each
   EXPECT_EQ(st.instance_state_bytes, 4u * sizeof(std::int32_t));  // a cursor a track
   EXPECT_EQ(st.key_record_bytes, 128u);
   EXPECT_EQ(st.split_segments, 0u);

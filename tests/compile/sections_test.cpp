@@ -47,14 +47,20 @@ void expect_section_contract(const Scene& scene) {
       EXPECT_TRUE(role_found) << "slot " << slot << " in a section none of its roles asks for";
       // The track tiles time and its start table holds its records' lo.
       const TrackTable& table = data.tracks[ci];
-      const std::int32_t first = table.first[sec.track_begin + i];
-      const std::int32_t last = table.last[sec.track_begin + i];
-      const std::int32_t stride = class_stride(sec.cls);
-      EXPECT_EQ(table.records[static_cast<std::size_t>(first + kRecordLo)], -kBigTime);
-      EXPECT_EQ(table.records[static_cast<std::size_t>(last + kRecordHi)], kBigTime);
-      for (std::int32_t r = first; r <= last; r += stride)
-        EXPECT_EQ(table.start[static_cast<std::size_t>(r / stride)],
-                  table.records[static_cast<std::size_t>(r + kRecordLo)]);
+      const TrackSpan& span = table.spans[sec.track_begin + i];
+      ASSERT_GE(span.count, 1);
+      ASSERT_EQ(span.step % class_stride(sec.cls), 0);
+      const auto at = [&](std::int32_t r, int field) {
+        return table.records[static_cast<std::size_t>(span.first + r * span.step + field)];
+      };
+      EXPECT_EQ(at(0, kRecordLo), -kBigTime);
+      EXPECT_EQ(at(span.count - 1, kRecordHi), kBigTime);
+      for (std::int32_t r = 0; r < span.count; ++r) {
+        EXPECT_EQ(table.start[static_cast<std::size_t>(span.times + r)], at(r, kRecordLo));
+        if (r + 1 < span.count) {
+          EXPECT_EQ(at(r, kRecordHi), at(r + 1, kRecordLo));
+        }
+      }
     }
   }
   for (int c = 0; c < kTrackClassCount; ++c)
@@ -121,12 +127,17 @@ TEST(CompileSections, NodesSharingAGroupShareItsRecords) {
   ASSERT_EQ(layout.sections.size(), 1u);
   const Section& sec = layout.sections[0];
   const TrackTable& table = data.tracks[static_cast<std::size_t>(TrackClass::kVec3)];
-  auto first_of = [&](NodeId v) {
-    return table.first[sec.track_begin + slots.slot[v] - sec.slot_begin];
+  auto span_of = [&](NodeId v) {
+    return table.spans[sec.track_begin + slots.slot[v] - sec.slot_begin];
   };
-  EXPECT_EQ(first_of(0), first_of(1));
-  EXPECT_NE(first_of(0), first_of(2));
-  EXPECT_EQ(table.start.size(), 4u);  // two records a group, written once each
+  EXPECT_EQ(span_of(0), span_of(1));
+  EXPECT_NE(span_of(0).first, span_of(2).first);
+  // Two records a group, written once each; both tracks have keys at 0 and 8, so they are one
+  // record group whose two starts they share.
+  EXPECT_EQ(table.records.size(),
+            4 * static_cast<std::size_t>(class_stride(TrackClass::kVec3)) + kRecordPadding);
+  EXPECT_EQ(table.start.size(), 2u);
+  EXPECT_EQ(span_of(0).times, span_of(2).times);
 }
 
 }  // namespace
