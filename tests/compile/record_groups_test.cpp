@@ -126,6 +126,14 @@ TEST(CompileRecordGroups, TheBenchmarkRigIsOneGroup) {
   EXPECT_EQ(t.spans[0].step, 64 * class_stride(TrackClass::kVec9));
 }
 
+TEST(CompileRecordGroups, TheDemoFilesObjsShareGroups) {
+  // make_demo_file keys every Obj on frames 0, 10, 20, ...: its Objs' tracks of one class are one
+  // group (the fuzzer's demo seeds, fuzz/corpus/fast_vs_reference/demo*.niff, play this layout).
+  const File demo = content::make_demo_file(8, 5);
+  const auto clip = compile(Scene(demo, "demo.niff"));
+  EXPECT_LE(group_count(*clip) * 2, clip->stats().tracks);
+}
+
 TEST(CompileRecordGroups, GeneratedFilesMixGroupsAndLoneTracks) {
   // Both layouts occur in the generated files the crowd tests and the fuzzer's seeds compare
   // against the reference: tracks in groups and tracks alone.
