@@ -20,39 +20,45 @@ std::int32_t last_not_after(const float* start, std::int32_t count, float t) {
   return static_cast<std::int32_t>(base - start);
 }
 
-// The record valid at t by a search of the track's group's starts, or the index the lane's last
-// search of the same group found.
-std::int32_t search(const float* start, const TrackSpan& span, float t, SearchMemo& memo) {
-  if (memo.times != span.times)
-    memo = {span.times, last_not_after(start + span.times, span.count, t)};
-  return span.first + memo.index * span.step;
-}
-
 // Whether `at` is one of the track's records (cursors and cached offsets always are, being this
 // clip's; the check keeps a broken one from reading outside the table).
 bool on_track(const TrackSpan& span, std::int32_t at) {
   return at >= span.first && at <= span.first + (span.count - 1) * span.step;
 }
 
+// The record `at`, valid at the lane's time, kept as the lane's answer for the track's group: the
+// group's other tracks take the same record index, i.e. the same distance from their first
+// record (the members of a group share step).
+std::int32_t remember(const TrackSpan& span, std::int32_t at, SearchMemo& memo) {
+  memo = {span.times, at - span.first};
+  return at;
+}
+
 }  // namespace
 
 std::int32_t seek_segment(const float* records, const float* start, const TrackSpan& span,
                           std::int32_t cur, float t, SearchMemo& memo) {
+  // Another track of the group found the record already: nothing to read.
+  if (memo.times == span.times) return span.first + memo.rel;
   if (on_track(span, cur)) {
     const float* r = records + cur;
-    if (t >= r[kRecordLo] && t < r[kRecordHi]) return cur;
+    if (t >= r[kRecordLo] && t < r[kRecordHi]) return remember(span, cur, memo);
     // Forward: the next record first (playback moves a frame or less a step). A record a time
     // has passed has a finite hi, so the track has a next record.
-    if (t >= r[kRecordHi] && t < records[cur + span.step + kRecordHi]) return cur + span.step;
+    if (t >= r[kRecordHi] && t < records[cur + span.step + kRecordHi])
+      return remember(span, cur + span.step, memo);
   }
-  return search(start, span, t, memo);
+  return remember(span, span.first + last_not_after(start + span.times, span.count, t) * span.step,
+                  memo);
 }
 
 std::int32_t refresh_segment(const float* records, const float* start, const TrackSpan& span,
                              std::int32_t at, float lo, float hi, float t, SearchMemo& memo) {
+  if (memo.times == span.times) return span.first + memo.rel;
   if (lo < hi && t >= hi && on_track(span, at) && t < records[at + span.step + kRecordHi])
-    return at + span.step;
-  return search(start, span, t, memo);
+    return remember(span, at + span.step, memo);
+  return remember(span, span.first + last_not_after(start + span.times, span.count, t) * span.step,
+                  memo);
 }
 
 }  // namespace niff2::crowd

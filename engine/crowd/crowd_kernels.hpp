@@ -15,19 +15,20 @@ namespace niff2::crowd {
 // kBlockLanes) are the words this folder is written in.
 using namespace niff2::compiler;
 
-// What a lane's last full search in one section call found: the tracks of a record group share
-// their records' bounds, so the next track of the group is at the same record index (the lane's
-// time is the same for every track of a section). times = -1: nothing yet.
+// What a lane's last search in one section call found. The tracks of a record group share
+// their records' bounds and the lane's time is the same for every track of a section, so the
+// group's next stale track is at the same record index: `rel` (index · step) from its first
+// record, found without reading a record. times = -1: nothing yet.
 struct SearchMemo {
-  std::int32_t times = -1;  // TrackSpan::times of the group searched
-  std::int32_t index = 0;   // the record index found
+  std::int32_t times = -1;  // TrackSpan::times of the group
+  std::int32_t rel = 0;     // the record found, as an offset from the track's first record
 };
 
 // The segment record (as a float offset) of track `span` valid at time t (lo <= t < hi; t finite
 // and within ±1e30), for a lane whose cursor `cur` (the previous call's answer) is stale: the
-// next record is tried before a search, so forward playback costs O(1) amortised and a jump
-// O(log keys) once per record group and lane (memo). Baseline code, called by every ISA's
-// section kernel.
+// group's answer if another of its tracks found it, else the next record before a search, so
+// forward playback costs O(1) amortised and a jump O(log keys) once per record group and lane.
+// Baseline code, called by every ISA's section kernel.
 std::int32_t seek_segment(const float* records, const float* start, const TrackSpan& span,
                           std::int32_t cur, float t, SearchMemo& memo);
 
