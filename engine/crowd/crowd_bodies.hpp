@@ -22,9 +22,10 @@ namespace niff2::crowd::detail {
 
 // ---- track sections ----------------------------------------------------------------------------
 
-// Track by track, lane by lane: a scalar check of the cursor's record (lo <= t < hi), a search
-// only when it is stale, then the record's m components as vectors, value = c0 + u(c1 + u(c2 +
-// u c3)), into a row per lane; the 16 rows are then transposed into the block's planes.
+// Track by track, lane by lane: a scalar check of the cursor's record (lo <= t < hi) once per
+// record group, a search only when it is stale, then the record's m components as vectors, value =
+// c0 + u(c1 + u(c2 + u c3)), into a row per lane; the 16 rows are then transposed into the block's
+// planes.
 template <class L, TrackClass C>
 void section(const SectionArgs& a) {
   constexpr int M = class_components(C);
@@ -38,23 +39,31 @@ void section(const SectionArgs& a) {
       L::width == kBlockLanes && M <= static_cast<int>(L::width) && C != TrackClass::kAxis;
   alignas(64) float rows[kInRegisters ? 1 : kBlockLanes][kRow];
   typename L::V regs[kInRegisters ? kBlockLanes : 1];
-  // Pass 1: every lane's cursor of every track checked (and searched when stale), the records'
-  // further lines prefetched. The checks are independent loads, so with distinct clips many
-  // misses are in flight at once, and a jump's searches overlap too.
+  // Pass 1: every lane's record of every track found, its lines prefetched. The first track of a
+  // record group checks its cursor (and searches when it is stale); the group's other tracks
+  // take the same record index (SearchMemo) without reading a record. The checks are
+  // independent loads, so with distinct clips many misses are in flight at once, and a jump's
+  // searches overlap too.
   SearchMemo memo[kBlockLanes];
   for (std::uint32_t j = 0; j < a.count; ++j) {
     for (std::uint32_t l = 0; l < a.lanes; ++l) {
       const SectionLane& ln = a.lane[l];
-      const float t = ln.t;
-      std::int32_t off = ln.cursor[j];
-      const float* r = ln.records + off;
-      if (!(t >= r[kRecordLo] && t < r[kRecordHi])) {  // crossed a key, or jumped
-        off = seek_segment(ln.records, ln.start, ln.span[j], off, t, memo[l]);
-        ln.cursor[j] = off;
-        r = ln.records + off;
+      const TrackSpan& span = ln.span[j];
+      std::int32_t off;
+      if (memo[l].times == span.times) {
+        off = span.first + memo[l].rel;
+      } else {
+        const float t = ln.t;
+        off = ln.cursor[j];
+        const float* r = ln.records + off;
+        if (t >= r[kRecordLo] && t < r[kRecordHi])
+          memo[l] = {span.times, off - span.first};
+        else  // crossed a key, or jumped
+          off = seek_segment(ln.records, ln.start, span, off, t, memo[l]);
       }
-      const char* p = reinterpret_cast<const char*>(r);
-      for (int line = 1; line < kLinesPerRecord; ++line) __builtin_prefetch(p + 64 * line);
+      ln.cursor[j] = off;
+      const char* p = reinterpret_cast<const char*>(ln.records + off);
+      for (int line = 0; line < kLinesPerRecord; ++line) __builtin_prefetch(p + 64 * line);
     }
   }
   // Pass 2: the values.

@@ -37,8 +37,7 @@ std::int32_t seek_segment(const float* records, const float* start, const TrackS
 struct SectionLane {
   const float* records = nullptr;   // the class's record table of the lane's clip
   const float* start = nullptr;     // TrackTable::start of that table
-  const TrackSpan* span = nullptr;  // per track (offset by the section's track_begin), read
-                                    // only for stale cursors
+  const TrackSpan* span = nullptr;  // per track (offset by the section's track_begin)
   std::int32_t* cursor = nullptr;   // per track, updated in place
   float t = 0;                      // the section's file time (finite, within ±1e30)
 };
