@@ -22,8 +22,8 @@ namespace niff2::crowd::detail {
 
 // ---- track sections ----------------------------------------------------------------------------
 
-// Track by track, lane by lane: a scalar check of the cursor's record (lo <= t < hi) once per
-// record group, a search only when it is stale, then the record's m components as vectors, value =
+// A scalar check of each lane's cursor record (lo <= t < hi) once per record group, a search only
+// when it is stale; then, track by track, the record's m components as vectors, value =
 // c0 + u(c1 + u(c2 + u c3)), into a row per lane; the 16 rows are then transposed into the block's
 // planes.
 template <class L, TrackClass C>
@@ -39,27 +39,28 @@ void section(const SectionArgs& a) {
       L::width == kBlockLanes && M <= static_cast<int>(L::width) && C != TrackClass::kAxis;
   alignas(64) float rows[kInRegisters ? 1 : kBlockLanes][kRow];
   typename L::V regs[kInRegisters ? kBlockLanes : 1];
-  // Pass 1: every lane's record of every track found, its lines prefetched. The first track of a
-  // record group checks its cursor (and searches when it is stale); the group's other tracks
-  // take the same record index (SearchMemo) without reading a record. The checks are
-  // independent loads, so with distinct clips many misses are in flight at once, and a jump's
-  // searches overlap too.
-  SearchMemo memo[kBlockLanes];
-  for (std::uint32_t j = 0; j < a.count; ++j) {
-    for (std::uint32_t l = 0; l < a.lanes; ++l) {
-      const SectionLane& ln = a.lane[l];
+  // Pass 1: every lane's record of every track found, its lines prefetched, lane by lane. The
+  // first track of a record group checks its cursor (and searches when it is stale); the
+  // group's other tracks take the same record index (SearchMemo) without reading a record. Lane
+  // by lane, a group's records and the clip's track spans are each read forward through one
+  // contiguous run, which the hardware prefetcher follows (track by track, 16 lanes' runs
+  // interleaved, measured 9 % slower on random_access and 15 % on crowd_shared).
+  for (std::uint32_t l = 0; l < a.lanes; ++l) {
+    const SectionLane& ln = a.lane[l];
+    SearchMemo memo;
+    for (std::uint32_t j = 0; j < a.count; ++j) {
       const TrackSpan& span = ln.span[j];
       std::int32_t off;
-      if (memo[l].times == span.times) {
-        off = span.first + memo[l].rel;
+      if (memo.times == span.times) {
+        off = span.first + memo.rel;
       } else {
         const float t = ln.t;
         off = ln.cursor[j];
         const float* r = ln.records + off;
         if (t >= r[kRecordLo] && t < r[kRecordHi])
-          memo[l] = {span.times, off - span.first};
+          memo = {span.times, off - span.first};
         else  // crossed a key, or jumped
-          off = seek_segment(ln.records, ln.start, span, off, t, memo[l]);
+          off = seek_segment(ln.records, ln.start, span, off, t, memo);
       }
       ln.cursor[j] = off;
       const char* p = reinterpret_cast<const char*>(ln.records + off);
