@@ -32,7 +32,6 @@ void section(const SectionArgs& a) {
   constexpr bool kCubic = class_cubic(C);
   constexpr int kStride = class_stride(C);
   constexpr int kOut = C == TrackClass::kAxis ? 7 : M;  // + key i's axis (c0 of 0..2)
-  constexpr int kLinesPerRecord = (kStride * 4 + 63) / 64 + 1;
   constexpr std::size_t kRow = kInputPlanes + L::width;
   // A lane's m values fit one vector of a lane-block-wide ISA (AVX-512: 16 lanes, m <= 9).
   constexpr bool kInRegisters =
@@ -48,6 +47,7 @@ void section(const SectionArgs& a) {
   for (std::uint32_t l = 0; l < a.lanes; ++l) {
     const SectionLane& ln = a.lane[l];
     SearchMemo memo;
+    std::uintptr_t fetched = 0;  // the lines before this address are asked for already
     for (std::uint32_t j = 0; j < a.count; ++j) {
       const TrackSpan& span = ln.span[j];
       std::int32_t off;
@@ -63,8 +63,13 @@ void section(const SectionArgs& a) {
           off = seek_segment(ln.records, ln.start, span, off, t, memo);
       }
       ln.cursor[j] = off;
-      const char* p = reinterpret_cast<const char*>(ln.records + off);
-      for (int line = 0; line < kLinesPerRecord; ++line) __builtin_prefetch(p + 64 * line);
+      // The record's lines, each once: a group's records share lines with their neighbours.
+      const auto from = reinterpret_cast<std::uintptr_t>(ln.records + off);
+      std::uintptr_t line = from / 64 * 64;
+      line = line < fetched && fetched <= from + 64 ? fetched : line;
+      for (; line < from + kStride * sizeof(float); line += 64)
+        __builtin_prefetch(reinterpret_cast<const char*>(line));
+      fetched = line;
     }
   }
   // Pass 2: the values.
