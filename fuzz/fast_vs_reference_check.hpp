@@ -371,25 +371,37 @@ inline bool aim_resolvable(const NodePose& target, const NodePose& node) {
   return length == 0 || length >= kAimShortest * largest;
 }
 
-// The secondary's residual d2 − (d2·a)a, a = d1/|d1|, against the same bound.
-inline bool secondary_resolvable(const NodePose& primary, const NodePose& secondary,
-                                 const NodePose& node) {
-  double d1[3], d2[3], largest = 0;
+// The secondary's residual d2 − (d2·a)a against the same bound, for the primary axis a (a unit
+// vector).
+inline bool residual_resolvable(const double a[3], const NodePose& secondary,
+                                const NodePose& node) {
+  double d2[3], largest = 0;
   for (int k = 0; k < 3; ++k) {
-    d1[k] = primary.world[12 + k] - node.world[12 + k];
     d2[k] = secondary.world[12 + k] - node.world[12 + k];
     largest =
         std::max({largest, std::fabs(secondary.world[12 + k]), std::fabs(node.world[12 + k])});
   }
-  if (d1[0] == d2[0] && d1[1] == d2[1] && d1[2] == d2[2]) return true;  // one vector: degenerate
-  const double length = std::hypot(d1[0], d1[1], d1[2]);
-  if (!(length > 0)) return aim_resolvable(secondary, node);
-  double dot = 0;
-  for (int k = 0; k < 3; ++k) dot += d2[k] * d1[k] / length;
+  const double dot = d2[0] * a[0] + d2[1] * a[1] + d2[2] * a[2];
   double r[3];
-  for (int k = 0; k < 3; ++k) r[k] = d2[k] - dot * d1[k] / length;
+  for (int k = 0; k < 3; ++k) r[k] = d2[k] - dot * a[k];
   const double residual = std::hypot(r[0], r[1], r[2]);
   return residual == 0 || residual >= kAimShortest * largest;
+}
+
+// The same with a = n(p_primary − p_n). A zero primary vector is §4.2's degenerate primary,
+// a = Q_ref·(primary axis) (`degenerate`, the reference's own frame: exact in both engines).
+inline bool secondary_resolvable(const NodePose& primary, const NodePose& secondary,
+                                 const NodePose& node, const double degenerate[3]) {
+  double d1[3], d2[3];
+  for (int k = 0; k < 3; ++k) {
+    d1[k] = primary.world[12 + k] - node.world[12 + k];
+    d2[k] = secondary.world[12 + k] - node.world[12 + k];
+  }
+  if (d1[0] == d2[0] && d1[1] == d2[1] && d1[2] == d2[2]) return true;  // one vector: degenerate
+  const double length = std::hypot(d1[0], d1[1], d1[2]);
+  if (!(length > 0)) return residual_resolvable(degenerate, secondary, node);
+  const double a[3] = {d1[0] / length, d1[1] / length, d1[2] / length};
+  return residual_resolvable(a, secondary, node);
 }
 
 inline void keep_aims_resolvable(const Scene& scene, const std::vector<NodePose>& poses,
@@ -404,22 +416,39 @@ inline void keep_aims_resolvable(const Scene& scene, const std::vector<NodePose>
   for (std::size_t n = 0; n < nodes.size() && n < poses.size(); ++n) {
     const SceneNode& node = nodes[n];
     NodeId primary = kNoNode, secondary = kNoNode;
+    int axis = 0;  // the primary's axis: X for Direction, Y for UpVector, Z otherwise
+    bool billboard = false;
     if (node.ik == IkMode::kOrdinary && !active(node, Constraint::kOrientation)) {
+      int at = 0;
       for (Constraint c :
            {Constraint::kDirection, Constraint::kUpVector, Constraint::kPreferredAxis}) {
+        ++at;
         if (!active(node, c)) continue;
+        if (primary == kNoNode) axis = at - 1;
         (primary == kNoNode ? primary : secondary) = target(node, c);
         if (secondary != kNoNode) break;
       }
       if (primary == kNoNode && node.billboard.enabled) {
+        billboard = true;
         primary = node.billboard.lookat;
         secondary = node.billboard.upper;
-        if (primary == kNoNode) secondary = kNoNode;  // degenerate primary: Q_ref·ẑ, exact
+        axis = 2;
       }
     }
-    const bool bad = (primary < poses.size() && !aim_resolvable(poses[primary], poses[n])) ||
-                     (primary < poses.size() && secondary < poses.size() &&
-                      !secondary_resolvable(poses[primary], poses[secondary], poses[n]));
+    // §4.2's degenerate primary a = Q_ref·(primary axis), Q_ref = Q_p: a column of the parent's
+    // rotation (the identity's under the scene root).
+    double degenerate[3] = {0, 0, 0};
+    degenerate[axis] = 1;
+    if (node.parent < poses.size())
+      for (int k = 0; k < 3; ++k) degenerate[k] = poses[node.parent].rotation[axis * 3 + k];
+    bool bad = primary < poses.size() && !aim_resolvable(poses[primary], poses[n]);
+    if (secondary < poses.size()) {
+      if (primary < poses.size())
+        bad = bad || !secondary_resolvable(poses[primary], poses[secondary], poses[n], degenerate);
+      else if (billboard)  // look-at Obj out of range: the degenerate primary, upper Obj kept
+                           // (§2.1)
+        bad = bad || !residual_resolvable(degenerate, poses[secondary], poses[n]);
+    }
     if (bad) ok[n] = 0;
   }
   // §6: the goal and the plane target, seen from the chain root, for the chain's Joint0 (the

@@ -35,9 +35,26 @@ TEST(FuzzConditions, AnAimMuchShorterThanItsPositionsIsOutOfRange) {
 
 TEST(FuzzConditions, TheSecondaryIsJudgedByItsResidual) {
   const NodePose node = at(0, 0, 0), primary = at(1, 0, 0);
-  EXPECT_TRUE(secondary_resolvable(primary, at(0, 1, 0), node));
-  EXPECT_FALSE(secondary_resolvable(primary, at(1, 1e-3, 0), node));  // nearly along the primary
-  EXPECT_TRUE(secondary_resolvable(primary, primary, node));  // the same vector: degenerate in both
+  const double z[3] = {0, 0, 1};
+  EXPECT_TRUE(secondary_resolvable(primary, at(0, 1, 0), node, z));
+  EXPECT_FALSE(secondary_resolvable(primary, at(1, 1e-3, 0), node, z));  // nearly along the primary
+  EXPECT_TRUE(
+      secondary_resolvable(primary, primary, node, z));  // the same vector: degenerate in both
+  // A zero primary is §4.2's degenerate one: the residual is taken against Q_ref·(its axis).
+  EXPECT_TRUE(secondary_resolvable(node, at(1, 0, 0), node, z));
+  EXPECT_FALSE(secondary_resolvable(node, at(1e-3, 0, 1), node, z));
+}
+
+// The finding (fuzz/corpus/fast_vs_reference/regress_billboard_degenerate_lookat.niff): a
+// billboard whose look-at Obj is out of range (a = Q_ref·ẑ, here ẑ) and whose upper Obj is
+// 1.8e-3 from it, mostly along ẑ, at |p| ≈ 3: its residual against ẑ is 1.0e-3 long, and the
+// fast engine's world rotation was 2.5 times the tolerance off.
+TEST(FuzzConditions, ABillboardsUpperObjIsJudgedAgainstTheDegeneratePrimary) {
+  const NodePose node = at(2.0372806689191450, 0.47148258048606306, 3.0120611389792113);
+  const NodePose upper = at(2.0382928252220154, 0.47171682119369507, 3.013557583093643);
+  const double z[3] = {0, 0, 1};
+  EXPECT_FALSE(residual_resolvable(z, upper, node));
+  EXPECT_TRUE(residual_resolvable(z, at(3.0, 0.47, 3.0), node));  // 1 off the axis
 }
 
 struct Key {
