@@ -1,7 +1,6 @@
 // Step 6b of compile: record groups (record_groups.hpp).
 #include "compile/record_groups.hpp"
 
-#include <algorithm>
 #include <cstddef>
 #include <map>
 
@@ -37,7 +36,7 @@ TrackTable group_records(TrackClass c, const std::vector<float>& records,
   for (const TrackRange& t : tracks)
     if (written_at.try_emplace(t.first, written.size()).second) written.push_back(t);
   std::vector<TrackSpan> span_of(written.size());
-  std::vector<float> out;
+  kernels::FloatBuffer& out = table.records;
   out.reserve(records.size() + kRecordPadding);
   for (std::size_t g = 0; g < written.size();) {
     std::size_t end = g + 1;
@@ -61,7 +60,6 @@ TrackTable group_records(TrackClass c, const std::vector<float>& records,
     g = end;
   }
   out.resize(out.size() + kRecordPadding, 0.0f);
-  table.records.assign(out.begin(), out.end());
   for (std::size_t j = 0; j < tracks.size(); ++j)
     table.spans[j] = span_of[written_at.at(tracks[j].first)];
   return table;

@@ -60,7 +60,7 @@ void section(const SectionArgs& a) {
         if (t >= r[kRecordLo] && t < r[kRecordHi])
           memo = {span.times, off - span.first};
         else  // crossed a key, or jumped
-          off = seek_segment(ln.records, ln.start, span, off, t, memo);
+          off = seek_segment(ln.records, ln.start, span, off, r[kRecordLo], r[kRecordHi], t, memo);
       }
       ln.cursor[j] = off;
       // The record's lines, each once: a group's records share lines with their neighbours.
@@ -108,7 +108,7 @@ void section(const SectionArgs& a) {
 // bounds of every track, then the values; the hardware prefetcher follows both) and evaluates
 // every component of 16 lanes with aligned vector loads, no per-lane record gather and no
 // transpose. A lane goes to the records only when its time leaves the cached segment (a key
-// crossed, a seek): then a search that starts from the cached segment (refresh_segment), its
+// crossed, a seek): then a search that starts from the cached segment (seek_segment), its
 // values from the new record, and the record copied into the lane's column. The lane's cursor
 // follows (for section(), which other calls may use for the same lanes). The Horner steps are
 // section()'s, in the same order, so the values are bitwise the same.
@@ -168,8 +168,8 @@ void cached_section(const SectionArgs& a) {
       // cached segment a time has passed has a finite hi, so the track has a next record.
       const std::int32_t off = lo < hi && times[l] >= hi
                                    ? at_of(b, l) + ln.span[j].step
-                                   : refresh_segment(ln.records, ln.start, ln.span[j], at_of(b, l),
-                                                     lo, hi, times[l], memo[l]);
+                                   : seek_segment(ln.records, ln.start, ln.span[j], at_of(b, l), lo,
+                                                  hi, times[l], memo[l]);
       ln.cursor[j] = off;
       // The new offset now, lo and hi in pass 3 (they still mark the lane stale until then).
       __builtin_memcpy(b + kBoundAt * kLanes + l, &off, sizeof off);
@@ -214,8 +214,8 @@ void cached_section(const SectionArgs& a) {
       const SectionLane& ln = a.lane[l];
       const float* r = ln.records + at_of(b, l);
       if (!(times[l] < r[kRecordHi])) {  // pass 1's next record, passed as well: search on
-        const std::int32_t off = refresh_segment(ln.records, ln.start, ln.span[j], at_of(b, l),
-                                                 r[kRecordLo], r[kRecordHi], times[l], memo[l]);
+        const std::int32_t off = seek_segment(ln.records, ln.start, ln.span[j], at_of(b, l),
+                                              r[kRecordLo], r[kRecordHi], times[l], memo[l]);
         ln.cursor[j] = off;
         __builtin_memcpy(b + kBoundAt * kLanes + l, &off, sizeof off);
         r = ln.records + off;

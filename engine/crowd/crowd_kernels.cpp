@@ -37,24 +37,11 @@ std::int32_t remember(const TrackSpan& span, std::int32_t at, SearchMemo& memo) 
 }  // namespace
 
 std::int32_t seek_segment(const float* records, const float* start, const TrackSpan& span,
-                          std::int32_t cur, float t, SearchMemo& memo) {
+                          std::int32_t at, float lo, float hi, float t, SearchMemo& memo) {
   // Another track of the group found the record already: nothing to read.
   if (memo.times == span.times) return span.first + memo.rel;
-  if (on_track(span, cur)) {
-    const float* r = records + cur;
-    if (t >= r[kRecordLo] && t < r[kRecordHi]) return remember(span, cur, memo);
-    // Forward: the next record first (playback moves a frame or less a step). A record a time
-    // has passed has a finite hi, so the track has a next record.
-    if (t >= r[kRecordHi] && t < records[cur + span.step + kRecordHi])
-      return remember(span, cur + span.step, memo);
-  }
-  return remember(span, span.first + last_not_after(start + span.times, span.count, t) * span.step,
-                  memo);
-}
-
-std::int32_t refresh_segment(const float* records, const float* start, const TrackSpan& span,
-                             std::int32_t at, float lo, float hi, float t, SearchMemo& memo) {
-  if (memo.times == span.times) return span.first + memo.rel;
+  // Forward: the next record first (playback moves a frame or less a step). A segment a time has
+  // passed has a finite hi, so the track has a next record.
   if (lo < hi && t >= hi && on_track(span, at) && t < records[at + span.step + kRecordHi])
     return remember(span, at + span.step, memo);
   return remember(span, span.first + last_not_after(start + span.times, span.count, t) * span.step,

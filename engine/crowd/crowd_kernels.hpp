@@ -25,12 +25,14 @@ struct SearchMemo {
 };
 
 // The segment record (as a float offset) of track `span` valid at time t (lo <= t < hi; t finite
-// and within ±1e30), for a lane whose cursor `cur` (the previous call's answer) is stale: the
-// group's answer if another of its tracks found it, else the next record before a search, so
-// forward playback costs O(1) amortised and a jump O(log keys) once per record group and lane.
-// Baseline code, called by every ISA's section kernel.
+// and within ±1e30), for a lane whose current segment, [lo, hi) at offset `at`, no longer holds
+// t (a cursor's record, or a segment cache's entry; lo = hi = 0: nothing cached yet). The
+// group's answer if another of its tracks found it (memo), else the next record when t passed
+// hi (forward playback reads only that record's hi), else a search: forward playback costs O(1)
+// amortised and a jump O(log keys) once per record group and lane. Baseline code, called by
+// every ISA's section kernels.
 std::int32_t seek_segment(const float* records, const float* start, const TrackSpan& span,
-                          std::int32_t cur, float t, SearchMemo& memo);
+                          std::int32_t at, float lo, float hi, float t, SearchMemo& memo);
 
 // One section (Section in clip_data.hpp) for every lane of a block: track by track, each lane's
 // values, transposed into the block's input planes block[(q * padded_slots + slot) * 16 + l].
@@ -68,12 +70,6 @@ constexpr int segment_fields(TrackClass c) {
 constexpr int value_fields(TrackClass c) {
   return segment_fields(c) - kRecordKey;
 }
-
-// seek_segment for a lane of a segment cache: the segment valid at t when the cached one,
-// [lo, hi) at offset `at`, is not (lo = hi = 0: nothing cached yet, a full search). Forward
-// playback reads only the next record's hi, which is on the line the refresh copies next.
-std::int32_t refresh_segment(const float* records, const float* start, const TrackSpan& span,
-                             std::int32_t at, float lo, float hi, float t, SearchMemo& memo);
 
 // A run of batched hierarchy steps (§3) over every lane of the block.
 struct HierarchyArgs {
