@@ -44,7 +44,27 @@ void section(const SectionArgs& a) {
   // by lane, a group's records and the clip's track spans are each read forward through one
   // contiguous run, which the hardware prefetcher follows (track by track, 16 lanes' runs
   // interleaved, measured 9 % slower on random_access and 15 % on crowd_shared).
+  // Lanes ahead, what the lane's pass will wait for: two lanes ahead its clip's track spans and
+  // its first cursor's record, one lane ahead (its spans arrived) its first group's start times.
+  // Each lane's clip is elsewhere in memory, so without this every lane waits for these misses
+  // one after another.
+  auto prefetch_spans = [&](std::uint32_t l) {
+    const SectionLane& ln = a.lane[l];
+    const auto* p = reinterpret_cast<const char*>(ln.span);
+    const auto* end = reinterpret_cast<const char*>(ln.span + a.count);
+    for (; p < end; p += 64) __builtin_prefetch(p);
+    __builtin_prefetch(ln.records + ln.cursor[0]);
+  };
+  auto prefetch_start = [&](std::uint32_t l) {
+    const SectionLane& ln = a.lane[l];
+    __builtin_prefetch(ln.start + ln.span[0].times);
+    __builtin_prefetch(ln.start + ln.span[0].times + 16);
+  };
+  for (std::uint32_t l = 0; l < 4 && l < a.lanes; ++l) prefetch_spans(l);
+  for (std::uint32_t l = 0; l < 2 && l < a.lanes; ++l) prefetch_start(l);
   for (std::uint32_t l = 0; l < a.lanes; ++l) {
+    if (l + 4 < a.lanes) prefetch_spans(l + 4);
+    if (l + 2 < a.lanes) prefetch_start(l + 2);
     const SectionLane& ln = a.lane[l];
     SearchMemo memo;
     std::uintptr_t fetched = 0;  // the lines before this address are asked for already
