@@ -19,6 +19,7 @@
 #include <memory>
 #include <vector>
 
+#include "kernels/huge_pages.hpp"
 #include "kernels/kernels.hpp"
 #include "niff2/engine.hpp"
 #include "niff2/reference.hpp"
@@ -248,7 +249,9 @@ struct TrackSpan {
 };
 
 struct TrackTable {
-  kernels::FloatBuffer records;  // AoS, class_stride floats a record, then the padding
+  // AoS, class_stride floats a record, then the padding; on huge pages (kernels/huge_pages.hpp):
+  // a crowd of distinct clips reads them scattered over the whole pool.
+  kernels::HugePageFloats records;
   std::vector<TrackSpan> spans;  // per track
   // Per record group: its records' lo, in order, for the binary search of a jump (2 cache lines
   // for 32 keys where the records themselves would be 5 to 32).

@@ -36,7 +36,7 @@ TrackTable group_records(TrackClass c, const std::vector<float>& records,
   for (const TrackRange& t : tracks)
     if (written_at.try_emplace(t.first, written.size()).second) written.push_back(t);
   std::vector<TrackSpan> span_of(written.size());
-  kernels::FloatBuffer& out = table.records;
+  kernels::HugePageFloats& out = table.records;
   out.reserve(records.size() + kRecordPadding);
   for (std::size_t g = 0; g < written.size();) {
     std::size_t end = g + 1;

@@ -50,7 +50,7 @@ struct CrowdData {
     std::shared_ptr<const Layout> layout;
     std::vector<std::uint32_t> members;
     std::size_t cache_floats = 0;        // a block
-    kernels::FloatBuffer cache;          // every block's, or empty when the records are read
+    kernels::HugePageFloats cache;       // every block's, or empty when the records are read
     std::vector<const ClipData*> clips;  // distinct, and the bytes of their records
     std::size_t clip_bytes = 0;
 
@@ -112,7 +112,7 @@ struct CrowdData {
   // Sizes (or drops) g's cache after an add(). A new cache is zero-filled: every lane stale.
   void update_cache(Group& g) {
     if (!wants_cache(g)) {
-      kernels::FloatBuffer().swap(g.cache);
+      kernels::HugePageFloats().swap(g.cache);
       return;
     }
     g.cache.resize(g.block_count() * g.cache_floats, 0.0f);

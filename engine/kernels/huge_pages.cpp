@@ -1,0 +1,145 @@
+// Slabs and own mappings for the big float tables (huge_pages.hpp). Baseline TU.
+#include "kernels/huge_pages.hpp"
+
+#include <algorithm>
+#include <cstdint>
+#include <map>
+#include <mutex>
+#include <new>
+
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
+
+namespace niff2::kernels {
+
+namespace {
+
+constexpr std::size_t round_up(std::size_t n, std::size_t to) {
+  return (n + to - 1) / to * to;
+}
+
+#if defined(__linux__)
+// `bytes` (a multiple of kHugePageBytes) of zeroed memory on a kHugePageBytes boundary, advised
+// for huge pages. mmap aligns to 4 KiB only: map one huge page more and trim both ends.
+char* map_aligned(std::size_t bytes) {
+  const std::size_t span = bytes + kHugePageBytes;
+  void* p = mmap(nullptr, span, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+  if (p == MAP_FAILED) throw std::bad_alloc();
+  char* const raw = static_cast<char*>(p);
+  const auto misalign = reinterpret_cast<std::uintptr_t>(raw) % kHugePageBytes;
+  char* const base = raw + (misalign == 0 ? 0 : kHugePageBytes - misalign);
+  if (base > raw) munmap(raw, static_cast<std::size_t>(base - raw));
+  char* const end = base + bytes;
+  if (raw + span > end) munmap(end, static_cast<std::size_t>(raw + span - end));
+  // Advice only: where transparent huge pages are off, the mapping keeps small pages.
+  madvise(base, bytes, MADV_HUGEPAGE);
+  return base;
+}
+void unmap(char* base, std::size_t bytes) {
+  munmap(base, bytes);
+}
+#else
+char* map_aligned(std::size_t bytes) {
+  return static_cast<char*>(::operator new(bytes, std::align_val_t{kHugePageBytes}));
+}
+void unmap(char* base, std::size_t) {
+  ::operator delete(base, std::align_val_t{kHugePageBytes});
+}
+#endif
+
+struct Mapping {
+  std::size_t bytes = 0;  // mapped
+  std::size_t used = 0;   // a slab's next free offset
+  std::size_t live = 0;   // allocations in it not yet freed
+};
+
+class Pool {
+ public:
+  void* allocate(std::size_t bytes) {
+    bytes = round_up(std::max<std::size_t>(bytes, 1), kHugePageAlignment);
+    const std::lock_guard<std::mutex> lock(mutex_);
+    if (bytes > kOwnMappingBytes) {
+      char* const base = add_mapping(round_up(bytes, kHugePageBytes));
+      Mapping& m = maps_[base];
+      m.used = bytes;
+      m.live = 1;
+      live_bytes_ += bytes;
+      return base;
+    }
+    // The current slab is never empty with used > 0 (free() resets it), and a table fits an
+    // empty slab, so a full slab is the only reason for a new one; the old one is unmapped when
+    // its last table is freed.
+    if (current_ == nullptr || maps_[current_].used + bytes > kSlabBytes)
+      current_ = add_mapping(kSlabBytes);
+    Mapping& m = maps_[current_];
+    char* const p = current_ + m.used;
+    m.used += bytes;
+    ++m.live;
+    live_bytes_ += bytes;
+    return p;
+  }
+
+  void free(void* p, std::size_t bytes) noexcept {
+    bytes = round_up(std::max<std::size_t>(bytes, 1), kHugePageAlignment);
+    const std::lock_guard<std::mutex> lock(mutex_);
+    auto it = maps_.upper_bound(static_cast<char*>(p));
+    --it;  // the mapping that holds p: the last one starting at or before it
+    live_bytes_ -= bytes;
+    if (--it->second.live != 0) return;
+    if (it->first == current_) {
+      it->second.used = 0;  // the slab is empty: fill it again from its start
+      return;
+    }
+    unmap(it->first, it->second.bytes);
+    maps_.erase(it);
+  }
+
+  HugePageUsage usage() {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    HugePageUsage u;
+    u.mappings = maps_.size();
+    for (const auto& [base, m] : maps_) u.mapped_bytes += m.bytes;
+    u.live_bytes = live_bytes_;
+    return u;
+  }
+
+ private:
+  char* add_mapping(std::size_t bytes) {
+    char* const base = map_aligned(bytes);
+    try {
+      maps_[base].bytes = bytes;
+    } catch (...) {
+      unmap(base, bytes);
+      throw;
+    }
+    return base;
+  }
+
+  std::mutex mutex_;
+  std::map<char*, Mapping> maps_;  // by base address
+  char* current_ = nullptr;        // the slab small tables come from
+  std::size_t live_bytes_ = 0;
+};
+
+// Never destroyed: clips and crowds in static storage may be freed after any static pool would be.
+Pool& pool() {
+  static Pool& p = *new Pool;
+  return p;
+}
+
+}  // namespace
+
+void* huge_page_allocate(std::size_t bytes) {
+  return pool().allocate(bytes);
+}
+
+void huge_page_free(void* p, std::size_t bytes) noexcept {
+  if (p != nullptr) pool().free(p, bytes);
+}
+
+HugePageUsage huge_page_usage() {
+  return pool().usage();
+}
+
+}  // namespace niff2::kernels
