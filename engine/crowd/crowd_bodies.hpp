@@ -44,8 +44,9 @@ void section(const SectionArgs& a) {
   // by lane, a group's records and the clip's track spans are each read forward through one
   // contiguous run, which the hardware prefetcher follows (track by track, 16 lanes' runs
   // interleaved, measured 9 % slower on random_access and 15 % on crowd_shared).
-  // Lanes ahead, what the lane's pass will wait for: two lanes ahead its clip's track spans and
-  // its first cursor's record, one lane ahead (its spans arrived) its first group's start times.
+  // Lanes ahead, what the lane's pass will wait for: four lanes ahead its clip's track spans and
+  // its first cursor's record, two lanes ahead (its spans arrived) its first group's start times
+  // and the record after the cursor's (seek_segment's forward check).
   // Each lane's clip is elsewhere in memory, so without this every lane waits for these misses
   // one after another.
   auto prefetch_spans = [&](std::uint32_t l) {
@@ -59,6 +60,7 @@ void section(const SectionArgs& a) {
     const SectionLane& ln = a.lane[l];
     __builtin_prefetch(ln.start + ln.span[0].times);
     __builtin_prefetch(ln.start + ln.span[0].times + 16);
+    __builtin_prefetch(ln.records + ln.cursor[0] + ln.span[0].step + kRecordHi);
   };
   for (std::uint32_t l = 0; l < 4 && l < a.lanes; ++l) prefetch_spans(l);
   for (std::uint32_t l = 0; l < 2 && l < a.lanes; ++l) prefetch_start(l);

@@ -10,6 +10,9 @@
 #if defined(__linux__)
 #include <sys/mman.h>
 #endif
+// ASan sees tables in slabs as it sees heap blocks: slab space outside a live table is
+// poisoned, so a read past a table's end is still reported (no-ops without ASan).
+#include <sanitizer/asan_interface.h>
 
 namespace niff2::kernels {
 
@@ -56,8 +59,8 @@ struct Mapping {
 
 class Pool {
  public:
-  void* allocate(std::size_t bytes) {
-    bytes = round_up(std::max<std::size_t>(bytes, 1), kHugePageAlignment);
+  void* allocate(std::size_t requested) {
+    const std::size_t bytes = round_up(std::max<std::size_t>(requested, 1), kHugePageAlignment);
     const std::lock_guard<std::mutex> lock(mutex_);
     if (bytes > kOwnMappingBytes) {
       char* const base = add_mapping(round_up(bytes, kHugePageBytes));
@@ -65,6 +68,7 @@ class Pool {
       m.used = bytes;
       m.live = 1;
       live_bytes_ += bytes;
+      ASAN_UNPOISON_MEMORY_REGION(base, requested);
       return base;
     }
     // The current slab is never empty with used > 0 (free() resets it), and a table fits an
@@ -77,6 +81,7 @@ class Pool {
     m.used += bytes;
     ++m.live;
     live_bytes_ += bytes;
+    ASAN_UNPOISON_MEMORY_REGION(p, requested);
     return p;
   }
 
@@ -86,11 +91,13 @@ class Pool {
     auto it = maps_.upper_bound(static_cast<char*>(p));
     --it;  // the mapping that holds p: the last one starting at or before it
     live_bytes_ -= bytes;
+    ASAN_POISON_MEMORY_REGION(p, bytes);
     if (--it->second.live != 0) return;
     if (it->first == current_) {
       it->second.used = 0;  // the slab is empty: fill it again from its start
       return;
     }
+    ASAN_UNPOISON_MEMORY_REGION(it->first, it->second.bytes);  // the address range is reused
     unmap(it->first, it->second.bytes);
     maps_.erase(it);
   }
@@ -107,9 +114,11 @@ class Pool {
  private:
   char* add_mapping(std::size_t bytes) {
     char* const base = map_aligned(bytes);
+    ASAN_POISON_MEMORY_REGION(base, bytes);
     try {
       maps_[base].bytes = bytes;
     } catch (...) {
+      ASAN_UNPOISON_MEMORY_REGION(base, bytes);
       unmap(base, bytes);
       throw;
     }

@@ -125,6 +125,21 @@ TEST(HugePages, MappingsAreAdvisedForHugePages) {
 }
 #endif
 
+#if defined(__SANITIZE_ADDRESS__)
+// Slab space outside live tables is poisoned: ASan reports a read past a table's end as it
+// would for a heap block, and a read of a freed table.
+TEST(HugePagesDeathTest, AsanReportsAReadPastATableAndOfAFreedOne) {
+  auto* small = static_cast<volatile char*>(huge_page_allocate(100));
+  EXPECT_DEATH(static_cast<void>(small[100]), "AddressSanitizer");
+  huge_page_free(const_cast<char*>(small), 100);
+  EXPECT_DEATH(static_cast<void>(small[0]), "AddressSanitizer");
+  const std::size_t n = kOwnMappingBytes + 100;
+  auto* big = static_cast<volatile char*>(huge_page_allocate(n));
+  EXPECT_DEATH(static_cast<void>(big[n]), "AddressSanitizer");
+  huge_page_free(const_cast<char*>(big), n);
+}
+#endif
+
 TEST(HugePages, ThreadsAllocateAndFreeConcurrently) {
   const HugePageUsage before = huge_page_usage();
   auto work = [](unsigned seed) {
