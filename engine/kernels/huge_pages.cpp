@@ -44,10 +44,10 @@ void unmap(char* base, std::size_t bytes) {
 }
 #else
 char* map_aligned(std::size_t bytes) {
-  return static_cast<char*>(::operator new(bytes, std::align_val_t{kHugePageBytes}));
+  return static_cast<char*>(::operator new (bytes, std::align_val_t{kHugePageBytes}));
 }
 void unmap(char* base, std::size_t) {
-  ::operator delete(base, std::align_val_t{kHugePageBytes});
+  ::operator delete (base, std::align_val_t{kHugePageBytes});
 }
 #endif
 
