@@ -12,6 +12,10 @@
 #include <thread>
 #include <vector>
 
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
+
 #include "kernels/huge_pages.hpp"
 
 namespace niff2::kernels::testing {
@@ -114,6 +118,17 @@ std::string vm_flags_of(const void* p) {
 }
 
 TEST(HugePages, MappingsAreAdvisedForHugePages) {
+  // The control: a mapping advised here directly. Where it shows no "hg" the advice is not
+  // applied (qemu-user accepts madvise and ignores it), and nothing can be checked.
+  const std::size_t control_bytes = 4 * kHugePageBytes;
+  void* control =
+      mmap(nullptr, control_bytes, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+  ASSERT_NE(control, MAP_FAILED);
+  ASSERT_EQ(madvise(control, control_bytes, MADV_HUGEPAGE), 0);
+  const bool applied = vm_flags_of(control).find(" hg") != std::string::npos;
+  munmap(control, control_bytes);
+  if (!applied)
+    GTEST_SKIP() << "madvise(MADV_HUGEPAGE) is accepted but not applied here (qemu-user)";
   const std::size_t n = kOwnMappingBytes * 2;
   void* big = huge_page_allocate(n);
   void* small = huge_page_allocate(4096);
