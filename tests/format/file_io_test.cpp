@@ -24,7 +24,7 @@ namespace {
 namespace fs = std::filesystem;
 namespace read_error = niff2::read_error;
 
-class ReadPathTest : public ::testing::Test {
+class FormatFileIo : public ::testing::Test {
  protected:
   void SetUp() override {
     dir_ = fs::temp_directory_path() /
@@ -63,7 +63,7 @@ std::vector<std::uint8_t> pattern(std::size_t n) {
   return bytes;
 }
 
-TEST_F(ReadPathTest, RegularFileReadsLikeTheBytes) {
+TEST_F(FormatFileIo, RegularFileReadsLikeTheBytes) {
   const auto bytes = niff2::write_file(niff2::content::make_demo_file());
   const fs::path p = write("demo.niff", bytes);
   const auto read = niff2::read_bytes(p);
@@ -84,13 +84,13 @@ TEST_F(ReadPathTest, RegularFileReadsLikeTheBytes) {
   EXPECT_EQ(from_path.error().message, from_bytes.error().message);
 }
 
-TEST_F(ReadPathTest, EmptyFileIsReadAsNoBytes) {
+TEST_F(FormatFileIo, EmptyFileIsReadAsNoBytes) {
   const auto read = niff2::read_bytes(write("empty.nif", {}));
   ASSERT_TRUE(read) << read.error().message;
   EXPECT_TRUE(read->empty());
 }
 
-TEST_F(ReadPathTest, MissingFileIsUnreadable) {
+TEST_F(FormatFileIo, MissingFileIsUnreadable) {
   const auto r = niff2::read_file(dir_ / "nope.nif");
   ASSERT_FALSE(r);
   EXPECT_EQ(r.error().code, read_error::kUnreadable);
@@ -100,7 +100,7 @@ TEST_F(ReadPathTest, MissingFileIsUnreadable) {
   EXPECT_EQ(r.error().message, "cannot open the file: No such file or directory");
 }
 
-TEST_F(ReadPathTest, DirectoryIsUnreadable) {
+TEST_F(FormatFileIo, DirectoryIsUnreadable) {
   const auto r = niff2::read_file(dir_);
   ASSERT_FALSE(r);
   EXPECT_EQ(r.error().code, read_error::kUnreadable);
@@ -122,7 +122,7 @@ bool can_drop_to_nobody() {
   return ::waitpid(pid, &status, 0) == pid && WIFEXITED(status) && WEXITSTATUS(status) == 0;
 }
 
-TEST_F(ReadPathTest, PermissionDeniedIsUnreadable) {
+TEST_F(FormatFileIo, PermissionDeniedIsUnreadable) {
   const fs::path p = write("locked.nif", pattern(64));
   fs::permissions(p, fs::perms::none);
   if (::geteuid() != 0) {
@@ -142,7 +142,7 @@ TEST_F(ReadPathTest, PermissionDeniedIsUnreadable) {
       ::testing::ExitedWithCode(0), "");
 }
 
-TEST_F(ReadPathTest, RegularFileAtTheLimitIsReadOneByteOverIsNot) {
+TEST_F(FormatFileIo, RegularFileAtTheLimitIsReadOneByteOverIsNot) {
   const niff2::ReadOptions options{.max_input_bytes = 1000};
   const auto at = niff2::read_bytes(write("at.bin", pattern(1000)), options);
   ASSERT_TRUE(at) << at.error().message;
@@ -154,7 +154,7 @@ TEST_F(ReadPathTest, RegularFileAtTheLimitIsReadOneByteOverIsNot) {
 }
 
 // 64 GiB of holes: refused from its size, without reading (the default limit is 1 GiB).
-TEST_F(ReadPathTest, SparseFileOverTheLimitIsRefusedBeforeReading) {
+TEST_F(FormatFileIo, SparseFileOverTheLimitIsRefusedBeforeReading) {
   const fs::path p = write("sparse.nif", {});
   fs::resize_file(p, std::uintmax_t{64} << 30);
   const auto start = std::chrono::steady_clock::now();
@@ -166,7 +166,7 @@ TEST_F(ReadPathTest, SparseFileOverTheLimitIsRefusedBeforeReading) {
   EXPECT_LT(took, std::chrono::seconds(5));  // reading 64 GiB would take minutes
 }
 
-TEST_F(ReadPathTest, EndlessDeviceStopsOneBytePastTheLimit) {
+TEST_F(FormatFileIo, EndlessDeviceStopsOneBytePastTheLimit) {
   const auto r = niff2::read_bytes("/dev/zero", {.max_input_bytes = 3 << 20});
   ASSERT_FALSE(r);
   EXPECT_EQ(r.error().code, read_error::kTooLarge);
@@ -174,7 +174,7 @@ TEST_F(ReadPathTest, EndlessDeviceStopsOneBytePastTheLimit) {
 }
 
 // A pipe has no size: its bytes arrive in several reads and blocks, and are joined in order.
-TEST_F(ReadPathTest, FifoIsReadWhole) {
+TEST_F(FormatFileIo, FifoIsReadWhole) {
   const auto bytes = pattern((5 << 20) / 2);  // 2.5 MiB: three 1 MiB blocks
   std::thread writer = feed_fifo(dir_ / "pipe", bytes);
   const auto r = niff2::read_bytes(dir_ / "pipe", {.max_input_bytes = 3 << 20});
@@ -183,7 +183,7 @@ TEST_F(ReadPathTest, FifoIsReadWhole) {
   EXPECT_EQ(*r, bytes);
 }
 
-TEST_F(ReadPathTest, FifoOverTheLimitIsTooLarge) {
+TEST_F(FormatFileIo, FifoOverTheLimitIsTooLarge) {
   std::thread writer = feed_fifo(dir_ / "pipe", pattern(4097));
   const auto r = niff2::read_bytes(dir_ / "pipe", {.max_input_bytes = 4096});
   writer.join();
