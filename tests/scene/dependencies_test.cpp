@@ -1,39 +1,30 @@
-// SEMANTICS.md §5 and §8.20: Kahn's order and its tie-break, levels, constraint cycles and their
-// deterministic break; a 100,000-node chain (iterative graph code).
+// Phase 5 of Scene::build (engine/scene/dependencies.cpp): the schedule of SEMANTICS.md §5 and
+// §8.20 (Kahn's order and its tie-break, levels, constraint cycles and their deterministic break,
+// the IK goal and plane edges; 100,000-node graphs: iterative graph code), and the §8.10
+// mixed-scale-modes warning.
+
 #include <gtest/gtest.h>
 
-#include <algorithm>
+#include <cstdint>
 #include <string>
 #include <vector>
 
 #include "model_builder.hpp"
 #include "niff2/scene.hpp"
+#include "scene_test_util.hpp"
 
 namespace niff2 {
 namespace {
 
 using content::ModelBuilder;
+using scene_test::count_code;
+using scene_test::find_code;
+using scene_test::order;
+using scene_test::state;
 
-int count_code(const Scene& s, const std::string& code) {
-  return static_cast<int>(std::count_if(s.diagnostics().begin(), s.diagnostics().end(),
-                                        [&](const Diagnostic& d) { return d.code == code; }));
-}
+// ---- Kahn's order and levels (§5, §8.20) --------------------------------------------------------
 
-const Diagnostic* find_code(const Scene& s, const std::string& code) {
-  for (const Diagnostic& d : s.diagnostics())
-    if (d.code == code) return &d;
-  return nullptr;
-}
-
-SlotState state(const Scene& s, NodeId n, Constraint c) {
-  return s.node(n).constraints[static_cast<std::size_t>(c)].state;
-}
-
-std::vector<NodeId> order(const Scene& s) {
-  return {s.order().begin(), s.order().end()};
-}
-
-TEST(SceneSchedule, KahnTieBreakByFileListIndex) {
+TEST(SceneDependencies, KahnTieBreakByFileListIndex) {
   ModelBuilder b;
   b.obj("o0").parent(2);  // id 0, after Obj2
   b.obj("o1");            // id 1
@@ -50,7 +41,7 @@ TEST(SceneSchedule, KahnTieBreakByFileListIndex) {
   EXPECT_EQ(s.levels()[1], (std::vector<NodeId>{0, 3}));
 }
 
-TEST(SceneSchedule, FilesInLoadOrderAndCrossFileDependencies) {
+TEST(SceneDependencies, FilesInLoadOrderAndCrossFileDependencies) {
   ModelBuilder a;
   a.obj("A0").anim(a.group().external(Constraint::kPosition, "b.niff", "B0"));
   a.obj("A1");
@@ -64,7 +55,9 @@ TEST(SceneSchedule, FilesInLoadOrderAndCrossFileDependencies) {
   EXPECT_EQ(s.levels()[1], (std::vector<NodeId>{0}));
 }
 
-TEST(SceneSchedule, ConstraintCycleIsReportedOnceAndBrokenDeterministically) {
+// ---- constraint cycles and their break ----------------------------------------------------------
+
+TEST(SceneDependencies, ConstraintCycleIsReportedOnceAndBrokenDeterministically) {
   ModelBuilder b;
   // Obj0: Direction → Obj1 (slot 1), Position → Obj2 (slot 4). Obj1: Position → Obj2.
   // Obj2: Position → Obj0. One component {0, 1, 2}.
@@ -90,7 +83,7 @@ TEST(SceneSchedule, ConstraintCycleIsReportedOnceAndBrokenDeterministically) {
   EXPECT_EQ(order(s), (std::vector<NodeId>{0, 2, 1}));
 }
 
-TEST(SceneSchedule, SelfConstraintIsAOneMemberCycle) {
+TEST(SceneDependencies, SelfConstraintIsAOneMemberCycle) {
   ModelBuilder b;
   b.obj("o0").anim(b.group().constraint(Constraint::kOrientation, NodeList::kObj, 0));
   const File f = b.build();
@@ -100,7 +93,7 @@ TEST(SceneSchedule, SelfConstraintIsAOneMemberCycle) {
   EXPECT_EQ(state(s, 0, Constraint::kOrientation), SlotState::kCycleBroken);
 }
 
-TEST(SceneSchedule, ConstraintOnADescendantIsACycle) {
+TEST(SceneDependencies, ConstraintOnADescendantIsACycle) {
   ModelBuilder b;
   b.obj("parent").anim(b.group().constraint(Constraint::kPosition, NodeList::kObj, 1));
   b.obj("child").parent(0);
@@ -112,7 +105,7 @@ TEST(SceneSchedule, ConstraintOnADescendantIsACycle) {
   EXPECT_EQ(order(s), (std::vector<NodeId>{0, 1}));
 }
 
-TEST(SceneSchedule, TwoSeparateCyclesAreTwoReports) {
+TEST(SceneDependencies, TwoSeparateCyclesAreTwoReports) {
   ModelBuilder b;
   b.obj("a").anim(b.group().constraint(Constraint::kPosition, NodeList::kObj, 1));
   b.obj("b").anim(b.group().constraint(Constraint::kPosition, NodeList::kObj, 0));
@@ -127,7 +120,7 @@ TEST(SceneSchedule, TwoSeparateCyclesAreTwoReports) {
   EXPECT_EQ(state(s, 3, Constraint::kUniqueScale), SlotState::kActive);
 }
 
-TEST(SceneSchedule, GoalEdgeCycleBreaksTheEffectorsPositionSlot) {
+TEST(SceneDependencies, GoalEdgeCycleBreaksTheEffectorsPositionSlot) {
   // The goal target hangs on the Effector itself: target → Joint0 → Joint1 → Effector → target.
   ModelBuilder b;
   b.obj("goal");
@@ -147,7 +140,7 @@ TEST(SceneSchedule, GoalEdgeCycleBreaksTheEffectorsPositionSlot) {
       << find_code(s, "constraint-cycle")->message;
 }
 
-TEST(SceneSchedule, GoalEdgeCycleWithoutTheEffectorBreaksTheEffectorsPositionSlot) {
+TEST(SceneDependencies, GoalEdgeCycleWithoutTheEffectorBreaksTheEffectorsPositionSlot) {
   // The goal hangs on Joint0: Joint0 → goal (hierarchy) → Joint0 (goal edge). The component is
   // {goal, Joint0}; the edge inside it belongs to the Effector's position slot.
   ModelBuilder b;
@@ -166,7 +159,7 @@ TEST(SceneSchedule, GoalEdgeCycleWithoutTheEffectorBreaksTheEffectorsPositionSlo
             SlotState::kCycleBroken);
 }
 
-TEST(SceneSchedule, BrokenUpVectorPlaneFallsToPreferredAxis) {
+TEST(SceneDependencies, BrokenUpVectorPlaneFallsToPreferredAxis) {
   // Joint0's UpVector target hangs on Joint1 (a cycle); its PreferredAxis target is free. After
   // the break the plane edge comes from PreferredAxis.
   ModelBuilder b;
@@ -195,7 +188,29 @@ TEST(SceneSchedule, BrokenUpVectorPlaneFallsToPreferredAxis) {
   EXPECT_EQ(plane, 1);
 }
 
-TEST(SceneSchedule, EveryEdgeGoesToALaterLevelAndALaterPlaceInTheOrder) {
+TEST(SceneDependencies, InactiveUpVectorFallsToPreferredAxisForThePlaneEdge) {
+  ModelBuilder b;
+  b.obj("pref");
+  b.chain_root().first_joint(0);
+  const u32 g0 = b.group()
+                     .constraint(Constraint::kUpVector, NodeList::kObj, 7)  // out of range
+                     .constraint(Constraint::kPreferredAxis, NodeList::kObj, 0);
+  b.joint(3.f).next(1).anim(g0);
+  b.joint(4.f).effector(0);
+  b.effector();
+  const File f = b.build();
+  const Scene s(f, "f.niff");
+  int plane = 0;
+  for (const Dependency& d : s.dependencies())
+    if (d.kind == EdgeKind::kPlane) {
+      ++plane;
+      EXPECT_EQ(d.slot, static_cast<int>(Constraint::kPreferredAxis));
+    }
+  EXPECT_EQ(plane, 1);
+  EXPECT_EQ(count_code(s, "constraint-target-out-of-range"), 1);
+}
+
+TEST(SceneDependencies, EveryEdgeGoesToALaterLevelAndALaterPlaceInTheOrder) {
   ModelBuilder b;
   b.obj("root").chain_root(0);
   b.obj("kid").parent(0).anim(b.group().constraint(Constraint::kDirection, NodeList::kObj, 3));
@@ -223,7 +238,7 @@ TEST(SceneSchedule, EveryEdgeGoesToALaterLevelAndALaterPlaceInTheOrder) {
   EXPECT_EQ(s.node(4).billboard.lookat, 1u);
 }
 
-TEST(SceneSchedule, HierarchyAndBillboardCycleRemovesTheLookAtLinkThenTheUpperLink) {
+TEST(SceneDependencies, HierarchyAndBillboardCycleRemovesTheLookAtLinkThenTheUpperLink) {
   ModelBuilder b;
   b.obj("bb").anim(b.group().billboard(1, 1));  // looks at and up to its own child
   b.obj("child").parent(0);
@@ -236,7 +251,9 @@ TEST(SceneSchedule, HierarchyAndBillboardCycleRemovesTheLookAtLinkThenTheUpperLi
   EXPECT_EQ(order(s), (std::vector<NodeId>{0, 1}));
 }
 
-TEST(SceneSchedule, HundredThousandNodeChainBuilds) {
+// ---- 100,000 nodes: iterative graph code --------------------------------------------------------
+
+TEST(SceneDependencies, HundredThousandNodeChainBuilds) {
   constexpr u32 kN = 100000;
   ModelBuilder b;
   const u32 g = b.group().translation(1, 0, 0);
@@ -253,17 +270,7 @@ TEST(SceneSchedule, HundredThousandNodeChainBuilds) {
   EXPECT_EQ(s.levels().size(), kN);
 }
 
-TEST(SceneSchedule, HundredThousandNodeHierarchyCycleIsFound) {
-  constexpr u32 kN = 100000;
-  ModelBuilder b;
-  for (u32 i = 0; i < kN; ++i) b.obj().parent(i == 0 ? kN - 1 : i - 1);
-  const File f = b.build();
-  const Scene s(f, "ring.niff");
-  EXPECT_FALSE(s.file_evaluated(0));
-  EXPECT_EQ(count_code(s, "hierarchy-cycle"), 1);
-}
-
-TEST(SceneSchedule, HundredThousandNodeConstraintCycleIsBroken) {
+TEST(SceneDependencies, HundredThousandNodeConstraintCycleIsBroken) {
   constexpr u32 kN = 100000;
   ModelBuilder b;
   for (u32 i = 0; i < kN; ++i)
@@ -276,6 +283,44 @@ TEST(SceneSchedule, HundredThousandNodeConstraintCycleIsBroken) {
   ASSERT_EQ(s.order().size(), kN);
   EXPECT_EQ(s.order().front(), 0u);  // Obj0 no longer depends on Obj1
   EXPECT_EQ(s.order().back(), 1u);
+}
+
+// ---- mixed scale modes (§8.10) ------------------------------------------------------------------
+
+TEST(SceneDependencies, MixedScaleModesOncePerTopNode) {
+  ModelBuilder b;
+  // Hierarchy under Obj0: unique on Obj0, classical on its grandchild Obj2.
+  b.obj("top").anim(b.group().unique_scale(2, 1, 1));
+  b.obj("mid").parent(0);
+  b.obj("low").parent(1).anim(b.group().classical_scale(1, 2, 1));
+  b.obj("low2").parent(1).anim(b.group().niff1_static({0, 0, 0}));  // NIFF 1.0: classical
+  // Hierarchy under Obj4: all unique (a scale of exactly 1 counts).
+  b.obj("top2").anim(b.group().unique_scale(1, 1, 1));
+  b.obj("kid2").parent(4).anim(b.group().constraint(Constraint::kUniqueScale, NodeList::kObj, 0));
+  // Hierarchy under Obj6: classical scale overridden by UniqueScale counts as unique only.
+  b.obj("top3").anim(b.group().unique_scale(1, 1, 1).classical_scale(2, 2, 2));
+  const File f = b.build();
+  const Scene s(f, "f.niff");
+  ASSERT_EQ(count_code(s, "mixed-scale-modes"), 1);
+  const Diagnostic* d = find_code(s, "mixed-scale-modes");
+  EXPECT_EQ(d->path, "ObjList/Obj[0]");
+  EXPECT_EQ(d->severity, Diagnostic::Severity::kWarning);
+}
+
+TEST(SceneDependencies, AJointUniqueScaleCountsOnlyWithMoreThanOneKey) {
+  auto build = [](bool two_keys) {
+    ModelBuilder b;
+    b.obj("top").anim(b.group().classical_scale(1, 1, 1)).chain_root(0);
+    b.chain_root().first_joint(0);
+    auto g = b.group().unique_scale_key(0, {1, 1, 1});
+    if (two_keys) g.unique_scale_key(10, {2, 1, 1});
+    b.joint(1.f).anim(g).effector(0);
+    b.effector();
+    return b.build();
+  };
+  const File one = build(false), two = build(true);
+  EXPECT_EQ(count_code(Scene(one, "f.niff"), "mixed-scale-modes"), 0);
+  EXPECT_EQ(count_code(Scene(two, "f.niff"), "mixed-scale-modes"), 1);
 }
 
 }  // namespace

@@ -1,32 +1,22 @@
-// SEMANTICS.md §4.3, §8.16, §8.18, §8.19 (targets), §4.2 conflicts, §8.10 mixed scale modes,
-// §8.6 billboard links.
+// Phase 3 of Scene::build (engine/scene/targets.cpp): constraint targets by SEMANTICS.md §4.3,
+// §8.16, §8.18, §8.19, the §4.2 conflicts, the §8.6 billboard links.
+
 #include <gtest/gtest.h>
 
-#include <algorithm>
 #include <string>
+#include <vector>
 
 #include "model_builder.hpp"
 #include "niff2/scene.hpp"
+#include "scene_test_util.hpp"
 
 namespace niff2 {
 namespace {
 
 using content::ModelBuilder;
-
-int count_code(const Scene& s, const std::string& code) {
-  return static_cast<int>(std::count_if(s.diagnostics().begin(), s.diagnostics().end(),
-                                        [&](const Diagnostic& d) { return d.code == code; }));
-}
-
-const Diagnostic* find_code(const Scene& s, const std::string& code) {
-  for (const Diagnostic& d : s.diagnostics())
-    if (d.code == code) return &d;
-  return nullptr;
-}
-
-const ConstraintSlot& slot(const Scene& s, NodeId n, Constraint c) {
-  return s.node(n).constraints[static_cast<std::size_t>(c)];
-}
+using scene_test::count_code;
+using scene_test::find_code;
+using scene_test::slot;
 
 TEST(SceneTargets, LocalTargetsOfEveryKind) {
   ModelBuilder b;
@@ -151,42 +141,6 @@ TEST(SceneTargets, OrientationWithAnAimIsAConflict) {
   const Scene s(f, "f.niff");
   ASSERT_EQ(count_code(s, "rotation-constraint-conflict"), 1);
   EXPECT_EQ(find_code(s, "rotation-constraint-conflict")->path, "AnimList/AnimGroup[0]");
-}
-
-TEST(SceneTargets, MixedScaleModesOncePerTopNode) {
-  ModelBuilder b;
-  // Hierarchy under Obj0: unique on Obj0, classical on its grandchild Obj2.
-  b.obj("top").anim(b.group().unique_scale(2, 1, 1));
-  b.obj("mid").parent(0);
-  b.obj("low").parent(1).anim(b.group().classical_scale(1, 2, 1));
-  b.obj("low2").parent(1).anim(b.group().niff1_static({0, 0, 0}));  // NIFF 1.0: classical
-  // Hierarchy under Obj4: all unique (a scale of exactly 1 counts).
-  b.obj("top2").anim(b.group().unique_scale(1, 1, 1));
-  b.obj("kid2").parent(4).anim(b.group().constraint(Constraint::kUniqueScale, NodeList::kObj, 0));
-  // Hierarchy under Obj6: classical scale overridden by UniqueScale counts as unique only.
-  b.obj("top3").anim(b.group().unique_scale(1, 1, 1).classical_scale(2, 2, 2));
-  const File f = b.build();
-  const Scene s(f, "f.niff");
-  ASSERT_EQ(count_code(s, "mixed-scale-modes"), 1);
-  const Diagnostic* d = find_code(s, "mixed-scale-modes");
-  EXPECT_EQ(d->path, "ObjList/Obj[0]");
-  EXPECT_EQ(d->severity, Diagnostic::Severity::kWarning);
-}
-
-TEST(SceneTargets, AJointUniqueScaleCountsOnlyWithMoreThanOneKey) {
-  auto build = [](bool two_keys) {
-    ModelBuilder b;
-    b.obj("top").anim(b.group().classical_scale(1, 1, 1)).chain_root(0);
-    b.chain_root().first_joint(0);
-    auto g = b.group().unique_scale_key(0, {1, 1, 1});
-    if (two_keys) g.unique_scale_key(10, {2, 1, 1});
-    b.joint(1.f).anim(g).effector(0);
-    b.effector();
-    return b.build();
-  };
-  const File one = build(false), two = build(true);
-  EXPECT_EQ(count_code(Scene(one, "f.niff"), "mixed-scale-modes"), 0);
-  EXPECT_EQ(count_code(Scene(two, "f.niff"), "mixed-scale-modes"), 1);
 }
 
 TEST(SceneTargets, BillboardLinksAreDependenciesOnTheNiff1PathOnly) {
