@@ -2,7 +2,8 @@ find_package(GTest 1.12 REQUIRED)
 include(GoogleTest)
 
 # One test binary; every tests/<folder>/*.cpp is a part of it, one folder per source folder
-# (engine/<folder>, import/, tools/, content/, testlib/, fuzz/). The importer's and the tool's
+# (engine/<folder>, import/, tools/, content/, testlib/, fuzz/); in format/, scene/ and compile/
+# one <unit>_test.cpp per source unit (docs/architecture.md). The importer's and the tool's
 # pictures' tests only when those are built (NIFF2_IMPORT, NIFF2_BUILD_TOOLS).
 set(_test_folders format scene reference compile crowd kernels import tools content testlib fuzz)
 set(NIFF2_TEST_SOURCES "")
