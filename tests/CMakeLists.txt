@@ -4,7 +4,8 @@ include(GoogleTest)
 # One test binary; every tests/<folder>/*.cpp is a part of it, one folder per source folder
 # (engine/<folder>, import/, tools/, content/, testlib/, fuzz/). The importer's and the tool's
 # pictures' tests only when those are built (NIFF2_IMPORT, NIFF2_BUILD_TOOLS).
-set(_test_folders format scene reference compile crowd kernels import tools content testlib fuzz)
+set(_test_folders format scene reference compile crowd kernels simd import tools content testlib
+                  fuzz)
 set(NIFF2_TEST_SOURCES "")
 set(_test_include_dirs "")
 foreach(folder IN LISTS _test_folders)

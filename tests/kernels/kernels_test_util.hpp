@@ -1,5 +1,6 @@
-// Shared helpers of the tests/kernels_*_test.cpp suites: the ISA parameter, SoA plane sets,
-// the SEMANTICS §7 tolerance and a bitwise comparison across ISAs.
+// Shared helpers of the tests/kernels/ suites (kernels_test.cpp, kernel_bodies_test.cpp): the ISA
+// parameter, SoA plane sets, the SEMANTICS §7 tolerance, a bitwise comparison across ISAs and the
+// Euler order words.
 #pragma once
 
 #include <gtest/gtest.h>
@@ -7,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <cstring>
 #include <random>
 #include <string>
@@ -106,6 +108,16 @@ inline ::testing::AssertionResult near_semantics(double got, double want) {
 
 // Stream counts that exercise full vectors of every width and partial tails.
 inline const std::size_t kTailCounts[] = {1, 3, 7, 8, 15, 16, 17, 31, 33, 100, 1027};
+
+// All six valid order words: every assignment of ranks 1..3 to X, Y, Z.
+inline std::vector<std::uint32_t> all_order_words() {
+  std::vector<std::uint32_t> words;
+  int r[3] = {1, 2, 3};
+  do {
+    words.push_back(static_cast<std::uint32_t>(r[0] << 16 | r[1] << 8 | r[2]));
+  } while (std::next_permutation(r, r + 3));
+  return words;
+}
 
 // The ISAs this CPU can run, scalar first.
 inline std::vector<const Implementation*> supported_implementations() {

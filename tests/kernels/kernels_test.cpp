@@ -1,8 +1,10 @@
-// Segment cubics (SEMANTICS §1): make_segment_cubic against a double-precision evaluation of the
-// §1 table. (The engine evaluates them in its track sections: engine_*_test.cpp.)
+// The scalar helpers of engine/kernels/kernels.cpp: segment cubics (SEMANTICS §1),
+// make_segment_cubic against a double-precision evaluation of the §1 table (the engine evaluates
+// them in its track sections: tests/crowd/), and the Euler order words of §2.
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cstdint>
 #include <random>
 #include <vector>
@@ -100,6 +102,25 @@ TEST(KernelSegmentCubic, HoldsAndDegenerateSegments) {
   EXPECT_NEAR(h.c[0] + d * (h.c[1] + d * (h.c[2] + d * h.c[3])), 5.0, 1e-5);
   EXPECT_NEAR(h.c[1] + 2 * d * h.c[2] + 3 * d * d * h.c[3], -1.0, 1e-5);
   EXPECT_EQ(h.c[1], 0.5f);
+}
+
+TEST(KernelEulerOrder, WordsOfSemantics) {
+  bool valid = false;
+  EXPECT_EQ(euler_order_from_word(0x00010203, &valid), EulerOrder::kXYZ);
+  EXPECT_TRUE(valid);
+  EXPECT_EQ(euler_order_from_word(0x00020301, &valid), EulerOrder::kZXY);
+  EXPECT_TRUE(valid);
+  EXPECT_EQ(euler_axes(EulerOrder::kZXY), (std::array<int, 3>{2, 0, 1}));
+  for (std::uint32_t bad : {0u, 0x00010201u, 0x01010203u, 0x00030303u, 0xffffffffu}) {
+    EXPECT_EQ(euler_order_from_word(bad, &valid), EulerOrder::kXYZ) << std::hex << bad;
+    EXPECT_FALSE(valid) << std::hex << bad;
+  }
+  for (int i = 0; i < kEulerOrderCount; ++i) {
+    const auto order = static_cast<EulerOrder>(i);
+    EXPECT_EQ(euler_order_from_word(euler_order_word(order), &valid), order);
+    EXPECT_TRUE(valid);
+  }
+  EXPECT_EQ(all_order_words().size(), 6u);
 }
 
 }  // namespace

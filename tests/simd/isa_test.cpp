@@ -1,5 +1,5 @@
-// ISA detection, NIFF2_FORCE_ISA, the list of implementations and the active one
-// (docs/isa-dispatch.md).
+// engine/simd/isa.cpp: ISA names, detection, NIFF2_FORCE_ISA and the process-wide choice, also
+// at the first dispatch of a fresh process (docs/isa-dispatch.md).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -20,7 +20,7 @@ constexpr unsigned bit(Isa isa) {
 }
 constexpr unsigned kAll = 0xfu;
 
-TEST(KernelIsa, NamesRoundTrip) {
+TEST(SimdIsa, NamesRoundTrip) {
   for (int i = 0; i < kIsaCount; ++i) {
     const auto isa = static_cast<Isa>(i);
     EXPECT_EQ(parse_isa_name(isa_name(isa)), isa);
@@ -31,7 +31,7 @@ TEST(KernelIsa, NamesRoundTrip) {
   EXPECT_EQ(parse_isa_name(""), std::nullopt);
 }
 
-TEST(KernelIsa, ChooseWithoutForcingPicksTheWidest) {
+TEST(SimdIsa, ChooseWithoutForcingPicksTheWidest) {
   EXPECT_EQ(choose_isa(nullptr, kAll).isa, Isa::kAvx512);
   EXPECT_EQ(choose_isa("", kAll).isa, Isa::kAvx512);
   EXPECT_EQ(choose_isa(nullptr, bit(Isa::kSse2) | bit(Isa::kAvx2)).isa, Isa::kAvx2);
@@ -41,7 +41,7 @@ TEST(KernelIsa, ChooseWithoutForcingPicksTheWidest) {
   EXPECT_TRUE(choose_isa(nullptr, kAll).message.empty());
 }
 
-TEST(KernelIsa, ForcingASupportedIsaIsHonoured) {
+TEST(SimdIsa, ForcingASupportedIsaIsHonoured) {
   for (const char* name : {"scalar", "sse2", "avx2", "avx512"}) {
     const IsaChoice c = choose_isa(name, kAll);
     EXPECT_EQ(isa_name(c.isa), name);
@@ -52,7 +52,7 @@ TEST(KernelIsa, ForcingASupportedIsaIsHonoured) {
   EXPECT_EQ(choose_isa("scalar", bit(Isa::kSse2)).isa, Isa::kScalar);
 }
 
-TEST(KernelIsa, ForcingAnUnsupportedIsaIsRefused) {
+TEST(SimdIsa, ForcingAnUnsupportedIsaIsRefused) {
   const unsigned haswell = bit(Isa::kScalar) | bit(Isa::kSse2) | bit(Isa::kAvx2);
   const IsaChoice c = choose_isa("avx512", haswell);
   EXPECT_EQ(c.isa, Isa::kAvx2);  // best supported instead
@@ -62,14 +62,14 @@ TEST(KernelIsa, ForcingAnUnsupportedIsaIsRefused) {
   EXPECT_NE(c.message.find("avx2"), std::string::npos) << c.message;
 }
 
-TEST(KernelIsa, ForcingAnUnknownNameIsRefused) {
+TEST(SimdIsa, ForcingAnUnknownNameIsRefused) {
   const IsaChoice c = choose_isa("neon", kAll);
   EXPECT_EQ(c.isa, Isa::kAvx512);
   EXPECT_FALSE(c.forced);
   EXPECT_NE(c.message.find("neon"), std::string::npos) << c.message;
 }
 
-TEST(KernelIsa, EnvironmentVariableIsRead) {
+TEST(SimdIsa, EnvironmentVariableIsRead) {
   const char* saved = std::getenv("NIFF2_FORCE_ISA");
   const std::string saved_value = saved ? saved : "";
   ASSERT_EQ(setenv("NIFF2_FORCE_ISA", "scalar", 1), 0);
@@ -89,7 +89,7 @@ TEST(KernelIsa, EnvironmentVariableIsRead) {
 // The process-wide choice. Run the suite with NIFF2_FORCE_ISA=sse2 (or any supported name) to
 // see it honoured: active_isa() agrees with the environment the process started with, because
 // the first dispatch happened with that environment (EnvironmentVariableIsRead restores it).
-TEST(KernelIsa, ActiveIsaFollowsTheStartupEnvironment) {
+TEST(SimdIsa, ActiveIsaFollowsTheStartupEnvironment) {
   const Isa active = active_isa();
   EXPECT_EQ(active, choose_isa_from_environment().isa);
   EXPECT_EQ(active_implementation().isa, active);
@@ -101,7 +101,7 @@ TEST(KernelIsa, ActiveIsaFollowsTheStartupEnvironment) {
 // The real first dispatch, in a fresh process: the death-test child re-executes this binary
 // ("threadsafe" style), sets the variable before anything dispatched, and reports what the
 // process-wide choice was. (Under qemu-user the re-executed child runs natively.)
-TEST(KernelIsaDeathTest, ForcedIsaIsHonouredAtFirstDispatch) {
+TEST(SimdIsaDeathTest, ForcedIsaIsHonouredAtFirstDispatch) {
   GTEST_FLAG_SET(death_test_style, "threadsafe");
   EXPECT_EXIT(
       {
@@ -123,7 +123,7 @@ TEST(KernelIsaDeathTest, ForcedIsaIsHonouredAtFirstDispatch) {
 // A forced ISA the CPU lacks: refused with a message on stderr, best supported used. The child
 // is forked ("fast" style) so it runs on the same (possibly emulated) CPU; gtest runs
 // *DeathTest suites before all others, so nothing has dispatched in the parent yet.
-TEST(KernelIsaDeathTest, UnsupportedForcedIsaIsRefusedAtFirstDispatch) {
+TEST(SimdIsaDeathTest, UnsupportedForcedIsaIsRefusedAtFirstDispatch) {
   GTEST_FLAG_SET(death_test_style, "fast");
   int checked = 0;
   for (Isa isa : {Isa::kAvx2, Isa::kAvx512}) {
@@ -138,47 +138,6 @@ TEST(KernelIsaDeathTest, UnsupportedForcedIsaIsRefusedAtFirstDispatch) {
     ++checked;
   }
   if (checked == 0) GTEST_SKIP() << "this CPU runs every ISA; run under qemu -cpu Nehalem";
-}
-
-TEST(KernelIsa, SupportedListAndImplementations) {
-  const std::vector<Isa> isas = supported_isas();
-  ASSERT_FALSE(isas.empty());
-  EXPECT_EQ(isas.front(), Isa::kScalar);
-  EXPECT_TRUE(std::is_sorted(isas.begin(), isas.end()));
-#if defined(__x86_64__)
-  EXPECT_TRUE(cpu_supports(Isa::kSse2));
-  EXPECT_EQ(__builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma"),
-            cpu_supports(Isa::kAvx2));
-  EXPECT_EQ(__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512dq"),
-            cpu_supports(Isa::kAvx512));
-#endif
-  for (int i = 0; i < kIsaCount; ++i) {
-    const auto isa = static_cast<Isa>(i);
-    const Implementation* impl = implementation_for(isa);
-    EXPECT_EQ(impl != nullptr, cpu_supports(isa)) << isa_name(isa);
-    if (impl) {
-      EXPECT_EQ(impl->isa, isa);
-      for (int c = 0; c < compiler::kTrackClassCount; ++c) {
-        EXPECT_NE(impl->section[c], nullptr) << isa_name(isa) << " class " << c;
-        EXPECT_NE(impl->cached_section[c], nullptr) << isa_name(isa) << " class " << c;
-      }
-      EXPECT_NE(impl->hierarchy, nullptr);
-      EXPECT_NE(impl->special, nullptr);
-      EXPECT_NE(impl->euler, nullptr);
-      EXPECT_NE(impl->rotate_axis, nullptr);
-      EXPECT_NE(impl->orthonormalize_xy, nullptr);
-      EXPECT_EQ(&select_implementation(isa_name(isa)), impl);
-    } else {
-      EXPECT_THROW(select_implementation(isa_name(isa)), std::invalid_argument);
-    }
-  }
-  EXPECT_EQ(implementation_for(static_cast<Isa>(kIsaCount)), nullptr);
-  EXPECT_THROW(select_implementation("avx512f"), std::invalid_argument);  // exact names only
-  const std::vector<std::string_view> names = niff2::supported_isa_names();
-  ASSERT_EQ(names.size(), isas.size());
-  for (std::size_t i = 0; i < names.size(); ++i) EXPECT_EQ(names[i], isa_name(isas[i]));
-  EXPECT_NE(std::find(names.begin(), names.end(), niff2::active_isa_name()), names.end());
-  RecordProperty("active_isa", std::string(niff2::active_isa_name()));
 }
 
 }  // namespace
