@@ -1,4 +1,5 @@
-// Assertions shared by the reference-rule tests: vectors and matrix columns compared with a
+// Assertions shared by the reference-rule tests (rules_sampling_test.cpp, rules_rotation_test.cpp,
+// rules_aim_test.cpp, rules_ik_test.cpp): vectors and matrix columns compared with a
 // tolerance, with a readable failure message.
 #pragma once
 

@@ -1,6 +1,6 @@
-// Unit tests for solve_two_bone (SEMANTICS.md §6, §8.22, §8.23). The 3-4-5 triangle (a = 3,
-// b = 4, d = 5) has its right angle at the knee: cos α = (9 + 25 − 16)/30 = 0.6, sin α = 0.8, so
-// the knee sits 1.8 along X̂ and 2.4 off the root–goal line, and β = π − π/2 = π/2.
+// engine/reference/rules_ik.cpp: solve_two_bone (SEMANTICS.md §6, §8.22, §8.23). The 3-4-5
+// triangle (a = 3, b = 4, d = 5) has its right angle at the knee: cos α = (9 + 25 − 16)/30 = 0.6,
+// sin α = 0.8, so the knee sits 1.8 along X̂ and 2.4 off the root–goal line, and β = π − π/2 = π/2.
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -1,5 +1,6 @@
-// Unit tests for sample_local (SEMANTICS.md §2, §2.1, §8.1, §8.2, §8.6–§8.8). Models are built in
-// code; expected values are worked out by hand in the comments.
+// engine/reference/rules.cpp: sample_local and local_sources (SEMANTICS.md §2, §2.1, §8.1, §8.2,
+// §8.6–§8.8), and the vector helpers the rules share. Models are built in code; expected values
+// are worked out by hand in the comments.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -553,6 +554,21 @@ TEST(ReferenceLocalSources, Niff1Choices) {
   EXPECT_EQ(local_sources(&g).niff1, Niff1Source::kNone);  // keys 5, 5 do not increase
   std::get<AnimKeyBody>(g.records[1].body).key = 6;
   EXPECT_EQ(local_sources(&g).niff1, Niff1Source::kKey);
+}
+
+// ---- vector algebra
+// ------------------------------------------------------------------------------
+
+TEST(ReferenceHelpers, GramSchmidtAndLeastAlignedAxis) {
+  const auto g = gram_schmidt({3, 4, 0}, X, kEpsilon);
+  ASSERT_TRUE(g);
+  EXPECT_TRUE(Near(*g, Y));
+  EXPECT_FALSE(gram_schmidt({3, 5e-7, 0}, X, kEpsilon).has_value());
+  EXPECT_FALSE(gram_schmidt({3, 0, 0}, X, 0.0).has_value());
+  EXPECT_TRUE(Near(least_aligned_axis({0.6, 0, 0.8}), Y));
+  EXPECT_TRUE(Near(least_aligned_axis({0, 0, 1}), X));
+  EXPECT_TRUE(Near(least_aligned_axis({0.1, 0.9, -0.1}), X));
+  EXPECT_TRUE(Near(least_aligned_axis({0.5, 0.6, -0.2}), Z));
 }
 
 }  // namespace

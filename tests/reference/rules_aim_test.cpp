@@ -1,5 +1,6 @@
-// Unit tests for aim_frame (SEMANTICS.md §4.2 and §8.15): each table row, the reference axes
-// without a secondary, and every degenerate fallback. Expected frames are worked out by hand.
+// engine/reference/rules_aim.cpp: aim_frame (SEMANTICS.md §4.2 and §8.15): each table row, the
+// reference axes without a secondary, and every degenerate fallback. Expected frames are worked out
+// by hand.
 #include <gtest/gtest.h>
 
 #include <cmath>
