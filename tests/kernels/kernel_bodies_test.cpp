@@ -374,8 +374,7 @@ TEST_P(KernelRotationTest, EulerSincosOutOfRangeStaysBounded) {
 INSTANTIATE_TEST_SUITE_P(Kernels, KernelRotationTest, ::testing::ValuesIn(kAllIsas),
                          isa_param_name);
 
-// ---- bitwise across ISAs
-// -------------------------------------------------------------------------
+// ---- bitwise across ISAs ------------------------------------------------------------------------
 
 // Runs `run(table, in, out)` for every supported ISA on copies of the same inputs and compares
 // every output bit with the scalar path's. Returns the number of ISAs compared.

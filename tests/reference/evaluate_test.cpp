@@ -21,8 +21,7 @@
 namespace niff2 {
 namespace {
 
-// ==== clip
-// ========================================================================================
+// ==== clip =======================================================================================
 
 // SEMANTICS.md §7: clip range per file and looped playback.
 namespace clip {
@@ -86,8 +85,7 @@ TEST(EvaluateClip, LoopedFramesWrapEachFileIntoItsOwnRange) {
 
 }  // namespace clip
 
-// ==== hierarchy
-// ===================================================================================
+// ==== hierarchy ==================================================================================
 
 // SEMANTICS.md §3 composition through reference::evaluate: unique vs classical scale (the worked
 // example of niff2-semantics-research.md §2.3), identity defaults, NIFF 1.0 records, a
@@ -258,8 +256,7 @@ TEST(EvaluateHierarchy, HundredThousandNodeChainEvaluates) {
 
 }  // namespace hierarchy
 
-// ==== constraints
-// =================================================================================
+// ==== constraints ================================================================================
 
 // SEMANTICS.md §4 constraints, §8.6 billboards, §5 cycle breaks and §4.3 external targets,
 // evaluated through the Scene. Every expected value is worked out by hand in the comments.
@@ -299,7 +296,7 @@ int count_code(const Scene& s, const std::string& code) {
   return n;
 }
 
-// ---- position ---------------------------------------------------------------------------------
+// ---- position -----------------------------------------------------------------------------------
 
 TEST(EvaluateConstraints, PositionReplacesTheOffsetAndChildrenFollow) {
   // Target at (1,2,3). The constrained node sits under a parent at (10,0,0) with its own
@@ -317,7 +314,7 @@ TEST(EvaluateConstraints, PositionReplacesTheOffsetAndChildrenFollow) {
   expect_near(pose[3].position, {2, 2, 3});
 }
 
-// ---- orientation ------------------------------------------------------------------------------
+// ---- orientation --------------------------------------------------------------------------------
 
 TEST(EvaluateConstraints, OrientationCopiesTheTargetRotationThenTheLocalRotation) {
   // Target Q_T = Rz(90°). Node under a parent rotated by Ry(1) (ignored by the constraint), with
@@ -354,7 +351,7 @@ TEST(EvaluateConstraints, RotationConstraintDropsAncestorShearKeepsOwnClassicalS
   expect_near(pose[2].classical_scale, {2, 3, 1});
 }
 
-// ---- aim constraints ---------------------------------------------------------------------------
+// ---- aim constraints ----------------------------------------------------------------------------
 
 TEST(EvaluateConstraints, DirectionAloneUsesTheParentYAsReference) {
   // Node at the origin, target at (1,1,0): x = (1,1,0)/√2; y = GS(ŷ, x) = (−1,1,0)/√2;
@@ -525,7 +522,7 @@ TEST(EvaluateConstraints, AimReadsThePositionAfterThePositionConstraint) {
   expect_rotation(pose[2], {0, 1, 0}, {0, 0, 1}, {1, 0, 0});
 }
 
-// ---- scale constraints ------------------------------------------------------------------------
+// ---- scale constraints --------------------------------------------------------------------------
 
 TEST(EvaluateConstraints, UniqueScaleCopiesTheTargetsAccumulatedScale) {
   // Target σ = (2,3,4). Node under a parent with unique (5,5,5): σ = (2,3,4) instead of 5s.
@@ -581,7 +578,7 @@ TEST(EvaluateConstraints, ClassicalScaleWithAZeroInTheParentsKappa) {
   for (double v : pose[2].world) EXPECT_TRUE(std::isfinite(v));
 }
 
-// ---- cycles, externals ------------------------------------------------------------------------
+// ---- cycles, externals --------------------------------------------------------------------------
 
 TEST(EvaluateConstraints, ABrokenCycleEvaluatesFromTheRemainingConstraints) {
   // Obj0: Direction → Obj1, Position → Obj2; Obj1: Position → Obj2; Obj2: Position → Obj0.
@@ -619,7 +616,7 @@ TEST(EvaluateConstraints, ExternalTargetAcrossTwoFilesResolvedAndUnresolved) {
   EXPECT_EQ(count_code(s, "external-unresolved"), 1);
 }
 
-// ---- billboards -------------------------------------------------------------------------------
+// ---- billboards ---------------------------------------------------------------------------------
 
 TEST(EvaluateConstraints, BillboardAimsZAtLookAtAndYAtUpper) {
   // Billboard under a parent at (1,0,0) rotated Ry(0.7) (ignored: a world frame). t = 0, so
@@ -668,8 +665,7 @@ TEST(EvaluateConstraints, ARotationConstraintWinsOverTheBillboard) {
 
 }  // namespace constraints
 
-// ==== ik
-// ==========================================================================================
+// ==== ik =========================================================================================
 
 // SEMANTICS.md §6 IK through the Scene: a 3-4-5 triangle (ChainRoot, two Joints, Effector) UP and
 // DOWN, goal and plane sources, bone scaling, one-joint and broken chains, hung Objs.
@@ -982,8 +978,7 @@ TEST(EvaluateIk, GoalKeyedOverTimeStaysOnTheGoal) {
 
 }  // namespace ik
 
-// ==== samples
-// =====================================================================================
+// ==== samples ====================================================================================
 
 // The reference evaluator on Nintendo's sample files (shared/samples; skipped when absent).
 namespace samples {
