@@ -42,7 +42,7 @@
 //      nonzero and under 2^-102 in magnitude. Below float's normal range (2^-126) a float has
 //      fewer than 24 significant bits, too few for §7's relative tolerance once a later
 //      division (a ClassicalScaleConstraint's κ_T ⊘ κ_p) carries the rounding into values of
-//      order 1 (tests/crowd/engine_subnormal_test.cpp shows this is the whole error). The 2^24 margin
+//      order 1 (tests/crowd/subnormal_test.cpp shows this is the whole error). The 2^24 margin
 //      covers the products such an entry goes through before the engine stores it.
 //   e. every aim of the node at that frame (its aim constraints, a billboard's look-at and upper
 //      Obj, a Joint0's goal and plane target) is a vector long enough to be taken from float

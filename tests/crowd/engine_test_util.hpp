@@ -1,5 +1,6 @@
-// Shared helpers of the tests/engine_*_test.cpp suites: loading samples, the SEMANTICS §7
-// comparison of fast world matrices against reference::evaluate, and the ISA list.
+// Shared helpers of the tests that run the fast engine (tests/crowd/, and tests/compile/'s
+// engine_long_segments_test.cpp): loading samples, the SEMANTICS §7 comparison of fast world
+// matrices against reference::evaluate, and the ISA list.
 #pragma once
 
 #include <gtest/gtest.h>

@@ -1,10 +1,13 @@
-// The fast engine against reference::evaluate on hand-built scenes that cover, one by one, every
-// channel, interpolation type, rotation order, channel-presence rule, NIFF 1.0 record type,
-// billboard form, constraint slot and aim pair, IK case, scale mode and an external target, at
-// frames before, on, between and after the keys, under every ISA this CPU runs. Expected values
-// come from the reference evaluator only; each scene is also checked to be animated (its
-// matrices differ between two frames) or deliberately static, so a comparison of constants
-// cannot pass by accident.
+// The fast engine against reference::evaluate (SEMANTICS §7: 1e-4·max(1, |value|) per matrix
+// entry), under every ISA this CPU runs. The expected values come from the reference evaluator
+// only.
+//  * EngineDifferential: every sample, all samples as one scene, the demo scene, generated files
+//    and the benchmark rigs.
+//  * EngineCoverage: hand-built scenes that cover, one by one, every channel, interpolation type,
+//    rotation order, channel-presence rule, NIFF 1.0 record type, billboard form, constraint slot
+//    and aim pair, IK case, scale mode and an external target, at frames before, on, between and
+//    after the keys. Each scene is also checked to be animated (its matrices differ between two
+//    frames) or deliberately static, so a comparison of constants cannot pass by accident.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -14,11 +17,86 @@
 #include <vector>
 
 #include "compile/clip_data.hpp"
+#include "crowd_rigs.hpp"
 #include "engine_test_util.hpp"
+#include "generate.hpp"
 #include "model_builder.hpp"
+#include "samples.hpp"
 
 namespace niff2 {
 namespace {
+
+using engine_test::differential;
+using engine_test::probe_frames;
+
+class EngineDifferential : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(EngineDifferential, EverySampleMatchesReference) {
+  const auto files = testlib::shared_files("samples");
+  NIFF2_SAMPLES_OR_SKIP(files);
+  for (const auto& path : files) {
+    SCOPED_TRACE(path.filename().string());
+    const auto file = engine_test::load_file(path);
+    ASSERT_TRUE(file.has_value());
+    const Scene scene(*file, path.string());
+    std::vector<double> frames = probe_frames(scene);
+    for (double t = 0; t <= clip_range(*file).end; t += 3.7) frames.push_back(t);
+    const auto worst = differential(scene, frames, GetParam());
+    EXPECT_LE(worst.excess, 1.0) << worst.where;
+  }
+}
+
+TEST_P(EngineDifferential, AllSamplesAsOneSceneMatchReference) {
+  const auto paths = testlib::shared_files("samples");
+  NIFF2_SAMPLES_OR_SKIP(paths);
+  std::vector<File> files;
+  for (const auto& p : paths) files.push_back(*engine_test::load_file(p));
+  std::vector<SceneFile> sf;
+  for (std::size_t i = 0; i < files.size(); ++i) sf.push_back({&files[i], paths[i].string()});
+  const Scene scene(std::move(sf));
+  const auto worst = differential(scene, probe_frames(scene), GetParam());
+  EXPECT_LE(worst.excess, 1.0) << worst.where;
+}
+
+TEST_P(EngineDifferential, DemoFileMatchesReference) {
+  for (std::size_t objs : {1, 4, 17, 64}) {
+    const File file = content::make_demo_file(objs, 7);
+    const Scene scene(file, "demo.niff");
+    const auto worst = differential(scene, probe_frames(scene), GetParam());
+    EXPECT_LE(worst.excess, 1.0) << objs << " objs: " << worst.where;
+  }
+}
+
+TEST_P(EngineDifferential, RandomFilesMatchReference) {
+  for (std::uint64_t seed = 0; seed < 120; ++seed) {
+    const File file = content::make_random_file(seed);
+    const Scene scene(file, "random.niff");
+    const auto worst = differential(scene, probe_frames(scene), GetParam());
+    EXPECT_LE(worst.excess, 1.0) << "seed " << seed << ": " << worst.where;
+  }
+}
+
+// The rigs niff2_bench times against the reference (docs/performance.md): the speed rows only
+// mean something if the results agree.
+TEST_P(EngineDifferential, BenchmarkRigsMatchReference) {
+  for (const auto& [name, file] :
+       {std::pair{std::string("plain rig"), crowd_rigs::make_plain_rig(1)},
+        std::pair{std::string("plain rig, 2 keys"), crowd_rigs::make_plain_rig(2, 2)},
+        std::pair{std::string("constrained rig"), crowd_rigs::make_constrained_rig(3)},
+        std::pair{std::string("constrained rig, long clip"),
+                  crowd_rigs::make_constrained_rig(4, 32, 2400)}}) {
+    const Scene scene(file, name);
+    std::vector<double> frames = probe_frames(scene);
+    for (double t = 0; t <= clip_range(file).end; t += 9.7) frames.push_back(t);
+    const auto worst = differential(scene, frames, GetParam());
+    EXPECT_LE(worst.excess, 1.0) << name << ": " << worst.where;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Isa, EngineDifferential, ::testing::ValuesIn(engine_test::isas()),
+                         [](const ::testing::TestParamInfo<std::string>& p) { return p.param; });
+
+// ---- hand-built scenes --------------------------------------------------------------------------
 
 using content::F3;
 using content::ModelBuilder;
@@ -510,15 +588,6 @@ TEST(EngineCompile, ChannelsOnTheSameFramesShareOneTrack) {
         << v;
   }
 }
-
-// A compiled clip's data and a scratch's buffers stay behind the public classes: the engine
-// reaches them through ClipAccess and ScratchAccess, a user of engine.hpp cannot.
-template <class T>
-concept ExposesData = requires(T& t) {
-  t.data();
-};
-static_assert(!ExposesData<const CompiledClip>);
-static_assert(!ExposesData<CrowdScratch>);
 
 class EngineCoverage : public ::testing::TestWithParam<std::string> {};
 

@@ -1,12 +1,18 @@
-// World layouts (EvaluatorOptions::world_layout, CrowdOptions::world_layout): kRowMajor3x4 writes
-// the first three rows of the kColumnMajor4x4 matrices, bit for bit, whichever ISA, store kind and
-// track path runs, for batched and special nodes alike (the constrained rig has constraints and
-// two-bone IK), and the fourth row it leaves out is always 0 0 0 1.
+// engine/crowd/playback.cpp: block evaluation, as the Evaluator (one lane) and the Crowd (16 lanes
+// a block) run it.
+//  * World layouts (EvaluatorOptions::world_layout, CrowdOptions::world_layout, written by the
+//    block, WorldWrite): kRowMajor3x4 writes the first three rows of the kColumnMajor4x4 matrices,
+//    bit for bit, whichever ISA, store kind and track path runs, for batched and special nodes
+//    alike (the constrained rig has constraints and two-bone IK), and the fourth row it leaves out
+//    is always 0 0 0 1.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -66,7 +72,7 @@ void expect_rows_of(const float* full, const float* rows, std::size_t nodes,
   }
 }
 
-TEST(EngineWorldLayout, CrowdRowMajor3x4IsTheFirstThreeRowsOnEveryPath) {
+TEST(CrowdPlayback, CrowdRowMajor3x4IsTheFirstThreeRowsOnEveryPath) {
   const auto c = clips();
   for (std::string_view isa : supported_isa_names()) {
     for (const auto stores :
@@ -108,7 +114,7 @@ TEST(EngineWorldLayout, CrowdRowMajor3x4IsTheFirstThreeRowsOnEveryPath) {
   }
 }
 
-TEST(EngineWorldLayout, EvaluatorRowMajor3x4IsTheFirstThreeRows) {
+TEST(CrowdPlayback, EvaluatorRowMajor3x4IsTheFirstThreeRows) {
   const auto c = clips();
   for (std::string_view isa : supported_isa_names()) {
     for (const auto& clip : c) {
@@ -133,7 +139,7 @@ TEST(EngineWorldLayout, EvaluatorRowMajor3x4IsTheFirstThreeRows) {
 }
 
 // A span sized for 3×4 is enough for a 3×4 crowd, and too small for a 4×4 one.
-TEST(EngineWorldLayout, WorldFloatsFollowTheLayout) {
+TEST(CrowdPlayback, WorldFloatsFollowTheLayout) {
   const auto c = clips();
   CrowdOptions rows_options;
   rows_options.world_layout = WorldLayout::kRowMajor3x4;

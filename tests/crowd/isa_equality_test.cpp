@@ -11,11 +11,14 @@
 #include <vector>
 
 #include "crowd_rigs.hpp"
+#include "crowd_test_util.hpp"
 #include "engine_test_util.hpp"
 #include "generate.hpp"
 
 namespace niff2 {
 namespace {
+
+using crowd_test::first_difference;
 
 std::vector<float> evaluate_all(const std::shared_ptr<const CompiledClip>& clip,
                                 const std::string& isa, const std::vector<double>& frames) {
@@ -31,14 +34,6 @@ std::vector<float> evaluate_all(const std::shared_ptr<const CompiledClip>& clip,
   return out;
 }
 
-// Index of the first float whose bits differ, or -1.
-long first_difference(const std::vector<float>& a, const std::vector<float>& b) {
-  if (a.size() != b.size()) return 0;
-  for (std::size_t i = 0; i < a.size(); ++i)
-    if (std::memcmp(&a[i], &b[i], sizeof(float)) != 0) return static_cast<long>(i);
-  return -1;
-}
-
 void expect_isas_identical(const Scene& scene, const std::string& what) {
   const auto clip = compile(scene);
   const auto frames = engine_test::probe_frames(scene);
@@ -50,43 +45,6 @@ void expect_isas_identical(const Scene& scene, const std::string& what) {
     EXPECT_EQ(at, -1) << what << ": " << isa << " differs from scalar at float " << at << " ("
                       << (at >= 0 ? other[static_cast<std::size_t>(at)] : 0) << " vs "
                       << (at >= 0 ? scalar[static_cast<std::size_t>(at)] : 0) << ")";
-  }
-}
-
-// An Evaluator takes only what it uses (EvaluatorOptions: the implementation, the world layout);
-// a Crowd's options add threads, stores and the segment cache. The one struct of both,
-// EngineOptions, still compiles where it did: as a Crowd's options and as an Evaluator's, which
-// reads its isa and world layout.
-static_assert(std::is_same_v<EngineOptions, CrowdOptions>);
-static_assert(!std::is_constructible_v<Crowd, EvaluatorOptions>);
-
-TEST(EngineIsa, EvaluatorOptionsChooseTheImplementationAsTheOldEngineOptionsDid) {
-  const File plain = crowd_rigs::make_plain_rig(3, 7, 40);
-  const auto clip = compile(Scene(plain, "a.niff"));
-  EXPECT_THROW(Evaluator(clip, EvaluatorOptions{"no-such-isa"}), std::invalid_argument);
-  EXPECT_THROW(Evaluator(clip, EngineOptions{"no-such-isa", 0}), std::invalid_argument);
-  const std::vector<double> frames{0, 3.5, 17, 41};
-  for (const std::string& isa : engine_test::isas()) {
-    Evaluator old_spelling(clip, EngineOptions{isa, 0});
-    Evaluator from_crowd_options(clip, CrowdOptions{isa, 2});
-    Evaluator evaluator(clip, EvaluatorOptions{isa});
-    std::vector<float> a(evaluator.world_floats()), b(a.size()), c(a.size());
-    for (double t : frames) {
-      old_spelling.evaluate(t, a);
-      from_crowd_options.evaluate(t, b);
-      evaluator.evaluate(t, c);
-      EXPECT_EQ(first_difference(a, c), -1) << isa << " at " << t;
-      EXPECT_EQ(first_difference(b, c), -1) << isa << " at " << t;
-    }
-    CrowdOptions rows{isa, 1};
-    rows.world_layout = WorldLayout::kRowMajor3x4;
-    EXPECT_EQ(Evaluator(clip, rows).world_floats(), clip->node_count() * 12) << isa;
-    Crowd crowd(EngineOptions{isa, 1});
-    crowd.add({clip, 3.5, 1, LoopMode::kClamp});
-    std::vector<float> world(crowd.world_floats());
-    crowd.advance(0, world);
-    evaluator.evaluate(3.5, c);
-    EXPECT_EQ(first_difference(world, c), -1) << isa;
   }
 }
 

@@ -1,6 +1,6 @@
 // Concurrency: what an engine does from many threads at once, checked for equal results here
-// and for data races in the ThreadSanitizer tree (preset tsan, which runs this suite and
-// EnginePlayback; docs/hardening.md).
+// and for data races in the ThreadSanitizer tree (preset tsan, which runs this suite and the
+// Crowd, Evaluator, CrowdWorldStores and EngineAllocations suites; docs/hardening.md).
 //
 //  * Many threads, each with its own Evaluator, evaluate one shared CompiledClip (and the
 //    reference evaluator reads one shared Scene) at once: every result equals the one-thread one.

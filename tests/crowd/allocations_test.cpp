@@ -1,0 +1,134 @@
+// No heap allocation while playing: advance_range() and Evaluator::evaluate() make none once
+// their scratch exists, read through the segment cache and from the records, over forward steps,
+// jumps and seeks. Counted by interposing malloc and friends for this test binary (every operator
+// new goes through them), checked first to see an allocation that does happen.
+#include <gtest/gtest.h>
+
+#include <cerrno>
+#include <cstdlib>
+#include <memory>
+#include <vector>
+
+#include "crowd_test_util.hpp"
+
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+#define NIFF2_COUNT_MALLOC 0
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(memory_sanitizer) || \
+    __has_feature(thread_sanitizer)
+#define NIFF2_COUNT_MALLOC 0
+#endif
+#endif
+#if !defined(NIFF2_COUNT_MALLOC) && defined(__GLIBC__)
+#define NIFF2_COUNT_MALLOC 1
+#endif
+#if !defined(NIFF2_COUNT_MALLOC)
+#define NIFF2_COUNT_MALLOC 0
+#endif
+
+#if NIFF2_COUNT_MALLOC
+namespace {
+thread_local bool t_counting = false;
+thread_local std::size_t t_allocations = 0;
+void count() {
+  if (t_counting) ++t_allocations;
+}
+}  // namespace
+
+// glibc's own entry points; the definitions below interpose the public names for this binary.
+extern "C" {
+void* __libc_malloc(std::size_t);
+void* __libc_calloc(std::size_t, std::size_t);
+void* __libc_realloc(void*, std::size_t);
+void* __libc_memalign(std::size_t, std::size_t);
+
+void* malloc(std::size_t n) {
+  count();
+  return __libc_malloc(n);
+}
+void* calloc(std::size_t n, std::size_t size) {
+  count();
+  return __libc_calloc(n, size);
+}
+void* realloc(void* p, std::size_t n) {
+  count();
+  return __libc_realloc(p, n);
+}
+void* memalign(std::size_t align, std::size_t n) {
+  count();
+  return __libc_memalign(align, n);
+}
+void* aligned_alloc(std::size_t align, std::size_t n) {
+  count();
+  return __libc_memalign(align, n);
+}
+int posix_memalign(void** out, std::size_t align, std::size_t n) {
+  count();
+  void* p = __libc_memalign(align, n);
+  if (p == nullptr) return ENOMEM;
+  *out = p;
+  return 0;
+}
+}
+
+namespace {
+// Allocations made by the calling thread while f runs.
+template <class F>
+std::size_t allocations_during(F&& f) {
+  t_allocations = 0;
+  t_counting = true;
+  f();
+  t_counting = false;
+  return t_allocations;
+}
+}  // namespace
+#endif
+
+namespace niff2 {
+namespace {
+
+using crowd_test::CrowdFixture;
+using crowd_test::kCacheModes;
+using crowd_test::with_cache;
+
+#if NIFF2_COUNT_MALLOC
+TEST(EngineAllocations, AdvanceRangeMakesNoHeapAllocation) {
+  // The counter sees allocations that do happen.
+  ASSERT_GE(allocations_during([] {
+              auto p = std::make_unique<std::vector<int>>(100);
+              EXPECT_EQ(p->size(), 100u);
+            }),
+            2u);
+  const CrowdFixture fx;
+  for (const auto mode : kCacheModes) {
+    SCOPED_TRACE(mode == CrowdOptions::SegmentCache::kOn ? "segment cache" : "records");
+    Crowd crowd(with_cache(mode));
+    fx.fill(crowd);
+    std::vector<float> world(crowd.world_floats());
+    CrowdScratch scratch = crowd.make_scratch();
+    const std::size_t n = crowd.size();
+    for (int step = 0; step < 30; ++step) {
+      const double dt = step % 10 == 9 ? 37.0 : 0.5;  // forward steps and jumps
+      if (step % 5 == 4) crowd.seek(static_cast<std::size_t>(step) % n, -1.0 * step);
+      const std::size_t count = allocations_during([&] {
+        crowd.advance_range(dt, 0, n / 2, world, scratch);
+        crowd.advance_range(dt, n / 2, n, world, scratch);
+      });
+      EXPECT_EQ(count, 0u) << "step " << step;
+    }
+  }
+  Evaluator ev(fx.clips[1]);
+  std::vector<float> w(ev.world_floats());
+  for (double t : {0.0, 50.5, 3.25, 99.0, -4.0}) {
+    EXPECT_EQ(allocations_during([&] { ev.evaluate(t, w); }), 0u) << "Evaluator at " << t;
+    EXPECT_EQ(allocations_during([&] { ev.evaluate_looped(t, w); }), 0u) << "looped " << t;
+  }
+}
+#else
+TEST(EngineAllocations, AdvanceRangeMakesNoHeapAllocation) {
+  GTEST_SKIP() << "malloc is not interposable here (sanitizer or non-glibc build)";
+}
+#endif
+
+}  // namespace
+}  // namespace niff2
