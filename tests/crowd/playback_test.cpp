@@ -1,5 +1,8 @@
 // engine/crowd/playback.cpp: block evaluation, as the Evaluator (one lane) and the Crowd (16 lanes
 // a block) run it.
+//  * sample_time: the float a track is sampled at is the largest float <= t, so the segment
+//    chosen is the one the double-precision rules choose (SEMANTICS §1); non-finite and huge
+//    times are clamped to ±1e30. Expected bit patterns worked out by hand.
 //  * World layouts (EvaluatorOptions::world_layout, CrowdOptions::world_layout, written by the
 //    block, WorldWrite): kRowMajor3x4 writes the first three rows of the kColumnMajor4x4 matrices,
 //    bit for bit, whichever ISA, store kind and track path runs, for batched and special nodes
@@ -7,15 +10,18 @@
 //    is always 0 0 0 1.
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
+#include <limits>
 #include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "crowd/playback.hpp"
 #include "crowd_rigs.hpp"
 #include "engine_test_util.hpp"
 #include "generate.hpp"
@@ -23,6 +29,42 @@
 
 namespace niff2 {
 namespace {
+
+// ---- sample_time --------------------------------------------------------------------------------
+
+TEST(CrowdPlayback, SampleTimeKeepsTimesThatAreFloats) {
+  EXPECT_EQ(crowd::sample_time(0.0), 0.0f);
+  EXPECT_EQ(crowd::sample_time(3.0), 3.0f);
+  EXPECT_EQ(crowd::sample_time(-2.5), -2.5f);
+  EXPECT_EQ(crowd::sample_time(0.375), 0.375f);
+}
+
+TEST(CrowdPlayback, SampleTimeIsTheLargestFloatNotAfterT) {
+  // 0.1 = 1.6 · 2^-4: mantissa 0.6 · 2^23 = 5033164.8, so the floats either side are 0x3dcccccc
+  // (0.099999994) and 0x3dcccccd (0.100000001, the nearest, after 0.1).
+  EXPECT_EQ(std::bit_cast<std::uint32_t>(crowd::sample_time(0.1)), 0x3dccccccu);
+  // 1/3 = 1.333… · 2^-2: mantissa 2796202.67, nearest 0x3eaaaaab (after 1/3), below it 0x3eaaaaaa.
+  EXPECT_EQ(std::bit_cast<std::uint32_t>(crowd::sample_time(1.0 / 3.0)), 0x3eaaaaaau);
+  // −0.1: the nearest float, 0xbdcccccd (−0.100000001), is already before −0.1 and stays.
+  EXPECT_EQ(std::bit_cast<std::uint32_t>(crowd::sample_time(-0.1)), 0xbdcccccdu);
+  // Just before key 10, still the segment before it: 10 = 1.25 · 2^3 is 0x41200000 and the float
+  // below it 0x411fffff (9.99999905), where the nearest float would be 10 itself.
+  EXPECT_EQ(std::bit_cast<std::uint32_t>(crowd::sample_time(10.0 - 0x1p-40)), 0x411fffffu);
+  EXPECT_EQ(crowd::sample_time(10.0), 10.0f);
+}
+
+TEST(CrowdPlayback, SampleTimeClampsNonFiniteAndHugeTimes) {
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  // NaN is placed before every key, like t <= k_0 in the reference's segment search.
+  EXPECT_EQ(crowd::sample_time(std::numeric_limits<double>::quiet_NaN()), -1e30f);
+  EXPECT_EQ(crowd::sample_time(-kInf), -1e30f);
+  EXPECT_EQ(crowd::sample_time(kInf), 1e30f);
+  EXPECT_EQ(crowd::sample_time(-5e30), -1e30f);
+  EXPECT_EQ(crowd::sample_time(5e30), 1e30f);
+  EXPECT_EQ(crowd::sample_time(1e300), 1e30f);
+}
+
+// ---- world layouts ------------------------------------------------------------------------------
 
 std::uint32_t bits(float f) {
   std::uint32_t u;
