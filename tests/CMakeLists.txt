@@ -5,7 +5,8 @@ include(GoogleTest)
 # (engine/<folder>, import/, tools/, content/, testlib/, fuzz/); in format/, scene/ and compile/
 # one <unit>_test.cpp per source unit (docs/architecture.md). The importer's and the tool's
 # pictures' tests only when those are built (NIFF2_IMPORT, NIFF2_BUILD_TOOLS).
-set(_test_folders format scene reference compile crowd kernels import tools content testlib fuzz)
+set(_test_folders format scene reference compile crowd kernels simd import tools content testlib
+                  fuzz)
 set(NIFF2_TEST_SOURCES "")
 set(_test_include_dirs "")
 foreach(folder IN LISTS _test_folders)
