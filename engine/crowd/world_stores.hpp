@@ -1,6 +1,6 @@
 // CrowdOptions::world_stores, decided for one call's world span: whether Crowd::advance and
 // advance_range write the matrices with streaming (non-temporal) stores. A function of its own so
-// that the kAuto rule can be tested (tests/engine_playback_test.cpp); crowd.cpp asks it on every
+// that the kAuto rule can be tested (tests/crowd/world_stores_test.cpp); crowd.cpp asks it on every
 // call.
 #pragma once
 

@@ -71,7 +71,8 @@ void run_planes(std::size_t n, const float* const (&in)[NIN], float* const (&out
 // Quadrant: the low two bits of q select (sin r, cos r) or (cos r, −sin r) etc. by select and
 // sign-bit xor, no branches.
 //
-// Accuracy against double sin/cos (tests/kernels_rotation_test.cpp checks the first two bounds):
+// Accuracy against double sin/cos (tests/kernels/kernel_bodies_test.cpp checks the first two
+// bounds):
 //   * absolute error <= 1.2e-7 on |x| < 1e5 (measured maximum 7.9e-8);
 //   * <= 2 ulp where the result is at least 0.25 in magnitude (measured maximum 1.7 ulp);
 //   * near a zero of sin or cos the error is absolute, about 8e-14·|x| (3.7e-13 for |x| < 10,

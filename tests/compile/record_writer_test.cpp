@@ -104,7 +104,7 @@ TEST(CompileRecordWriter, RandomTracksSampleLikeTheReference) {
   }
 }
 
-// A HERMITE segment of 196852 frames with tangents 0.4 (engine_long_segments_test.cpp): one
+// A HERMITE segment of 196852 frames with tangents 0.4 (long_segments_test.cpp): one
 // float cubic misses §7 near its end, so the writer halves it while its budget lasts.
 const std::vector<Vec3Key> kLongSegment = {
     key(0, {0.5f, -1, 0.25f}, interp::kHermite, {0.01f, 0.02f, 0}),

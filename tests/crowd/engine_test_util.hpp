@@ -1,5 +1,5 @@
 // Shared helpers of the tests that run the fast engine (tests/crowd/, and tests/compile/'s
-// engine_long_segments_test.cpp): loading samples, the SEMANTICS §7 comparison of fast world
+// long_segments_test.cpp): loading samples, the SEMANTICS §7 comparison of fast world
 // matrices against reference::evaluate, and the ISA list.
 #pragma once
 

@@ -582,7 +582,7 @@ TEST(EvaluateConstraints, ClassicalScaleWithAZeroInTheParentsKappa) {
 
 TEST(EvaluateConstraints, ABrokenCycleEvaluatesFromTheRemainingConstraints) {
   // Obj0: Direction → Obj1, Position → Obj2; Obj1: Position → Obj2; Obj2: Position → Obj0.
-  // Both of Obj0's slots are broken (see SceneSchedule), so Obj0 stays at its own (1,2,3) with
+  // Both of Obj0's slots are broken (see SceneDependencies), so Obj0 stays at its own (1,2,3) with
   // no rotation; Obj2 copies Obj0, Obj1 copies Obj2.
   ModelBuilder b;
   b.obj("o0").anim(b.group()
