@@ -44,11 +44,12 @@ void section(const SectionArgs& a) {
   // by lane, a group's records and the clip's track spans are each read forward through one
   // contiguous run, which the hardware prefetcher follows (track by track, 16 lanes' runs
   // interleaved, measured 9 % slower on random_access and 15 % on crowd_shared).
-  // Lanes ahead, what the lane's pass will wait for: four lanes ahead its clip's track spans and
-  // its first cursor's record, two lanes ahead (its spans arrived) its first group's start times
-  // and the record after the cursor's (seek_segment's forward check).
-  // Each lane's clip is elsewhere in memory, so without this every lane waits for these misses
-  // one after another.
+  // Lanes ahead, what a lane's pass will wait for: its clip's track spans and its first cursor's
+  // record kSpansAhead lanes ahead, then, its spans arrived, what a search of its first group
+  // reads (the start times, the record after the cursor's for seek_segment's forward check)
+  // kSearchAhead lanes ahead. Each lane's clip is elsewhere in memory: without this every lane
+  // waits for these misses one after another.
+  constexpr std::uint32_t kSpansAhead = 4, kSearchAhead = 2;
   auto prefetch_spans = [&](std::uint32_t l) {
     const SectionLane& ln = a.lane[l];
     const auto* p = reinterpret_cast<const char*>(ln.span);
@@ -56,17 +57,17 @@ void section(const SectionArgs& a) {
     for (; p < end; p += 64) __builtin_prefetch(p);
     __builtin_prefetch(ln.records + ln.cursor[0]);
   };
-  auto prefetch_start = [&](std::uint32_t l) {
+  auto prefetch_search = [&](std::uint32_t l) {
     const SectionLane& ln = a.lane[l];
     __builtin_prefetch(ln.start + ln.span[0].times);
     __builtin_prefetch(ln.start + ln.span[0].times + 16);
     __builtin_prefetch(ln.records + ln.cursor[0] + ln.span[0].step + kRecordHi);
   };
-  for (std::uint32_t l = 0; l < 4 && l < a.lanes; ++l) prefetch_spans(l);
-  for (std::uint32_t l = 0; l < 2 && l < a.lanes; ++l) prefetch_start(l);
+  for (std::uint32_t l = 0; l < kSpansAhead && l < a.lanes; ++l) prefetch_spans(l);
+  for (std::uint32_t l = 0; l < kSearchAhead && l < a.lanes; ++l) prefetch_search(l);
   for (std::uint32_t l = 0; l < a.lanes; ++l) {
-    if (l + 4 < a.lanes) prefetch_spans(l + 4);
-    if (l + 2 < a.lanes) prefetch_start(l + 2);
+    if (l + kSpansAhead < a.lanes) prefetch_spans(l + kSpansAhead);
+    if (l + kSearchAhead < a.lanes) prefetch_search(l + kSearchAhead);
     const SectionLane& ln = a.lane[l];
     SearchMemo memo;
     std::uintptr_t fetched = 0;  // the lines before this address are asked for already
