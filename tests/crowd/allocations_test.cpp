@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "crowd_test_util.hpp"
+#include "kernels/huge_pages.hpp"
 
 #if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
 #define NIFF2_COUNT_MALLOC 0
@@ -110,11 +111,15 @@ TEST(EngineAllocations, AdvanceRangeMakesNoHeapAllocation) {
     for (int step = 0; step < 30; ++step) {
       const double dt = step % 10 == 9 ? 37.0 : 0.5;  // forward steps and jumps
       if (step % 5 == 4) crowd.seek(static_cast<std::size_t>(step) % n, -1.0 * step);
+      const kernels::HugePageUsage pages = kernels::huge_page_usage();
       const std::size_t count = allocations_during([&] {
         crowd.advance_range(dt, 0, n / 2, world, scratch);
         crowd.advance_range(dt, n / 2, n, world, scratch);
       });
       EXPECT_EQ(count, 0u) << "step " << step;
+      // Nor from the huge-page pool (mmap, which the malloc counter does not see).
+      EXPECT_EQ(kernels::huge_page_usage().live_bytes, pages.live_bytes) << "step " << step;
+      EXPECT_EQ(kernels::huge_page_usage().mappings, pages.mappings) << "step " << step;
     }
   }
   Evaluator ev(fx.clips[1]);
