@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # ThreadSanitizer tree (preset tsan): the concurrency tests (tests/crowd/threads_test.cpp, and the
-# Crowd, Evaluator, CrowdWorldStores and EngineAllocations suites) with every library instrumented.
+# Crowd, Evaluator, CrowdWorldStores, EngineAllocations and HugePages suites) with every library
+# instrumented.
 #
 # TSan sees synchronisation only in instrumented code. Debian's libtbb.so is not instrumented,
 # so its task hand-offs (atomics inside the library) look like data races in TBB's own headers.
