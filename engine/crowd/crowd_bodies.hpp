@@ -50,18 +50,28 @@ void section(const SectionArgs& a) {
   // kSearchAhead lanes ahead. Each lane's clip is elsewhere in memory: without this every lane
   // waits for these misses one after another.
   constexpr std::uint32_t kSpansAhead = 4, kSearchAhead = 2;
+  // Addresses as integers: a prefetch never faults, and the record after the cursor's or the
+  // second line of start times may lie past their arrays.
+  auto prefetch_at = [](const void* base, std::ptrdiff_t bytes) {
+    __builtin_prefetch(reinterpret_cast<const void*>(reinterpret_cast<std::uintptr_t>(base) +
+                                                     static_cast<std::uintptr_t>(bytes)));
+  };
   auto prefetch_spans = [&](std::uint32_t l) {
     const SectionLane& ln = a.lane[l];
-    const auto* p = reinterpret_cast<const char*>(ln.span);
-    const auto* end = reinterpret_cast<const char*>(ln.span + a.count);
-    for (; p < end; p += 64) __builtin_prefetch(p);
+    const auto from = reinterpret_cast<std::uintptr_t>(ln.span);
+    const std::uintptr_t end = from + a.count * sizeof(TrackSpan);
+    for (std::uintptr_t line = from / 64 * 64; line < end; line += 64)
+      __builtin_prefetch(reinterpret_cast<const void*>(line));
     __builtin_prefetch(ln.records + ln.cursor[0]);
   };
   auto prefetch_search = [&](std::uint32_t l) {
     const SectionLane& ln = a.lane[l];
-    __builtin_prefetch(ln.start + ln.span[0].times);
-    __builtin_prefetch(ln.start + ln.span[0].times + 16);
-    __builtin_prefetch(ln.records + ln.cursor[0] + ln.span[0].step + kRecordHi);
+    const TrackSpan& first = ln.span[0];
+    const float* start = ln.start + first.times;
+    prefetch_at(start, 0);
+    prefetch_at(start, 64);
+    prefetch_at(ln.records + ln.cursor[0], static_cast<std::ptrdiff_t>(first.step + kRecordHi) *
+                                               static_cast<std::ptrdiff_t>(sizeof(float)));
   };
   for (std::uint32_t l = 0; l < kSpansAhead && l < a.lanes; ++l) prefetch_spans(l);
   for (std::uint32_t l = 0; l < kSearchAhead && l < a.lanes; ++l) prefetch_search(l);

@@ -2,6 +2,7 @@
 #include "kernels/huge_pages.hpp"
 
 #include <algorithm>
+#include <cassert>
 #include <cstdint>
 #include <map>
 #include <mutex>
@@ -12,7 +13,13 @@
 #endif
 // ASan sees tables in slabs as it sees heap blocks: slab space outside a live table is
 // poisoned, so a read past a table's end is still reported (no-ops without ASan).
+#if __has_include(<sanitizer/asan_interface.h>)
 #include <sanitizer/asan_interface.h>
+#endif
+#ifndef ASAN_POISON_MEMORY_REGION
+#define ASAN_POISON_MEMORY_REGION(addr, size) ((void)(addr), (void)(size))
+#define ASAN_UNPOISON_MEMORY_REGION(addr, size) ((void)(addr), (void)(size))
+#endif
 
 namespace niff2::kernels {
 
@@ -51,6 +58,8 @@ void unmap(char* base, std::size_t) {
 }
 #endif
 
+constexpr std::size_t kMaxRequest = std::size_t{1} << (sizeof(std::size_t) * 8 - 2);
+
 struct Mapping {
   std::size_t bytes = 0;  // mapped
   std::size_t used = 0;   // a slab's next free offset
@@ -60,6 +69,8 @@ struct Mapping {
 class Pool {
  public:
   void* allocate(std::size_t requested) {
+    // No table comes near this; the roundings below must not wrap.
+    if (requested > kMaxRequest) throw std::bad_alloc();
     const std::size_t bytes = round_up(std::max<std::size_t>(requested, 1), kHugePageAlignment);
     const std::lock_guard<std::mutex> lock(mutex_);
     if (bytes > kOwnMappingBytes) {
@@ -89,7 +100,8 @@ class Pool {
     bytes = round_up(std::max<std::size_t>(bytes, 1), kHugePageAlignment);
     const std::lock_guard<std::mutex> lock(mutex_);
     auto it = maps_.upper_bound(static_cast<char*>(p));
-    --it;  // the mapping that holds p: the last one starting at or before it
+    assert(it != maps_.begin());  // p is the pool's
+    --it;                         // the mapping that holds p: the last one starting at or before it
     live_bytes_ -= bytes;
     ASAN_POISON_MEMORY_REGION(p, bytes);
     if (--it->second.live != 0) return;

@@ -89,10 +89,22 @@ TEST(HugePages, AFullSlabIsReturnedWhenItsLastTableIsFreed) {
 }
 
 TEST(HugePages, AVectorOfFloatsGrowsAndKeepsItsValues) {
-  HugePageFloats v;
-  for (int i = 0; i < 3'000'000; ++i) v.push_back(static_cast<float>(i));  // past own-mapping size
-  EXPECT_TRUE(aligned(v.data(), kHugePageAlignment));
-  for (int i = 0; i < 3'000'000; i += 99'999) EXPECT_EQ(v[static_cast<std::size_t>(i)], i);
+  const HugePageUsage before = huge_page_usage();
+  {
+    HugePageFloats v;
+    for (int i = 0; i < 3'000'000; ++i) v.push_back(static_cast<float>(i));  // past 4 MiB
+    EXPECT_TRUE(aligned(v.data(), kHugePageAlignment));
+    for (int i = 0; i < 3'000'000; i += 99'999) EXPECT_EQ(v[static_cast<std::size_t>(i)], i);
+  }
+  EXPECT_EQ(huge_page_usage().live_bytes, before.live_bytes);
+}
+
+TEST(HugePages, AnImpossibleSizeIsBadAllocNotAWrappedRounding) {
+  EXPECT_THROW(huge_page_allocate(static_cast<std::size_t>(-1)), std::bad_alloc);
+  EXPECT_THROW(huge_page_allocate(static_cast<std::size_t>(-1) - kHugePageBytes), std::bad_alloc);
+  HugePageAllocator<float> allocator;
+  EXPECT_THROW(static_cast<void>(allocator.allocate(static_cast<std::size_t>(-1) / 2)),
+               std::bad_array_new_length);
 }
 
 #if defined(__linux__)
@@ -141,6 +153,13 @@ TEST(HugePages, MappingsAreAdvisedForHugePages) {
 #endif
 
 #if defined(__SANITIZE_ADDRESS__)
+#define NIFF2_TEST_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define NIFF2_TEST_ASAN 1
+#endif
+#endif
+#if defined(NIFF2_TEST_ASAN)
 // Slab space outside live tables is poisoned: ASan reports a read past a table's end as it
 // would for a heap block, and a read of a freed table.
 TEST(HugePagesDeathTest, AsanReportsAReadPastATableAndOfAFreedOne) {
