@@ -2,6 +2,7 @@
 #include "kernels/huge_pages.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cassert>
 #include <cstdint>
 #include <map>
@@ -49,6 +50,10 @@ char* map_aligned(std::size_t bytes) {
 void unmap(char* base, std::size_t bytes) {
   munmap(base, bytes);
 }
+// The memory of [base, base + bytes) back to the system; the range stays mapped and reads zero.
+void release(char* base, std::size_t bytes) {
+  madvise(base, bytes, MADV_DONTNEED);
+}
 #else
 char* map_aligned(std::size_t bytes) {
   return static_cast<char*>(::operator new (bytes, std::align_val_t{kHugePageBytes}));
@@ -56,14 +61,32 @@ char* map_aligned(std::size_t bytes) {
 void unmap(char* base, std::size_t) {
   ::operator delete (base, std::align_val_t{kHugePageBytes});
 }
+void release(char*, std::size_t) {}
 #endif
 
 constexpr std::size_t kMaxRequest = std::size_t{1} << (sizeof(std::size_t) * 8 - 2);
+
+constexpr std::size_t kSlabPages = kSlabBytes / kHugePageBytes;
 
 struct Mapping {
   std::size_t bytes = 0;  // mapped
   std::size_t used = 0;   // a slab's next free offset
   std::size_t live = 0;   // allocations in it not yet freed
+  bool slab = false;
+  // A slab's live tables on each of its huge pages (a table counts on every page it touches). A
+  // page that loses its last one is released at once, so a slab kept by one small table holds
+  // one or two pages of memory, not 16 MiB.
+  std::array<std::uint32_t, kSlabPages> page_tables{};
+
+  void count_pages(std::size_t offset, std::size_t n, char* base, bool add) {
+    for (std::size_t page = offset / kHugePageBytes; page <= (offset + n - 1) / kHugePageBytes;
+         ++page) {
+      if (add)
+        ++page_tables[page];
+      else if (--page_tables[page] == 0)
+        release(base + page * kHugePageBytes, kHugePageBytes);
+    }
+  }
 };
 
 class Pool {
@@ -85,10 +108,13 @@ class Pool {
     // The current slab is never empty with used > 0 (free() resets it), and a table fits an
     // empty slab, so a full slab is the only reason for a new one; the old one is unmapped when
     // its last table is freed.
-    if (current_ == nullptr || maps_[current_].used + bytes > kSlabBytes)
+    if (current_ == nullptr || maps_[current_].used + bytes > kSlabBytes) {
       current_ = add_mapping(kSlabBytes);
+      maps_[current_].slab = true;
+    }
     Mapping& m = maps_[current_];
     char* const p = current_ + m.used;
+    m.count_pages(m.used, bytes, current_, true);
     m.used += bytes;
     ++m.live;
     live_bytes_ += bytes;
@@ -104,6 +130,9 @@ class Pool {
     --it;                         // the mapping that holds p: the last one starting at or before it
     live_bytes_ -= bytes;
     ASAN_POISON_MEMORY_REGION(p, bytes);
+    if (it->second.slab)
+      it->second.count_pages(static_cast<std::size_t>(static_cast<char*>(p) - it->first), bytes,
+                             it->first, false);
     if (--it->second.live != 0) return;
     if (it->first == current_) {
       it->second.used = 0;  // the slab is empty: fill it again from its start

@@ -10,10 +10,12 @@
 // Tables of up to kOwnMappingBytes share slabs of kSlabBytes (a clip's records are a few hundred
 // kilobytes; many of them fill one slab's huge pages), bigger ones get a mapping of their own.
 // Slabs are bump-allocated: a slab's space is used again only when all its tables are freed (then
-// it is filled again, or returned to the system if it is not the current slab). So size a table
-// once (reserve) where that is possible; a table grown step by step (a crowd's segment cache as
-// instances are added) leaves its old copies' space, at most about its own size, until its slab
-// empties. Memory is mapped lazily: a slab's untouched part costs address space only.
+// it is filled again, or unmapped if it is not the current slab). Meanwhile each of its huge
+// pages that no live table touches goes back to the system (madvise(MADV_DONTNEED)), so dead
+// space costs address space, and memory only on pages shared with live tables. Size a table
+// once (reserve) where possible: a table grown step by step (a crowd's segment cache as
+// instances are added) leaves its old copies' space behind until its slab empties. Memory is
+// mapped lazily: a slab's untouched part costs address space only.
 // Thread-safe. Elsewhere than Linux: aligned operator new.
 #pragma once
 

@@ -152,6 +152,34 @@ TEST(HugePages, MappingsAreAdvisedForHugePages) {
 }
 #endif
 
+#if defined(__linux__)
+// Whether the 4 KiB page at p is resident (mincore).
+bool resident(const void* p) {
+  unsigned char in = 0;
+  void* page = reinterpret_cast<void*>(reinterpret_cast<std::uintptr_t>(p) / 4096 * 4096);
+  EXPECT_EQ(mincore(page, 4096, &in), 0);
+  return (in & 1) != 0;
+}
+
+TEST(HugePages, AFreedTablesWholePagesGoBackWhileItsSlabLives) {
+  // A quarter-slab table (the biggest a slab takes) covers at least one whole huge page of its
+  // own; a small table after it keeps the slab alive.
+  auto* big = static_cast<char*>(huge_page_allocate(kOwnMappingBytes));
+  void* keeper = huge_page_allocate(64);
+  std::memset(big, 1, kOwnMappingBytes);
+  const auto first_page = (reinterpret_cast<std::uintptr_t>(big) + kHugePageBytes - 1) /
+                          kHugePageBytes * kHugePageBytes;
+  const auto* own_page = reinterpret_cast<const char*>(first_page);
+  ASSERT_LE(own_page + kHugePageBytes, big + kOwnMappingBytes);
+  EXPECT_TRUE(resident(own_page));
+  EXPECT_TRUE(resident(own_page + kHugePageBytes - 1));
+  huge_page_free(big, kOwnMappingBytes);
+  EXPECT_FALSE(resident(own_page));
+  EXPECT_FALSE(resident(own_page + kHugePageBytes - 1));
+  huge_page_free(keeper, 64);
+}
+#endif
+
 #if defined(__SANITIZE_ADDRESS__)
 #define NIFF2_TEST_ASAN 1
 #elif defined(__has_feature)
