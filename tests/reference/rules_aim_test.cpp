@@ -15,20 +15,14 @@ using testutil::Columns;
 using testutil::kTol;
 using testutil::Near;
 
-const Vec3 X{1, 0, 0}, Y{0, 1, 0}, Z{0, 0, 1};
-Vec3 neg(const Vec3& v) {
-  return {-v[0], -v[1], -v[2]};
-}
-Vec3 add(const Vec3& a, const Vec3& b) {
-  return {a[0] + b[0], a[1] + b[1], a[2] + b[2]};
-}
-
-// The node sits away from the origin so that every target is taken relative to it.
-const Vec3 P{1, 2, 3};
-// Q_ref = Rz(90°), written by its columns: x̂ → ŷ, ŷ → −x̂, ẑ → ẑ.
-const Mat3 kRz90 = Mat3::from_columns({0, 1, 0}, {-1, 0, 0}, {0, 0, 1});
-// Q_ref = Rx(90°): x̂ → x̂, ŷ → ẑ, ẑ → −ŷ.
-const Mat3 kRx90 = Mat3::from_columns({1, 0, 0}, {0, 0, 1}, {0, -1, 0});
+using testutil::add;
+using testutil::kRx90;
+using testutil::kRz90;
+using testutil::neg;
+using testutil::P;
+using testutil::X;
+using testutil::Y;
+using testutil::Z;
 
 AimSpec spec(Axis primary, const Vec3& primary_offset) {
   AimSpec s;
