@@ -21,6 +21,23 @@
 namespace niff2 {
 namespace {
 
+// What the evaluate tests read of a pose: a world matrix column (the image of local axis c), a
+// column of the rotation Q or of the linear part L.
+using V = std::array<double, 3>;
+const float kHalfPi = static_cast<float>(std::numbers::pi / 2);
+V column(const reference::NodePose& p, int c) {
+  const auto i = static_cast<std::size_t>(c) * 4;
+  return {p.world[i], p.world[i + 1], p.world[i + 2]};
+}
+V rot(const reference::NodePose& p, int c) {
+  const auto i = static_cast<std::size_t>(c) * 3;
+  return {p.rotation[i], p.rotation[i + 1], p.rotation[i + 2]};
+}
+V lin(const reference::NodePose& p, int c) {
+  const auto i = static_cast<std::size_t>(c) * 3;
+  return {p.linear[i], p.linear[i + 1], p.linear[i + 2]};
+}
+
 // ==== clip =======================================================================================
 
 // SEMANTICS.md §7: clip range per file and looped playback.
@@ -93,17 +110,9 @@ TEST(EvaluateClip, LoopedFramesWrapEachFileIntoItsOwnRange) {
 namespace hierarchy {
 
 using content::ModelBuilder;
-using V = std::array<double, 3>;
 
 constexpr double kTol = 1e-6;
-const float kHalfPi = static_cast<float>(std::numbers::pi / 2);
 const float kQuarterPi = static_cast<float>(std::numbers::pi / 4);
-
-// Column c (image of local axis c) of the world matrix.
-V column(const reference::NodePose& p, int c) {
-  const auto i = static_cast<std::size_t>(c) * 4;
-  return {p.world[i], p.world[i + 1], p.world[i + 2]};
-}
 
 V translation(const reference::NodePose& p) {
   return {p.world[12], p.world[13], p.world[14]};
@@ -263,24 +272,10 @@ TEST(EvaluateHierarchy, HundredThousandNodeChainEvaluates) {
 namespace constraints {
 
 using content::ModelBuilder;
-using V = std::array<double, 3>;
 
 constexpr double kTol = 1e-6;
-const float kHalfPi = static_cast<float>(std::numbers::pi / 2);
 const double kR = 1 / std::sqrt(2.0);  // 1/√2
 
-V column(const reference::NodePose& p, int c) {
-  const auto i = static_cast<std::size_t>(c) * 4;
-  return {p.world[i], p.world[i + 1], p.world[i + 2]};
-}
-V rot(const reference::NodePose& p, int c) {
-  const auto i = static_cast<std::size_t>(c) * 3;
-  return {p.rotation[i], p.rotation[i + 1], p.rotation[i + 2]};
-}
-V lin(const reference::NodePose& p, int c) {
-  const auto i = static_cast<std::size_t>(c) * 3;
-  return {p.linear[i], p.linear[i + 1], p.linear[i + 2]};
-}
 void expect_near(const V& got, const V& want, double tol = kTol) {
   for (std::size_t i = 0; i < 3; ++i) EXPECT_NEAR(got[i], want[i], tol) << "component " << i;
 }
@@ -681,19 +676,9 @@ namespace ik {
 
 using content::F3;
 using content::ModelBuilder;
-using V = std::array<double, 3>;
 
 constexpr double kTol = 1e-5;  // inputs are floats
-const float kHalfPi = static_cast<float>(std::numbers::pi / 2);
 
-V column(const reference::NodePose& p, int c) {
-  const auto i = static_cast<std::size_t>(c) * 4;
-  return {p.world[i], p.world[i + 1], p.world[i + 2]};
-}
-V rot(const reference::NodePose& p, int c) {
-  const auto i = static_cast<std::size_t>(c) * 3;
-  return {p.rotation[i], p.rotation[i + 1], p.rotation[i + 2]};
-}
 void expect_near(const V& got, const V& want, double tol = kTol) {
   for (std::size_t i = 0; i < 3; ++i) EXPECT_NEAR(got[i], want[i], tol) << "component " << i;
 }
@@ -983,8 +968,6 @@ TEST(EvaluateIk, GoalKeyedOverTimeStaysOnTheGoal) {
 // The reference evaluator on Nintendo's sample files (shared/samples; skipped when absent).
 namespace samples {
 
-using V = std::array<double, 3>;
-
 std::vector<std::filesystem::path> sample_files() {
   return testlib::shared_files("samples");
 }
@@ -997,10 +980,6 @@ std::optional<File> load(const std::filesystem::path& path) {
   return std::move(*result);
 }
 
-V rot(const reference::NodePose& p, int c) {
-  const auto i = static_cast<std::size_t>(c) * 3;
-  return {p.rotation[i], p.rotation[i + 1], p.rotation[i + 2]};
-}
 double dot(const V& a, const V& b) {
   return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
 }
