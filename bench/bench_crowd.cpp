@@ -10,6 +10,9 @@
 //   crowd_shared_cache/1/<isa>      crowd_shared with the segment cache forced on (kAuto reads
 //                                   the 16 clips' records instead)
 //   crowd_rig_oyaji_{cache,records}/1/<isa>  crowd_rig_oyaji with the cache forced on and off
+//   crowd_distinct_keys/1/<isa>     crowd_distinct, crowd_shared and random_access with key
+//   crowd_shared_keys/1/<isa>       records (CompileOptions::records = RecordForm::kKeys: the
+//   random_access_keys/1/<isa>      keys stored, each segment's cubic built when read)
 //   crowd_distinct_3x4/1/<isa>      crowd_distinct and crowd_shared writing 3×4 row-major
 //   crowd_shared_3x4/1/<isa>        matrices (CrowdOptions::world_layout, 48 bytes a node)
 //   random_access/<threads>/<isa>   crowd_distinct with every instance jumping to a random frame
@@ -68,12 +71,12 @@ struct ClipSet {
   std::size_t key_bytes = 0;
 };
 
-ClipSet make_clips(std::size_t count, std::uint64_t seed0) {
+ClipSet make_clips(std::size_t count, std::uint64_t seed0, RecordForm form = RecordForm::kCubic) {
   ClipSet set;
   for (std::size_t i = 0; i < count; ++i) {
     const File file = crowd_rigs::make_plain_rig(seed0 + i);
     const Scene scene(file, "rig.niff");
-    set.clips.push_back(compile(scene));
+    set.clips.push_back(compile(scene, CompileOptions{form}));
     set.compiled_bytes += set.clips.back()->stats().compiled_bytes();
     set.key_bytes += set.clips.back()->stats().key_record_bytes;
   }
@@ -86,6 +89,15 @@ const ClipSet& distinct_clips() {
 }
 const ClipSet& shared_clips() {
   static const ClipSet set = make_clips(16, 100000);
+  return set;
+}
+// The same clips with key records (CompileOptions::records = RecordForm::kKeys).
+const ClipSet& distinct_key_clips() {
+  static const ClipSet set = make_clips(2048, 1, RecordForm::kKeys);
+  return set;
+}
+const ClipSet& shared_key_clips() {
+  static const ClipSet set = make_clips(16, 100000, RecordForm::kKeys);
   return set;
 }
 const ClipSet& one_clip() {
@@ -392,6 +404,21 @@ int register_all() {
                                    bm_crowd(s, &distinct_clips(), 2048, 1, isa, false,
                                             WorldLayout::kRowMajor3x4);
                                  })
+        ->UseRealTime()
+        ->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark(
+        join({"crowd_distinct_keys", suffix}).c_str(),
+        [=](benchmark::State& s) { bm_crowd(s, &distinct_key_clips(), 2048, 1, isa, false); })
+        ->UseRealTime()
+        ->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark(
+        join({"crowd_shared_keys", suffix}).c_str(),
+        [=](benchmark::State& s) { bm_crowd(s, &shared_key_clips(), 10000, 1, isa, false); })
+        ->UseRealTime()
+        ->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark(
+        join({"random_access_keys", suffix}).c_str(),
+        [=](benchmark::State& s) { bm_crowd(s, &distinct_key_clips(), 2048, 1, isa, true); })
         ->UseRealTime()
         ->Unit(benchmark::kMillisecond);
     benchmark::RegisterBenchmark(join({"crowd_shared_cache", suffix}).c_str(),

@@ -42,33 +42,65 @@ inline constexpr std::uint32_t kSlotPadding = 16;
 //
 // Records are AoS, one per key, class_stride floats, 64-byte aligned tables:
 //   cubic classes [lo, hi, k, c0[m], c1[m], c2[m], c3[m]]   hold class [lo, hi, k, c0[m]]
+//   key classes   [lo, hi, k, w, p[m], v[m]]
 // The record is the segment valid for lo <= t < hi (lo = -kBigTime on a track's first record,
 // hi = +kBigTime on its last), k is its start key and value = c0 + u(c1 + u(c2 + u c3)) with
 // u = max(t - k, 0): t before the first key gives the first key's value (§1), and the last
 // record is the constant last value. The strides of the small classes are padded so that a
 // record never straddles a cache line (scalar 32 bytes, vec3 64 bytes).
+//
+// A key class (CompileOptions::records = RecordForm::kKeys) stores a HERMITE track's keys
+// themselves: key i's values p and differentials v, w = 1 / (k_{i+1} - k_i) (0 on the last
+// record), and the cubic of segment i is built from record i and record i + 1 (the next record
+// of the track, span step floats on) when it is read (key_cubic in crowd/crowd_bodies.hpp): half
+// the floats of a cubic record, since neighbouring segments share their keys.
 enum class TrackClass : std::uint8_t {
-  kScalar = 0,  // RotateX / RotateY / RotateZ                                   m = 1
-  kVec3 = 1,    // Translation, UniqueScale, ClassicalScale, merged Euler angles  m = 3
-  kAxis = 2,    // RotateAxis axis xyz + angle (+ key i's axis = c0 of 0..2)     m = 4
-  kVec6 = 3,    // OrientationXY X, Y; merged Translation + Euler                m = 6
-  kVec9 = 4,    // merged Translation + Euler + scale; NIFF 1.0 KEY              m = 9
-  kHold9 = 5,   // NIFF 1.0 STATIC / FULL (constant segments)                    m = 9
+  kScalar = 0,      // RotateX / RotateY / RotateZ                                   m = 1
+  kVec3 = 1,        // Translation, UniqueScale, ClassicalScale, merged Euler angles  m = 3
+  kAxis = 2,        // RotateAxis axis xyz + angle (+ key i's axis = c0 of 0..2)     m = 4
+  kVec6 = 3,        // OrientationXY X, Y; merged Translation + Euler                m = 6
+  kVec9 = 4,        // merged Translation + Euler + scale; NIFF 1.0 KEY              m = 9
+  kHold9 = 5,       // NIFF 1.0 STATIC / FULL (constant segments)                    m = 9
+  kScalarKeys = 6,  // the key form of kScalar, kVec3, kVec6 and kVec9
+  kVec3Keys = 7,
+  kVec6Keys = 8,
+  kVec9Keys = 9,
 };
-inline constexpr int kTrackClassCount = 6;
+inline constexpr int kTrackClassCount = 10;
 inline constexpr float kBigTime = 3e38f;  // beyond every sample time (sample_time clamps to 1e30)
 inline constexpr int kRecordLo = 0, kRecordHi = 1, kRecordKey = 2, kRecordCoef = 3;
+inline constexpr int kKeyInvSpan = 3, kKeyValues = 4;  // key classes: w, then p[m], v[m]
 
 constexpr int class_components(TrackClass c) {
-  constexpr int m[kTrackClassCount] = {1, 3, 4, 6, 9, 9};
+  constexpr int m[kTrackClassCount] = {1, 3, 4, 6, 9, 9, 1, 3, 6, 9};
   return m[static_cast<int>(c)];
 }
+constexpr bool class_keys(TrackClass c) {
+  return c >= TrackClass::kScalarKeys;
+}
+// Every class but the hold class is a cubic in u: stored (cubic classes) or built (key classes).
 constexpr bool class_cubic(TrackClass c) {
   return c != TrackClass::kHold9;
 }
 constexpr int class_stride(TrackClass c) {  // floats per record
-  constexpr int stride[kTrackClassCount] = {8, 16, 20, 28, 39, 12};
+  constexpr int stride[kTrackClassCount] = {8, 16, 20, 28, 39, 12, 6, 10, 16, 22};
   return stride[static_cast<int>(c)];
+}
+// The key class of a cubic class, or the class itself when it has none (kAxis: its records hold
+// key i's axis for §8.4; kHold9; the key classes).
+constexpr TrackClass key_class(TrackClass c) {
+  switch (c) {
+    case TrackClass::kScalar:
+      return TrackClass::kScalarKeys;
+    case TrackClass::kVec3:
+      return TrackClass::kVec3Keys;
+    case TrackClass::kVec6:
+      return TrackClass::kVec6Keys;
+    case TrackClass::kVec9:
+      return TrackClass::kVec9Keys;
+    default:
+      return c;
+  }
 }
 static_assert(class_stride(TrackClass::kScalar) >= kRecordCoef + 4 * 1);
 static_assert(class_stride(TrackClass::kVec3) >= kRecordCoef + 4 * 3);
@@ -76,6 +108,10 @@ static_assert(class_stride(TrackClass::kAxis) >= kRecordCoef + 4 * 4);
 static_assert(class_stride(TrackClass::kVec6) >= kRecordCoef + 4 * 6);
 static_assert(class_stride(TrackClass::kVec9) >= kRecordCoef + 4 * 9);
 static_assert(class_stride(TrackClass::kHold9) >= kRecordCoef + 9);
+static_assert(class_stride(TrackClass::kScalarKeys) == kKeyValues + 2 * 1);
+static_assert(class_stride(TrackClass::kVec3Keys) == kKeyValues + 2 * 3);
+static_assert(class_stride(TrackClass::kVec6Keys) == kKeyValues + 2 * 6);
+static_assert(class_stride(TrackClass::kVec9Keys) == kKeyValues + 2 * 9);
 
 // ---- planes ------------------------------------------------------------------------------------
 

@@ -44,6 +44,7 @@ ClipStats clip_stats(const Layout& layout, const ClipData& data, std::size_t key
   for (int c = 0; c < kTrackClassCount; ++c) {
     const TrackTable& t = data.tracks[static_cast<std::size_t>(c)];
     stats.tracks += t.spans.size();
+    if (class_keys(static_cast<TrackClass>(c))) stats.key_tracks += t.spans.size();
     if (!t.records.empty())
       stats.segments += (t.records.size() - kRecordPadding) /
                         static_cast<std::size_t>(class_stride(static_cast<TrackClass>(c)));

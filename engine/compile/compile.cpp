@@ -25,7 +25,7 @@ std::size_t Layout::bytes() const {
 
 namespace {
 
-std::unique_ptr<ClipData> compile_clip(const Scene& scene) {
+std::unique_ptr<ClipData> compile_clip(const Scene& scene, const CompileOptions& options) {
   auto data = std::make_unique<ClipData>();
   Layout layout;
   const std::size_t key_record_bytes = scene_key_record_bytes(scene);
@@ -34,7 +34,7 @@ std::unique_ptr<ClipData> compile_clip(const Scene& scene) {
   budget.extra_records = 256 + key_record_bytes / 32;
 
   const SlotAssignment slots = assign_slots(scene, layout);
-  build_sections(scene, slots, budget, layout, *data);
+  build_sections(scene, slots, options.records, budget, layout, *data);
   build_rotations(slots, layout);
   build_schedule(scene, slots, layout);
   build_chains(scene, slots, layout, *data);
@@ -65,8 +65,12 @@ const ClipStats& CompiledClip::stats() const {
   return data_->stats;
 }
 
+std::shared_ptr<const CompiledClip> compile(const Scene& scene, const CompileOptions& options) {
+  return std::shared_ptr<const CompiledClip>(
+      new CompiledClip(compiler::compile_clip(scene, options)));
+}
 std::shared_ptr<const CompiledClip> compile(const Scene& scene) {
-  return std::shared_ptr<const CompiledClip>(new CompiledClip(compiler::compile_clip(scene)));
+  return compile(scene, CompileOptions{});
 }
 
 }  // namespace niff2

@@ -25,8 +25,8 @@ SlotAssignment assign_slots(const Scene& scene, Layout& layout);
 
 // sections.cpp: every track each slot's roles need, in sections of consecutive slots, and the
 // record tables; then the runs of slots that share one rotation kernel call.
-void build_sections(const Scene& scene, const SlotAssignment& slots, SplitBudget& budget,
-                    Layout& layout, ClipData& data);
+void build_sections(const Scene& scene, const SlotAssignment& slots, RecordForm form,
+                    SplitBudget& budget, Layout& layout, ClipData& data);
 void build_rotations(const SlotAssignment& slots, Layout& layout);
 
 // schedule.cpp: the hierarchy levels (batched and special nodes), then the IK chains' wiring.

@@ -62,6 +62,51 @@ TrackRange RecordWriter::add(const std::vector<u32>& frames,
   return {first, next() - class_stride(class_)};
 }
 
+bool keys_representable(const std::vector<u32>& frames, const std::vector<Component>& components,
+                        std::span<const Measure> measures) {
+  const std::size_t n = frames.size();
+  if (n == 0 || frames.back() >= (1u << 24)) return false;
+  for (const Component& m : components)
+    for (std::size_t i = 0; i < n; ++i)
+      if (!(std::fabs(m.value[i]) <= 1e30 && std::fabs(m.diff[i]) <= 1e30)) return false;
+  std::vector<Polynomial> polys(components.size());
+  std::vector<double> terms(components.size());
+  for (std::size_t i = 0; i + 1 < n; ++i) {
+    const double d = double(frames[i + 1]) - double(frames[i]);
+    for (std::size_t c = 0; c < components.size(); ++c) {
+      const Component& m = components[c];
+      const bool constant = m.value[i] == m.value[i + 1] && m.diff[i] == 0 && m.diff[i + 1] == 0;
+      if (m.type[i] != interp::kHermite && !constant) return false;
+      polys[c] = kernels::segment_polynomial(interp::kHermite, frames[i], frames[i + 1], m.value[i],
+                                             m.value[i + 1], m.diff[i], m.diff[i + 1]);
+      terms[c] = std::fabs(m.value[i]) + std::fabs(m.value[i + 1]) +
+                 d * (std::fabs(m.diff[i]) + std::fabs(m.diff[i + 1]));
+    }
+    if (!keys_conditioned(polys, terms, measures, d)) return false;
+  }
+  return true;
+}
+
+TrackRange RecordWriter::add_keys(const std::vector<u32>& frames,
+                                  const std::vector<Component>& components) {
+  const std::size_t n = frames.size();
+  const std::size_t m = components.size();
+  const std::int32_t first = next();
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t start = out_.size();
+    const bool last = i + 1 == n;
+    out_.push_back(i == 0 ? -kBigTime : static_cast<float>(frames[i]));
+    out_.push_back(last ? kBigTime : static_cast<float>(frames[i + 1]));
+    out_.push_back(static_cast<float>(frames[i]));
+    out_.push_back(last ? 0.0f
+                        : static_cast<float>(1.0 / (double(frames[i + 1]) - double(frames[i]))));
+    for (std::size_t c = 0; c < m; ++c) out_.push_back(static_cast<float>(components[c].value[i]));
+    for (std::size_t c = 0; c < m; ++c) out_.push_back(static_cast<float>(components[c].diff[i]));
+    out_.resize(start + static_cast<std::size_t>(class_stride(class_)), 0.0f);
+  }
+  return {first, next() - class_stride(class_)};
+}
+
 TrackRange RecordWriter::add_niff1_key(const AnimGroup& g) {
   const std::size_t n = g.records.size();
   auto body = [&](std::size_t i) -> const AnimKeyBody& {

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 #include <utility>
 #include <vector>
 
@@ -51,6 +52,14 @@ struct SplitBudget {
   std::size_t unsplit = 0;        // segments with a piece that needed splitting but was kept whole
 };
 
+// Whether a NIFF 2.0 track (add's frames and components, ending with key i+1's differential)
+// can be stored as key records, whose cubic is built from the keys when read: every segment
+// HERMITE, or constant (equal values and zero differentials, which a Hermite cubic holds as
+// well); every frame below 2^24 (exact as a float k); values and differentials within ±1e30;
+// and each segment keys_conditioned, so that no segment would need splitting.
+bool keys_representable(const std::vector<u32>& frames, const std::vector<Component>& components,
+                        std::span<const Measure> measures);
+
 class RecordWriter {
  public:
   // measures: how each component's rounding is judged (well_conditioned; kValue if absent).
@@ -58,11 +67,18 @@ class RecordWriter {
                std::vector<Measure> measures = {})
       : class_(track_class), out_(out), budget_(budget), measures_(std::move(measures)) {}
 
+  TrackClass track_class() const { return class_; }
+
   // A cubic track over `frames` (strictly increasing) from per-component keys. Segment i ends
   // with key i+1's differential (NIFF 2.0, §8.3) or, given end_tangents, with
   // end_tangents[c][i] (NIFF 1.0, whose record i sets both tangents of its segment).
   TrackRange add(const std::vector<u32>& frames, const std::vector<Component>& components,
                  const std::vector<std::vector<double>>* end_tangents = nullptr);
+
+  // The same track as key records (a key class, clip_data.hpp): record i holds key i's frame,
+  // w = 1 / (k_{i+1} − k_i) (0 on the last), values and differentials. Only for a track that
+  // keys_representable accepts.
+  TrackRange add_keys(const std::vector<u32>& frames, const std::vector<Component>& components);
 
   // NIFF 1.0 KEY records (increasing keys), §2.1.
   TrackRange add_niff1_key(const AnimGroup& g);

@@ -124,53 +124,80 @@ bool has_role(const LocalSpec& s, Role r) {
   }
 }
 
-TrackRange write_track(const LocalSpec& s, Role r, RecordWriter& w) {
+namespace {
+
+// The frames and per-component keys of a NIFF 2.0 channel role's track (not NIFF 1.0's).
+struct TrackKeys {
+  std::vector<u32> frames;
   std::vector<Component> components;
+};
+
+TrackKeys track_keys(const LocalSpec& s, Role r) {
+  TrackKeys t;
   switch (r) {
     case kRoleTranslation:
-      append_components(*s.translation, components);
-      return w.add(frames_of(*s.translation), components);
+      append_components(*s.translation, t.components);
+      t.frames = frames_of(*s.translation);
+      break;
     case kRoleUniqueScale:
-      append_components(*s.unique_scale, components);
-      return w.add(frames_of(*s.unique_scale), components);
+      append_components(*s.unique_scale, t.components);
+      t.frames = frames_of(*s.unique_scale);
+      break;
     case kRoleClassicalScale:
-      append_components(*s.classical_scale, components);
-      return w.add(frames_of(*s.classical_scale), components);
+      append_components(*s.classical_scale, t.components);
+      t.frames = frames_of(*s.classical_scale);
+      break;
     case kRoleRotateX:
     case kRoleRotateY:
     case kRoleRotateZ: {
       const auto& keys = *s.angle[r - kRoleRotateX];
-      append_components(keys, components);
-      return w.add(frames_of(keys), components);
+      append_components(keys, t.components);
+      t.frames = frames_of(keys);
+      break;
     }
-    case kRoleEuler: {
-      const std::vector<u32> frames = frames_of(*first_angle(s));
-      append_angles(s, frames.size(), components);
-      return w.add(frames, components);
-    }
+    case kRoleEuler:
+      t.frames = frames_of(*first_angle(s));
+      append_angles(s, t.frames.size(), t.components);
+      break;
     case kRoleTranslationEuler:
     case kRoleTranslationEulerUniqueScale:
-    case kRoleTranslationEulerClassicalScale: {
-      const std::vector<u32> frames = frames_of(*s.translation);
-      append_components(*s.translation, components);
-      append_angles(s, frames.size(), components);
-      if (r == kRoleTranslationEulerUniqueScale) append_components(*s.unique_scale, components);
+    case kRoleTranslationEulerClassicalScale:
+      t.frames = frames_of(*s.translation);
+      append_components(*s.translation, t.components);
+      append_angles(s, t.frames.size(), t.components);
+      if (r == kRoleTranslationEulerUniqueScale) append_components(*s.unique_scale, t.components);
       if (r == kRoleTranslationEulerClassicalScale)
-        append_components(*s.classical_scale, components);
-      return w.add(frames, components);
-    }
+        append_components(*s.classical_scale, t.components);
+      break;
     case kRoleRotateAxis:
-      append_components(*s.rotate_axis, components);
-      return w.add(frames_of(*s.rotate_axis), components);
+      append_components(*s.rotate_axis, t.components);
+      t.frames = frames_of(*s.rotate_axis);
+      break;
     case kRoleOrientationXY:
-      append_components(*s.orientation_xy, components);
-      return w.add(frames_of(*s.orientation_xy), components);
-    case kRoleNiff1Key:
-      return w.add_niff1_key(*s.group);
-    case kRoleNiff1Hold:
     default:
-      return w.add_niff1_hold(*s.group);
+      append_components(*s.orientation_xy, t.components);
+      t.frames = frames_of(*s.orientation_xy);
+      break;
   }
+  return t;
+}
+
+}  // namespace
+
+TrackRange write_track(const LocalSpec& s, Role r, RecordWriter& w) {
+  if (r == kRoleNiff1Key) return w.add_niff1_key(*s.group);
+  if (r == kRoleNiff1Hold) return w.add_niff1_hold(*s.group);
+  const TrackKeys t = track_keys(s, r);
+  return class_keys(w.track_class()) ? w.add_keys(t.frames, t.components)
+                                     : w.add(t.frames, t.components);
+}
+
+bool keys_representable_track(const LocalSpec& s, Role r) {
+  if (r == kRoleNiff1Key || r == kRoleNiff1Hold || r == kRoleRotateAxis) return false;
+  if (r >= kRoleRotateX && r <= kRoleRotateZ && s.angle[r - kRoleRotateX] == nullptr)
+    return true;  // the clip's constant 0 track
+  const TrackKeys t = track_keys(s, r);
+  return keys_representable(t.frames, t.components, role_measures(r));
 }
 
 }  // namespace niff2::compiler

@@ -42,7 +42,11 @@ std::vector<Measure> role_measures(Role r);
 // Whether a node with spec s needs a track of role r.
 bool has_role(const LocalSpec& s, Role r);
 // The track of role r for a node with spec s (has_role(s, r); for RotateX/Y/Z the axis is
-// present) written by w.
+// present) written by w: as key records when w writes a key class (keys_representable_track
+// said yes), else as cubic (or hold) records.
 TrackRange write_track(const LocalSpec& s, Role r, RecordWriter& w);
+// Whether that track can be stored as key records (record_writer.hpp keys_representable): a
+// NIFF 2.0 channel track other than RotateAxis's (whose records hold key i's axis, §8.4).
+bool keys_representable_track(const LocalSpec& s, Role r);
 
 }  // namespace niff2::compiler

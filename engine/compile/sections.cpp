@@ -22,18 +22,19 @@ class TrackWriter {
  public:
   explicit TrackWriter(SplitBudget& budget) : budget_(budget) {}
 
-  // The track of role r for a node with spec s: [first, last] record offsets.
-  TrackRange track_for(const LocalSpec& s, Role r) {
-    const TrackClass track_class = role_class(r);
-    RecordWriter w(track_class, records_[static_cast<int>(track_class)], budget_, role_measures(r));
+  // The track of role r, of class track_class (role_class(r) or its key class), for a node with
+  // spec s: [first, last] record offsets.
+  TrackRange track_for(const LocalSpec& s, Role r, TrackClass track_class) {
+    const int ci = static_cast<int>(track_class);
+    RecordWriter w(track_class, records_[ci], budget_, role_measures(r));
     if (r >= kRoleRotateX && r <= kRoleRotateZ && s.angle[r - kRoleRotateX] == nullptr) {
-      // An absent axis beside present ones: one constant 0 track shared by the whole clip.
-      if (zero_angle_.first < 0) {
+      // An absent axis beside present ones: one constant 0 track a class, shared by the clip.
+      if (zero_angle_[ci].first < 0) {
         std::vector<Component> zero;
         append_zero(1, zero);
-        zero_angle_ = w.add({0}, zero);
+        zero_angle_[ci] = class_keys(track_class) ? w.add_keys({0}, zero) : w.add({0}, zero);
       }
-      return zero_angle_;
+      return zero_angle_[ci];
     }
     const auto key = std::make_pair(static_cast<const void*>(s.group), static_cast<int>(r));
     if (auto it = written_.find(key); it != written_.end()) return it->second;
@@ -48,19 +49,35 @@ class TrackWriter {
   SplitBudget& budget_;
   std::array<std::vector<float>, kTrackClassCount> records_;
   std::map<std::pair<const void*, int>, TrackRange> written_;
-  TrackRange zero_angle_{-1, -1};
+  std::array<TrackRange, kTrackClassCount> zero_angle_ = make_unwritten();
+  static std::array<TrackRange, kTrackClassCount> make_unwritten() {
+    std::array<TrackRange, kTrackClassCount> a;
+    a.fill({-1, -1});
+    return a;
+  }
 };
 
 }  // namespace
 
-void build_sections(const Scene& scene, const SlotAssignment& slots, SplitBudget& budget,
-                    Layout& layout, ClipData& data) {
+void build_sections(const Scene& scene, const SlotAssignment& slots, RecordForm form,
+                    SplitBudget& budget, Layout& layout, ClipData& data) {
   TrackWriter writer(budget);
   std::array<std::vector<TrackRange>, kTrackClassCount> ranges;
   auto node_at = [&](std::uint32_t s) { return slots.node_of_slot[s]; };
+  // A role's tracks are key records when asked for and every one of them can be: one class a
+  // role, so that the sections of the role stay one run of tracks of one class.
+  auto class_of = [&](Role role) {
+    const TrackClass cubic = role_class(role);
+    if (form != RecordForm::kKeys || key_class(cubic) == cubic) return cubic;
+    for (std::uint32_t s = 0; s < layout.slot_count; ++s) {
+      const LocalSpec& spec = slots.spec[node_at(s)];
+      if (has_role(spec, role) && !keys_representable_track(spec, role)) return cubic;
+    }
+    return key_class(cubic);
+  };
   for (int r = 0; r < kRoleCount; ++r) {
     const Role role = static_cast<Role>(r);
-    const TrackClass track_class = role_class(role);
+    const TrackClass track_class = class_of(role);
     const int ci = static_cast<int>(track_class);
     std::uint32_t s = 0;
     while (s < layout.slot_count) {
@@ -77,7 +94,7 @@ void build_sections(const Scene& scene, const SlotAssignment& slots, SplitBudget
       section.plane = role_plane(role);
       while (s < layout.slot_count && has_role(slots.spec[node_at(s)], role) &&
              scene.node(node_at(s)).ref.file == section.file) {
-        ranges[ci].push_back(writer.track_for(slots.spec[node_at(s)], role));
+        ranges[ci].push_back(writer.track_for(slots.spec[node_at(s)], role, track_class));
         ++s;
       }
       section.count = static_cast<std::uint32_t>(s - section.slot_begin);

@@ -15,6 +15,12 @@ namespace {
 // stays within 1e-4 times the component's scale (Measure: §7's max(1, |p|) at its smallest |p|
 // for a value, 1 for an angle, the length for a normalised vector): T <= kTermLimit times it.
 constexpr double kTermLimit = 1e-4 / (7 * 0x1p-24);  // about 240
+// A key record's cubic (crowd_bodies.hpp key_values) is built in float from the keys, which adds
+// the rounding of its coefficients (c2 about 18·2^-24·K at the piece's end, c3 12·2^-24·K), the
+// Horner steps' (6·2^-24·T, T <= 6K) and that of u = t − k (3·2^-24·T), K = |p_i| + |p_{i+1}| +
+// d(|v_i| + |v_{i+1}|) the keys' magnitudes: about 84·2^-24·K in all, so K <= kKeyTermLimit
+// times the scale.
+constexpr double kKeyTermLimit = 1e-4 / (100 * 0x1p-24);  // about 16.8
 
 double value_at(const Polynomial& c, double u) {
   return c[0] + u * (c[1] + u * (c[2] + u * c[3]));
@@ -81,8 +87,11 @@ Polynomial shifted(const Polynomial& p, double at) {
   return {value_at(p, at), slope_at(p, at), p[2] + 3 * p[3] * at, p[3]};
 }
 
-bool well_conditioned(const std::vector<Polynomial>& polys, std::span<const Measure> measures,
-                      double a, double b) {
+namespace {
+
+// Each component's scale on [a, b] (Measure): what 1e-4 of is its tolerance.
+std::vector<double> scales(const std::vector<Polynomial>& polys, std::span<const Measure> measures,
+                           double a, double b) {
   std::vector<double> scale(polys.size(), 1.0);
   for (std::size_t c = 0; c < polys.size(); ++c) {
     const Measure m = c < measures.size() ? measures[c] : Measure::kValue;
@@ -94,6 +103,14 @@ bool well_conditioned(const std::vector<Polynomial>& polys, std::span<const Meas
       c += 2;
     }
   }
+  return scale;
+}
+
+}  // namespace
+
+bool well_conditioned(const std::vector<Polynomial>& polys, std::span<const Measure> measures,
+                      double a, double b) {
+  const std::vector<double> scale = scales(polys, measures, a, b);
   const double d = b - a;
   for (std::size_t i = 0; i < polys.size(); ++i) {
     const Polynomial c = shifted(polys[i], a);
@@ -101,6 +118,14 @@ bool well_conditioned(const std::vector<Polynomial>& polys, std::span<const Meas
         std::fabs(c[0]) + d * (std::fabs(c[1]) + d * (std::fabs(c[2]) + d * std::fabs(c[3])));
     if (terms > kTermLimit * scale[i]) return false;  // NaN passes: nothing to gain
   }
+  return true;
+}
+
+bool keys_conditioned(const std::vector<Polynomial>& polys, std::span<const double> key_terms,
+                      std::span<const Measure> measures, double d) {
+  const std::vector<double> scale = scales(polys, measures, 0, d);
+  for (std::size_t i = 0; i < polys.size(); ++i)
+    if (!(key_terms[i] <= kKeyTermLimit * scale[i])) return false;  // NaN fails
   return true;
 }
 

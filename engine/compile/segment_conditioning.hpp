@@ -36,4 +36,12 @@ enum class Measure : std::uint8_t {
 bool well_conditioned(const std::vector<Polynomial>& polys, std::span<const Measure> measures,
                       double a, double b);
 
+// Whether a segment of length d stored as its keys (a key record, clip_data.hpp) keeps the
+// rounding of the cubic built from them in float within each component's tolerance everywhere
+// on it: key_terms[c] = |p_i| + |p_{i+1}| + d(|v_i| + |v_{i+1}|) of component c, polys the
+// segment's cubics (for the scales, as in well_conditioned). A stricter test than
+// well_conditioned's, so such a segment never needs splitting.
+bool keys_conditioned(const std::vector<Polynomial>& polys, std::span<const double> key_terms,
+                      std::span<const Measure> measures, double d);
+
 }  // namespace niff2::compiler

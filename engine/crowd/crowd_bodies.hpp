@@ -22,6 +22,47 @@ namespace niff2::crowd::detail {
 
 // ---- track sections ----------------------------------------------------------------------------
 
+// Key classes (clip_data.hpp): the cubic of a key record's segment, built from the record r and
+// the track's next record r + step (r itself on the last record, whose w is 0) in the same float
+// operations, in the same order, on every lane, ISA and path:
+//   s = (p1 - p0) w,  c2 = ((3 s - 2 v0) - v1) w,  c3 = (((v0 + v1) - (s + s)) w) w,
+//   c1 = v0 (0 on the last record, which holds its value from then on),  c0 = p0.
+// key_values: the value at u of components i .. i + width (the lanes past M unspecified).
+template <class L, int M>
+typename L::V key_values(const float* r, std::int32_t step, float u, int i) {
+  using V = typename L::V;
+  const float w = r[kKeyInvSpan];
+  const bool last = !(w > 0.0f);
+  const float* n = last ? r : r + step;
+  const V ww(w), uu(u);
+  const V p0 = L::load(r + kKeyValues + i), v0 = L::load(r + kKeyValues + M + i);
+  const V p1 = L::load(n + kKeyValues + i), v1 = L::load(n + kKeyValues + M + i);
+  const V s = (p1 - p0) * ww;
+  const V c2 = ((V(3.0f) * s - V(2.0f) * v0) - v1) * ww;
+  const V c3 = (((v0 + v1) - (s + s)) * ww) * ww;
+  const V c1 = last ? V(0.0f) : v0;
+  return p0 + uu * (c1 + uu * (c2 + uu * c3));
+}
+
+// The same cubic as floats, [k, c0[M], c1[M], c2[M], c3[M]]: what a cubic record holds from
+// kRecordKey on (a segment cache's column).
+template <class L, int M>
+void key_cubic(const float* r, std::int32_t step, float* out) {
+  const float w = r[kKeyInvSpan];
+  const bool last = !(w > 0.0f);
+  const float* n = last ? r : r + step;
+  out[0] = r[kRecordKey];
+  for (int q = 0; q < M; ++q) {
+    const float p0 = r[kKeyValues + q], v0 = r[kKeyValues + M + q];
+    const float p1 = n[kKeyValues + q], v1 = n[kKeyValues + M + q];
+    const float s = (p1 - p0) * w;
+    out[1 + q] = p0;
+    out[1 + M + q] = last ? 0.0f : v0;
+    out[1 + 2 * M + q] = ((3.0f * s - 2.0f * v0) - v1) * w;
+    out[1 + 3 * M + q] = (((v0 + v1) - (s + s)) * w) * w;
+  }
+}
+
 // A scalar check of each lane's cursor record (lo <= t < hi) once per record group, a search only
 // when it is stale; then, track by track, the record's m components as vectors, value =
 // c0 + u(c1 + u(c2 + u c3)), into a row per lane; the 16 rows are then transposed into the block's
@@ -31,6 +72,7 @@ void section(const SectionArgs& a) {
   constexpr int M = class_components(C);
   constexpr bool kCubic = class_cubic(C);
   constexpr int kStride = class_stride(C);
+  constexpr bool kKeys = class_keys(C);
   constexpr int kOut = C == TrackClass::kAxis ? 7 : M;  // + key i's axis (c0 of 0..2)
   constexpr std::size_t kRow = kInputPlanes + L::width;
   // A lane's m values fit one vector of a lane-block-wide ISA (AVX-512: 16 lanes, m <= 9).
@@ -95,6 +137,7 @@ void section(const SectionArgs& a) {
         else  // crossed a key, or jumped
           off = seek_segment(ln.records, ln.start, span, off, r[kRecordLo], r[kRecordHi], t, memo);
       }
+      if (off == ln.cursor[j]) continue;
       ln.cursor[j] = off;
       // The record's lines, each once: a group's records share lines with their neighbours.
       const auto from = reinterpret_cast<std::uintptr_t>(ln.records + off);
@@ -103,6 +146,9 @@ void section(const SectionArgs& a) {
       for (; line < from + kStride * sizeof(float); line += 64)
         __builtin_prefetch(reinterpret_cast<const char*>(line));
       fetched = line;
+      if constexpr (kKeys)  // the next record's keys (a prefetch past the table never faults)
+        for (int q = 0; q < 2 * M; q += 16)
+          prefetch_at(ln.records + off, (span.step + kKeyValues + q) * 4);
     }
   }
   // Pass 2: the values.
@@ -112,7 +158,12 @@ void section(const SectionArgs& a) {
       const float* r = ln.records + ln.cursor[j];
       float u = ln.t - r[kRecordKey];
       u = u > 0.0f ? u : 0.0f;  // t before the first key: the first key's value
-      if constexpr (kInRegisters) {
+      if constexpr (kKeys && kInRegisters) {
+        regs[l] = key_values<L, M>(r, ln.span[j].step, u, 0);
+      } else if constexpr (kKeys) {
+        for (int i = 0; i < M; i += static_cast<int>(L::width))
+          L::store_first(rows[l] + i, key_values<L, M>(r, ln.span[j].step, u, i), M - i);
+      } else if constexpr (kInRegisters) {
         regs[l] = L::template horner_vector<M, kCubic>(r + kRecordCoef, u);
       } else {
         L::template horner<M, kCubic>(r + kRecordCoef, u, rows[l]);
@@ -152,6 +203,7 @@ void cached_section(const SectionArgs& a) {
   constexpr bool kCubic = class_cubic(C);
   constexpr int kStride = class_stride(C);
   constexpr int kValues = value_fields(C);
+  constexpr bool kKeys = class_keys(C);
   constexpr std::size_t kLanes = kBlockLanes;
   constexpr std::size_t kBoundFloats = static_cast<std::size_t>(kBoundFields) * kLanes;
   constexpr std::size_t kValueFloats = static_cast<std::size_t>(kValues) * kLanes;
@@ -206,8 +258,13 @@ void cached_section(const SectionArgs& a) {
       ln.cursor[j] = off;
       // The new offset now, lo and hi in pass 3 (they still mark the lane stale until then).
       __builtin_memcpy(b + kBoundAt * kLanes + l, &off, sizeof off);
-      const char* p = reinterpret_cast<const char*>(ln.records + off);
-      for (int line = 0; line < kLinesPerRecord; ++line) __builtin_prefetch(p + 64 * line);
+      const auto p = reinterpret_cast<std::uintptr_t>(ln.records + off);
+      for (int line = 0; line < kLinesPerRecord; ++line)
+        __builtin_prefetch(reinterpret_cast<const void*>(p + 64 * line));
+      if constexpr (kKeys)  // the next record's keys (a prefetch past the table never faults)
+        for (int q = 0; q < 2 * M; q += 16)
+          __builtin_prefetch(reinterpret_cast<const void*>(
+              p + static_cast<std::uintptr_t>(ln.span[j].step + kKeyValues + q) * 4));
     }
   }
   auto plane = [&](std::uint32_t j, int q) {
@@ -253,9 +310,16 @@ void cached_section(const SectionArgs& a) {
         __builtin_memcpy(b + kBoundAt * kLanes + l, &off, sizeof off);
         r = ln.records + off;
       }
-      float u = times[l] - r[kRecordKey];
+      // The segment as the cache holds it: the record's own fields, or the cubic of its keys.
+      float built[kKeys ? kValues : 1];
+      const float* segment = r + kRecordKey;
+      if constexpr (kKeys) {
+        key_cubic<L, M>(r, ln.span[j].step, built);
+        segment = built;
+      }
+      float u = times[l] - segment[kValueKey];
       u = u > 0.0f ? u : 0.0f;
-      const float* k = r + kRecordCoef;
+      const float* k = segment + kValueCoef;
       for (int q = 0; q < M; ++q) {
         float v = k[q];
         if constexpr (kCubic) v = v + u * (k[M + q] + u * (k[2 * M + q] + u * k[3 * M + q]));
@@ -263,8 +327,7 @@ void cached_section(const SectionArgs& a) {
       }
       if constexpr (C == TrackClass::kAxis)
         for (int q = 0; q < 3; ++q) plane(j, 4 + q)[l] = k[q];
-      for (int f = 0; f < kValues; ++f)
-        c[static_cast<std::size_t>(f) * kLanes + l] = r[kRecordKey + f];
+      for (int f = 0; f < kValues; ++f) c[static_cast<std::size_t>(f) * kLanes + l] = segment[f];
       b[kBoundLo * kLanes + l] = r[kRecordLo];
       b[kBoundHi * kLanes + l] = r[kRecordHi];
     }

@@ -63,12 +63,10 @@ struct SectionArgs {
 
 inline constexpr int kBoundLo = 0, kBoundHi = 1, kBoundAt = 2, kBoundFields = 3;
 inline constexpr int kValueKey = 0, kValueCoef = 1;  // value field f = record field kRecordKey + f
-// Floats of a record without its padding (lo, hi, k, coefficients).
-constexpr int segment_fields(TrackClass c) {
-  return kRecordCoef + (class_cubic(c) ? 4 : 1) * class_components(c);
-}
+// A cached segment's k and coefficients: a cubic record's from kRecordKey on, or the cubic a key
+// record builds (key classes).
 constexpr int value_fields(TrackClass c) {
-  return segment_fields(c) - kRecordKey;
+  return 1 + (class_cubic(c) ? 4 : 1) * class_components(c);
 }
 
 // A run of batched hierarchy steps (§3) over every lane of the block.

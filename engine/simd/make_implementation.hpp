@@ -4,32 +4,31 @@
 // (the ODR rule of docs/isa-dispatch.md).
 #pragma once
 
+#include <utility>
+
 #include "crowd/crowd_bodies.hpp"
 #include "kernels/kernel_bodies.hpp"
 #include "simd/implementation.hpp"
 
 namespace niff2::simd {
 
+// The table with one section and one cached_section kernel per track class.
+template <class L, class LD, int... C>
+constexpr Implementation make_table(Isa isa, std::integer_sequence<int, C...>) {
+  using compiler::TrackClass;
+  return Implementation{isa,
+                        {&crowd::detail::section<L, static_cast<TrackClass>(C)>...},
+                        {&crowd::detail::cached_section<L, static_cast<TrackClass>(C)>...},
+                        &crowd::detail::hierarchy<L>,
+                        &crowd::detail::node<LD>,
+                        &kernels::detail::euler<L>,
+                        &kernels::detail::rotate_axis<L>,
+                        &kernels::detail::orthonormalize_xy<L>};
+}
+
 template <class L, class LD>
 constexpr Implementation make_implementation(Isa isa) {
-  using compiler::TrackClass;
-  return Implementation{
-      isa,
-      {&crowd::detail::section<L, TrackClass::kScalar>,
-       &crowd::detail::section<L, TrackClass::kVec3>, &crowd::detail::section<L, TrackClass::kAxis>,
-       &crowd::detail::section<L, TrackClass::kVec6>, &crowd::detail::section<L, TrackClass::kVec9>,
-       &crowd::detail::section<L, TrackClass::kHold9>},
-      {&crowd::detail::cached_section<L, TrackClass::kScalar>,
-       &crowd::detail::cached_section<L, TrackClass::kVec3>,
-       &crowd::detail::cached_section<L, TrackClass::kAxis>,
-       &crowd::detail::cached_section<L, TrackClass::kVec6>,
-       &crowd::detail::cached_section<L, TrackClass::kVec9>,
-       &crowd::detail::cached_section<L, TrackClass::kHold9>},
-      &crowd::detail::hierarchy<L>,
-      &crowd::detail::node<LD>,
-      &kernels::detail::euler<L>,
-      &kernels::detail::rotate_axis<L>,
-      &kernels::detail::orthonormalize_xy<L>};
+  return make_table<L, LD>(isa, std::make_integer_sequence<int, compiler::kTrackClassCount>{});
 }
 
 }  // namespace niff2::simd

@@ -76,6 +76,25 @@ struct NIFF2_API ClipStats {
   std::size_t compiled_bytes() const { return segment_bytes + track_bytes + layout_bytes; }
   // Per-instance playback state a Crowd keeps for this clip: one segment cursor per track.
   std::size_t instance_state_bytes = 0;
+  // Tracks stored as key records (CompileOptions::records = RecordForm::kKeys); the others
+  // hold cubic (or NIFF 1.0 hold) records.
+  std::size_t key_tracks = 0;
+};
+
+// How compile stores a clip's key segments (docs/data-layout.md, "Tracks and segment records").
+//   kCubic  one record a segment with its cubic's four coefficients a component (the default):
+//           the fewest operations a step.
+//   kKeys   the keys themselves (value and differential a component), the segment's cubic built
+//           from two neighbouring keys when it is read: about half the memory, the same §7
+//           tolerance. For the tracks of a role (e.g. every merged Translation + Euler + scale
+//           track of the clip) whose segments are all HERMITE or constant and well conditioned
+//           (segment_conditioning's stricter test for the float cubic built at run time); the
+//           other tracks keep cubic records. Results are bitwise the same on every ISA and with
+//           or without a segment cache, but not the same bits as kCubic's.
+enum class RecordForm : std::uint8_t { kCubic, kKeys };
+
+struct NIFF2_API CompileOptions {
+  RecordForm records = RecordForm::kCubic;
 };
 
 class NIFF2_API CompiledClip {
@@ -91,13 +110,16 @@ class NIFF2_API CompiledClip {
 
  private:
   friend struct compiler::ClipAccess;
-  friend NIFF2_API std::shared_ptr<const CompiledClip> compile(const Scene& scene);
+  friend NIFF2_API std::shared_ptr<const CompiledClip> compile(const Scene& scene,
+                                                               const CompileOptions& options);
   explicit CompiledClip(std::unique_ptr<compiler::ClipData> data);
   std::unique_ptr<compiler::ClipData> data_;
 };
 
 // Builds the compiled clip of every node of the scene (all files).
 NIFF2_API std::shared_ptr<const CompiledClip> compile(const Scene& scene);
+NIFF2_API std::shared_ptr<const CompiledClip> compile(const Scene& scene,
+                                                      const CompileOptions& options);
 
 // How world matrices are laid out in the caller's span (EvaluatorOptions::world_layout,
 // CrowdOptions::world_layout).

@@ -14,12 +14,14 @@
 namespace niff2::compiler {
 namespace {
 
-void expect_section_contract(const Scene& scene) {
+// The contract holds for both record forms (kKeys: key classes beside cubic ones).
+void expect_section_contract(const Scene& scene, RecordForm form) {
+  SCOPED_TRACE(form == RecordForm::kKeys ? "key records" : "cubic records");
   Layout layout;
   ClipData data;
   SplitBudget budget;
   const SlotAssignment slots = assign_slots(scene, layout);
-  build_sections(scene, slots, budget, layout, data);
+  build_sections(scene, slots, form, budget, layout, data);
   build_rotations(slots, layout);
   const std::uint32_t n = layout.slot_count;
 
@@ -41,8 +43,10 @@ void expect_section_contract(const Scene& scene) {
       bool role_found = false;
       for (int r = 0; r < kRoleCount; ++r) {
         const Role role = static_cast<Role>(r);
-        role_found |= has_role(slots.spec[v], role) && role_class(role) == sec.cls &&
-                      role_plane(role) == sec.plane;
+        const bool its_class =
+            role_class(role) == sec.cls ||
+            (form == RecordForm::kKeys && key_class(role_class(role)) == sec.cls);
+        role_found |= has_role(slots.spec[v], role) && its_class && role_plane(role) == sec.plane;
       }
       EXPECT_TRUE(role_found) << "slot " << slot << " in a section none of its roles asks for";
       // The track tiles time and its start table holds its records' lo.
@@ -59,6 +63,12 @@ void expect_section_contract(const Scene& scene) {
         EXPECT_EQ(table.start[static_cast<std::size_t>(span.times + r)], at(r, kRecordLo));
         if (r + 1 < span.count) {
           EXPECT_EQ(at(r, kRecordHi), at(r + 1, kRecordLo));
+        }
+        // A key record's w is 1 / (hi − k), 0 on the last record only.
+        if (class_keys(sec.cls)) {
+          const double w =
+              r + 1 < span.count ? 1.0 / (double(at(r, kRecordHi)) - at(r, kRecordKey)) : 0;
+          EXPECT_EQ(at(r, kKeyInvSpan), static_cast<float>(w)) << "record " << r;
         }
       }
     }
@@ -89,23 +99,27 @@ void expect_section_contract(const Scene& scene) {
 
 TEST(CompileSections, Biped) {
   const File biped = content::make_biped();
-  expect_section_contract(Scene(biped, "biped.niff"));
+  for (RecordForm form : {RecordForm::kCubic, RecordForm::kKeys})
+    expect_section_contract(Scene(biped, "biped.niff"), form);
 }
 
 TEST(CompileSections, RandomFiles) {
   for (std::uint64_t seed = 1; seed <= 40; ++seed) {
     SCOPED_TRACE("seed " + std::to_string(seed));
     const File file = content::make_random_file(seed);
-    expect_section_contract(Scene(file, "random.niff"));
+    for (RecordForm form : {RecordForm::kCubic, RecordForm::kKeys})
+      expect_section_contract(Scene(file, "random.niff"), form);
   }
 }
 
 TEST(CompileSections, TwoFiles) {
   // The same rig twice: a section ends where its file does, though the next slot has the role.
   const File a = content::make_demo_file(7, 3), b = content::make_demo_file(7, 3);
-  expect_section_contract(Scene({{&a, "a.niff"}, {&b, "b.niff"}}));
+  for (RecordForm form : {RecordForm::kCubic, RecordForm::kKeys})
+    expect_section_contract(Scene({{&a, "a.niff"}, {&b, "b.niff"}}), form);
   const File c = content::make_random_file(3);
-  expect_section_contract(Scene({{&a, "a.niff"}, {&c, "c.niff"}}));
+  for (RecordForm form : {RecordForm::kCubic, RecordForm::kKeys})
+    expect_section_contract(Scene({{&a, "a.niff"}, {&c, "c.niff"}}), form);
 }
 
 TEST(CompileSections, NodesSharingAGroupShareItsRecords) {
@@ -123,7 +137,7 @@ TEST(CompileSections, NodesSharingAGroupShareItsRecords) {
   ClipData data;
   SplitBudget budget;
   const SlotAssignment slots = assign_slots(scene, layout);
-  build_sections(scene, slots, budget, layout, data);
+  build_sections(scene, slots, RecordForm::kCubic, budget, layout, data);
   ASSERT_EQ(layout.sections.size(), 1u);
   const Section& sec = layout.sections[0];
   const TrackTable& table = data.tracks[static_cast<std::size_t>(TrackClass::kVec3)];

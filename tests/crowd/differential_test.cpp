@@ -29,7 +29,7 @@ namespace {
 using engine_test::differential;
 using engine_test::probe_frames;
 
-class EngineDifferential : public ::testing::TestWithParam<std::string> {};
+class EngineDifferential : public ::testing::TestWithParam<engine_test::Variant> {};
 
 TEST_P(EngineDifferential, EverySampleMatchesReference) {
   const auto files = testlib::shared_files("samples");
@@ -41,7 +41,7 @@ TEST_P(EngineDifferential, EverySampleMatchesReference) {
     const Scene scene(*file, path.string());
     std::vector<double> frames = probe_frames(scene);
     for (double t = 0; t <= clip_range(*file).end; t += 3.7) frames.push_back(t);
-    const auto worst = differential(scene, frames, GetParam());
+    const auto worst = differential(scene, frames, GetParam().isa, GetParam().options());
     EXPECT_LE(worst.excess, 1.0) << worst.where;
   }
 }
@@ -54,7 +54,7 @@ TEST_P(EngineDifferential, AllSamplesAsOneSceneMatchReference) {
   std::vector<SceneFile> sf;
   for (std::size_t i = 0; i < files.size(); ++i) sf.push_back({&files[i], paths[i].string()});
   const Scene scene(std::move(sf));
-  const auto worst = differential(scene, probe_frames(scene), GetParam());
+  const auto worst = differential(scene, probe_frames(scene), GetParam().isa, GetParam().options());
   EXPECT_LE(worst.excess, 1.0) << worst.where;
 }
 
@@ -62,7 +62,8 @@ TEST_P(EngineDifferential, DemoFileMatchesReference) {
   for (std::size_t objs : {1, 4, 17, 64}) {
     const File file = content::make_demo_file(objs, 7);
     const Scene scene(file, "demo.niff");
-    const auto worst = differential(scene, probe_frames(scene), GetParam());
+    const auto worst =
+        differential(scene, probe_frames(scene), GetParam().isa, GetParam().options());
     EXPECT_LE(worst.excess, 1.0) << objs << " objs: " << worst.where;
   }
 }
@@ -71,7 +72,8 @@ TEST_P(EngineDifferential, RandomFilesMatchReference) {
   for (std::uint64_t seed = 0; seed < 120; ++seed) {
     const File file = content::make_random_file(seed);
     const Scene scene(file, "random.niff");
-    const auto worst = differential(scene, probe_frames(scene), GetParam());
+    const auto worst =
+        differential(scene, probe_frames(scene), GetParam().isa, GetParam().options());
     EXPECT_LE(worst.excess, 1.0) << "seed " << seed << ": " << worst.where;
   }
 }
@@ -88,13 +90,13 @@ TEST_P(EngineDifferential, BenchmarkRigsMatchReference) {
     const Scene scene(file, name);
     std::vector<double> frames = probe_frames(scene);
     for (double t = 0; t <= clip_range(file).end; t += 9.7) frames.push_back(t);
-    const auto worst = differential(scene, frames, GetParam());
+    const auto worst = differential(scene, frames, GetParam().isa, GetParam().options());
     EXPECT_LE(worst.excess, 1.0) << name << ": " << worst.where;
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Isa, EngineDifferential, ::testing::ValuesIn(engine_test::isas()),
-                         [](const ::testing::TestParamInfo<std::string>& p) { return p.param; });
+INSTANTIATE_TEST_SUITE_P(Isa, EngineDifferential, ::testing::ValuesIn(engine_test::variants()),
+                         engine_test::variant_name);
 
 // ---- hand-built scenes --------------------------------------------------------------------------
 
@@ -589,7 +591,7 @@ TEST(EngineCompile, ChannelsOnTheSameFramesShareOneTrack) {
   }
 }
 
-class EngineCoverage : public ::testing::TestWithParam<std::string> {};
+class EngineCoverage : public ::testing::TestWithParam<engine_test::Variant> {};
 
 TEST_P(EngineCoverage, HandBuiltScenesMatchReference) {
   for (const Case& c : cases()) {
@@ -598,7 +600,8 @@ TEST_P(EngineCoverage, HandBuiltScenesMatchReference) {
     const Scene scene(file, "case.niff");
     ASSERT_FALSE(scene.nodes().empty());
     const auto frames = engine_test::probe_frames(scene);
-    const auto worst = engine_test::differential(scene, frames, GetParam());
+    const auto worst =
+        engine_test::differential(scene, frames, GetParam().isa, GetParam().options());
     EXPECT_LE(worst.excess, 1.0) << worst.where;
     if (c.animated) {
       const auto a = reference::evaluate(scene, 4.5);
@@ -627,11 +630,12 @@ TEST_P(EngineCoverage, ExternalTargetAcrossFiles) {
   b.obj("Stalker").anim(cg);
   const File fa = a.build(), fb = b.build();
   const Scene scene({{&fb, "dir/follow.niff"}, {&fa, "dir/lead.niff"}});
-  const auto worst = engine_test::differential(scene, engine_test::probe_frames(scene), GetParam());
+  const auto worst = engine_test::differential(scene, engine_test::probe_frames(scene),
+                                               GetParam().isa, GetParam().options());
   EXPECT_LE(worst.excess, 1.0) << worst.where;
   // Files with different clip ranges loop differently: one frame per file.
-  const auto clip = compile(scene);
-  Evaluator ev(clip, EvaluatorOptions{GetParam()});
+  const auto clip = compile(scene, GetParam().options());
+  Evaluator ev(clip, EvaluatorOptions{GetParam().isa});
   std::vector<float> world(ev.world_floats());
   const std::vector<double> frames = {3.5, 27.25};
   ev.evaluate(frames, world);
@@ -640,8 +644,8 @@ TEST_P(EngineCoverage, ExternalTargetAcrossFiles) {
   EXPECT_LE(w2.excess, 1.0) << w2.where;
 }
 
-INSTANTIATE_TEST_SUITE_P(Isa, EngineCoverage, ::testing::ValuesIn(engine_test::isas()),
-                         [](const ::testing::TestParamInfo<std::string>& p) { return p.param; });
+INSTANTIATE_TEST_SUITE_P(Isa, EngineCoverage, ::testing::ValuesIn(engine_test::variants()),
+                         engine_test::variant_name);
 
 }  // namespace
 }  // namespace niff2

@@ -59,6 +59,23 @@ inline std::vector<std::string> isas() {
   return out;
 }
 
+// An ISA and a record form (CompileOptions::records): the parameters of the differential tests,
+// named "avx2" or "avx2_keys".
+struct Variant {
+  std::string isa;
+  RecordForm form = RecordForm::kCubic;
+  CompileOptions options() const { return CompileOptions{form}; }
+};
+inline std::vector<Variant> variants() {
+  std::vector<Variant> out;
+  for (RecordForm form : {RecordForm::kCubic, RecordForm::kKeys})
+    for (const std::string& isa : isas()) out.push_back({isa, form});
+  return out;
+}
+inline std::string variant_name(const ::testing::TestParamInfo<Variant>& p) {
+  return p.param.isa + (p.param.form == RecordForm::kKeys ? "_keys" : "");
+}
+
 // The worst entry of a comparison, as a readable message.
 struct Worst {
   double excess = 0;  // |fast − ref| / (1e-4·max(1, |ref|)); <= 1 passes
@@ -84,8 +101,8 @@ inline void compare(const std::vector<reference::NodePose>& ref, const std::vect
 
 // Fast vs reference for a scene at each frame (the same frame for every file, and looped).
 inline Worst differential(const Scene& scene, const std::vector<double>& frames,
-                          const std::string& isa = {}) {
-  const auto clip = compile(scene);
+                          const std::string& isa = {}, const CompileOptions& options = {}) {
+  const auto clip = compile(scene, options);
   Evaluator ev(clip, EvaluatorOptions{isa});
   std::vector<float> world(ev.world_floats());
   Worst worst;

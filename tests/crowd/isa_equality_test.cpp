@@ -34,17 +34,21 @@ std::vector<float> evaluate_all(const std::shared_ptr<const CompiledClip>& clip,
   return out;
 }
 
+// For both record forms (CompileOptions::records).
 void expect_isas_identical(const Scene& scene, const std::string& what) {
-  const auto clip = compile(scene);
   const auto frames = engine_test::probe_frames(scene);
-  const std::vector<float> scalar = evaluate_all(clip, "scalar", frames);
-  for (const std::string& isa : engine_test::isas()) {
-    if (isa == "scalar") continue;
-    const std::vector<float> other = evaluate_all(clip, isa, frames);
-    const long at = first_difference(scalar, other);
-    EXPECT_EQ(at, -1) << what << ": " << isa << " differs from scalar at float " << at << " ("
-                      << (at >= 0 ? other[static_cast<std::size_t>(at)] : 0) << " vs "
-                      << (at >= 0 ? scalar[static_cast<std::size_t>(at)] : 0) << ")";
+  for (RecordForm form : {RecordForm::kCubic, RecordForm::kKeys}) {
+    const auto clip = compile(scene, CompileOptions{form});
+    const std::string records = form == RecordForm::kKeys ? " (key records)" : "";
+    const std::vector<float> scalar = evaluate_all(clip, "scalar", frames);
+    for (const std::string& isa : engine_test::isas()) {
+      if (isa == "scalar") continue;
+      const std::vector<float> other = evaluate_all(clip, isa, frames);
+      const long at = first_difference(scalar, other);
+      EXPECT_EQ(at, -1) << what << records << ": " << isa << " differs from scalar at float " << at
+                        << " (" << (at >= 0 ? other[static_cast<std::size_t>(at)] : 0) << " vs "
+                        << (at >= 0 ? scalar[static_cast<std::size_t>(at)] : 0) << ")";
+    }
   }
 }
 
@@ -77,30 +81,37 @@ TEST(EngineIsa, CrowdBitwiseIdenticalAcrossIsas) {
   if (engine_test::isas().size() < 2) GTEST_SKIP() << "this CPU runs only the scalar ISA";
   const File plain = crowd_rigs::make_plain_rig(4, 9, 60);
   const File constrained = crowd_rigs::make_constrained_rig(5, 9, 60);
-  const auto a = compile(Scene(plain, "a.niff"));
-  const auto b = compile(Scene(constrained, "b.niff"));
-  auto run = [&](const std::string& isa, CrowdOptions::SegmentCache cache) {
-    CrowdOptions options{isa, 1};
-    options.segment_cache = cache;
-    Crowd crowd(options);
-    for (int i = 0; i < 37; ++i)
-      crowd.add({i % 3 == 0 ? b : a, 1.7 * i, 0.5 + 0.1 * (i % 5),
-                 i % 2 ? LoopMode::kLoop : LoopMode::kClamp});
-    std::vector<float> world(crowd.world_floats()), all;
-    for (int step = 0; step < 12; ++step) {
-      crowd.advance(step == 0 ? 0.0 : 3.25, world);
-      all.insert(all.end(), world.begin(), world.end());
+  for (RecordForm form : {RecordForm::kCubic, RecordForm::kKeys}) {
+    SCOPED_TRACE(form == RecordForm::kKeys ? "key records" : "cubic records");
+    const auto a = compile(Scene(plain, "a.niff"), CompileOptions{form});
+    const auto b = compile(Scene(constrained, "b.niff"), CompileOptions{form});
+    if (form == RecordForm::kKeys) {
+      ASSERT_GT(a->stats().key_tracks, 0u);
+      ASSERT_GT(b->stats().key_tracks, 0u);
     }
-    return all;
-  };
-  // Read through the segment cache and from the records: the same bits as well.
-  const std::vector<float> scalar = run("scalar", CrowdOptions::SegmentCache::kOff);
-  for (const std::string& isa : engine_test::isas()) {
-    if (isa != "scalar") {
-      EXPECT_EQ(first_difference(scalar, run(isa, CrowdOptions::SegmentCache::kOff)), -1) << isa;
+    auto run = [&](const std::string& isa, CrowdOptions::SegmentCache cache) {
+      CrowdOptions options{isa, 1};
+      options.segment_cache = cache;
+      Crowd crowd(options);
+      for (int i = 0; i < 37; ++i)
+        crowd.add({i % 3 == 0 ? b : a, 1.7 * i, 0.5 + 0.1 * (i % 5),
+                   i % 2 ? LoopMode::kLoop : LoopMode::kClamp});
+      std::vector<float> world(crowd.world_floats()), all;
+      for (int step = 0; step < 12; ++step) {
+        crowd.advance(step == 0 ? 0.0 : 3.25, world);
+        all.insert(all.end(), world.begin(), world.end());
+      }
+      return all;
+    };
+    // Read through the segment cache and from the records: the same bits as well.
+    const std::vector<float> scalar = run("scalar", CrowdOptions::SegmentCache::kOff);
+    for (const std::string& isa : engine_test::isas()) {
+      if (isa != "scalar") {
+        EXPECT_EQ(first_difference(scalar, run(isa, CrowdOptions::SegmentCache::kOff)), -1) << isa;
+      }
+      EXPECT_EQ(first_difference(scalar, run(isa, CrowdOptions::SegmentCache::kOn)), -1)
+          << isa << " with the segment cache";
     }
-    EXPECT_EQ(first_difference(scalar, run(isa, CrowdOptions::SegmentCache::kOn)), -1)
-        << isa << " with the segment cache";
   }
 }
 

@@ -46,11 +46,12 @@ struct Budget {
   std::string name;
   std::size_t keys = 0, data = 0, total = 0, state = 0, nodes = 0;
   std::size_t cache = 0, tracks = 0;  // an instance's share of its block's segment cache
-  std::size_t split = 0;  // segments stored as several records (ClipStats::split_segments)
+  std::size_t split = 0;       // segments stored as several records (ClipStats::split_segments)
+  std::size_t key_tracks = 0;  // tracks stored as key records (ClipStats::key_tracks)
 };
 
-Budget measure(const Scene& scene, const std::string& name) {
-  const auto clip = compile(scene);
+Budget measure(const Scene& scene, const std::string& name, RecordForm form = RecordForm::kCubic) {
+  const auto clip = compile(scene, CompileOptions{form});
   const ClipStats& st = clip->stats();
   Budget b;
   b.name = name;
@@ -75,6 +76,7 @@ Budget measure(const Scene& scene, const std::string& name) {
   for (int i = 0; i < 32; ++i) blocks.add({clip});
   b.cache = (blocks.state_bytes() - block.state_bytes()) / 16 - b.state;
   b.tracks = st.tracks;
+  b.key_tracks = st.key_tracks;
   EXPECT_EQ(st.key_record_bytes, b.keys) << name;
   return b;
 }
@@ -104,6 +106,66 @@ TEST(EngineMemory, BenchmarkRigsWithinBudget) {
     EXPECT_LE(b.cache, 160 * b.tracks) << name;
     EXPECT_EQ(b.split, 0u) << name;  // docs/data-layout.md "Long segments": records unchanged
   }
+}
+
+// RecordForm::kKeys: a HERMITE track's records hold its keys (22 floats a key for a merged
+// Translation + Euler + scale track, against a cubic record's 39), so the benchmark rig's clip
+// and playback state shrink to about 57 %: 32 keys · 88 bytes a node of records, where the
+// cubic form has 32 · 156.
+TEST(EngineMemory, KeyRecordsShrinkTheBenchmarkRig) {
+  const File file = crowd_rigs::make_plain_rig(1);
+  const Scene scene(file, "plain_rig_32keys");
+  const Budget cubic = measure(scene, "plain_rig_32keys");
+  const Budget keys = measure(scene, "plain_rig_32keys, keys", RecordForm::kKeys);
+  report(keys);
+  EXPECT_EQ(cubic.key_tracks, 0u);
+  EXPECT_EQ(keys.key_tracks, keys.tracks);  // every track HERMITE and well conditioned
+  EXPECT_EQ(keys.tracks, cubic.tracks);
+  EXPECT_EQ(keys.state, cubic.state);
+  const std::size_t records = 32 * 22 * 4 * keys.nodes, cubic_records = 32 * 156 * cubic.nodes;
+  EXPECT_LE(keys.data, records + (cubic.data - cubic_records));  // the rest is unchanged
+  EXPECT_GE(keys.data, records);
+  std::printf("plain_rig_32keys: %.0f bytes a node (clip + state) with key records, %.0f cubic\n",
+              ratio(keys.total + keys.state, keys.nodes),
+              ratio(cubic.total + cubic.state, cubic.nodes));
+}
+
+// Key records on the samples and generated files: within the same budgets (the key data of each
+// sample, of the generated files together: a small file's extra tables, each with its padding,
+// can outweigh what its few key tracks save), and used where the tracks allow it.
+TEST(EngineMemory, KeyRecordsWithinBudget) {
+  std::size_t key_tracks = 0;
+  for (const auto& path : testlib::shared_files("samples")) {
+    const File file = *engine_test::load_file(path);
+    const Scene scene(file, path.filename().string());
+    const Budget b = measure(scene, path.filename().string() + ", keys", RecordForm::kKeys);
+    report(b);
+    EXPECT_LE(b.data, 2.5 * static_cast<double>(b.keys)) << b.name;
+    EXPECT_LE(b.state, 64 * b.nodes) << b.name;
+    EXPECT_LE(b.cache, 160 * b.tracks) << b.name;
+    key_tracks += b.key_tracks;
+  }
+  Budget sum;
+  sum.name = "random files 0..99, keys";
+  for (std::uint64_t seed = 0; seed < 100; ++seed) {
+    const File file = content::make_random_file(seed);
+    const Budget b =
+        measure(Scene(file, "random.niff"), "seed " + std::to_string(seed), RecordForm::kKeys);
+    EXPECT_LE(b.state, 64 * b.nodes) << b.name;
+    EXPECT_LE(b.cache, 160 * b.tracks) << b.name;
+    sum.keys += b.keys;
+    sum.data += b.data;
+    sum.total += b.total;
+    sum.state += b.state;
+    sum.cache += b.cache;
+    sum.nodes += b.nodes;
+    sum.key_tracks += b.key_tracks;
+  }
+  report(sum);
+  std::printf("key tracks: %zu in the samples, %zu in the random files\n", key_tracks,
+              sum.key_tracks);
+  EXPECT_LE(sum.data, 2.5 * static_cast<double>(sum.keys));
+  EXPECT_GT(key_tracks + sum.key_tracks, 0u);
 }
 
 TEST(EngineMemory, SamplesWithinBudget) {

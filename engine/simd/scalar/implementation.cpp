@@ -73,6 +73,7 @@ struct ScalarLanes {
     return v;
   }
   static void transpose(float*) {}
+  static void store_first(float* p, float v, int) { *p = v; }
 
   template <int N>
   static void copy(const float* src, float* dst) {
