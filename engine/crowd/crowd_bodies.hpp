@@ -137,7 +137,6 @@ void section(const SectionArgs& a) {
         else  // crossed a key, or jumped
           off = seek_segment(ln.records, ln.start, span, off, r[kRecordLo], r[kRecordHi], t, memo);
       }
-      if (off == ln.cursor[j]) continue;
       ln.cursor[j] = off;
       // The record's lines, each once: a group's records share lines with their neighbours.
       const auto from = reinterpret_cast<std::uintptr_t>(ln.records + off);
