@@ -10,6 +10,7 @@
 //   crowd_shared_cache/1/<isa>      crowd_shared with the segment cache forced on (kAuto reads
 //                                   the 16 clips' records instead)
 //   crowd_rig_oyaji_{cache,records}/1/<isa>  crowd_rig_oyaji with the cache forced on and off
+//   crowd_rig_oyaji_keys/1/<isa>    crowd_rig_oyaji with key records (RecordForm::kKeys)
 //   crowd_distinct_keys/1/<isa>     crowd_distinct, crowd_shared and random_access with key
 //   crowd_shared_keys/1/<isa>       records (CompileOptions::records = RecordForm::kKeys: the
 //   random_access_keys/1/<isa>      keys stored, each segment's cubic built when read)
@@ -274,11 +275,11 @@ struct RigScene {
   double end = 0;
 };
 
-RigScene make_rig_scene(File file, const std::string& name) {
+RigScene make_rig_scene(File file, const std::string& name, CompileOptions options = {}) {
   RigScene r;
   r.file = std::make_unique<File>(std::move(file));
   r.scene = std::make_unique<Scene>(*r.file, name);
-  r.clip = compile(*r.scene);
+  r.clip = compile(*r.scene, options);
   r.end = clip_range(*r.file).end;
   return r;
 }
@@ -288,18 +289,25 @@ const RigScene& constrained_rig() {
   return r;
 }
 
+// OyajiGirl.niff from the samples, compiled with cubic records or with key records.
+std::optional<RigScene> load_oyaji(RecordForm form) {
+  for (const auto& p : testlib::shared_files("samples")) {
+    if (p.filename() != "OyajiGirl.niff") continue;
+    const auto bytes = read_bytes(p);
+    if (!bytes) return std::nullopt;
+    auto file = read_file(*bytes);
+    if (!file) return std::nullopt;
+    return make_rig_scene(std::move(*file), p.string(), CompileOptions{form});
+  }
+  return std::nullopt;
+}
+
 const RigScene* oyaji() {
-  static const std::optional<RigScene> r = []() -> std::optional<RigScene> {
-    for (const auto& p : testlib::shared_files("samples")) {
-      if (p.filename() != "OyajiGirl.niff") continue;
-      const auto bytes = read_bytes(p);
-      if (!bytes) return std::nullopt;
-      auto file = read_file(*bytes);
-      if (!file) return std::nullopt;
-      return make_rig_scene(std::move(*file), p.string());
-    }
-    return std::nullopt;
-  }();
+  static const std::optional<RigScene> r = load_oyaji(RecordForm::kCubic);
+  return r ? &*r : nullptr;
+}
+const RigScene* oyaji_keys() {
+  static const std::optional<RigScene> r = load_oyaji(RecordForm::kKeys);
   return r ? &*r : nullptr;
 }
 
@@ -459,6 +467,10 @@ int register_all() {
   for (const std::string& isa : isas) {
     benchmark::RegisterBenchmark(join({"crowd_rig_oyaji/1/", isa}).c_str(),
                                  [=](benchmark::State& s) { bm_rig_fast(s, oyaji(), isa); })
+        ->UseRealTime()
+        ->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark(join({"crowd_rig_oyaji_keys/1/", isa}).c_str(),
+                                 [=](benchmark::State& s) { bm_rig_fast(s, oyaji_keys(), isa); })
         ->UseRealTime()
         ->Unit(benchmark::kMillisecond);
     for (const auto& variant :
