@@ -4,7 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -15,6 +17,8 @@
 
 namespace niff2::compiler {
 namespace {
+
+const Measure kValueMeasure[] = {Measure::kValue};
 
 // Component c of the track [range.first, range.second] at frame t, as the kernels evaluate it.
 float track_value(const std::vector<float>& records, TrackClass cls, TrackRange range,
@@ -217,6 +221,133 @@ TEST(CompileRecordWriter, Niff1HoldRecordsSampleLikeTheReference) {
   content::ModelBuilder still;
   still.group().niff1_static({7, 8, 9}, {0.1f, 0.2f, 0.3f}, {2, 2, 2});
   expect_niff1_like_reference(still.build(), false, frames);
+}
+
+// ---- key records (RecordForm::kKeys) ----------------------------------------------------------
+
+// One component of `types`, `values` and `diffs`, key by key.
+Component component(std::vector<u32> types, std::vector<double> values, std::vector<double> diffs) {
+  Component c;
+  c.type = std::move(types);
+  c.value = std::move(values);
+  c.diff = std::move(diffs);
+  return c;
+}
+
+TEST(CompileRecordWriter, AddKeysWritesEachKeyAsItIs) {
+  // Three keys at 2, 5 and 12 of a Vec3 track, after 10 floats of another track: record i at
+  // 10 + 10i is [lo, hi, k, w, p0 p1 p2, v0 v1 v2], w = 1 / (k_{i+1} − k_i), 0 on the last.
+  const std::vector<u32> frames = {2, 5, 12};
+  const std::vector<Component> components = {
+      component({interp::kHermite, interp::kHermite, interp::kHermite}, {1, -2, 3}, {0.5, 4, -6}),
+      component({interp::kHermite, interp::kHermite, interp::kHermite}, {7, 8, 9}, {-0.25, 0, 1}),
+      component({interp::kHermite, interp::kHermite, interp::kHermite}, {0.125, 10, -11},
+                {2, -3, 0.75})};
+  SplitBudget budget;
+  std::vector<float> records(10, 42.0f);
+  RecordWriter writer(TrackClass::kVec3Keys, records, budget);
+  const TrackRange range = writer.add_keys(frames, components);
+  ASSERT_EQ(class_stride(TrackClass::kVec3Keys), 10);
+  EXPECT_EQ(range, (TrackRange{10, 30}));
+  const std::vector<std::vector<float>> want = {
+      {-3e38f, 5, 2, static_cast<float>(1.0 / 3), 1, 7, 0.125f, 0.5f, -0.25f, 2},
+      {5, 12, 5, static_cast<float>(1.0 / 7), -2, 8, 10, 4, 0, -3},
+      {12, 3e38f, 12, 0, 3, 9, -11, -6, 1, 0.75f}};
+  ASSERT_EQ(records.size(), 40u);
+  for (std::size_t f = 0; f < 10; ++f) EXPECT_EQ(records[f], 42.0f) << "the other track, " << f;
+  for (std::size_t i = 0; i < 3; ++i)
+    for (std::size_t f = 0; f < 10; ++f)
+      EXPECT_EQ(records[10 + 10 * i + f], want[i][f]) << "record " << i << " field " << f;
+  EXPECT_EQ(budget.split + budget.unsplit + budget.extra_records, 0u);
+}
+
+TEST(CompileRecordWriter, AddKeysRoundsEachKeyOnceAndFillsTheStride) {
+  // A scalar track (stride 6 = 4 + 2·1): values and differentials as floats, and w = 1/3 of the
+  // double quotient rounded once.
+  const std::vector<u32> frames = {0, 3};
+  const std::vector<Component> components = {
+      component({interp::kHermite, interp::kHermite}, {0.1, 1.0 / 3}, {-0.7, 2.0 / 3})};
+  SplitBudget budget;
+  std::vector<float> records;
+  RecordWriter writer(TrackClass::kScalarKeys, records, budget);
+  EXPECT_EQ(writer.add_keys(frames, components), (TrackRange{0, 6}));
+  const float third = static_cast<float>(1.0 / 3);
+  const std::vector<float> want = {
+      -kBigTime, 3, 0, third, static_cast<float>(0.1),    static_cast<float>(-0.7), 3,
+      kBigTime,  3, 0, third, static_cast<float>(2.0 / 3)};
+  EXPECT_EQ(records, want);
+}
+
+// The track of keys_representable's cases: one component over `frames`.
+bool representable(const std::vector<u32>& frames, const Component& c,
+                   std::span<const Measure> measures = kValueMeasure) {
+  return keys_representable(frames, {c}, measures);
+}
+
+TEST(CompileRecordWriter, KeysRepresentableAcceptsHermiteAndConstantSegments) {
+  constexpr u32 H = interp::kHermite, L = interp::kLinear, C = interp::kConst;
+  // All HERMITE: K = 1 + 2 + 10·0.3 = 6 and 2 + 1 + 20·0.25 = 8, both <= 16.8.
+  EXPECT_TRUE(representable({0, 10, 30}, component({H, H, H}, {1, 2, -1}, {0.1, -0.2, 0.05})));
+  // A LINEAR and a CONST segment that are constant (equal values, both differentials 0) beside a
+  // HERMITE one; the last key's type is never used.
+  EXPECT_TRUE(
+      representable({0, 10, 30, 40}, component({L, H, C, L}, {2, 2, -1, -1}, {0, 0, 0, 0})));
+  // One key: no segment, the value and differential in range.
+  EXPECT_TRUE(representable({7}, component({L}, {1e30}, {-1e30})));
+  // Every frame below 2^24: a segment of 2^24 − 1 frames, constant.
+  EXPECT_TRUE(representable({0, (1u << 24) - 1}, component({C, C}, {3, 3}, {0, 0})));
+  // Several components: each segment asks every one.
+  EXPECT_TRUE(keys_representable(
+      {0, 4}, {component({H, H}, {1, 2}, {0, 0}), component({C, C}, {5, 5}, {0, 0})}, {}));
+}
+
+TEST(CompileRecordWriter, KeysRepresentableRejectsWhatKeyRecordsCannotHold) {
+  constexpr u32 H = interp::kHermite, L = interp::kLinear, C = interp::kConst;
+  const std::vector<u32> frames = {0, 10, 30};
+  // Each case is the accepted track of the test above with one thing changed.
+  EXPECT_FALSE(representable(frames, component({H, L, H}, {1, 2, -1}, {0.1, -0.2, 0.05})))
+      << "a LINEAR segment between different values";
+  EXPECT_FALSE(representable(frames, component({H, C, H}, {1, 2, -1}, {0.1, -0.2, 0.05})))
+      << "a CONST segment between different values";
+  EXPECT_FALSE(representable(frames, component({H, C, H}, {1, 2, 2}, {0.1, 0.5, 0})))
+      << "a CONST segment of equal values with a differential at its start";
+  EXPECT_FALSE(representable(frames, component({H, C, H}, {1, 2, 2}, {0.1, 0, 0.5})))
+      << "a CONST segment of equal values with a differential at its end";
+  EXPECT_TRUE(representable(frames, component({H, C, H}, {1, 2, 2}, {0.1, 0, 0})))
+      << "the control: the same CONST segment with no differential";
+  EXPECT_FALSE(representable({}, component({}, {}, {}))) << "no key";
+  // Values and differentials beyond ±1e30, inf or NaN, on a track of one key (no segment, so
+  // nothing but the range check can reject it).
+  const double inf = std::numeric_limits<double>::infinity();
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (double bad : {2e30, -2e30, inf, -inf, nan}) {
+    EXPECT_FALSE(representable({7}, component({L}, {bad}, {0}))) << "value " << bad;
+    EXPECT_FALSE(representable({7}, component({L}, {0}, {bad}))) << "differential " << bad;
+  }
+  // 2e30 on a constant segment is well conditioned (K = 4e30 against 16.8·2e30): the range alone.
+  EXPECT_FALSE(representable({0, 10}, component({C, C}, {2e30, 2e30}, {0, 0})));
+  // A frame of 2^24 or more (not exact as a float k's neighbours would need).
+  EXPECT_FALSE(representable({0, 1u << 24}, component({C, C}, {3, 3}, {0, 0})));
+  EXPECT_FALSE(representable({1u << 24}, component({C}, {3}, {0})));
+}
+
+TEST(CompileRecordWriter, KeysRepresentableRejectsLongSegmentsWithLargeTangents) {
+  // p(u) = 1 + v·u·(1 − u/1024) on [0, 1024]: HERMITE from 1 to 1 with tangents v and −v, at
+  // least 1 everywhere, so its scale is max(1, min |p|) = 1 and the key rule is
+  // K = |p_0| + |p_1| + 1024·(|v| + |v|) = 2 + 2048·v <= 16.8 (1e-4 / (100·2^-24) = 16.78).
+  constexpr u32 H = interp::kHermite;
+  const double ok = 7.0 / 1024, too_large = 15.0 / 2048;  // K = 16 and K = 17
+  EXPECT_TRUE(representable({0, 1024}, component({H, H}, {1, 1}, {ok, -ok})));
+  EXPECT_FALSE(representable({0, 1024}, component({H, H}, {1, 1}, {too_large, -too_large})));
+  // A cubic record holds the rejected segment whole: its terms 1 + 7.5 + 7.5 are within 240.
+  const std::vector<Polynomial> cubic = {{1, too_large, -too_large / 1024, 0}};
+  EXPECT_TRUE(well_conditioned(cubic, kValueMeasure, 0, 1024));
+  // The same segment about 100 (scale 100, limit 1678): K = 200 + 2048·0.75 = 1736 fails,
+  // K = 200 + 2048·0.7 = 1633.6 passes; judged as an angle (scale 100/60) even no tangent passes.
+  EXPECT_TRUE(representable({0, 1024}, component({H, H}, {100, 100}, {0.7, -0.7})));
+  EXPECT_FALSE(representable({0, 1024}, component({H, H}, {100, 100}, {0.75, -0.75})));
+  const Measure angle[] = {Measure::kAngle};
+  EXPECT_FALSE(representable({0, 1024}, component({H, H}, {100, 100}, {0, 0}), angle));
 }
 
 }  // namespace

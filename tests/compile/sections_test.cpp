@@ -154,5 +154,62 @@ TEST(CompileSections, NodesSharingAGroupShareItsRecords) {
   EXPECT_EQ(span_of(0).times, span_of(2).times);
 }
 
+// Three nodes, each with HERMITE Translation and UniqueScale keys on different frames (two
+// roles, two tracks a node); `linear_c` makes node c's Translation LINEAR between different
+// values, which key records cannot hold (keys_representable).
+File mixed_rig(bool linear_c) {
+  content::ModelBuilder b;
+  const u32 H = interp::kHermite;
+  for (int n = 0; n < 3; ++n) {
+    const float x = static_cast<float>(n);
+    const u32 t_type = linear_c && n == 2 ? interp::kLinear : H;
+    auto g = b.group();
+    g.translation_key(0, {x, 1, 2}, t_type, {0.25f, 0, -0.125f})
+        .translation_key(10, {x + 1, 2, 1}, t_type, {0, 0.5f, 0.25f})
+        .translation_key(16, {x, 0, 2}, t_type, {-0.25f, 0, 0});
+    g.unique_scale_key(0, {1, 1, 1}, H, {0.05f, 0, 0})
+        .unique_scale_key(7, {1.5f, 1, 2}, H, {0, 0.1f, 0})
+        .unique_scale_key(20, {1, 1, 1}, H, {0, 0, 0});
+    b.obj("node " + std::to_string(n)).anim(g);
+  }
+  return b.build();
+}
+
+TEST(CompileSections, KeyRecordsAreChosenPerRole) {
+  // Node c's LINEAR Translation keeps the whole Translation role (every node's track) cubic,
+  // one class a role; the UniqueScale role, HERMITE on every node, becomes key records.
+  const File file = mixed_rig(true);
+  const Scene scene(file, "mixed.niff");
+  Layout layout;
+  ClipData data;
+  SplitBudget budget;
+  const SlotAssignment slots = assign_slots(scene, layout);
+  build_sections(scene, slots, RecordForm::kKeys, budget, layout, data);
+  ASSERT_EQ(layout.sections.size(), 2u);
+  for (const Section& sec : layout.sections) {
+    EXPECT_EQ(sec.count, 3u);
+    if (sec.plane == kPlaneT) {
+      EXPECT_EQ(sec.cls, TrackClass::kVec3) << "Translation";
+    } else {
+      EXPECT_EQ(sec.plane, kPlaneScale);
+      EXPECT_EQ(sec.cls, TrackClass::kVec3Keys) << "UniqueScale";
+    }
+  }
+  EXPECT_EQ(data.tracks[static_cast<std::size_t>(TrackClass::kVec3)].spans.size(), 3u);
+  EXPECT_EQ(data.tracks[static_cast<std::size_t>(TrackClass::kVec3Keys)].spans.size(), 3u);
+
+  // ClipStats::key_tracks counts the UniqueScale tracks only; with node c's Translation HERMITE
+  // too every track is key records, and the default form has none.
+  const CompileOptions keys{RecordForm::kKeys};
+  const auto mixed = compile(scene, keys);
+  EXPECT_EQ(mixed->stats().tracks, 6u);
+  EXPECT_EQ(mixed->stats().key_tracks, 3u);
+  const File all_hermite = mixed_rig(false);
+  const Scene hermite_scene(all_hermite, "hermite.niff");
+  EXPECT_EQ(compile(hermite_scene, keys)->stats().key_tracks, 6u);
+  EXPECT_EQ(compile(hermite_scene)->stats().key_tracks, 0u);
+  EXPECT_EQ(compile(scene)->stats().key_tracks, 0u);
+}
+
 }  // namespace
 }  // namespace niff2::compiler

@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
+#include <span>
 #include <vector>
 
 #include "compile/segment_conditioning.hpp"
@@ -71,6 +73,86 @@ TEST(CompileSegmentConditioning, DirectionLimitByHand) {
   EXPECT_TRUE(well_conditioned(v, direction, 0, 500));
   // The same cubics judged as values: terms 2 <= 239.7.
   EXPECT_TRUE(well_conditioned(v, kValues, 0, 1000));
+}
+
+// keys_conditioned: K = |p_i| + |p_{i+1}| + d(|v_i| + |v_{i+1}|) <= 1e-4 / (100·2^-24) ≈ 16.777
+// times the component's scale. Each segment's cubic is written out by hand from its keys:
+// c0 = p_0, c1 = v_0, c2 = (3s − 2v_0 − v_1)/d, c3 = (v_0 + v_1 − 2s)/d², s = (p_1 − p_0)/d.
+Polynomial hermite_cubic(double p0, double p1, double v0, double v1, double d) {
+  const double s = (p1 - p0) / d;
+  return {p0, v0, (3 * s - 2 * v0 - v1) / d, (v0 + v1 - 2 * s) / (d * d)};
+}
+// K of one component's keys over d frames.
+double key_terms(double p0, double p1, double v0, double v1, double d) {
+  return std::abs(p0) + std::abs(p1) + d * (std::abs(v0) + std::abs(v1));
+}
+bool keys_ok(double p0, double p1, double v0, double v1, double d,
+             std::span<const Measure> measures) {
+  const double k[] = {key_terms(p0, p1, v0, v1, d)};
+  return keys_conditioned({hermite_cubic(p0, p1, v0, v1, d)}, k, measures, d);
+}
+
+TEST(CompileSegmentConditioning, KeysValueLimitByHand) {
+  // From 10 back to 10 over 100 frames, tangents v and −v: p(u) = 10 + v·u·(1 − u/100) >= 10, so
+  // the scale is 10 and the limit 167.77: K = 20 + 200v.
+  EXPECT_TRUE(keys_ok(10, 10, 0.738, -0.738, 100, kValues));   // K = 167.6
+  EXPECT_FALSE(keys_ok(10, 10, 0.739, -0.739, 100, kValues));  // K = 167.8
+  // About 0.5 the scale is max(1, 0.5) = 1: K = 1 + 200v against 16.777.
+  EXPECT_TRUE(keys_ok(0.5, 0.5, 0.078, -0.078, 100, kValues));   // K = 16.6
+  EXPECT_FALSE(keys_ok(0.5, 0.5, 0.079, -0.079, 100, kValues));  // K = 16.8
+  // From −p to p (no tangents) crosses 0: scale 1 however large the ends, K = 2p.
+  EXPECT_TRUE(keys_ok(-8, 8, 0, 0, 100, kValues));   // K = 16
+  EXPECT_FALSE(keys_ok(-9, 9, 0, 0, 100, kValues));  // K = 18
+  // A NaN K fails (well_conditioned lets NaN pass: it has nothing to split).
+  const double nan[] = {std::numeric_limits<double>::quiet_NaN()};
+  EXPECT_FALSE(keys_conditioned({hermite_cubic(1, 1, 0, 0, 10)}, nan, kValues, 10));
+  // Every component on its own scale, and one over its limit is enough: (10, 0.5) with
+  // K = (167.6, 16.6) passes, with K = (167.6, 16.8) fails (on the first's scale, 10, both would
+  // pass; on the second's, 1, neither).
+  auto pair_ok = [](double v) {
+    const std::vector<Polynomial> polys = {hermite_cubic(10, 10, 0.738, -0.738, 100),
+                                           hermite_cubic(0.5, 0.5, v, -v, 100)};
+    const double k[] = {key_terms(10, 10, 0.738, -0.738, 100), key_terms(0.5, 0.5, v, -v, 100)};
+    return keys_conditioned(polys, k, {}, 100);
+  };
+  EXPECT_TRUE(pair_ok(0.078));
+  EXPECT_FALSE(pair_ok(0.079));
+}
+
+TEST(CompileSegmentConditioning, KeysAngleLimitByHand) {
+  // Angles: scale max(1, min |θ|/60). About 5 rad (tangents v, −v over 10 frames) the scale is
+  // 1, so K = 10 + 20v against 16.777; as a value the scale would be 5 (limit 83.9).
+  EXPECT_TRUE(keys_ok(5, 5, 0.338, -0.338, 10, kAngles));  // K = 16.76
+  EXPECT_FALSE(keys_ok(5, 5, 0.34, -0.34, 10, kAngles));   // K = 16.8
+  EXPECT_TRUE(keys_ok(5, 5, 0.34, -0.34, 10, kValues));
+  // Above 60 rad the scale is min |θ|/60: a constant 600 has scale 10, limit 167.77 (a real
+  // track's K is at least 2·600 there, so such angles are never key records; the limit itself
+  // by K given directly). As a value its scale is 600.
+  const std::vector<Polynomial> still = {{600, 0, 0, 0}};
+  const double below[] = {167.7}, above[] = {167.8}, real[] = {key_terms(600, 600, 0, 0, 10)};
+  EXPECT_TRUE(keys_conditioned(still, below, kAngles, 10));
+  EXPECT_FALSE(keys_conditioned(still, above, kAngles, 10));
+  EXPECT_FALSE(keys_conditioned(still, real, kAngles, 10));
+  EXPECT_TRUE(keys_conditioned(still, real, kValues, 10));
+}
+
+TEST(CompileSegmentConditioning, KeysDirectionLimitByHand) {
+  // A vector §2 normalises, over 10 frames: x = 0.5 throughout, y HERMITE from −0.5 to 0.5 with
+  // both tangents v, z = 0. y crosses 0, where |V| = 0.5, and |V| >= |x| = 0.5 everywhere: the
+  // scale is 0.5 (no max(1, ·) for a direction), the limit 8.39. K_x = 1, K_y = 1 + 20v.
+  const Measure direction[] = {Measure::kDirection, Measure::kDirection, Measure::kDirection};
+  auto vector_ok = [&](double v, std::span<const Measure> measures) {
+    const std::vector<Polynomial> polys = {hermite_cubic(0.5, 0.5, 0, 0, 10),
+                                           hermite_cubic(-0.5, 0.5, v, v, 10),
+                                           hermite_cubic(0, 0, 0, 0, 10)};
+    const double k[] = {key_terms(0.5, 0.5, 0, 0, 10), key_terms(-0.5, 0.5, v, v, 10),
+                        key_terms(0, 0, 0, 0, 10)};
+    return keys_conditioned(polys, k, measures, 10);
+  };
+  EXPECT_TRUE(vector_ok(0.369, direction));  // K_y = 8.38
+  EXPECT_FALSE(vector_ok(0.37, direction));  // K_y = 8.4
+  // As values every component's scale is 1: K_y = 8.4 passes.
+  EXPECT_TRUE(vector_ok(0.37, {}));
 }
 
 // SEMANTICS §1's HERMITE value at u frames into a segment of d frames, in double.
