@@ -326,7 +326,7 @@ TEST(CompileRecordWriter, KeysRepresentableRejectsWhatKeyRecordsCannotHold) {
   }
   // 2e30 on a constant segment is well conditioned (K = 4e30 against 16.8·2e30): the range alone.
   EXPECT_FALSE(representable({0, 10}, component({C, C}, {2e30, 2e30}, {0, 0})));
-  // A frame of 2^24 or more (not exact as a float k's neighbours would need).
+  // A frame of 2^24 or more (every k, and so u = t − k near it, exact in float below 2^24).
   EXPECT_FALSE(representable({0, 1u << 24}, component({C, C}, {3, 3}, {0, 0})));
   EXPECT_FALSE(representable({1u << 24}, component({C}, {3}, {0})));
 }
