@@ -46,8 +46,9 @@ inline constexpr std::uint32_t kSlotPadding = 16;
 // The record is the segment valid for lo <= t < hi (lo = -kBigTime on a track's first record,
 // hi = +kBigTime on its last), k is its start key and value = c0 + u(c1 + u(c2 + u c3)) with
 // u = max(t - k, 0): t before the first key gives the first key's value (§1), and the last
-// record is the constant last value. The strides of the small classes are padded so that a
-// record never straddles a cache line (scalar 32 bytes, vec3 64 bytes).
+// record is the constant last value. The strides of the small cubic classes are padded so that
+// a record never straddles a cache line (scalar 32 bytes, vec3 64 bytes); the key classes are
+// not padded (their point is memory).
 //
 // A key class (CompileOptions::records = RecordForm::kKeys) stores a HERMITE track's keys
 // themselves: key i's values p and differentials v, w = 1 / (k_{i+1} - k_i) (0 on the last

@@ -16,10 +16,10 @@ namespace {
 // for a value, 1 for an angle, the length for a normalised vector): T <= kTermLimit times it.
 constexpr double kTermLimit = 1e-4 / (7 * 0x1p-24);  // about 240
 // A key record's cubic (crowd_bodies.hpp key_values) is built in float from the keys, which adds
-// the rounding of its coefficients (c2 about 18·2^-24·K at the piece's end, c3 12·2^-24·K), the
-// Horner steps' (6·2^-24·T, T <= 6K) and that of u = t − k (3·2^-24·T), K = |p_i| + |p_{i+1}| +
-// d(|v_i| + |v_{i+1}|) the keys' magnitudes: about 84·2^-24·K in all, so K <= kKeyTermLimit
-// times the scale.
+// the rounding of its coefficients, w's own included (c2·u² at most 24·2^-24·K on the piece, c3·u³
+// 16·2^-24·K), to the Horner steps' (6·2^-24·T, T <= 6K); u = t − k is exact (integer k below
+// 2^24). K = |p_i| + |p_{i+1}| + d(|v_i| + |v_{i+1}|) is the keys' magnitude: 76·2^-24·K in all,
+// and the limit allows 100, so K <= kKeyTermLimit times the scale.
 constexpr double kKeyTermLimit = 1e-4 / (100 * 0x1p-24);  // about 16.8
 
 double value_at(const Polynomial& c, double u) {
