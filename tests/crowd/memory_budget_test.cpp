@@ -93,6 +93,27 @@ void report(const Budget& b) {
       ratio(b.total, b.keys), ratio(b.state, b.nodes), ratio(b.cache, b.nodes), b.split);
 }
 
+// make_random_file seeds 0..99, each within the per-node budgets, summed.
+Budget random_files_budget(RecordForm form) {
+  Budget sum;
+  sum.name = form == RecordForm::kKeys ? "random files 0..99, keys" : "random files 0..99";
+  for (std::uint64_t seed = 0; seed < 100; ++seed) {
+    const File file = content::make_random_file(seed);
+    const Budget b = measure(Scene(file, "random.niff"), "seed " + std::to_string(seed), form);
+    EXPECT_LE(b.state, 64 * b.nodes) << b.name;
+    EXPECT_LE(b.cache, 160 * b.tracks) << b.name;
+    sum.keys += b.keys;
+    sum.data += b.data;
+    sum.total += b.total;
+    sum.state += b.state;
+    sum.cache += b.cache;
+    sum.nodes += b.nodes;
+    sum.split += b.split;
+    sum.key_tracks += b.key_tracks;
+  }
+  return sum;
+}
+
 TEST(EngineMemory, BenchmarkRigsWithinBudget) {
   for (const auto& [name, file] :
        {std::pair{std::string("plain_rig_32keys"), crowd_rigs::make_plain_rig(1)},
@@ -145,22 +166,7 @@ TEST(EngineMemory, KeyRecordsWithinBudget) {
     EXPECT_LE(b.cache, 160 * b.tracks) << b.name;
     key_tracks += b.key_tracks;
   }
-  Budget sum;
-  sum.name = "random files 0..99, keys";
-  for (std::uint64_t seed = 0; seed < 100; ++seed) {
-    const File file = content::make_random_file(seed);
-    const Budget b =
-        measure(Scene(file, "random.niff"), "seed " + std::to_string(seed), RecordForm::kKeys);
-    EXPECT_LE(b.state, 64 * b.nodes) << b.name;
-    EXPECT_LE(b.cache, 160 * b.tracks) << b.name;
-    sum.keys += b.keys;
-    sum.data += b.data;
-    sum.total += b.total;
-    sum.state += b.state;
-    sum.cache += b.cache;
-    sum.nodes += b.nodes;
-    sum.key_tracks += b.key_tracks;
-  }
+  const Budget sum = random_files_budget(RecordForm::kKeys);
   report(sum);
   std::printf("key tracks: %zu in the samples, %zu in the random files\n", key_tracks,
               sum.key_tracks);
@@ -187,22 +193,7 @@ TEST(EngineMemory, SamplesWithinBudget) {
 }
 
 TEST(EngineMemory, GeneratedFilesWithinBudget) {
-  Budget sum;
-  sum.name = "random files 0..99";
-  for (std::uint64_t seed = 0; seed < 100; ++seed) {
-    const File file = content::make_random_file(seed);
-    const Scene scene(file, "random.niff");
-    const Budget b = measure(scene, "seed " + std::to_string(seed));
-    EXPECT_LE(b.state, 64 * b.nodes) << b.name;
-    EXPECT_LE(b.cache, 160 * b.tracks) << b.name;
-    sum.keys += b.keys;
-    sum.data += b.data;
-    sum.total += b.total;
-    sum.state += b.state;
-    sum.cache += b.cache;
-    sum.nodes += b.nodes;
-    sum.split += b.split;
-  }
+  const Budget sum = random_files_budget(RecordForm::kCubic);
   report(sum);
   EXPECT_LE(sum.data, 2.5 * static_cast<double>(sum.keys));
   // One segment is split: seed 81's OrientationXY X between nearly opposite vectors, which passes
