@@ -21,6 +21,12 @@ constexpr double kTermLimit = 1e-4 / (7 * 0x1p-24);  // about 240
 // 2^24). K = |p_i| + |p_{i+1}| + d(|v_i| + |v_{i+1}|) is the keys' magnitude: 76·2^-24·K in all,
 // and the limit allows 100, so K <= kKeyTermLimit times the scale.
 constexpr double kKeyTermLimit = 1e-4 / (100 * 0x1p-24);  // about 16.8
+// An angle's error turns the node's descendants about it: their positions move by the error times
+// their distance, against §7's max(1, |p|) there, beside the positions' own rounding. So an
+// angle's rounding is judged against 1/2, not 1: fuzz_fast_vs_reference found a child one unit
+// from a 9,000-frame RotateZ segment, rounded within 1e-4 by the old rule, 1.08 times the
+// tolerance off. Beyond 30 rad the angle's own |θ|/60 is the larger scale, as before.
+constexpr double kAngleLever = 0.5;
 
 double value_at(const Polynomial& c, double u) {
   return c[0] + u * (c[1] + u * (c[2] + u * c[3]));
@@ -96,7 +102,8 @@ std::vector<double> scales(const std::vector<Polynomial>& polys, std::span<const
   for (std::size_t c = 0; c < polys.size(); ++c) {
     const Measure m = c < measures.size() ? measures[c] : Measure::kValue;
     if (m == Measure::kValue) scale[c] = std::max(1.0, smallest_magnitude(polys[c], a, b));
-    if (m == Measure::kAngle) scale[c] = std::max(1.0, smallest_magnitude(polys[c], a, b) / 60);
+    if (m == Measure::kAngle)
+      scale[c] = std::max(kAngleLever, smallest_magnitude(polys[c], a, b) / 60);
     if (m == Measure::kDirection && c + 3 <= polys.size()) {
       const double length = smallest_length(polys, c, a, b);
       scale[c] = scale[c + 1] = scale[c + 2] = length;

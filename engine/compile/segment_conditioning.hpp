@@ -22,8 +22,9 @@ Polynomial shifted(const Polynomial& p, double at);
 // How a component's rounding is judged (well_conditioned).
 enum class Measure : std::uint8_t {
   kValue,      // translations, scales: against §7's max(1, |p|)
-  kAngle,      // radians: a rotation's entries move by its absolute error, so against 1, or
-               // for a large angle against |θ|/60 (splitting cannot beat its own rounding)
+  kAngle,      // radians: a rotation's entries move by its absolute error, its descendants'
+               // positions by that times their distance, so against 1/2, or for a large angle
+               // against |θ|/60 (splitting cannot beat its own rounding)
   kDirection,  // x, y, z (three in a row) of a vector §2 normalises: against its length
 };
 

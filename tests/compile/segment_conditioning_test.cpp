@@ -120,11 +120,11 @@ TEST(CompileSegmentConditioning, KeysValueLimitByHand) {
 }
 
 TEST(CompileSegmentConditioning, KeysAngleLimitByHand) {
-  // Angles: scale max(1, min |θ|/60). About 5 rad (tangents v, −v over 10 frames) the scale is
-  // 1, so K = 10 + 20v against 16.777; as a value the scale would be 5 (limit 83.9).
-  EXPECT_TRUE(keys_ok(5, 5, 0.338, -0.338, 10, kAngles));  // K = 16.76
-  EXPECT_FALSE(keys_ok(5, 5, 0.34, -0.34, 10, kAngles));   // K = 16.8
-  EXPECT_TRUE(keys_ok(5, 5, 0.34, -0.34, 10, kValues));
+  // Angles: scale max(1/2, min |θ|/60). About 2 rad (tangents v, −v over 10 frames) the scale is
+  // 1/2, so K = 4 + 20v against 8.389; as a value the scale would be 2 (limit 33.6).
+  EXPECT_TRUE(keys_ok(2, 2, 0.219, -0.219, 10, kAngles));  // K = 8.38
+  EXPECT_FALSE(keys_ok(2, 2, 0.22, -0.22, 10, kAngles));   // K = 8.4
+  EXPECT_TRUE(keys_ok(2, 2, 0.22, -0.22, 10, kValues));
   // Above 60 rad the scale is min |θ|/60: a constant 600 has scale 10, limit 167.77 (a real
   // track's K is at least 2·600 there, so such angles are never key records; the limit itself
   // by K given directly). As a value its scale is 600.
