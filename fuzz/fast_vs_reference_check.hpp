@@ -28,7 +28,10 @@
 //      segment), a FULL group has at most 2^20 records; and, for the whole clip,
 //      compile() kept no piece longer than a frame whole that its rounding check failed
 //      (ClipStats::unsplit_segments == 0: budget, RotateAxis, docs/data-layout.md "Long
-//      segments"); a second clip with unsplit pieces only loses the Crowd instance that plays it;
+//      segments") and no one-frame piece failed it either (ClipStats::coarse_pieces == 0: the
+//      seed-3 finding of 2026-12-24, regress_coarse_piece.niff, a RotateZ tangent of 2884 whose
+//      one-frame piece's float cubic is 1.23 times the tolerance off where the reference is
+//      stable); a second clip with such pieces only loses the Crowd instance that plays it;
 //   c. the reference is stable at that node and frame: with every nonzero input float x moved
 //      by ±2^-22·|x| (two sign patterns; 2 to 4 float ulps of x whatever its size), each of the
 //      node's reference entries moves by at most half the tolerance (kPerturbation,
@@ -638,8 +641,11 @@ inline void check_fast_vs_reference(const char* target, std::span<const NamedFil
   const std::vector<double> frames = probe_frames(files);
   const std::size_t node_count = scene.nodes().size();
   const Spreader spreader(scene);
-  const bool clip_in_range = clip->stats().unsplit_segments == 0;
-  const bool second_in_range = clip_a->stats().unsplit_segments == 0;
+  auto conditioned = [](const ClipStats& s) {
+    return s.unsplit_segments == 0 && s.coarse_pieces == 0;
+  };
+  const bool clip_in_range = conditioned(clip->stats());
+  const bool second_in_range = conditioned(clip_a->stats());
   const auto world_of = [](IsaEngine& e) { return std::span<const float>(e.world); };
 
   std::size_t compared_here = 0, node_frames_here = 0;

@@ -41,6 +41,7 @@ ClipStats clip_stats(const Layout& layout, const ClipData& data, std::size_t key
   stats.key_record_bytes = key_record_bytes;
   stats.split_segments = budget.split;
   stats.unsplit_segments = budget.unsplit;
+  stats.coarse_pieces = budget.coarse;
   for (int c = 0; c < kTrackClassCount; ++c) {
     const TrackTable& t = data.tracks[static_cast<std::size_t>(c)];
     stats.tracks += t.spans.size();

@@ -185,6 +185,8 @@ void RecordWriter::push_pieces(float lo, double k0, double a, double b,
       return;
     }
     kept_whole = true;
+  } else if (b - a < 2 && !well_conditioned(polys, measures_, a, b)) {
+    ++budget_.coarse;  // no finer piece: counted, the reference's conditioning decides (§7)
   }
   // The piece's cubic about its start as the record's float k holds it; a track's first
   // record keeps the segment's own (u = max(t − k, 0) then gives p_0 before the first key

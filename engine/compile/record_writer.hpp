@@ -50,6 +50,7 @@ struct SplitBudget {
   std::size_t extra_records = 0;  // left to spend
   std::size_t split = 0;          // segments stored as several records
   std::size_t unsplit = 0;        // segments with a piece that needed splitting but was kept whole
+  std::size_t coarse = 0;         // one-frame pieces whose rounding check failed
 };
 
 // Whether a NIFF 2.0 track (add's frames and components, ending with key i+1's differential)

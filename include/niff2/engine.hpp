@@ -66,6 +66,11 @@ struct NIFF2_API ClipStats {
   // RotateAxis track (whose records hold key i's axis), or frames beyond float's 2^24.
   std::size_t split_segments = 0;
   std::size_t unsplit_segments = 0;
+  // One-frame pieces (the finest) whose rounding check failed all the same: their float cubic
+  // may miss §7 where the reference is well conditioned (a value far larger than its segment's
+  // ends, reached through a huge tangent), or meet it (the check is a bound: a vector §2
+  // normalises that shrinks to 0 at a key).
+  std::size_t coarse_pieces = 0;
   // Bytes of the key records the clip came from: NIFF 2.0 key arrays (40/16/16/16/56/32/32/32
   // bytes a key) and NIFF 1.0 Anim records (52 STATIC/FULL, 64 KEY) of every AnimGroup a node
   // uses, each group counted once.
