@@ -230,6 +230,27 @@ TEST_P(EngineLongSegmentsIsa, LongAngleSegmentMatchesReference) {
   EXPECT_LE(worst.excess, 1.0) << worst.where;
 }
 
+// The fuzzer's regress_coarse_piece.niff, rebuilt: RotateZ from 5.80 (tangent 2883.7) to −2.79
+// over 7 frames. The angle reaches about 3000 rad inside the segment, so even its one-frame
+// piece [7, 8) has terms of hundreds against a value near 22 at frame 7.75: counted in
+// coarse_pieces (no finer piece exists).
+TEST(EngineLongSegments, AOneFramePieceThatFailsIsCounted) {
+  ModelBuilder b;
+  auto g = b.group();
+  g.rotate_z_key(1, 5.804229736328125f, interp::kHermite, 2883.71875f);
+  g.rotate_z_key(8, -2.7874562740325928f, interp::kHermite, 0.0f);
+  const File file = with_child(b, g);
+  const ClipStats st = compile(Scene(file, "coarse.niff"))->stats();
+  EXPECT_GT(st.split_segments, 0u);
+  EXPECT_GE(st.coarse_pieces, 1u);
+  EXPECT_EQ(st.unsplit_segments, 0u);
+  // The benchmark biped and an ordinary long segment have none.
+  const File biped = content::make_biped();
+  EXPECT_EQ(compile(Scene(biped, "biped.niff"))->stats().coarse_pieces, 0u);
+  const File ordinary = long_segment_file();
+  EXPECT_EQ(compile(Scene(ordinary, "long.niff"))->stats().coarse_pieces, 0u);
+}
+
 // RotateAxis records hold key i's axis in c0 of 0..2 (the §8.4 fallback when the interpolated
 // axis is near 0), so its segments are kept whole and counted as such: an axis from (5000, 0, 0)
 // to (−5000, 0, 0) passes through 0 at frame 500, where the reference falls back to x̂.
