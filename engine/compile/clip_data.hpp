@@ -42,7 +42,7 @@ inline constexpr std::uint32_t kSlotPadding = 16;
 //
 // Records are AoS, one per key, class_stride floats, 64-byte aligned tables:
 //   cubic classes [lo, hi, k, c0[m], c1[m], c2[m], c3[m]]   hold class [lo, hi, k, c0[m]]
-//   key classes   [lo, hi, k, w, p[m], v[m]]
+//   key classes   [p[m], v[m]], their bounds [lo, hi, k, w] once a record group (TrackTable)
 // The record is the segment valid for lo <= t < hi (lo = -kBigTime on a track's first record,
 // hi = +kBigTime on its last), k is its start key and value = c0 + u(c1 + u(c2 + u c3)) with
 // u = max(t - k, 0): t before the first key gives the first key's value (§1), and the last
@@ -51,10 +51,11 @@ inline constexpr std::uint32_t kSlotPadding = 16;
 // not padded (their point is memory).
 //
 // A key class (CompileOptions::records = RecordForm::kKeys) stores a HERMITE track's keys
-// themselves: key i's values p and differentials v, w = 1 / (k_{i+1} - k_i) (0 on the last
-// record), and the cubic of segment i is built from record i and record i + 1 (the next record
-// of the track, span step floats on) when it is read (key_cubic in crowd/crowd_bodies.hpp): half
-// the floats of a cubic record, since neighbouring segments share their keys.
+// themselves: key i's values p and differentials v, and the cubic of segment i is built from
+// record i and record i + 1 (the next record of the track, span step floats on) and the bounds
+// of record i, w = 1 / (k_{i+1} - k_i) among them (0 on the last record), when it is read
+// (key_cubic in crowd/crowd_bodies.hpp): under half the floats of a cubic record, since
+// neighbouring segments share their keys and the tracks of a record group their bounds.
 enum class TrackClass : std::uint8_t {
   kScalar = 0,      // RotateX / RotateY / RotateZ                                   m = 1
   kVec3 = 1,        // Translation, UniqueScale, ClassicalScale, merged Euler angles  m = 3
@@ -70,7 +71,11 @@ enum class TrackClass : std::uint8_t {
 inline constexpr int kTrackClassCount = 10;
 inline constexpr float kBigTime = 3e38f;  // beyond every sample time (sample_time clamps to 1e30)
 inline constexpr int kRecordLo = 0, kRecordHi = 1, kRecordKey = 2, kRecordCoef = 3;
-inline constexpr int kKeyInvSpan = 3, kKeyValues = 4;  // key classes: w, then p[m], v[m]
+// Key classes: a record group's bounds of record i, TrackTable::key_bounds[(times + i) · 4 + f],
+// f = kRecordLo, kRecordHi, kRecordKey or kKeyInvSpan (w). The record writer writes a key record
+// with its bounds in front, [lo, hi, k, w, p[m], v[m]] (written_stride); group_records moves the
+// bounds out.
+inline constexpr int kKeyInvSpan = 3, kKeyBoundFields = 4, kKeyValues = 4;
 
 constexpr int class_components(TrackClass c) {
   constexpr int m[kTrackClassCount] = {1, 3, 4, 6, 9, 9, 1, 3, 6, 9};
@@ -84,8 +89,12 @@ constexpr bool class_cubic(TrackClass c) {
   return c != TrackClass::kHold9;
 }
 constexpr int class_stride(TrackClass c) {  // floats per record
-  constexpr int stride[kTrackClassCount] = {8, 16, 20, 28, 39, 12, 6, 10, 16, 22};
+  constexpr int stride[kTrackClassCount] = {8, 16, 20, 28, 39, 12, 2, 6, 12, 18};
   return stride[static_cast<int>(c)];
+}
+// Floats per record as the record writer writes it: a key record's bounds in front.
+constexpr int written_stride(TrackClass c) {
+  return class_keys(c) ? kKeyBoundFields + class_stride(c) : class_stride(c);
 }
 // The key class of a cubic class, or the class itself when it has none (kAxis: its records hold
 // key i's axis for §8.4; kHold9; the key classes).
@@ -109,10 +118,10 @@ static_assert(class_stride(TrackClass::kAxis) >= kRecordCoef + 4 * 4);
 static_assert(class_stride(TrackClass::kVec6) >= kRecordCoef + 4 * 6);
 static_assert(class_stride(TrackClass::kVec9) >= kRecordCoef + 4 * 9);
 static_assert(class_stride(TrackClass::kHold9) >= kRecordCoef + 9);
-static_assert(class_stride(TrackClass::kScalarKeys) == kKeyValues + 2 * 1);
-static_assert(class_stride(TrackClass::kVec3Keys) == kKeyValues + 2 * 3);
-static_assert(class_stride(TrackClass::kVec6Keys) == kKeyValues + 2 * 6);
-static_assert(class_stride(TrackClass::kVec9Keys) == kKeyValues + 2 * 9);
+static_assert(class_stride(TrackClass::kScalarKeys) == 2 * 1);
+static_assert(class_stride(TrackClass::kVec3Keys) == 2 * 3);
+static_assert(class_stride(TrackClass::kVec6Keys) == 2 * 6);
+static_assert(class_stride(TrackClass::kVec9Keys) == 2 * 9);
 
 // ---- planes ------------------------------------------------------------------------------------
 
@@ -265,7 +274,8 @@ struct ChainParams {
 };
 
 // Tracks and cursors address records by float offset (record index · class_stride), so the
-// kernels gather field f of a lane's record at offset + f without a multiply.
+// kernels gather field f of a lane's record at offset + f without a multiply; a key class's
+// cursor is its record index i, which also finds the bounds (TrackTable::key_bounds).
 // Record tables end with kRecordPadding zero floats: the kernels load whole vectors of
 // coefficients and may read past a table's last record.
 inline constexpr std::size_t kRecordPadding = 16;
@@ -293,6 +303,9 @@ struct TrackTable {
   // Per record group: its records' lo, in order, for the binary search of a jump (2 cache lines
   // for 32 keys where the records themselves would be 5 to 32).
   std::vector<float> start;
+  // Key classes, per record group: record i's [lo, hi, k, w] at (times + i) · kKeyBoundFields,
+  // shared by the group's tracks (a rig keyed on common frames stores them once a clip).
+  std::vector<float> key_bounds;
 };
 
 struct ClipData {

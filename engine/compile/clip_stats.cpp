@@ -49,7 +49,8 @@ ClipStats clip_stats(const Layout& layout, const ClipData& data, std::size_t key
     if (!t.records.empty())
       stats.segments += (t.records.size() - kRecordPadding) /
                         static_cast<std::size_t>(class_stride(static_cast<TrackClass>(c)));
-    stats.segment_bytes += (t.records.size() + t.start.size()) * sizeof(float);
+    stats.segment_bytes +=
+        (t.records.size() + t.start.size() + t.key_bounds.size()) * sizeof(float);
     stats.track_bytes += t.spans.size() * sizeof(TrackSpan);
   }
   stats.layout_bytes = layout.bytes() + data.chains.size() * sizeof(ChainParams) +

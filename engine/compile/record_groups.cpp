@@ -25,7 +25,10 @@ bool same_bounds(const std::vector<float>& records, std::size_t stride, const Tr
 
 TrackTable group_records(TrackClass c, const std::vector<float>& records,
                          const std::vector<TrackRange>& tracks) {
-  const auto stride = static_cast<std::size_t>(class_stride(c));
+  const auto stride = static_cast<std::size_t>(written_stride(c));
+  // A key record's bounds go to the group's key_bounds, the rest to the table.
+  const std::size_t moved = class_keys(c) ? kKeyBoundFields : 0;
+  const auto table_stride = static_cast<std::size_t>(class_stride(c));
   TrackTable table;
   table.spans.resize(tracks.size());
   if (records.empty()) return table;
@@ -38,7 +41,7 @@ TrackTable group_records(TrackClass c, const std::vector<float>& records,
   std::vector<TrackSpan> span_of(written.size());
   // Sized once: the records' memory is bump-allocated (kernels/huge_pages.hpp).
   kernels::HugePageFloats& out = table.records;
-  out.reserve(records.size() + kRecordPadding);
+  out.reserve(records.size() / stride * table_stride + kRecordPadding);
   for (std::size_t g = 0; g < written.size();) {
     std::size_t end = g + 1;
     while (end < written.size() && same_bounds(records, stride, written[g], written[end])) ++end;
@@ -49,14 +52,15 @@ TrackTable group_records(TrackClass c, const std::vector<float>& records,
     for (std::size_t i = 0; i < count; ++i) {
       for (std::size_t m = g; m < end; ++m) {
         const auto* r = records.data() + static_cast<std::size_t>(written[m].first) + i * stride;
-        out.insert(out.end(), r, r + stride);
+        out.insert(out.end(), r + moved, r + stride);
       }
-      table.start.push_back(
-          records[static_cast<std::size_t>(written[g].first) + i * stride + kRecordLo]);
+      const auto* first = records.data() + static_cast<std::size_t>(written[g].first) + i * stride;
+      table.start.push_back(first[kRecordLo]);
+      table.key_bounds.insert(table.key_bounds.end(), first, first + moved);
     }
     for (std::size_t m = g; m < end; ++m)
-      span_of[m] = {base + static_cast<std::int32_t>((m - g) * stride),
-                    static_cast<std::int32_t>(width * stride), times,
+      span_of[m] = {base + static_cast<std::int32_t>((m - g) * table_stride),
+                    static_cast<std::int32_t>(width * table_stride), times,
                     static_cast<std::int32_t>(count)};
     g = end;
   }

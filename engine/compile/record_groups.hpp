@@ -3,7 +3,8 @@
 // bounds share one run of `start` and have their records interleaved in playback order.
 //
 // Invariant: every track's records are the floats RecordWriter wrote, in the same order; only
-// their offsets change. Tracks that shared records (one AnimGroup on several nodes) still do.
+// their offsets change (a key record's bounds move to the group's key_bounds, which its tracks
+// share). Tracks that shared records (one AnimGroup on several nodes) still do.
 #pragma once
 
 #include <vector>

@@ -56,10 +56,10 @@ TrackRange RecordWriter::add(const std::vector<u32>& frames,
     const std::size_t records = out_.size();
     bool kept_whole = false;
     push_pieces(lo, k0, 0, k1 - k0, polys, kept_whole);
-    if (out_.size() - records > static_cast<std::size_t>(class_stride(class_))) ++budget_.split;
+    if (out_.size() - records > static_cast<std::size_t>(written_stride(class_))) ++budget_.split;
     if (kept_whole) ++budget_.unsplit;
   }
-  return {first, next() - class_stride(class_)};
+  return {first, next() - written_stride(class_)};
 }
 
 bool keys_representable(const std::vector<u32>& frames, const std::vector<Component>& components,
@@ -102,9 +102,9 @@ TrackRange RecordWriter::add_keys(const std::vector<u32>& frames,
                         : static_cast<float>(1.0 / (double(frames[i + 1]) - double(frames[i]))));
     for (std::size_t c = 0; c < m; ++c) out_.push_back(static_cast<float>(components[c].value[i]));
     for (std::size_t c = 0; c < m; ++c) out_.push_back(static_cast<float>(components[c].diff[i]));
-    out_.resize(start + static_cast<std::size_t>(class_stride(class_)), 0.0f);
+    out_.resize(start + static_cast<std::size_t>(written_stride(class_)), 0.0f);
   }
-  return {first, next() - class_stride(class_)};
+  return {first, next() - written_stride(class_)};
 }
 
 TrackRange RecordWriter::add_niff1_key(const AnimGroup& g) {
@@ -161,7 +161,7 @@ TrackRange RecordWriter::add_niff1_hold(const AnimGroup& g) {
     push(i == 0 ? -kBigTime : static_cast<float>(i),
          i + 1 == n ? kBigTime : static_cast<float>(i + 1), static_cast<float>(i), hold);
   }
-  return {first, next() - class_stride(class_)};
+  return {first, next() - written_stride(class_)};
 }
 
 // Records for [k0 + a, k0 + b) of a segment starting at key k0 (a, b whole frames), halved at
@@ -208,7 +208,7 @@ void RecordWriter::push(float lo, float hi, float k, const std::vector<Polynomia
   const std::size_t powers = class_cubic(class_) ? 4 : 1;
   for (std::size_t p = 0; p < powers; ++p)
     for (const Polynomial& c : polys) out_.push_back(static_cast<float>(c[p]));
-  out_.resize(start + static_cast<std::size_t>(class_stride(class_)), 0.0f);
+  out_.resize(start + static_cast<std::size_t>(written_stride(class_)), 0.0f);
 }
 
 }  // namespace niff2::compiler

@@ -22,21 +22,21 @@ namespace niff2::crowd::detail {
 
 // ---- track sections ----------------------------------------------------------------------------
 
-// Key classes (clip_data.hpp): the cubic of a key record's segment, built from the record r and
-// the track's next record r + step (r itself on the last record, whose w is 0) in the same float
-// operations, in the same order, on every lane, ISA and path:
+// Key classes (clip_data.hpp): the cubic of a key record's segment, built from the record r
+// ([p[M], v[M]]), its bounds' w and the track's next record r + step (r itself on the last
+// record, whose w is 0) in the same float operations, in the same order, on every lane, ISA and
+// path:
 //   s = (p1 - p0) w,  c2 = ((3 s - 2 v0) - v1) w,  c3 = (((v0 + v1) - (s + s)) w) w,
 //   c1 = v0 (0 on the last record, which holds its value from then on),  c0 = p0.
 // key_values: the value at u of components i .. i + width (the lanes past M unspecified).
 template <class L, int M>
-typename L::V key_values(const float* r, std::int32_t step, float u, int i) {
+typename L::V key_values(const float* r, float w, std::int32_t step, float u, int i) {
   using V = typename L::V;
-  const float w = r[kKeyInvSpan];
   const bool last = !(w > 0.0f);
   const float* n = last ? r : r + step;
   const V ww(w), uu(u);
-  const V p0 = L::load(r + kKeyValues + i), v0 = L::load(r + kKeyValues + M + i);
-  const V p1 = L::load(n + kKeyValues + i), v1 = L::load(n + kKeyValues + M + i);
+  const V p0 = L::load(r + i), v0 = L::load(r + M + i);
+  const V p1 = L::load(n + i), v1 = L::load(n + M + i);
   const V s = (p1 - p0) * ww;
   const V c2 = ((V(3.0f) * s - V(2.0f) * v0) - v1) * ww;
   const V c3 = (((v0 + v1) - (s + s)) * ww) * ww;
@@ -45,16 +45,16 @@ typename L::V key_values(const float* r, std::int32_t step, float u, int i) {
 }
 
 // The same cubic as floats, [k, c0[M], c1[M], c2[M], c3[M]]: what a cubic record holds from
-// kRecordKey on (a segment cache's column).
+// kRecordKey on (a segment cache's column). b: the record's bounds [lo, hi, k, w].
 template <class L, int M>
-void key_cubic(const float* r, std::int32_t step, float* out) {
-  const float w = r[kKeyInvSpan];
+void key_cubic(const float* r, const float* b, std::int32_t step, float* out) {
+  const float w = b[kKeyInvSpan];
   const bool last = !(w > 0.0f);
   const float* n = last ? r : r + step;
-  out[0] = r[kRecordKey];
+  out[0] = b[kRecordKey];
   for (int q = 0; q < M; ++q) {
-    const float p0 = r[kKeyValues + q], v0 = r[kKeyValues + M + q];
-    const float p1 = n[kKeyValues + q], v1 = n[kKeyValues + M + q];
+    const float p0 = r[q], v0 = r[M + q];
+    const float p1 = n[q], v1 = n[M + q];
     const float s = (p1 - p0) * w;
     out[1 + q] = p0;
     out[1 + M + q] = last ? 0.0f : v0;
@@ -98,13 +98,22 @@ void section(const SectionArgs& a) {
     __builtin_prefetch(reinterpret_cast<const void*>(reinterpret_cast<std::uintptr_t>(base) +
                                                      static_cast<std::uintptr_t>(bytes)));
   };
+  // A lane's record of a track at its cursor (a key class's cursor is the record index), and
+  // a key record's bounds.
+  auto record_at = [](const SectionLane& ln, const TrackSpan& span, std::int32_t cursor) {
+    if constexpr (kKeys) return ln.records + span.first + cursor * span.step;
+    return ln.records + cursor;
+  };
+  auto bounds_at = [](const SectionLane& ln, const TrackSpan& span, std::int32_t i) {
+    return ln.key_bounds + static_cast<std::size_t>(span.times + i) * kKeyBoundFields;
+  };
   auto prefetch_spans = [&](std::uint32_t l) {
     const SectionLane& ln = a.lane[l];
     const auto from = reinterpret_cast<std::uintptr_t>(ln.span);
     const std::uintptr_t end = from + a.count * sizeof(TrackSpan);
     for (std::uintptr_t line = from / 64 * 64; line < end; line += 64)
       __builtin_prefetch(reinterpret_cast<const void*>(line));
-    __builtin_prefetch(ln.records + ln.cursor[0]);
+    if constexpr (!kKeys) __builtin_prefetch(ln.records + ln.cursor[0]);
   };
   auto prefetch_search = [&](std::uint32_t l) {
     const SectionLane& ln = a.lane[l];
@@ -112,8 +121,14 @@ void section(const SectionArgs& a) {
     const float* start = ln.start + first.times;
     prefetch_at(start, 0);
     prefetch_at(start, 64);
-    prefetch_at(ln.records + ln.cursor[0], static_cast<std::ptrdiff_t>(first.step + kRecordHi) *
-                                               static_cast<std::ptrdiff_t>(sizeof(float)));
+    if constexpr (kKeys) {  // the bounds of the cursor's record and the next one, the record
+      prefetch_at(bounds_at(ln, first, ln.cursor[0]), 0);
+      prefetch_at(bounds_at(ln, first, ln.cursor[0]), 8 * sizeof(float) - 1);
+      prefetch_at(record_at(ln, first, ln.cursor[0]), 0);
+    } else {
+      prefetch_at(ln.records + ln.cursor[0], static_cast<std::ptrdiff_t>(first.step + kRecordHi) *
+                                                 static_cast<std::ptrdiff_t>(sizeof(float)));
+    }
   };
   for (std::uint32_t l = 0; l < kSpansAhead && l < a.lanes; ++l) prefetch_spans(l);
   for (std::uint32_t l = 0; l < kSearchAhead && l < a.lanes; ++l) prefetch_search(l);
@@ -125,43 +140,47 @@ void section(const SectionArgs& a) {
     std::uintptr_t fetched = 0;  // the lines before this address are asked for already
     for (std::uint32_t j = 0; j < a.count; ++j) {
       const TrackSpan& span = ln.span[j];
-      std::int32_t off;
+      std::int32_t off;  // the record's offset (a key class: its index)
       if (memo.times == span.times) {
-        off = span.first + memo.rel;
+        off = kKeys ? memo.rel : span.first + memo.rel;
       } else {
         const float t = ln.t;
         off = ln.cursor[j];
-        const float* r = ln.records + off;
-        if (t >= r[kRecordLo] && t < r[kRecordHi])
-          memo = {span.times, off - span.first};
-        else  // crossed a key, or jumped
-          off = seek_segment(ln.records, ln.start, span, off, r[kRecordLo], r[kRecordHi], t, memo);
+        const float* b = kKeys ? bounds_at(ln, span, off) : ln.records + off;
+        if (t >= b[kRecordLo] && t < b[kRecordHi])
+          memo = {span.times, kKeys ? off : off - span.first};
+        else if constexpr (kKeys)  // crossed a key, or jumped
+          off = seek_key(ln.key_bounds, ln.start, span, off, b[kRecordLo], b[kRecordHi], t, memo);
+        else
+          off = seek_segment(ln.records, ln.start, span, off, b[kRecordLo], b[kRecordHi], t, memo);
       }
       ln.cursor[j] = off;
       // The record's lines, each once: a group's records share lines with their neighbours.
-      const auto from = reinterpret_cast<std::uintptr_t>(ln.records + off);
+      const float* record = record_at(ln, span, off);
+      const auto from = reinterpret_cast<std::uintptr_t>(record);
       std::uintptr_t line = from / 64 * 64;
       line = line < fetched && fetched <= from + 64 ? fetched : line;
       for (; line < from + kStride * sizeof(float); line += 64)
         __builtin_prefetch(reinterpret_cast<const char*>(line));
       fetched = line;
       if constexpr (kKeys)  // the next record's keys (a prefetch past the table never faults)
-        for (int q = 0; q < 2 * M; q += 16)
-          prefetch_at(ln.records + off, (span.step + kKeyValues + q) * 4);
+        for (int q = 0; q < 2 * M; q += 16) prefetch_at(record, (span.step + q) * 4);
     }
   }
   // Pass 2: the values.
   for (std::uint32_t j = 0; j < a.count; ++j) {
     for (std::uint32_t l = 0; l < a.lanes; ++l) {
       const SectionLane& ln = a.lane[l];
-      const float* r = ln.records + ln.cursor[j];
-      float u = ln.t - r[kRecordKey];
+      const TrackSpan& span = ln.span[j];
+      const float* r = record_at(ln, span, ln.cursor[j]);
+      const float* b = kKeys ? bounds_at(ln, span, ln.cursor[j]) : r;
+      float u = ln.t - b[kRecordKey];
       u = u > 0.0f ? u : 0.0f;  // t before the first key: the first key's value
       if constexpr (kKeys && kInRegisters) {
-        regs[l] = key_values<L, M>(r, ln.span[j].step, u, 0);
+        regs[l] = key_values<L, M>(r, b[kKeyInvSpan], span.step, u, 0);
       } else if constexpr (kKeys) {
         for (int i = 0; i < M; i += static_cast<int>(L::width))
-          L::store_first(rows[l] + i, key_values<L, M>(r, ln.span[j].step, u, i), M - i);
+          L::store_first(rows[l] + i, key_values<L, M>(r, b[kKeyInvSpan], span.step, u, i), M - i);
       } else if constexpr (kInRegisters) {
         regs[l] = L::template horner_vector<M, kCubic>(r + kRecordCoef, u);
       } else {
@@ -233,6 +252,14 @@ void cached_section(const SectionArgs& a) {
     __builtin_memcpy(&at, b + kBoundAt * kLanes + l, sizeof at);
     return at;
   };
+  // As in section(): a key class's offset is the record index, its bounds the group's.
+  auto record_at = [](const SectionLane& ln, const TrackSpan& span, std::int32_t at) {
+    if constexpr (kKeys) return ln.records + span.first + at * span.step;
+    return ln.records + at;
+  };
+  auto bounds_at = [](const SectionLane& ln, const TrackSpan& span, std::int32_t i) {
+    return ln.key_bounds + static_cast<std::size_t>(span.times + i) * kKeyBoundFields;
+  };
   // Pass 1: the stale lanes' searches, their records' lines prefetched. Their values come from
   // the records in pass 3, after the cache lines have been read by pass 2: a copy here would
   // wait for the record, and its stores to cache lines not yet read would each miss, fill the
@@ -246,24 +273,33 @@ void cached_section(const SectionArgs& a) {
     for (std::uint32_t l = 0; l < lanes; ++l) {
       if (!stale(b, l)) continue;
       const SectionLane& ln = a.lane[l];
+      const TrackSpan& span = ln.span[j];
       const float lo = b[kBoundLo * kLanes + l], hi = b[kBoundHi * kLanes + l];
       // Forward across a key (playback's common case): the next record, whose hi pass 3 checks
       // once the record is there (reading it here would wait for a cache miss per lane). A
       // cached segment a time has passed has a finite hi, so the track has a next record.
-      const std::int32_t off = lo < hi && times[l] >= hi
-                                   ? at_of(b, l) + ln.span[j].step
-                                   : seek_segment(ln.records, ln.start, ln.span[j], at_of(b, l), lo,
-                                                  hi, times[l], memo[l]);
+      const bool forward = lo < hi && times[l] >= hi;
+      std::int32_t off;  // the record's offset (a key class: its index)
+      if constexpr (kKeys)
+        off = forward
+                  ? at_of(b, l) + 1
+                  : seek_key(ln.key_bounds, ln.start, span, at_of(b, l), lo, hi, times[l], memo[l]);
+      else
+        off = forward ? at_of(b, l) + span.step
+                      : seek_segment(ln.records, ln.start, span, at_of(b, l), lo, hi, times[l],
+                                     memo[l]);
       ln.cursor[j] = off;
       // The new offset now, lo and hi in pass 3 (they still mark the lane stale until then).
       __builtin_memcpy(b + kBoundAt * kLanes + l, &off, sizeof off);
-      const auto p = reinterpret_cast<std::uintptr_t>(ln.records + off);
+      const auto p = reinterpret_cast<std::uintptr_t>(record_at(ln, span, off));
       for (int line = 0; line < kLinesPerRecord; ++line)
         __builtin_prefetch(reinterpret_cast<const void*>(p + 64 * line));
-      if constexpr (kKeys)  // the next record's keys (a prefetch past the table never faults)
+      if constexpr (kKeys) {  // the next record's keys, the bounds (past the table never faults)
         for (int q = 0; q < 2 * M; q += 16)
-          __builtin_prefetch(reinterpret_cast<const void*>(
-              p + static_cast<std::uintptr_t>(ln.span[j].step + kKeyValues + q) * 4));
+          __builtin_prefetch(
+              reinterpret_cast<const void*>(p + static_cast<std::uintptr_t>(span.step + q) * 4));
+        __builtin_prefetch(bounds_at(ln, span, off));
+      }
     }
   }
   auto plane = [&](std::uint32_t j, int q) {
@@ -301,19 +337,28 @@ void cached_section(const SectionArgs& a) {
     for (std::uint32_t l = 0; l < lanes; ++l) {
       if (!stale(b, l)) continue;
       const SectionLane& ln = a.lane[l];
-      const float* r = ln.records + at_of(b, l);
-      if (!(times[l] < r[kRecordHi])) {  // pass 1's next record, passed as well: search on
-        const std::int32_t off = seek_segment(ln.records, ln.start, ln.span[j], at_of(b, l),
-                                              r[kRecordLo], r[kRecordHi], times[l], memo[l]);
+      const TrackSpan& span = ln.span[j];
+      std::int32_t off = at_of(b, l);
+      // The record and its bounds (a cubic record's are its own fields).
+      const float* r = record_at(ln, span, off);
+      const float* rb = kKeys ? bounds_at(ln, span, off) : r;
+      if (!(times[l] < rb[kRecordHi])) {  // pass 1's next record, passed as well: search on
+        if constexpr (kKeys)
+          off = seek_key(ln.key_bounds, ln.start, span, off, rb[kRecordLo], rb[kRecordHi], times[l],
+                         memo[l]);
+        else
+          off = seek_segment(ln.records, ln.start, span, off, rb[kRecordLo], rb[kRecordHi],
+                             times[l], memo[l]);
         ln.cursor[j] = off;
         __builtin_memcpy(b + kBoundAt * kLanes + l, &off, sizeof off);
-        r = ln.records + off;
+        r = record_at(ln, span, off);
+        rb = kKeys ? bounds_at(ln, span, off) : r;
       }
       // The segment as the cache holds it: the record's own fields, or the cubic of its keys.
       float built[kKeys ? kValues : 1];
       const float* segment = r + kRecordKey;
       if constexpr (kKeys) {
-        key_cubic<L, M>(r, ln.span[j].step, built);
+        key_cubic<L, M>(r, rb, span.step, built);
         segment = built;
       }
       float u = times[l] - segment[kValueKey];
@@ -327,8 +372,8 @@ void cached_section(const SectionArgs& a) {
       if constexpr (C == TrackClass::kAxis)
         for (int q = 0; q < 3; ++q) plane(j, 4 + q)[l] = k[q];
       for (int f = 0; f < kValues; ++f) c[static_cast<std::size_t>(f) * kLanes + l] = segment[f];
-      b[kBoundLo * kLanes + l] = r[kRecordLo];
-      b[kBoundHi * kLanes + l] = r[kRecordHi];
+      b[kBoundLo * kLanes + l] = rb[kRecordLo];
+      b[kBoundHi * kLanes + l] = rb[kRecordHi];
     }
   }
 }

@@ -48,4 +48,15 @@ std::int32_t seek_segment(const float* records, const float* start, const TrackS
                   memo);
 }
 
+std::int32_t seek_key(const float* key_bounds, const float* start, const TrackSpan& span,
+                      std::int32_t at, float lo, float hi, float t, SearchMemo& memo) {
+  if (memo.times == span.times) return memo.rel;
+  std::int32_t i = at + 1;
+  if (!(lo < hi && t >= hi && at >= 0 && i < span.count &&
+        t < key_bounds[static_cast<std::size_t>(span.times + i) * kKeyBoundFields + kRecordHi]))
+    i = last_not_after(start + span.times, span.count, t);
+  memo = {span.times, i};
+  return i;
+}
+
 }  // namespace niff2::crowd

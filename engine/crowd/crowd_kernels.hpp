@@ -34,14 +34,20 @@ struct SearchMemo {
 std::int32_t seek_segment(const float* records, const float* start, const TrackSpan& span,
                           std::int32_t at, float lo, float hi, float t, SearchMemo& memo);
 
+// The same for a key class, whose cursor is a record index and whose bounds are the group's
+// (TrackTable::key_bounds): the index of the record valid at t, memo.rel an index too.
+std::int32_t seek_key(const float* key_bounds, const float* start, const TrackSpan& span,
+                      std::int32_t at, float lo, float hi, float t, SearchMemo& memo);
+
 // One section (Section in clip_data.hpp) for every lane of a block: track by track, each lane's
 // values, transposed into the block's input planes block[(q * padded_slots + slot) * 16 + l].
 struct SectionLane {
-  const float* records = nullptr;   // the class's record table of the lane's clip
-  const float* start = nullptr;     // TrackTable::start of that table
-  const TrackSpan* span = nullptr;  // per track (offset by the section's track_begin)
-  std::int32_t* cursor = nullptr;   // per track, updated in place
-  float t = 0;                      // the section's file time (finite, within ±1e30)
+  const float* records = nullptr;     // the class's record table of the lane's clip
+  const float* start = nullptr;       // TrackTable::start of that table
+  const float* key_bounds = nullptr;  // TrackTable::key_bounds (key classes)
+  const TrackSpan* span = nullptr;    // per track (offset by the section's track_begin)
+  std::int32_t* cursor = nullptr;     // per track, updated in place (key classes: record index)
+  float t = 0;                        // the section's file time (finite, within ±1e30)
 };
 
 struct SectionArgs {

@@ -59,8 +59,9 @@ std::size_t segment_cache_floats(const Layout& layout) {
 
 void reset_cursors(const ClipData& clip, std::int32_t* cursors) {
   std::size_t at = 0;
-  for (const TrackTable& t : clip.tracks)
-    for (const TrackSpan& span : t.spans) cursors[at++] = span.first;
+  for (int c = 0; c < kTrackClassCount; ++c)
+    for (const TrackSpan& span : clip.tracks[c].spans)  // a key class's cursor: record 0
+      cursors[at++] = class_keys(static_cast<TrackClass>(c)) ? 0 : span.first;
 }
 
 float sample_time(double t) {
@@ -189,6 +190,7 @@ class Block {
         const TrackTable& table = job.clip->tracks[ci];
         lane[l].records = table.records.data();
         lane[l].start = table.start.data();
+        lane[l].key_bounds = table.key_bounds.data();
         lane[l].span = table.spans.data() + sec.track_begin;
         lane[l].cursor = job.cursors + base[ci] + sec.track_begin;
         lane[l].t = sample_time(job.file_times[sec.file]);

@@ -247,7 +247,7 @@ TEST(CompileRecordWriter, AddKeysWritesEachKeyAsItIs) {
   std::vector<float> records(10, 42.0f);
   RecordWriter writer(TrackClass::kVec3Keys, records, budget);
   const TrackRange range = writer.add_keys(frames, components);
-  ASSERT_EQ(class_stride(TrackClass::kVec3Keys), 10);
+  ASSERT_EQ(written_stride(TrackClass::kVec3Keys), 10);
   EXPECT_EQ(range, (TrackRange{10, 30}));
   const std::vector<std::vector<float>> want = {
       {-3e38f, 5, 2, static_cast<float>(1.0 / 3), 1, 7, 0.125f, 0.5f, -0.25f, 2},

@@ -54,7 +54,11 @@ void expect_section_contract(const Scene& scene, RecordForm form) {
       const TrackSpan& span = table.spans[sec.track_begin + i];
       ASSERT_GE(span.count, 1);
       ASSERT_EQ(span.step % class_stride(sec.cls), 0);
+      // A record's bounds: its own first fields, or for a key class the group's key_bounds.
       const auto at = [&](std::int32_t r, int field) {
+        if (class_keys(sec.cls))
+          return table.key_bounds.at(static_cast<std::size_t>(span.times + r) * kKeyBoundFields +
+                                     static_cast<std::size_t>(field));
         return table.records[static_cast<std::size_t>(span.first + r * span.step + field)];
       };
       EXPECT_EQ(at(0, kRecordLo), -kBigTime);

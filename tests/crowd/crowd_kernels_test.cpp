@@ -169,12 +169,12 @@ Keys random_keys(std::vector<float> frames, int m, std::mt19937& rng) {
   return k;
 }
 
-// A key-class table as compile lays it out (clip_data.hpp: [lo, hi, k, w, p[m], v[m]] a
-// record, lo = -kBigTime on a track's first record, hi = +kBigTime and w = 0 on its last, w =
-// 1 / (k_{i+1} − k_i) rounded once), written here field by field: tracks 0 and 1 one record
-// group on the frames of kGroupFrames, interleaved record by record (step 2 · stride: the next
-// record of a track is not the next in the table), track 2 alone (step stride) on kLoneFrames.
-// Then kRecordPadding zeros.
+// A key-class table as compile lays it out (clip_data.hpp: [p[m], v[m]] a record, and a
+// group's bounds [lo, hi, k, w] a record in key_bounds: lo = -kBigTime on a track's first
+// record, hi = +kBigTime and w = 0 on its last, w = 1 / (k_{i+1} − k_i) rounded once), written
+// here field by field: tracks 0 and 1 one record group on the frames of kGroupFrames,
+// interleaved record by record (step 2 · stride: the next record of a track is not the next in
+// the table), track 2 alone (step stride) on kLoneFrames. Then kRecordPadding zeros.
 const std::vector<float> kGroupFrames = {2, 3, 7, 15, 16, 28};  // t < 2: before the first key
 const std::vector<float> kLoneFrames = {0, 6, 9, 30};
 
@@ -182,7 +182,7 @@ struct KeyTable {
   TrackClass cls;
   int m, stride;
   std::vector<Keys> keys;
-  std::vector<float> records, start;
+  std::vector<float> records, start, key_bounds;
   std::vector<TrackSpan> spans;
 
   KeyTable(TrackClass track_class, std::mt19937& rng)
@@ -202,16 +202,19 @@ struct KeyTable {
       for (std::size_t i = 0; i < n; ++i) {
         float* r = records.data() + spans[j].first + static_cast<std::int32_t>(i) * spans[j].step;
         const bool last = i + 1 == n;
-        r[kRecordLo] = i == 0 ? -kBigTime : k.frames[i];
-        r[kRecordHi] = last ? kBigTime : k.frames[i + 1];
-        r[kRecordKey] = k.frames[i];
-        r[kKeyInvSpan] =
-            last ? 0.0f : static_cast<float>(1.0 / (double(k.frames[i + 1]) - k.frames[i]));
         for (int c = 0; c < m; ++c) {
-          r[kKeyValues + c] = k.p[i][static_cast<std::size_t>(c)];
-          r[kKeyValues + m + c] = k.v[i][static_cast<std::size_t>(c)];
+          r[c] = k.p[i][static_cast<std::size_t>(c)];
+          r[m + c] = k.v[i][static_cast<std::size_t>(c)];
         }
-        if (j != 1) start.push_back(r[kRecordLo]);  // one run of starts a group
+        if (j == 1) continue;  // one run of starts and bounds a group
+        float b[kKeyBoundFields];
+        b[kRecordLo] = i == 0 ? -kBigTime : k.frames[i];
+        b[kRecordHi] = last ? kBigTime : k.frames[i + 1];
+        b[kRecordKey] = k.frames[i];
+        b[kKeyInvSpan] =
+            last ? 0.0f : static_cast<float>(1.0 / (double(k.frames[i + 1]) - k.frames[i]));
+        start.push_back(b[kRecordLo]);
+        key_bounds.insert(key_bounds.end(), b, b + kKeyBoundFields);
       }
     }
   }
@@ -234,7 +237,7 @@ class SectionRun {
     kernel_ = cached ? impl.cached_section[ci] : impl.section[ci];
     cursors_.resize(std::size_t{kBlockLanes} * kTracks);
     for (std::size_t l = 0; l < kBlockLanes; ++l)
-      for (std::size_t j = 0; j < kTracks; ++j) cursors_[l * kTracks + j] = table.spans[j].first;
+      for (std::size_t j = 0; j < kTracks; ++j) cursors_[l * kTracks + j] = 0;  // record 0
     // A new cache is zero-filled: lo = hi = 0, every lane stale.
     bounds_.assign(std::size_t{kTracks} * kBoundFields * kBlockLanes, 0.0f);
     values_.assign(
@@ -250,6 +253,7 @@ class SectionRun {
     for (std::uint32_t l = 0; l < lanes_; ++l) {
       lane[l].records = table_.records.data();
       lane[l].start = table_.start.data();
+      lane[l].key_bounds = table_.key_bounds.data();
       lane[l].span = table_.spans.data();
       lane[l].cursor = cursors_.data() + std::size_t{l} * kTracks;
       lane[l].t = lane_times[l] = times[l];

@@ -129,10 +129,10 @@ TEST(EngineMemory, BenchmarkRigsWithinBudget) {
   }
 }
 
-// RecordForm::kKeys: a HERMITE track's records hold its keys (22 floats a key for a merged
-// Translation + Euler + scale track, against a cubic record's 39), so the benchmark rig's clip
-// and playback state shrink to about 57 %: 32 keys · 88 bytes a node of records, where the
-// cubic form has 32 · 156.
+// RecordForm::kKeys: a HERMITE track's records hold its keys (18 floats a key for a merged
+// Translation + Euler + scale track, against a cubic record's 39) and the rig's one record group
+// its bounds (4 floats a key, once a clip), so the benchmark rig's clip and playback state
+// shrink to under half: 32 keys · 72 bytes a node of records, where the cubic form has 32 · 156.
 TEST(EngineMemory, KeyRecordsShrinkTheBenchmarkRig) {
   const File file = crowd_rigs::make_plain_rig(1);
   const Scene scene(file, "plain_rig_32keys");
@@ -143,8 +143,9 @@ TEST(EngineMemory, KeyRecordsShrinkTheBenchmarkRig) {
   EXPECT_EQ(keys.key_tracks, keys.tracks);  // every track HERMITE and well conditioned
   EXPECT_EQ(keys.tracks, cubic.tracks);
   EXPECT_EQ(keys.state, cubic.state);
-  const std::size_t records = 32 * 22 * 4 * keys.nodes, cubic_records = 32 * 156 * cubic.nodes;
-  EXPECT_LE(keys.data, records + (cubic.data - cubic_records));  // the rest is unchanged
+  const std::size_t records = 32 * 18 * 4 * keys.nodes, cubic_records = 32 * 156 * cubic.nodes;
+  const std::size_t bounds = 32 * 4 * 4;  // one group: lo, hi, k, w a key
+  EXPECT_LE(keys.data, records + bounds + (cubic.data - cubic_records));  // the rest unchanged
   EXPECT_GE(keys.data, records);
   std::printf("plain_rig_32keys: %.0f bytes a node (clip + state) with key records, %.0f cubic\n",
               ratio(keys.total + keys.state, keys.nodes),
