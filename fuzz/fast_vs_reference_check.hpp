@@ -55,10 +55,10 @@
 // of an IK chain on every other), since its result is computed from the node's; c is measured
 // on the node's own result, which already carries its inputs' sensitivity.
 //
-// The clips are compiled with cubic records or with key records (CompileOptions::records =
-// RecordForm::kKeys) by the parity of the input's total size in 4-byte words (a file read_file
-// accepts is a whole number of them), so that a corpus covers both forms; every check is the same
-// for both.
+// The clips are compiled with cubic records, key records or quantised key records
+// (CompileOptions::records) by the input's total size in 4-byte words (a file read_file accepts
+// is a whole number of them): even, kCubic; 1 modulo 4, kKeys; 3 modulo 4, kQuantisedKeys; so
+// that a corpus covers every form; every check is the same for all.
 //
 // Checks 1 and 2 run on every input, in range or not. The counters (Tally) say how much of a
 // corpus was compared; the replay prints them, and with NIFF2_FUZZ_VERBOSE set each input
@@ -601,7 +601,10 @@ inline void check_fast_vs_reference(const char* target, std::span<const NamedFil
 
   std::size_t total_size = 0;
   for (std::size_t size : sizes) total_size += size;
-  const CompileOptions options{total_size / 4 % 2 ? RecordForm::kKeys : RecordForm::kCubic};
+  const std::size_t words = total_size / 4;
+  const CompileOptions options{words % 2 == 0   ? RecordForm::kCubic
+                               : words % 4 == 1 ? RecordForm::kKeys
+                                                : RecordForm::kQuantisedKeys};
   const auto clip = compile(scene, options);
   if (clip->node_count() != scene.nodes().size()) {
     std::fprintf(stderr, "%s: %zu compiled nodes for %zu scene nodes\n", target, clip->node_count(),

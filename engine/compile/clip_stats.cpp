@@ -46,11 +46,12 @@ ClipStats clip_stats(const Layout& layout, const ClipData& data, std::size_t key
     const TrackTable& t = data.tracks[static_cast<std::size_t>(c)];
     stats.tracks += t.spans.size();
     if (class_keys(static_cast<TrackClass>(c))) stats.key_tracks += t.spans.size();
+    if (class_quantised(static_cast<TrackClass>(c))) stats.quantised_tracks += t.spans.size();
     if (!t.records.empty())
       stats.segments += (t.records.size() - kRecordPadding) /
                         static_cast<std::size_t>(class_stride(static_cast<TrackClass>(c)));
     stats.segment_bytes +=
-        (t.records.size() + t.start.size() + t.key_bounds.size()) * sizeof(float);
+        (t.records.size() + t.start.size() + t.key_bounds.size() + t.quant.size()) * sizeof(float);
     stats.track_bytes += t.spans.size() * sizeof(TrackSpan);
   }
   stats.layout_bytes = layout.bytes() + data.chains.size() * sizeof(ChainParams) +

@@ -2,6 +2,7 @@
 // Layout and ClipData, in the order compile.cpp runs them.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -9,6 +10,7 @@
 #include "compile/clip_data.hpp"
 #include "compile/local_spec.hpp"
 #include "compile/record_writer.hpp"
+#include "compile/roles.hpp"
 #include "niff2/scene.hpp"
 
 namespace niff2::compiler {
@@ -25,6 +27,10 @@ SlotAssignment assign_slots(const Scene& scene, Layout& layout);
 
 // sections.cpp: every track each slot's roles need, in sections of consecutive slots, and the
 // record tables; then the runs of slots that share one rotation kernel call.
+// Each role's track class: its cubic class, or under kKeys and kQuantisedKeys its key class when
+// every one of its tracks can be key records (one class a role, so that a role's runs of slots
+// are runs of tracks of one class; kQuantisedKeys then quantises some of them, quantise.hpp).
+std::array<TrackClass, kRoleCount> role_track_classes(const SlotAssignment& slots, RecordForm form);
 void build_sections(const Scene& scene, const SlotAssignment& slots, RecordForm form,
                     SplitBudget& budget, Layout& layout, ClipData& data);
 void build_rotations(const SlotAssignment& slots, Layout& layout);

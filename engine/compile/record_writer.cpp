@@ -2,6 +2,7 @@
 #include "compile/record_writer.hpp"
 
 #include <cmath>
+#include <cstring>
 #include <variant>
 
 #include "kernels/kernels.hpp"
@@ -63,7 +64,7 @@ TrackRange RecordWriter::add(const std::vector<u32>& frames,
 }
 
 bool keys_representable(const std::vector<u32>& frames, const std::vector<Component>& components,
-                        std::span<const Measure> measures) {
+                        std::span<const Measure> measures, double share) {
   const std::size_t n = frames.size();
   if (n == 0 || frames.back() >= (1u << 24)) return false;
   for (const Component& m : components)
@@ -82,9 +83,19 @@ bool keys_representable(const std::vector<u32>& frames, const std::vector<Compon
       terms[c] = std::fabs(m.value[i]) + std::fabs(m.value[i + 1]) +
                  d * (std::fabs(m.diff[i]) + std::fabs(m.diff[i + 1]));
     }
-    if (!keys_conditioned(polys, terms, measures, d)) return false;
+    if (!keys_conditioned(polys, terms, measures, d, share)) return false;
   }
   return true;
+}
+
+// Key record i's bounds: lo, hi, k, w = 1 / (k_{i+1} − k_i) rounded once (0 on the last).
+void RecordWriter::push_key_bounds(const std::vector<u32>& frames, std::size_t i) {
+  const bool last = i + 1 == frames.size();
+  out_.push_back(i == 0 ? -kBigTime : static_cast<float>(frames[i]));
+  out_.push_back(last ? kBigTime : static_cast<float>(frames[i + 1]));
+  out_.push_back(static_cast<float>(frames[i]));
+  out_.push_back(last ? 0.0f
+                      : static_cast<float>(1.0 / (double(frames[i + 1]) - double(frames[i]))));
 }
 
 TrackRange RecordWriter::add_keys(const std::vector<u32>& frames,
@@ -94,15 +105,35 @@ TrackRange RecordWriter::add_keys(const std::vector<u32>& frames,
   const std::int32_t first = next();
   for (std::size_t i = 0; i < n; ++i) {
     const std::size_t start = out_.size();
-    const bool last = i + 1 == n;
-    out_.push_back(i == 0 ? -kBigTime : static_cast<float>(frames[i]));
-    out_.push_back(last ? kBigTime : static_cast<float>(frames[i + 1]));
-    out_.push_back(static_cast<float>(frames[i]));
-    out_.push_back(last ? 0.0f
-                        : static_cast<float>(1.0 / (double(frames[i + 1]) - double(frames[i]))));
+    push_key_bounds(frames, i);
     for (std::size_t c = 0; c < m; ++c) out_.push_back(static_cast<float>(components[c].value[i]));
     for (std::size_t c = 0; c < m; ++c) out_.push_back(static_cast<float>(components[c].diff[i]));
     out_.resize(start + static_cast<std::size_t>(written_stride(class_)), 0.0f);
+  }
+  return {first, next() - written_stride(class_)};
+}
+
+TrackRange RecordWriter::add_quantised_keys(const std::vector<u32>& frames,
+                                            const std::vector<std::uint32_t>& index,
+                                            const std::vector<std::int16_t>& diff) {
+  const std::size_t n = frames.size();
+  const auto m = static_cast<std::size_t>(class_components(class_));
+  const std::int32_t first = next();
+  for (std::size_t i = 0; i < n; ++i) {
+    push_key_bounds(frames, i);
+    // [lo16[m] u16][d16[m] i16][hi8[m] u8], zero-padded to whole floats, copied as bytes.
+    std::vector<unsigned char> bytes(static_cast<std::size_t>(class_stride(class_)) * 4, 0);
+    for (std::size_t c = 0; c < m; ++c) {
+      const std::uint32_t at = index[i * m + c];
+      const auto lo = static_cast<std::uint16_t>(at & 0xffff);
+      const std::int16_t d = diff[i * m + c];
+      std::memcpy(bytes.data() + 2 * c, &lo, sizeof lo);
+      std::memcpy(bytes.data() + 2 * m + 2 * c, &d, sizeof d);
+      bytes[4 * m + c] = static_cast<unsigned char>(at >> 16);
+    }
+    const std::size_t start = out_.size();
+    out_.resize(start + static_cast<std::size_t>(class_stride(class_)));
+    std::memcpy(out_.data() + start, bytes.data(), bytes.size());
   }
   return {first, next() - written_stride(class_)};
 }

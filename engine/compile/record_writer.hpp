@@ -57,9 +57,10 @@ struct SplitBudget {
 // can be stored as key records, whose cubic is built from the keys when read: every segment
 // HERMITE, or constant (equal values and zero differentials, which a Hermite cubic holds as
 // well); every frame below 2^24 (exact as a float k); values and differentials within ±1e30;
-// and each segment keys_conditioned, so that no segment would need splitting.
+// and each segment keys_conditioned (within `share` of the tolerance), so that no segment would
+// need splitting.
 bool keys_representable(const std::vector<u32>& frames, const std::vector<Component>& components,
-                        std::span<const Measure> measures);
+                        std::span<const Measure> measures, double share = 1.0);
 
 class RecordWriter {
  public:
@@ -81,6 +82,14 @@ class RecordWriter {
   // keys_representable accepts.
   TrackRange add_keys(const std::vector<u32>& frames, const std::vector<Component>& components);
 
+  // The same track quantised (a quantised key class): record i holds key i's bounds as add_keys
+  // writes them, then its grid indices packed (clip_data.hpp, "Quantised key records"). keys:
+  // quantise_keys of the track's components (quantise.hpp), for a track that keys_representable
+  // accepts.
+  TrackRange add_quantised_keys(const std::vector<u32>& frames,
+                                const std::vector<std::uint32_t>& index,
+                                const std::vector<std::int16_t>& diff);
+
   // NIFF 1.0 KEY records (increasing keys), §2.1.
   TrackRange add_niff1_key(const AnimGroup& g);
 
@@ -92,6 +101,7 @@ class RecordWriter {
   void push_pieces(float lo, double k0, double a, double b, const std::vector<Polynomial>& polys,
                    bool& kept_whole);
   void push(float lo, float hi, float k, const std::vector<Polynomial>& polys);
+  void push_key_bounds(const std::vector<u32>& frames, std::size_t i);
 
   TrackClass class_;
   std::vector<float>& out_;

@@ -124,14 +124,6 @@ bool has_role(const LocalSpec& s, Role r) {
   }
 }
 
-namespace {
-
-// The frames and per-component keys of a NIFF 2.0 channel role's track (not NIFF 1.0's).
-struct TrackKeys {
-  std::vector<u32> frames;
-  std::vector<Component> components;
-};
-
 TrackKeys track_keys(const LocalSpec& s, Role r) {
   TrackKeys t;
   switch (r) {
@@ -182,7 +174,66 @@ TrackKeys track_keys(const LocalSpec& s, Role r) {
   return t;
 }
 
+namespace {
+
+// Component c, c0 .. c0 + N − 1 of `components`, into the keys (track_keys's order).
+template <std::size_t N>
+void store_components(const std::vector<Component>& components, std::size_t c0,
+                      std::vector<Key<N>>& keys) {
+  for (std::size_t i = 0; i < keys.size(); ++i)
+    for (std::size_t c = 0; c < N; ++c) {
+      keys[i].value[c] = static_cast<float>(components[c0 + c].value[i]);
+      keys[i].differential[c] = static_cast<float>(components[c0 + c].diff[i]);
+    }
+}
+
 }  // namespace
+
+void store_track_keys(const std::vector<Component>& components, const LocalSpec& s, Role r,
+                      LossyScene& lossy) {
+  std::size_t at = 0;
+  auto store = [&]<std::size_t N>(const std::vector<Key<N>>* keys) {
+    if (keys) store_components(components, at, lossy.mutable_keys(keys));
+    at += N;  // an absent Euler axis is one constant 0 component
+  };
+  auto angles = [&] {
+    for (const auto* a : s.angle) store(a);
+  };
+  switch (r) {
+    case kRoleTranslation:
+      store(s.translation);
+      break;
+    case kRoleUniqueScale:
+      store(s.unique_scale);
+      break;
+    case kRoleClassicalScale:
+      store(s.classical_scale);
+      break;
+    case kRoleRotateX:
+    case kRoleRotateY:
+    case kRoleRotateZ:
+      store(s.angle[r - kRoleRotateX]);
+      break;
+    case kRoleEuler:
+      angles();
+      break;
+    case kRoleTranslationEuler:
+    case kRoleTranslationEulerUniqueScale:
+    case kRoleTranslationEulerClassicalScale:
+      store(s.translation);
+      angles();
+      if (r == kRoleTranslationEulerUniqueScale) store(s.unique_scale);
+      if (r == kRoleTranslationEulerClassicalScale) store(s.classical_scale);
+      break;
+    case kRoleRotateAxis:
+      store(s.rotate_axis);
+      break;
+    case kRoleOrientationXY:
+    default:
+      store(s.orientation_xy);
+      break;
+  }
+}
 
 TrackRange write_track(const LocalSpec& s, Role r, RecordWriter& w) {
   if (r == kRoleNiff1Key) return w.add_niff1_key(*s.group);

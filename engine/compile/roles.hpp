@@ -12,6 +12,7 @@
 #include "compile/local_spec.hpp"
 #include "compile/record_writer.hpp"
 #include "compile/segment_conditioning.hpp"
+#include "compile/world_error.hpp"
 
 namespace niff2::compiler {
 
@@ -45,6 +46,17 @@ bool has_role(const LocalSpec& s, Role r);
 // present) written by w: as key records when w writes a key class (keys_representable_track
 // said yes), else as cubic (or hold) records.
 TrackRange write_track(const LocalSpec& s, Role r, RecordWriter& w);
+// The frames and per-component keys of a NIFF 2.0 channel role's track (not NIFF 1.0's): what
+// write_track writes, component by component in the track's order.
+struct TrackKeys {
+  std::vector<u32> frames;
+  std::vector<Component> components;
+};
+TrackKeys track_keys(const LocalSpec& s, Role r);
+// The reverse, into a lossy copy of the scene: components (track_keys's order, of the spec s of
+// lossy's node) become the values and differentials of s's key vectors, each rounded to float.
+void store_track_keys(const std::vector<Component>& components, const LocalSpec& s, Role r,
+                      LossyScene& lossy);
 // Whether that track can be stored as key records (record_writer.hpp keys_representable): a
 // NIFF 2.0 channel track other than RotateAxis's (whose records hold key i's axis, §8.4).
 bool keys_representable_track(const LocalSpec& s, Role r);

@@ -129,10 +129,18 @@ bool well_conditioned(const std::vector<Polynomial>& polys, std::span<const Meas
 }
 
 bool keys_conditioned(const std::vector<Polynomial>& polys, std::span<const double> key_terms,
-                      std::span<const Measure> measures, double d) {
+                      std::span<const Measure> measures, double d, double share) {
   const std::vector<double> scale = scales(polys, measures, 0, d);
   for (std::size_t i = 0; i < polys.size(); ++i)
-    if (!(key_terms[i] <= kKeyTermLimit * scale[i])) return false;  // NaN fails
+    if (!(key_terms[i] <= share * kKeyTermLimit * scale[i])) return false;  // NaN fails
+  return true;
+}
+
+bool quantisation_within(const std::vector<Polynomial>& polys, std::span<const double> key_errors,
+                         std::span<const Measure> measures, double d, double share) {
+  const std::vector<double> scale = scales(polys, measures, 0, d);
+  for (std::size_t i = 0; i < polys.size(); ++i)
+    if (!(key_errors[i] <= share * 1e-4 * scale[i])) return false;  // NaN fails
   return true;
 }
 

@@ -41,8 +41,16 @@ bool well_conditioned(const std::vector<Polynomial>& polys, std::span<const Meas
 // rounding of the cubic built from them in float within each component's tolerance everywhere
 // on it: key_terms[c] = |p_i| + |p_{i+1}| + d(|v_i| + |v_{i+1}|) of component c, polys the
 // segment's cubics (for the scales, as in well_conditioned). A stricter test than
-// well_conditioned's, so such a segment never needs splitting.
+// well_conditioned's, so such a segment never needs splitting. share: the part of the tolerance
+// the rounding may take (a quantised key record leaves the rest to its quantisation).
 bool keys_conditioned(const std::vector<Polynomial>& polys, std::span<const double> key_terms,
-                      std::span<const Measure> measures, double d);
+                      std::span<const Measure> measures, double d, double share = 1.0);
+
+// Whether a segment of length d whose keys are moved (quantised keys, quantise.hpp) moves by at
+// most `share` of each component's tolerance (1e-4 times its scale, as in well_conditioned):
+// key_errors[c] = max(|δp_i|, |δp_{i+1}|) + 4/27 · d · (|δv_i| + |δv_{i+1}|) of component c,
+// the most a Hermite cubic moves for those key errors (h00 + h01 = 1, |h10|, |h11| <= 4/27).
+bool quantisation_within(const std::vector<Polynomial>& polys, std::span<const double> key_errors,
+                         std::span<const Measure> measures, double d, double share);
 
 }  // namespace niff2::compiler

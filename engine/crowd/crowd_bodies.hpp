@@ -22,21 +22,60 @@ namespace niff2::crowd::detail {
 
 // ---- track sections ----------------------------------------------------------------------------
 
+// Quantised key classes (clip_data.hpp): record r's keys as floats [p[M], v[M]] into out, on the
+// track's grids g = [base[M], step[M], dstep[M]]: p = base + step · float(index), v = dstep ·
+// float(d), the same float operations compile used for the values it checked.
+template <class L, int M>
+void decode_keys(const float* r, const float* g, float* out) {
+  const auto* bytes = reinterpret_cast<const unsigned char*>(r);
+  for (int q = 0; q < M; ++q) {
+    std::uint16_t lo = 0;
+    std::int16_t d = 0;
+    __builtin_memcpy(&lo, bytes + 2 * q, sizeof lo);
+    __builtin_memcpy(&d, bytes + 2 * M + 2 * q, sizeof d);
+    const std::uint32_t index = std::uint32_t{lo} | std::uint32_t{bytes[4 * M + q]} << 16;
+    out[q] = g[q] + g[M + q] * static_cast<float>(static_cast<std::int32_t>(index));
+    out[M + q] = g[2 * M + q] * static_cast<float>(d);
+  }
+}
+
+// The keys of a key record's segment, k0 of record r and k1 of the track's next record (r + step;
+// k0 again on the last record, w = 0), as float arrays [p[M], v[M]]: the records themselves, or a
+// quantised class's decoded into `scratch` (2 · (2M + 16) floats, so that vector loads of v may
+// run past M).
+template <class L, TrackClass C>
+void segment_keys(const float* r, float w, std::int32_t step, const float* grids, float* scratch,
+                  const float*& k0, const float*& k1) {
+  constexpr int M = class_components(C);
+  const bool last = !(w > 0.0f);
+  if constexpr (class_quantised(C)) {
+    float* a = scratch;
+    float* b = scratch + 2 * M + 16;
+    decode_keys<L, M>(r, grids, a);
+    if (!last) decode_keys<L, M>(r + step, grids, b);
+    k0 = a;
+    k1 = last ? a : b;
+  } else {
+    k0 = r;
+    k1 = last ? r : r + step;
+  }
+}
+
 // Key classes (clip_data.hpp): the cubic of a key record's segment, built from the record r
 // ([p[M], v[M]]), its bounds' w and the track's next record r + step (r itself on the last
 // record, whose w is 0) in the same float operations, in the same order, on every lane, ISA and
 // path:
 //   s = (p1 - p0) w,  c2 = ((3 s - 2 v0) - v1) w,  c3 = (((v0 + v1) - (s + s)) w) w,
 //   c1 = v0 (0 on the last record, which holds its value from then on),  c0 = p0.
-// key_values: the value at u of components i .. i + width (the lanes past M unspecified).
+// key_values: the value at u of components i .. i + width (the lanes past M unspecified), from
+// the keys k0 = [p0[M], v0[M]] and k1 = [p1[M], v1[M]] (k0 again on the last record).
 template <class L, int M>
-typename L::V key_values(const float* r, float w, std::int32_t step, float u, int i) {
+typename L::V key_values(const float* k0, const float* k1, float w, float u, int i) {
   using V = typename L::V;
   const bool last = !(w > 0.0f);
-  const float* n = last ? r : r + step;
   const V ww(w), uu(u);
-  const V p0 = L::load(r + i), v0 = L::load(r + M + i);
-  const V p1 = L::load(n + i), v1 = L::load(n + M + i);
+  const V p0 = L::load(k0 + i), v0 = L::load(k0 + M + i);
+  const V p1 = L::load(k1 + i), v1 = L::load(k1 + M + i);
   const V s = (p1 - p0) * ww;
   const V c2 = ((V(3.0f) * s - V(2.0f) * v0) - v1) * ww;
   const V c3 = (((v0 + v1) - (s + s)) * ww) * ww;
@@ -47,14 +86,13 @@ typename L::V key_values(const float* r, float w, std::int32_t step, float u, in
 // The same cubic as floats, [k, c0[M], c1[M], c2[M], c3[M]]: what a cubic record holds from
 // kRecordKey on (a segment cache's column). b: the record's bounds [lo, hi, k, w].
 template <class L, int M>
-void key_cubic(const float* r, const float* b, std::int32_t step, float* out) {
+void key_cubic(const float* k0, const float* k1, const float* b, float* out) {
   const float w = b[kKeyInvSpan];
   const bool last = !(w > 0.0f);
-  const float* n = last ? r : r + step;
   out[0] = b[kRecordKey];
   for (int q = 0; q < M; ++q) {
-    const float p0 = r[q], v0 = r[M + q];
-    const float p1 = n[q], v1 = n[M + q];
+    const float p0 = k0[q], v0 = k0[M + q];
+    const float p1 = k1[q], v1 = k1[M + q];
     const float s = (p1 - p0) * w;
     out[1 + q] = p0;
     out[1 + M + q] = last ? 0.0f : v0;
@@ -80,6 +118,7 @@ void section(const SectionArgs& a) {
       L::width == kBlockLanes && M <= static_cast<int>(L::width) && C != TrackClass::kAxis;
   alignas(64) float rows[kInRegisters ? 1 : kBlockLanes][kRow];
   typename L::V regs[kInRegisters ? kBlockLanes : 1];
+  alignas(64) float scratch[class_quantised(C) ? 2 * (2 * M + 16) : 1] = {};  // decoded keys
   // Pass 1: every lane's record of every track found, its lines prefetched, lane by lane. The
   // first track of a record group checks its cursor (and searches when it is stale); the
   // group's other tracks take the same record index (SearchMemo) without reading a record. Lane
@@ -106,6 +145,10 @@ void section(const SectionArgs& a) {
   };
   auto bounds_at = [](const SectionLane& ln, const TrackSpan& span, std::int32_t i) {
     return ln.key_bounds + static_cast<std::size_t>(span.times + i) * kKeyBoundFields;
+  };
+  // A quantised class's grids of track j (nullptr otherwise: nothing reads them).
+  auto grids_at = [](const SectionLane& ln, std::uint32_t j) {
+    return class_quantised(C) ? ln.quant + std::size_t{j} * 3 * M : nullptr;
   };
   auto prefetch_spans = [&](std::uint32_t l) {
     const SectionLane& ln = a.lane[l];
@@ -163,8 +206,13 @@ void section(const SectionArgs& a) {
       for (; line < from + kStride * sizeof(float); line += 64)
         __builtin_prefetch(reinterpret_cast<const char*>(line));
       fetched = line;
-      if constexpr (kKeys)  // the next record's keys (a prefetch past the table never faults)
-        for (int q = 0; q < 2 * M; q += 16) prefetch_at(record, (span.step + q) * 4);
+      if constexpr (kKeys) {  // the next record's keys (a prefetch past the table never faults)
+        for (int q = 0; q < kStride; q += 16) prefetch_at(record, (span.step + q) * 4);
+        if constexpr (class_quantised(C)) {  // and the track's grids
+          prefetch_at(grids_at(ln, j), 0);
+          prefetch_at(grids_at(ln, j), 3 * M * 4 - 1);
+        }
+      }
     }
   }
   // Pass 2: the values.
@@ -176,11 +224,15 @@ void section(const SectionArgs& a) {
       const float* b = kKeys ? bounds_at(ln, span, ln.cursor[j]) : r;
       float u = ln.t - b[kRecordKey];
       u = u > 0.0f ? u : 0.0f;  // t before the first key: the first key's value
-      if constexpr (kKeys && kInRegisters) {
-        regs[l] = key_values<L, M>(r, b[kKeyInvSpan], span.step, u, 0);
-      } else if constexpr (kKeys) {
-        for (int i = 0; i < M; i += static_cast<int>(L::width))
-          L::store_first(rows[l] + i, key_values<L, M>(r, b[kKeyInvSpan], span.step, u, i), M - i);
+      if constexpr (kKeys) {
+        const float w = b[kKeyInvSpan];
+        const float *k0, *k1;
+        segment_keys<L, C>(r, w, span.step, grids_at(ln, j), scratch, k0, k1);
+        if constexpr (kInRegisters)
+          regs[l] = key_values<L, M>(k0, k1, w, u, 0);
+        else
+          for (int i = 0; i < M; i += static_cast<int>(L::width))
+            L::store_first(rows[l] + i, key_values<L, M>(k0, k1, w, u, i), M - i);
       } else if constexpr (kInRegisters) {
         regs[l] = L::template horner_vector<M, kCubic>(r + kRecordCoef, u);
       } else {
@@ -260,6 +312,10 @@ void cached_section(const SectionArgs& a) {
   auto bounds_at = [](const SectionLane& ln, const TrackSpan& span, std::int32_t i) {
     return ln.key_bounds + static_cast<std::size_t>(span.times + i) * kKeyBoundFields;
   };
+  auto grids_at = [](const SectionLane& ln, std::uint32_t j) {
+    return class_quantised(C) ? ln.quant + std::size_t{j} * 3 * M : nullptr;
+  };
+  alignas(64) float scratch[class_quantised(C) ? 2 * (2 * M + 16) : 1] = {};  // decoded keys
   // Pass 1: the stale lanes' searches, their records' lines prefetched. Their values come from
   // the records in pass 3, after the cache lines have been read by pass 2: a copy here would
   // wait for the record, and its stores to cache lines not yet read would each miss, fill the
@@ -295,10 +351,15 @@ void cached_section(const SectionArgs& a) {
       for (int line = 0; line < kLinesPerRecord; ++line)
         __builtin_prefetch(reinterpret_cast<const void*>(p + 64 * line));
       if constexpr (kKeys) {  // the next record's keys, the bounds (past the table never faults)
-        for (int q = 0; q < 2 * M; q += 16)
+        for (int q = 0; q < kStride; q += 16)
           __builtin_prefetch(
               reinterpret_cast<const void*>(p + static_cast<std::uintptr_t>(span.step + q) * 4));
         __builtin_prefetch(bounds_at(ln, span, off));
+        if constexpr (class_quantised(C)) {  // and the track's grids
+          const auto g = reinterpret_cast<std::uintptr_t>(grids_at(ln, j));
+          __builtin_prefetch(reinterpret_cast<const void*>(g));
+          __builtin_prefetch(reinterpret_cast<const void*>(g + 3 * M * 4 - 1));
+        }
       }
     }
   }
@@ -358,7 +419,9 @@ void cached_section(const SectionArgs& a) {
       float built[kKeys ? kValues : 1];
       const float* segment = r + kRecordKey;
       if constexpr (kKeys) {
-        key_cubic<L, M>(r, rb, span.step, built);
+        const float *k0, *k1;
+        segment_keys<L, C>(r, rb[kKeyInvSpan], span.step, grids_at(ln, j), scratch, k0, k1);
+        key_cubic<L, M>(k0, k1, rb, built);
         segment = built;
       }
       float u = times[l] - segment[kValueKey];

@@ -45,6 +45,7 @@ struct SectionLane {
   const float* records = nullptr;     // the class's record table of the lane's clip
   const float* start = nullptr;       // TrackTable::start of that table
   const float* key_bounds = nullptr;  // TrackTable::key_bounds (key classes)
+  const float* quant = nullptr;       // TrackTable::quant at the section's first track (quantised)
   const TrackSpan* span = nullptr;    // per track (offset by the section's track_begin)
   std::int32_t* cursor = nullptr;     // per track, updated in place (key classes: record index)
   float t = 0;                        // the section's file time (finite, within ±1e30)

@@ -191,6 +191,10 @@ class Block {
         lane[l].records = table.records.data();
         lane[l].start = table.start.data();
         lane[l].key_bounds = table.key_bounds.data();
+        lane[l].quant =
+            class_quantised(sec.cls)
+                ? table.quant.data() + std::size_t{sec.track_begin} * 3 * class_components(sec.cls)
+                : nullptr;
         lane[l].span = table.spans.data() + sec.track_begin;
         lane[l].cursor = job.cursors + base[ci] + sec.track_begin;
         lane[l].t = sample_time(job.file_times[sec.file]);

@@ -81,9 +81,11 @@ struct NIFF2_API ClipStats {
   std::size_t compiled_bytes() const { return segment_bytes + track_bytes + layout_bytes; }
   // Per-instance playback state a Crowd keeps for this clip: one segment cursor per track.
   std::size_t instance_state_bytes = 0;
-  // Tracks stored as key records (CompileOptions::records = RecordForm::kKeys); the others
-  // hold cubic (or NIFF 1.0 hold) records.
+  // Tracks stored as key records (CompileOptions::records = RecordForm::kKeys or
+  // kQuantisedKeys, quantised ones included); the others hold cubic (or NIFF 1.0 hold) records.
   std::size_t key_tracks = 0;
+  // Of those, the tracks stored quantised (RecordForm::kQuantisedKeys).
+  std::size_t quantised_tracks = 0;
 };
 
 // How compile stores a clip's key segments (docs/data-layout.md, "Tracks and segment records").
@@ -96,7 +98,15 @@ struct NIFF2_API ClipStats {
 //           (segment_conditioning's stricter test for the float cubic built at run time); the
 //           other tracks keep cubic records. Results are bitwise the same on every ISA and with
 //           or without a segment cache, but not the same bits as kCubic's.
-enum class RecordForm : std::uint8_t { kCubic, kKeys };
+//   kQuantisedKeys  kKeys, and each such track whose keys can be quantised (values on a 24-bit
+//           grid, differentials on a 16-bit one, per track and component) at a cost, in world
+//           space, of at most half of §7's tolerance at every node (measured by the reference
+//           evaluator with the quantised keys against the exact ones, at every key frame and
+//           between) stores them so: 5 bytes a key component where kKeys takes 8. The other
+//           tracks keep kKeys's exact records. Compiling evaluates the scene that way, a few
+//           hundred times; results are bitwise the same on every ISA and with or without a
+//           segment cache (docs/data-layout.md, "Quantised key records").
+enum class RecordForm : std::uint8_t { kCubic, kKeys, kQuantisedKeys };
 
 struct NIFF2_API CompileOptions {
   RecordForm records = RecordForm::kCubic;

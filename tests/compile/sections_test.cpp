@@ -14,9 +14,13 @@
 namespace niff2::compiler {
 namespace {
 
-// The contract holds for both record forms (kKeys: key classes beside cubic ones).
+// The contract holds for every record form (kKeys: key classes beside cubic ones;
+// kQuantisedKeys: quantised ones besides).
+constexpr RecordForm kForms[] = {RecordForm::kCubic, RecordForm::kKeys, RecordForm::kQuantisedKeys};
 void expect_section_contract(const Scene& scene, RecordForm form) {
-  SCOPED_TRACE(form == RecordForm::kKeys ? "key records" : "cubic records");
+  SCOPED_TRACE(form == RecordForm::kKeys            ? "key records"
+               : form == RecordForm::kQuantisedKeys ? "quantised key records"
+                                                    : "cubic records");
   Layout layout;
   ClipData data;
   SplitBudget budget;
@@ -43,9 +47,12 @@ void expect_section_contract(const Scene& scene, RecordForm form) {
       bool role_found = false;
       for (int r = 0; r < kRoleCount; ++r) {
         const Role role = static_cast<Role>(r);
+        const TrackClass keys = key_class(role_class(role));
         const bool its_class =
             role_class(role) == sec.cls ||
-            (form == RecordForm::kKeys && key_class(role_class(role)) == sec.cls);
+            (form != RecordForm::kCubic && keys != role_class(role) && keys == sec.cls) ||
+            (form == RecordForm::kQuantisedKeys && keys != role_class(role) &&
+             quantised_class(keys) == sec.cls);
         role_found |= has_role(slots.spec[v], role) && its_class && role_plane(role) == sec.plane;
       }
       EXPECT_TRUE(role_found) << "slot " << slot << " in a section none of its roles asks for";
@@ -103,26 +110,24 @@ void expect_section_contract(const Scene& scene, RecordForm form) {
 
 TEST(CompileSections, Biped) {
   const File biped = content::make_biped();
-  for (RecordForm form : {RecordForm::kCubic, RecordForm::kKeys})
-    expect_section_contract(Scene(biped, "biped.niff"), form);
+  for (RecordForm form : kForms) expect_section_contract(Scene(biped, "biped.niff"), form);
 }
 
 TEST(CompileSections, RandomFiles) {
   for (std::uint64_t seed = 1; seed <= 40; ++seed) {
     SCOPED_TRACE("seed " + std::to_string(seed));
     const File file = content::make_random_file(seed);
-    for (RecordForm form : {RecordForm::kCubic, RecordForm::kKeys})
-      expect_section_contract(Scene(file, "random.niff"), form);
+    for (RecordForm form : kForms) expect_section_contract(Scene(file, "random.niff"), form);
   }
 }
 
 TEST(CompileSections, TwoFiles) {
   // The same rig twice: a section ends where its file does, though the next slot has the role.
   const File a = content::make_demo_file(7, 3), b = content::make_demo_file(7, 3);
-  for (RecordForm form : {RecordForm::kCubic, RecordForm::kKeys})
+  for (RecordForm form : kForms)
     expect_section_contract(Scene({{&a, "a.niff"}, {&b, "b.niff"}}), form);
   const File c = content::make_random_file(3);
-  for (RecordForm form : {RecordForm::kCubic, RecordForm::kKeys})
+  for (RecordForm form : kForms)
     expect_section_contract(Scene({{&a, "a.niff"}, {&c, "c.niff"}}), form);
 }
 

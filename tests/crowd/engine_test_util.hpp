@@ -59,8 +59,18 @@ inline std::vector<std::string> isas() {
   return out;
 }
 
-// An ISA and a record form (CompileOptions::records): the parameters of the differential tests,
-// named "avx2" or "avx2_keys".
+// Every record form (CompileOptions::records).
+inline constexpr RecordForm kRecordForms[] = {RecordForm::kCubic, RecordForm::kKeys,
+                                              RecordForm::kQuantisedKeys};
+// "", "_keys", "_quantised": a form's suffix in test names.
+inline std::string form_suffix(RecordForm form) {
+  return form == RecordForm::kKeys            ? "_keys"
+         : form == RecordForm::kQuantisedKeys ? "_quantised"
+                                              : "";
+}
+
+// An ISA and a record form: the parameters of the differential tests, named "avx2",
+// "avx2_keys" or "avx2_quantised".
 struct Variant {
   std::string isa;
   RecordForm form = RecordForm::kCubic;
@@ -68,12 +78,12 @@ struct Variant {
 };
 inline std::vector<Variant> variants() {
   std::vector<Variant> out;
-  for (RecordForm form : {RecordForm::kCubic, RecordForm::kKeys})
+  for (RecordForm form : kRecordForms)
     for (const std::string& isa : isas()) out.push_back({isa, form});
   return out;
 }
 inline std::string variant_name(const ::testing::TestParamInfo<Variant>& p) {
-  return p.param.isa + (p.param.form == RecordForm::kKeys ? "_keys" : "");
+  return p.param.isa + form_suffix(p.param.form);
 }
 
 // The worst entry of a comparison, as a readable message.

@@ -34,12 +34,12 @@ std::vector<float> evaluate_all(const std::shared_ptr<const CompiledClip>& clip,
   return out;
 }
 
-// For both record forms (CompileOptions::records).
+// For every record form (CompileOptions::records).
 void expect_isas_identical(const Scene& scene, const std::string& what) {
   const auto frames = engine_test::probe_frames(scene);
-  for (RecordForm form : {RecordForm::kCubic, RecordForm::kKeys}) {
+  for (RecordForm form : engine_test::kRecordForms) {
     const auto clip = compile(scene, CompileOptions{form});
-    const std::string records = form == RecordForm::kKeys ? " (key records)" : "";
+    const std::string records = engine_test::form_suffix(form);
     const std::vector<float> scalar = evaluate_all(clip, "scalar", frames);
     for (const std::string& isa : engine_test::isas()) {
       if (isa == "scalar") continue;
@@ -81,13 +81,17 @@ TEST(EngineIsa, CrowdBitwiseIdenticalAcrossIsas) {
   if (engine_test::isas().size() < 2) GTEST_SKIP() << "this CPU runs only the scalar ISA";
   const File plain = crowd_rigs::make_plain_rig(4, 9, 60);
   const File constrained = crowd_rigs::make_constrained_rig(5, 9, 60);
-  for (RecordForm form : {RecordForm::kCubic, RecordForm::kKeys}) {
-    SCOPED_TRACE(form == RecordForm::kKeys ? "key records" : "cubic records");
+  for (RecordForm form : engine_test::kRecordForms) {
+    SCOPED_TRACE("records" + engine_test::form_suffix(form));
     const auto a = compile(Scene(plain, "a.niff"), CompileOptions{form});
     const auto b = compile(Scene(constrained, "b.niff"), CompileOptions{form});
-    if (form == RecordForm::kKeys) {
+    if (form != RecordForm::kCubic) {
       ASSERT_GT(a->stats().key_tracks, 0u);
       ASSERT_GT(b->stats().key_tracks, 0u);
+    }
+    if (form == RecordForm::kQuantisedKeys) {
+      ASSERT_GT(a->stats().quantised_tracks, 0u);
+      ASSERT_GT(b->stats().quantised_tracks, 0u);
     }
     auto run = [&](const std::string& isa, CrowdOptions::SegmentCache cache) {
       CrowdOptions options{isa, 1};

@@ -13,6 +13,9 @@
 #include <vector>
 
 #include "compile/clip_data.hpp"
+#include "compile/compile_steps.hpp"
+#include "compile/quantise.hpp"
+#include "compile/world_error.hpp"
 #include "crowd_rigs.hpp"
 #include "crowd_test_util.hpp"
 #include "engine_test_util.hpp"
@@ -27,9 +30,80 @@ using compiler::ClipAccess;
 using compiler::TrackClass;
 
 void count(const Scene& scene, std::array<std::size_t, compiler::kTrackClassCount>& n) {
-  const auto clip = compile(scene, CompileOptions{RecordForm::kKeys});
-  const auto& d = ClipAccess::data(*clip);
-  for (int c = 0; c < compiler::kTrackClassCount; ++c) n[c] += d.tracks[c].spans.size();
+  for (RecordForm form : {RecordForm::kKeys, RecordForm::kQuantisedKeys}) {
+    const auto clip = compile(scene, CompileOptions{form});
+    const auto& d = ClipAccess::data(*clip);
+    for (int c = 0; c < compiler::kTrackClassCount; ++c) n[c] += d.tracks[c].spans.size();
+  }
+}
+
+// kQuantisedKeys plays exactly the scene its world-error check measured: the scene whose chosen
+// tracks hold their keys as compile decodes them (quantise_keys' decoded floats, written into a
+// LossyScene) gives, compiled with exact key records, bitwise the same matrices as the quantised
+// clip, on every ISA, from the records and through the segment cache. So the kernels' decoding
+// (crowd_bodies.hpp decode_keys) is the compiler's, and the §7 budget the check spent is what
+// the engine adds.
+std::vector<float> play(const std::shared_ptr<const CompiledClip>& clip, const std::string& isa,
+                        CrowdOptions::SegmentCache cache, const std::vector<double>& frames) {
+  CrowdOptions options{isa, 1};
+  options.segment_cache = cache;
+  Crowd crowd(options);
+  for (int i = 0; i < 19; ++i)  // a block and a partial one, lanes at different times
+    crowd.add({clip, frames[static_cast<std::size_t>(i) % frames.size()], 0.3 + 0.07 * i,
+               i % 2 ? LoopMode::kLoop : LoopMode::kClamp});
+  std::vector<float> world(crowd.world_floats()), all;
+  for (int step = 0; step < 40; ++step) {
+    crowd.advance(step % 9 == 8 ? 7.5 : 0.6, world);
+    all.insert(all.end(), world.begin(), world.end());
+  }
+  return all;
+}
+
+void expect_plays_checked_scene(const Scene& scene, const std::string& what,
+                                std::size_t& quantised) {
+  using namespace compiler;
+  Layout layout;
+  const SlotAssignment slots = assign_slots(scene, layout);
+  const auto classes = role_track_classes(slots, RecordForm::kQuantisedKeys);
+  std::array<bool, kRoleCount> key_roles{};
+  for (int r = 0; r < kRoleCount; ++r) key_roles[r] = class_keys(classes[r]);
+  const std::set<TrackId> chosen = choose_quantised(scene, slots, key_roles);
+  LossyScene lossy(scene);
+  for (NodeId v = 0; v < scene.nodes().size(); ++v)
+    for (int r = 0; r < kRoleCount; ++r) {
+      const LocalSpec& spec = slots.spec[v];
+      if (!has_role(spec, static_cast<Role>(r)) || !chosen.count(TrackId{spec.group, r})) continue;
+      const QuantisedKeys q = quantise_keys(track_keys(spec, static_cast<Role>(r)).components);
+      store_track_keys(q.decoded, lossy.spec(v), static_cast<Role>(r), lossy);
+    }
+  const auto clip = compile(scene, CompileOptions{RecordForm::kQuantisedKeys});
+  const auto checked = compile(lossy.scene(), CompileOptions{RecordForm::kKeys});
+  quantised += clip->stats().quantised_tracks;
+  ASSERT_EQ(checked->stats().key_tracks, clip->stats().key_tracks) << what;
+  const std::vector<double> frames = engine_test::probe_frames(scene);
+  for (const std::string& isa : engine_test::isas())
+    for (auto cache : {CrowdOptions::SegmentCache::kOff, CrowdOptions::SegmentCache::kOn}) {
+      const long at = crowd_test::first_difference(play(checked, isa, cache, frames),
+                                                   play(clip, isa, cache, frames));
+      EXPECT_EQ(at, -1) << what << ", " << isa
+                        << (cache == CrowdOptions::SegmentCache::kOn ? " with the cache" : "");
+    }
+}
+
+TEST(EngineKeyRecords, QuantisedKeysPlayTheSceneTheCompilerChecked) {
+  std::size_t quantised = 0;
+  for (const auto& path : testlib::shared_files("samples")) {
+    const auto file = engine_test::load_file(path);
+    if (file) expect_plays_checked_scene(Scene(*file, path.string()), path.string(), quantised);
+  }
+  for (std::uint64_t seed = 0; seed < 40; ++seed) {
+    const File f = content::make_random_file(seed);
+    expect_plays_checked_scene(Scene(f, "r.niff"), "seed " + std::to_string(seed), quantised);
+  }
+  for (const File& f : {crowd_rigs::make_plain_rig(1), crowd_rigs::make_constrained_rig(3)})
+    expect_plays_checked_scene(Scene(f, "rig.niff"), "rig", quantised);
+  std::printf("%zu quantised tracks compared\n", quantised);
+  EXPECT_GT(quantised, 100u);
 }
 
 TEST(EngineKeyRecords, ClassCoverage) {
@@ -51,9 +125,12 @@ TEST(EngineKeyRecords, ClassCoverage) {
   for (int c = 0; c < compiler::kTrackClassCount; ++c)
     std::printf("class %d: samples %zu random %zu demo %zu rigs %zu\n", c, samples[c], random[c],
                 demo[c], rigs[c]);
-  // The scenes the differential and ISA tests run with kKeys hold every key class.
-  for (TrackClass c : {TrackClass::kScalarKeys, TrackClass::kVec3Keys, TrackClass::kVec6Keys,
-                       TrackClass::kVec9Keys}) {
+  // The scenes the differential and ISA tests run with kKeys and kQuantisedKeys hold every key
+  // class, exact and quantised.
+  for (TrackClass c :
+       {TrackClass::kScalarKeys, TrackClass::kVec3Keys, TrackClass::kVec6Keys,
+        TrackClass::kVec9Keys, TrackClass::kScalarQuantisedKeys, TrackClass::kVec3QuantisedKeys,
+        TrackClass::kVec6QuantisedKeys, TrackClass::kVec9QuantisedKeys}) {
     const auto i = static_cast<std::size_t>(c);
     EXPECT_GT(samples[i] + random[i] + demo[i] + rigs[i], 0u) << "class " << i;
   }

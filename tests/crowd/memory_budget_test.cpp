@@ -152,6 +152,32 @@ TEST(EngineMemory, KeyRecordsShrinkTheBenchmarkRig) {
               ratio(cubic.total + cubic.state, cubic.nodes));
 }
 
+// RecordForm::kQuantisedKeys: the rig's keys fit their grids (every track quantised: its world
+// error stays within half the tolerance), 12 floats a key of 9 components (5 bytes a component,
+// padded) and 27 floats of grids a track, so the clip and playback state of the crowd_distinct
+// clip fit issue 13's 2,000 bytes a node, the segment cache included.
+TEST(EngineMemory, QuantisedKeysBringTheBenchmarkRigUnder2000BytesANode) {
+  const File file = crowd_rigs::make_plain_rig(1);
+  const Scene scene(file, "plain_rig_32keys");
+  const Budget keys = measure(scene, "plain_rig_32keys, keys", RecordForm::kKeys);
+  const Budget quantised =
+      measure(scene, "plain_rig_32keys, quantised", RecordForm::kQuantisedKeys);
+  report(quantised);
+  const auto clip = compile(scene, CompileOptions{RecordForm::kQuantisedKeys});
+  EXPECT_EQ(clip->stats().quantised_tracks, quantised.tracks);
+  EXPECT_EQ(quantised.key_tracks, quantised.tracks);
+  const std::size_t records = 32 * 12 * 4 * quantised.nodes, grids = 27 * 4 * quantised.nodes;
+  const std::size_t exact = 32 * 18 * 4 * keys.nodes;
+  EXPECT_EQ(quantised.data, keys.data - exact + records + grids);  // the rest is unchanged
+  const double per_node =
+      ratio(quantised.total + quantised.state + quantised.cache, quantised.nodes);
+  std::printf(
+      "plain_rig_32keys: %.0f bytes a node (clip + state + segment cache) quantised, %.0f exact "
+      "keys\n",
+      per_node, ratio(keys.total + keys.state + keys.cache, keys.nodes));
+  EXPECT_LE(per_node, 2000.0);
+}
+
 // Key records on the samples and generated files: within the same budgets (the key data of each
 // sample, of the generated files together: a small file's extra tables, each with its padding,
 // can outweigh what its few key tracks save), and used where the tracks allow it.
