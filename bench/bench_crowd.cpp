@@ -14,6 +14,9 @@
 //   crowd_distinct_keys/1/<isa>     crowd_distinct, crowd_shared and random_access with key
 //   crowd_shared_keys/1/<isa>       records (CompileOptions::records = RecordForm::kKeys: the
 //   random_access_keys/1/<isa>      keys stored, each segment's cubic built when read)
+//   crowd_distinct_quantised/1/<isa>  the same three with quantised key records
+//   crowd_shared_quantised/1/<isa>    (RecordForm::kQuantisedKeys: 24-bit values, 16-bit
+//   random_access_quantised/1/<isa>   differentials; every track of the rig qualifies)
 //   crowd_distinct_3x4/1/<isa>      crowd_distinct and crowd_shared writing 3×4 row-major
 //   crowd_shared_3x4/1/<isa>        matrices (CrowdOptions::world_layout, 48 bytes a node)
 //   random_access/<threads>/<isa>   crowd_distinct with every instance jumping to a random frame
@@ -99,6 +102,15 @@ const ClipSet& distinct_key_clips() {
 }
 const ClipSet& shared_key_clips() {
   static const ClipSet set = make_clips(16, 100000, RecordForm::kKeys);
+  return set;
+}
+// And with quantised key records (RecordForm::kQuantisedKeys: every track of the rig qualifies).
+const ClipSet& distinct_quantised_clips() {
+  static const ClipSet set = make_clips(2048, 1, RecordForm::kQuantisedKeys);
+  return set;
+}
+const ClipSet& shared_quantised_clips() {
+  static const ClipSet set = make_clips(16, 100000, RecordForm::kQuantisedKeys);
   return set;
 }
 const ClipSet& one_clip() {
@@ -427,6 +439,21 @@ int register_all() {
     benchmark::RegisterBenchmark(
         join({"random_access_keys", suffix}).c_str(),
         [=](benchmark::State& s) { bm_crowd(s, &distinct_key_clips(), 2048, 1, isa, true); })
+        ->UseRealTime()
+        ->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark(
+        join({"crowd_distinct_quantised", suffix}).c_str(),
+        [=](benchmark::State& s) { bm_crowd(s, &distinct_quantised_clips(), 2048, 1, isa, false); })
+        ->UseRealTime()
+        ->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark(
+        join({"crowd_shared_quantised", suffix}).c_str(),
+        [=](benchmark::State& s) { bm_crowd(s, &shared_quantised_clips(), 10000, 1, isa, false); })
+        ->UseRealTime()
+        ->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark(
+        join({"random_access_quantised", suffix}).c_str(),
+        [=](benchmark::State& s) { bm_crowd(s, &distinct_quantised_clips(), 2048, 1, isa, true); })
         ->UseRealTime()
         ->Unit(benchmark::kMillisecond);
     benchmark::RegisterBenchmark(join({"crowd_shared_cache", suffix}).c_str(),

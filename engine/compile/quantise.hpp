@@ -41,7 +41,7 @@ QuantisedKeys quantise_keys(const std::vector<Component>& components);
 // any node, the float cubic's rounding the rest.
 inline constexpr double kQuantisationShare = 0.5;
 // Frames at which the world error is measured (error_sample_frames' limit).
-inline constexpr std::size_t kQuantisationFrames = 512;
+inline constexpr std::size_t kQuantisationFrames = 2048;
 
 // A written track: its AnimGroup and role (sections.cpp writes one track per pair).
 using TrackId = std::pair<const void*, int>;
