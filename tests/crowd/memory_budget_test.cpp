@@ -96,7 +96,9 @@ void report(const Budget& b) {
 // make_random_file seeds 0..99, each within the per-node budgets, summed.
 Budget random_files_budget(RecordForm form) {
   Budget sum;
-  sum.name = form == RecordForm::kKeys ? "random files 0..99, keys" : "random files 0..99";
+  sum.name = form == RecordForm::kKeys            ? "random files 0..99, keys"
+             : form == RecordForm::kQuantisedKeys ? "random files 0..99, quantised"
+                                                  : "random files 0..99";
   for (std::uint64_t seed = 0; seed < 100; ++seed) {
     const File file = content::make_random_file(seed);
     const Budget b = measure(Scene(file, "random.niff"), "seed " + std::to_string(seed), form);
@@ -182,23 +184,30 @@ TEST(EngineMemory, QuantisedKeysBringTheBenchmarkRigUnder2000BytesANode) {
 // sample, of the generated files together: a small file's extra tables, each with its padding,
 // can outweigh what its few key tracks save), and used where the tracks allow it.
 TEST(EngineMemory, KeyRecordsWithinBudget) {
-  std::size_t key_tracks = 0;
-  for (const auto& path : testlib::shared_files("samples")) {
-    const File file = *engine_test::load_file(path);
-    const Scene scene(file, path.filename().string());
-    const Budget b = measure(scene, path.filename().string() + ", keys", RecordForm::kKeys);
-    report(b);
-    EXPECT_LE(b.data, 2.5 * static_cast<double>(b.keys)) << b.name;
-    EXPECT_LE(b.state, 64 * b.nodes) << b.name;
-    EXPECT_LE(b.cache, 160 * b.tracks) << b.name;
-    key_tracks += b.key_tracks;
+  for (RecordForm form : {RecordForm::kKeys, RecordForm::kQuantisedKeys}) {
+    const std::string suffix = form == RecordForm::kKeys ? ", keys" : ", quantised";
+    std::size_t key_tracks = 0, quantised = 0;
+    for (const auto& path : testlib::shared_files("samples")) {
+      const File file = *engine_test::load_file(path);
+      const Scene scene(file, path.filename().string());
+      const Budget b = measure(scene, path.filename().string() + suffix, form);
+      report(b);
+      EXPECT_LE(b.data, 2.5 * static_cast<double>(b.keys)) << b.name;
+      EXPECT_LE(b.state, 64 * b.nodes) << b.name;
+      EXPECT_LE(b.cache, 160 * b.tracks) << b.name;
+      key_tracks += b.key_tracks;
+      quantised += compile(scene, CompileOptions{form})->stats().quantised_tracks;
+    }
+    const Budget sum = random_files_budget(form);
+    report(sum);
+    std::printf("%s: key tracks %zu in the samples (%zu quantised), %zu in the random files\n",
+                suffix.c_str() + 2, key_tracks, quantised, sum.key_tracks);
+    EXPECT_LE(sum.data, 2.5 * static_cast<double>(sum.keys));
+    EXPECT_GT(key_tracks + sum.key_tracks, 0u);
+    if (form == RecordForm::kQuantisedKeys) {
+      EXPECT_GT(quantised, 0u);
+    }
   }
-  const Budget sum = random_files_budget(RecordForm::kKeys);
-  report(sum);
-  std::printf("key tracks: %zu in the samples, %zu in the random files\n", key_tracks,
-              sum.key_tracks);
-  EXPECT_LE(sum.data, 2.5 * static_cast<double>(sum.keys));
-  EXPECT_GT(key_tracks + sum.key_tracks, 0u);
 }
 
 TEST(EngineMemory, SamplesWithinBudget) {
