@@ -67,12 +67,11 @@ enum class TrackClass : std::uint8_t {
   kVec3Keys = 7,
   kVec6Keys = 8,
   kVec9Keys = 9,
-  kScalarQuantisedKeys = 10,  // the same keys quantised (RecordForm::kQuantisedKeys)
-  kVec3QuantisedKeys = 11,
-  kVec6QuantisedKeys = 12,
-  kVec9QuantisedKeys = 13,
+  kVec3QuantisedKeys = 10,  // kVec3Keys .. kVec9Keys quantised (RecordForm::kQuantisedKeys;
+  kVec6QuantisedKeys = 11,  // a scalar key would take its 8 bytes either way)
+  kVec9QuantisedKeys = 12,
 };
-inline constexpr int kTrackClassCount = 14;
+inline constexpr int kTrackClassCount = 13;
 inline constexpr float kBigTime = 3e38f;  // beyond every sample time (sample_time clamps to 1e30)
 inline constexpr int kRecordLo = 0, kRecordHi = 1, kRecordKey = 2, kRecordCoef = 3;
 // Key classes: a record group's bounds of record i, TrackTable::key_bounds[(times + i) · 4 + f],
@@ -82,21 +81,21 @@ inline constexpr int kRecordLo = 0, kRecordHi = 1, kRecordKey = 2, kRecordCoef =
 inline constexpr int kKeyInvSpan = 3, kKeyBoundFields = 4, kKeyValues = 4;
 
 constexpr int class_components(TrackClass c) {
-  constexpr int m[kTrackClassCount] = {1, 3, 4, 6, 9, 9, 1, 3, 6, 9, 1, 3, 6, 9};
+  constexpr int m[kTrackClassCount] = {1, 3, 4, 6, 9, 9, 1, 3, 6, 9, 3, 6, 9};
   return m[static_cast<int>(c)];
 }
 constexpr bool class_keys(TrackClass c) {  // exact or quantised key records
   return c >= TrackClass::kScalarKeys;
 }
 constexpr bool class_quantised(TrackClass c) {
-  return c >= TrackClass::kScalarQuantisedKeys;
+  return c >= TrackClass::kVec3QuantisedKeys;
 }
 // Every class but the hold class is a cubic in u: stored (cubic classes) or built (key classes).
 constexpr bool class_cubic(TrackClass c) {
   return c != TrackClass::kHold9;
 }
 constexpr int class_stride(TrackClass c) {  // floats per record
-  constexpr int stride[kTrackClassCount] = {8, 16, 20, 28, 39, 12, 2, 6, 12, 18, 2, 4, 8, 12};
+  constexpr int stride[kTrackClassCount] = {8, 16, 20, 28, 39, 12, 2, 6, 12, 18, 4, 8, 12};
   return stride[static_cast<int>(c)];
 }
 // Floats per record as the record writer writes it: a key record's bounds in front.
@@ -119,9 +118,18 @@ constexpr TrackClass key_class(TrackClass c) {
       return c;
   }
 }
-// The quantised class of a key class (kScalarKeys .. kVec9Keys).
+// The quantised class of a key class, or the class itself when it has none (kScalarKeys).
 constexpr TrackClass quantised_class(TrackClass key) {
-  return static_cast<TrackClass>(static_cast<int>(key) + 4);
+  switch (key) {
+    case TrackClass::kVec3Keys:
+      return TrackClass::kVec3QuantisedKeys;
+    case TrackClass::kVec6Keys:
+      return TrackClass::kVec6QuantisedKeys;
+    case TrackClass::kVec9Keys:
+      return TrackClass::kVec9QuantisedKeys;
+    default:
+      return key;
+  }
 }
 static_assert(class_stride(TrackClass::kScalar) >= kRecordCoef + 4 * 1);
 static_assert(class_stride(TrackClass::kVec3) >= kRecordCoef + 4 * 3);
@@ -133,8 +141,7 @@ static_assert(class_stride(TrackClass::kScalarKeys) == 2 * 1);
 static_assert(class_stride(TrackClass::kVec3Keys) == 2 * 3);
 static_assert(class_stride(TrackClass::kVec6Keys) == 2 * 6);
 static_assert(class_stride(TrackClass::kVec9Keys) == 2 * 9);
-static_assert(quantised_class(TrackClass::kScalarKeys) == TrackClass::kScalarQuantisedKeys);
-static_assert(quantised_class(TrackClass::kVec9Keys) == TrackClass::kVec9QuantisedKeys);
+static_assert(quantised_class(TrackClass::kScalarKeys) == TrackClass::kScalarKeys);
 
 // Quantised key records (RecordForm::kQuantisedKeys): key i's value of component q is a 24-bit
 // grid index, its differential a signed 16-bit one, on the track's own grid per component,
@@ -142,11 +149,11 @@ static_assert(quantised_class(TrackClass::kVec9Keys) == TrackClass::kVec9Quantis
 //   p = base[q] + step[q] · float(lo16[q] | hi8[q] << 16),   v = dstep[q] · float(d16[q])
 // in float, in that order, on every ISA (compile writes the same floats into the scene it checks,
 // compiler/quantise.hpp). A record is its bytes [lo16[m] u16][d16[m] i16][hi8[m] u8], zero-padded
-// to whole floats: 5m bytes where an exact key record has 8m.
+// to whole floats: 5m bytes and the padding (16, 32, 48 for m = 3, 6, 9) where an exact key
+// record has 8m.
 // The byte offsets of component q's fields in a record of m components: lo16 at 2q, d16 at
 // 2m + 2q, hi8 at 4m + q (spelled out where they are used: the kernels' helpers must be templates).
 inline constexpr int kQuantBits = 24, kQuantDiffBits = 16;
-static_assert(class_stride(TrackClass::kScalarQuantisedKeys) * 4 >= 5 * 1);
 static_assert(class_stride(TrackClass::kVec3QuantisedKeys) * 4 >= 5 * 3);
 static_assert(class_stride(TrackClass::kVec6QuantisedKeys) * 4 >= 5 * 6);
 static_assert(class_stride(TrackClass::kVec9QuantisedKeys) * 4 >= 5 * 9);

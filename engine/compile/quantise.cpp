@@ -87,43 +87,91 @@ std::set<TrackId> choose_quantised(const Scene& scene, const SlotAssignment& slo
     NodeId node;  // one of the nodes whose spec writes it
     Role role;
     std::vector<Component> exact;
+    std::vector<const void*> vectors;  // the key vectors it reads (track_key_vectors)
   };
+  const std::size_t nodes = scene.nodes().size();
   LossyScene lossy(scene);
   std::map<TrackId, Candidate> candidates;
-  std::vector<std::vector<TrackId>> of_node(scene.nodes().size());
-  for (NodeId v = 0; v < scene.nodes().size(); ++v) {
+  std::vector<std::vector<TrackId>> of_node(nodes);
+  std::set<const void*> kept_exact;  // key vectors of tracks that cannot be quantised
+  for (NodeId v = 0; v < nodes; ++v) {
     const LocalSpec& spec = slots.spec[v];
     for (int r = 0; r < kRoleCount; ++r) {
       const Role role = static_cast<Role>(r);
       if (!key_roles[r] || !has_role(spec, role)) continue;
-      // The clip's constant 0 track of an absent Euler axis stays exact (it is 0 either way).
-      if (role >= kRoleRotateX && role <= kRoleRotateZ && spec.angle[r - kRoleRotateX] == nullptr)
+      const std::vector<const void*> vectors = track_key_vectors(spec, role);
+      // A scalar track has no quantised class (8 bytes a key either way); the clip's constant 0
+      // track of an absent Euler axis stays exact (it is 0 either way).
+      if (quantised_class(key_class(role_class(role))) == key_class(role_class(role)) ||
+          vectors.empty()) {
+        kept_exact.insert(vectors.begin(), vectors.end());
         continue;
+      }
       const TrackId id{spec.group, r};
-      auto it = candidates.find(id);
-      if (it == candidates.end()) {
+      if (!candidates.count(id)) {
         TrackKeys keys = track_keys(spec, role);
         const QuantisedKeys q = quantise_keys(keys.components);
         const std::vector<Measure> measures = role_measures(role);
         if (!keys_representable(keys.frames, q.decoded, measures, 1 - kQuantisationShare) ||
-            !segments_within(keys, q.decoded, measures))
+            !segments_within(keys, q.decoded, measures)) {
+          kept_exact.insert(vectors.begin(), vectors.end());
           continue;
+        }
         store_track_keys(q.decoded, lossy.spec(v), role, lossy);
-        it = candidates.emplace(id, Candidate{v, role, std::move(keys.components)}).first;
+        candidates.emplace(id, Candidate{v, role, std::move(keys.components), vectors});
       }
       of_node[v].push_back(id);
     }
   }
+  // Putting a track back exact puts back every candidate that shares one of its key vectors
+  // (their lossy copies are the same vectors): all of them, transitively.
+  std::map<const void*, std::vector<TrackId>> readers;
+  for (const auto& [id, c] : candidates)
+    for (const void* k : c.vectors) readers[k].push_back(id);
+  auto revert = [&](const TrackId& first) {
+    std::size_t n = 0;
+    std::vector<TrackId> work{first};
+    while (!work.empty()) {
+      const TrackId id = work.back();
+      work.pop_back();
+      auto it = candidates.find(id);
+      if (it == candidates.end()) continue;
+      const Candidate c = std::move(it->second);
+      candidates.erase(it);
+      store_track_keys(c.exact, lossy.spec(c.node), c.role, lossy);
+      ++n;
+      for (const void* k : c.vectors)
+        for (const TrackId& other : readers[k]) work.push_back(other);
+    }
+    return n;
+  };
+  for (const void* k : kept_exact)
+    for (const TrackId& id : readers[k]) revert(id);
   if (candidates.empty()) return {};
-  // What each node's world matrix depends on: itself and, transitively, the nodes of its edges.
-  std::vector<std::vector<NodeId>> before(scene.nodes().size());
+  // What each node's world matrix depends on: itself and, transitively, the nodes of its edges,
+  // and within an IK chain every node of it (Joint0's solve reads Joint1's scale and the
+  // Effector's translation, which its edges do not name).
+  std::vector<std::vector<NodeId>> before(nodes);
   for (const Dependency& e : scene.dependencies())
-    if (e.from < before.size() && e.to < before.size()) before[e.to].push_back(e.from);
-  const std::vector<double> frames = error_sample_frames(scene, kQuantisationFrames);
+    if (e.from < nodes && e.to < nodes) before[e.to].push_back(e.from);
+  for (const IkChain& chain : scene.chains()) {
+    std::vector<NodeId> members = chain.reached;
+    for (NodeId n : {chain.chain_root, chain.joint0, chain.joint1, chain.effector})
+      if (n < nodes) members.push_back(n);
+    for (NodeId a : members)
+      for (NodeId b : members)
+        if (a != b && a < nodes && b < nodes) before[a].push_back(b);
+  }
+  // The exact poses are kept for every frame: at most about kPoseBytes of them.
+  constexpr std::size_t kPoseBytes = std::size_t{64} << 20;
+  const std::size_t frame_limit = std::clamp<std::size_t>(
+      kPoseBytes / (std::max<std::size_t>(nodes, 1) * sizeof(reference::NodePose)), 16,
+      kQuantisationFrames);
+  const std::vector<double> frames = error_sample_frames(scene, frame_limit);
   const auto exact = exact_poses(scene, frames);
   for (;;) {
     const std::vector<double> ratio = world_error_ratios(exact, lossy.scene(), frames);
-    std::vector<char> seen(scene.nodes().size(), 0);
+    std::vector<char> seen(nodes, 0);
     std::vector<NodeId> stack;
     for (NodeId v = 0; v < ratio.size(); ++v)
       if (!(ratio[v] <= kQuantisationShare) && !seen[v]) seen[v] = 1, stack.push_back(v);
@@ -132,17 +180,14 @@ std::set<TrackId> choose_quantised(const Scene& scene, const SlotAssignment& slo
     while (!stack.empty()) {
       const NodeId v = stack.back();
       stack.pop_back();
-      for (const TrackId& id : of_node[v]) {
-        auto it = candidates.find(id);
-        if (it == candidates.end()) continue;
-        store_track_keys(it->second.exact, lossy.spec(it->second.node), it->second.role, lossy);
-        candidates.erase(it);
-        ++reverted;
-      }
+      for (const TrackId& id : of_node[v]) reverted += revert(id);
       for (NodeId u : before[v])
         if (!seen[u]) seen[u] = 1, stack.push_back(u);
     }
-    if (reverted == 0) break;  // over its share with nothing of its own lossy: cannot happen
+    if (reverted == 0) {  // over its share with nothing it depends on lossy: keep all exact
+      while (!candidates.empty()) revert(candidates.begin()->first);
+      break;
+    }
   }
   std::set<TrackId> chosen;
   for (const auto& [id, candidate] : candidates) chosen.insert(id);

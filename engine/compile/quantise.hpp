@@ -4,7 +4,8 @@
 // Invariant: a track is quantised only if the scene with its keys replaced by what the engine
 // decodes (values on a 24-bit grid, differentials on a 16-bit one, each the track's own per
 // component) stays within half of SEMANTICS §7's tolerance of the exact scene at every node, by
-// the reference evaluator at error_sample_frames (world_error.hpp), and its decoded keys keep
+// the reference evaluator at error_sample_frames (world_error.hpp: the key frames and the
+// thirds between, thinned beyond kQuantisationFrames), and its decoded keys keep
 // the float cubic's rounding within the other half (keys_representable with share 1/2); and
 // each segment's own bound of what its key errors move it (quantisation_within) stays within a
 // quarter of each component's tolerance at every time, sampled or not. The
@@ -49,7 +50,9 @@ using TrackId = std::pair<const void*, int>;
 // The tracks to quantise among those of the roles with key_roles[r] (whose tracks are all key
 // records), per the invariant above: every candidate quantised at once, then, while some node
 // is over its share, the candidates of that node and of every node it depends on (its
-// ancestors, constraint and IK targets) put back exact, and measured again.
+// ancestors, constraint and IK targets, the other nodes of its IK chain) put back exact, with
+// every candidate sharing a key vector with them, and measured again. Scalar tracks and the
+// absent Euler axes' constant tracks are never candidates.
 std::set<TrackId> choose_quantised(const Scene& scene, const SlotAssignment& slots,
                                    const std::array<bool, kRoleCount>& key_roles);
 

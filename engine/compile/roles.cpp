@@ -191,48 +191,17 @@ void store_components(const std::vector<Component>& components, std::size_t c0,
 
 void store_track_keys(const std::vector<Component>& components, const LocalSpec& s, Role r,
                       LossyScene& lossy) {
-  std::size_t at = 0;
-  auto store = [&]<std::size_t N>(const std::vector<Key<N>>* keys) {
-    if (keys) store_components(components, at, lossy.mutable_keys(keys));
-    at += N;  // an absent Euler axis is one constant 0 component
-  };
-  auto angles = [&] {
-    for (const auto* a : s.angle) store(a);
-  };
-  switch (r) {
-    case kRoleTranslation:
-      store(s.translation);
-      break;
-    case kRoleUniqueScale:
-      store(s.unique_scale);
-      break;
-    case kRoleClassicalScale:
-      store(s.classical_scale);
-      break;
-    case kRoleRotateX:
-    case kRoleRotateY:
-    case kRoleRotateZ:
-      store(s.angle[r - kRoleRotateX]);
-      break;
-    case kRoleEuler:
-      angles();
-      break;
-    case kRoleTranslationEuler:
-    case kRoleTranslationEulerUniqueScale:
-    case kRoleTranslationEulerClassicalScale:
-      store(s.translation);
-      angles();
-      if (r == kRoleTranslationEulerUniqueScale) store(s.unique_scale);
-      if (r == kRoleTranslationEulerClassicalScale) store(s.classical_scale);
-      break;
-    case kRoleRotateAxis:
-      store(s.rotate_axis);
-      break;
-    case kRoleOrientationXY:
-    default:
-      store(s.orientation_xy);
-      break;
-  }
+  for_each_key_vector(s, r, [&](const auto* keys, std::size_t first) {
+    if (keys) store_components(components, first, lossy.mutable_keys(keys));
+  });
+}
+
+std::vector<const void*> track_key_vectors(const LocalSpec& s, Role r) {
+  std::vector<const void*> out;
+  for_each_key_vector(s, r, [&](const auto* keys, std::size_t) {
+    if (keys) out.push_back(keys);
+  });
+  return out;
 }
 
 TrackRange write_track(const LocalSpec& s, Role r, RecordWriter& w) {

@@ -111,6 +111,7 @@ void section(const SectionArgs& a) {
   constexpr bool kCubic = class_cubic(C);
   constexpr int kStride = class_stride(C);
   constexpr bool kKeys = class_keys(C);
+  constexpr bool kQuantised = class_quantised(C);
   constexpr int kOut = C == TrackClass::kAxis ? 7 : M;  // + key i's axis (c0 of 0..2)
   constexpr std::size_t kRow = kInputPlanes + L::width;
   // A lane's m values fit one vector of a lane-block-wide ISA (AVX-512: 16 lanes, m <= 9).
@@ -118,7 +119,7 @@ void section(const SectionArgs& a) {
       L::width == kBlockLanes && M <= static_cast<int>(L::width) && C != TrackClass::kAxis;
   alignas(64) float rows[kInRegisters ? 1 : kBlockLanes][kRow];
   typename L::V regs[kInRegisters ? kBlockLanes : 1];
-  alignas(64) float scratch[class_quantised(C) ? 2 * (2 * M + 16) : 1] = {};  // decoded keys
+  alignas(64) float scratch[kQuantised ? 2 * (2 * M + 16) : 1] = {};  // decoded keys
   // Pass 1: every lane's record of every track found, its lines prefetched, lane by lane. The
   // first track of a record group checks its cursor (and searches when it is stale); the
   // group's other tracks take the same record index (SearchMemo) without reading a record. Lane
@@ -148,7 +149,7 @@ void section(const SectionArgs& a) {
   };
   // A quantised class's grids of track j (nullptr otherwise: nothing reads them).
   auto grids_at = [](const SectionLane& ln, std::uint32_t j) {
-    return class_quantised(C) ? ln.quant + std::size_t{j} * 3 * M : nullptr;
+    return kQuantised ? ln.quant + std::size_t{j} * 3 * M : nullptr;
   };
   auto prefetch_spans = [&](std::uint32_t l) {
     const SectionLane& ln = a.lane[l];
@@ -208,7 +209,7 @@ void section(const SectionArgs& a) {
       fetched = line;
       if constexpr (kKeys) {  // the next record's keys (a prefetch past the table never faults)
         for (int q = 0; q < kStride; q += 16) prefetch_at(record, (span.step + q) * 4);
-        if constexpr (class_quantised(C)) {  // and the track's grids
+        if constexpr (kQuantised) {  // and the track's grids
           prefetch_at(grids_at(ln, j), 0);
           prefetch_at(grids_at(ln, j), 3 * M * 4 - 1);
         }
@@ -274,6 +275,7 @@ void cached_section(const SectionArgs& a) {
   constexpr int kStride = class_stride(C);
   constexpr int kValues = value_fields(C);
   constexpr bool kKeys = class_keys(C);
+  constexpr bool kQuantised = class_quantised(C);
   constexpr std::size_t kLanes = kBlockLanes;
   constexpr std::size_t kBoundFloats = static_cast<std::size_t>(kBoundFields) * kLanes;
   constexpr std::size_t kValueFloats = static_cast<std::size_t>(kValues) * kLanes;
@@ -313,9 +315,9 @@ void cached_section(const SectionArgs& a) {
     return ln.key_bounds + static_cast<std::size_t>(span.times + i) * kKeyBoundFields;
   };
   auto grids_at = [](const SectionLane& ln, std::uint32_t j) {
-    return class_quantised(C) ? ln.quant + std::size_t{j} * 3 * M : nullptr;
+    return kQuantised ? ln.quant + std::size_t{j} * 3 * M : nullptr;
   };
-  alignas(64) float scratch[class_quantised(C) ? 2 * (2 * M + 16) : 1] = {};  // decoded keys
+  alignas(64) float scratch[kQuantised ? 2 * (2 * M + 16) : 1] = {};  // decoded keys
   // Pass 1: the stale lanes' searches, their records' lines prefetched. Their values come from
   // the records in pass 3, after the cache lines have been read by pass 2: a copy here would
   // wait for the record, and its stores to cache lines not yet read would each miss, fill the
@@ -355,7 +357,7 @@ void cached_section(const SectionArgs& a) {
           __builtin_prefetch(
               reinterpret_cast<const void*>(p + static_cast<std::uintptr_t>(span.step + q) * 4));
         __builtin_prefetch(bounds_at(ln, span, off));
-        if constexpr (class_quantised(C)) {  // and the track's grids
+        if constexpr (kQuantised) {  // and the track's grids
           const auto g = reinterpret_cast<std::uintptr_t>(grids_at(ln, j));
           __builtin_prefetch(reinterpret_cast<const void*>(g));
           __builtin_prefetch(reinterpret_cast<const void*>(g + 3 * M * 4 - 1));

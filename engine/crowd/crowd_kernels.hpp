@@ -21,7 +21,8 @@ using namespace niff2::compiler;
 // record, found without reading a record. times = -1: nothing yet.
 struct SearchMemo {
   std::int32_t times = -1;  // TrackSpan::times of the group
-  std::int32_t rel = 0;     // the record found, as an offset from the track's first record
+  std::int32_t rel = 0;     // the record found, as an offset from the track's first record (a key
+                            // class: its index, seek_key)
 };
 
 // The segment record (as a float offset) of track `span` valid at time t (lo <= t < hi; t finite

@@ -101,10 +101,11 @@ struct NIFF2_API ClipStats {
 //   kQuantisedKeys  kKeys, and each such track whose keys can be quantised (values on a 24-bit
 //           grid, differentials on a 16-bit one, per track and component) at a cost, in world
 //           space, of at most half of §7's tolerance at every node (measured by the reference
-//           evaluator with the quantised keys against the exact ones, at every key frame and
-//           between) stores them so: 5 bytes a key component where kKeys takes 8. The other
-//           tracks keep kKeys's exact records. Compiling evaluates the scene that way, a few
-//           hundred times; results are bitwise the same on every ISA and with or without a
+//           evaluator with the quantised keys against the exact ones at the clip's key frames
+//           and between, up to 2,048 frames) stores them so: 16, 32 or 48 bytes a key of 3, 6 or 9 components where
+//           kKeys takes 24, 48 or 72 (scalar tracks stay exact: 8 bytes either way). The other
+//           tracks keep kKeys's exact records. Compiling evaluates the scene at each of those
+//           frames, twice or more; results are bitwise the same on every ISA and with or without a
 //           segment cache (docs/data-layout.md, "Quantised key records").
 enum class RecordForm : std::uint8_t { kCubic, kKeys, kQuantisedKeys };
 

@@ -127,10 +127,9 @@ TEST(EngineKeyRecords, ClassCoverage) {
                 demo[c], rigs[c]);
   // The scenes the differential and ISA tests run with kKeys and kQuantisedKeys hold every key
   // class, exact and quantised.
-  for (TrackClass c :
-       {TrackClass::kScalarKeys, TrackClass::kVec3Keys, TrackClass::kVec6Keys,
-        TrackClass::kVec9Keys, TrackClass::kScalarQuantisedKeys, TrackClass::kVec3QuantisedKeys,
-        TrackClass::kVec6QuantisedKeys, TrackClass::kVec9QuantisedKeys}) {
+  for (TrackClass c : {TrackClass::kScalarKeys, TrackClass::kVec3Keys, TrackClass::kVec6Keys,
+                       TrackClass::kVec9Keys, TrackClass::kVec3QuantisedKeys,
+                       TrackClass::kVec6QuantisedKeys, TrackClass::kVec9QuantisedKeys}) {
     const auto i = static_cast<std::size_t>(c);
     EXPECT_GT(samples[i] + random[i] + demo[i] + rigs[i], 0u) << "class " << i;
   }
