@@ -97,7 +97,9 @@ struct CrowdData {
   }
 
   // CrowdOptions::segment_cache for group g: the cache when it is the smaller of the two things
-  // a step may read, the members' cached segments or their clips' records.
+  // a step may read, the members' cached segments or their clips' records, or when the layout
+  // has quantised key records (decoding two keys a track a step costs more than reading the
+  // cache: crowd_shared_quantised, docs/performance.md).
   bool wants_cache(const Group& g) const {
     switch (options.segment_cache) {
       case CrowdOptions::SegmentCache::kOn:
@@ -106,8 +108,14 @@ struct CrowdData {
         return false;
       case CrowdOptions::SegmentCache::kAuto:
       default:
-        return g.clip_bytes > g.members.size() * (g.cache_floats / kBlockLanes) * sizeof(float);
+        return has_quantised_tracks(*g.layout) ||
+               g.clip_bytes > g.members.size() * (g.cache_floats / kBlockLanes) * sizeof(float);
     }
+  }
+  static bool has_quantised_tracks(const Layout& layout) {
+    for (int c = 0; c < kTrackClassCount; ++c)
+      if (class_quantised(static_cast<TrackClass>(c)) && layout.track_count[c] > 0) return true;
+    return false;
   }
   // Sizes (or drops) g's cache after an add(). A new cache is zero-filled: every lane stale.
   void update_cache(Group& g) {

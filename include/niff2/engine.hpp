@@ -177,8 +177,9 @@ struct NIFF2_API CrowdOptions {
   // instance crosses a key; without it, every step reads each instance's current records.
   // kAuto keeps the cache for the instances of one rig when their distinct clips' records
   // outweigh it (many distinct clips: the records would be read from all over memory), and
-  // reads the records when few clips are shared by many instances (they stay in the caches).
-  // Results are bitwise the same either way.
+  // reads the records when few clips are shared by many instances (they stay in the caches),
+  // but for a rig with quantised key records (RecordForm::kQuantisedKeys), whose decoding costs
+  // more a step than reading the cache. Results are bitwise the same either way.
   enum class SegmentCache : std::uint8_t { kAuto, kOn, kOff };
   SegmentCache segment_cache = SegmentCache::kAuto;
   WorldLayout world_layout = WorldLayout::kColumnMajor4x4;  // as EvaluatorOptions::world_layout
