@@ -101,6 +101,28 @@ void key_cubic(const float* k0, const float* k1, const float* b, float* out) {
   }
 }
 
+// Where a lane's data of a track of class C is: its record at a cursor (a key class's cursor is
+// the record index), a key record's bounds (its record group's, TrackTable::key_bounds), and a
+// quantised class's grids of track j (nullptr otherwise: nothing reads them).
+template <class L, TrackClass C>
+struct LaneTrack {
+  static const float* record(const SectionLane& ln, const TrackSpan& span, std::int32_t cursor) {
+    if constexpr (class_keys(C))
+      return ln.records + span.first + cursor * span.step;
+    else
+      return ln.records + cursor;
+  }
+  static const float* bounds(const SectionLane& ln, const TrackSpan& span, std::int32_t i) {
+    return ln.key_bounds + static_cast<std::size_t>(span.times + i) * kKeyBoundFields;
+  }
+  static const float* grids(const SectionLane& ln, std::uint32_t j) {
+    if constexpr (class_quantised(C))
+      return ln.quant + std::size_t{j} * 3 * class_components(C);
+    else
+      return nullptr;
+  }
+};
+
 // A scalar check of each lane's cursor record (lo <= t < hi) once per record group, a search only
 // when it is stale; then, track by track, the record's m components as vectors, value =
 // c0 + u(c1 + u(c2 + u c3)), into a row per lane; the 16 rows are then transposed into the block's
@@ -138,19 +160,7 @@ void section(const SectionArgs& a) {
     __builtin_prefetch(reinterpret_cast<const void*>(reinterpret_cast<std::uintptr_t>(base) +
                                                      static_cast<std::uintptr_t>(bytes)));
   };
-  // A lane's record of a track at its cursor (a key class's cursor is the record index), and
-  // a key record's bounds.
-  auto record_at = [](const SectionLane& ln, const TrackSpan& span, std::int32_t cursor) {
-    if constexpr (kKeys) return ln.records + span.first + cursor * span.step;
-    return ln.records + cursor;
-  };
-  auto bounds_at = [](const SectionLane& ln, const TrackSpan& span, std::int32_t i) {
-    return ln.key_bounds + static_cast<std::size_t>(span.times + i) * kKeyBoundFields;
-  };
-  // A quantised class's grids of track j (nullptr otherwise: nothing reads them).
-  auto grids_at = [](const SectionLane& ln, std::uint32_t j) {
-    return kQuantised ? ln.quant + std::size_t{j} * 3 * M : nullptr;
-  };
+  using At = LaneTrack<L, C>;
   auto prefetch_spans = [&](std::uint32_t l) {
     const SectionLane& ln = a.lane[l];
     const auto from = reinterpret_cast<std::uintptr_t>(ln.span);
@@ -166,9 +176,9 @@ void section(const SectionArgs& a) {
     prefetch_at(start, 0);
     prefetch_at(start, 64);
     if constexpr (kKeys) {  // the bounds of the cursor's record and the next one, the record
-      prefetch_at(bounds_at(ln, first, ln.cursor[0]), 0);
-      prefetch_at(bounds_at(ln, first, ln.cursor[0]), 8 * sizeof(float) - 1);
-      prefetch_at(record_at(ln, first, ln.cursor[0]), 0);
+      prefetch_at(At::bounds(ln, first, ln.cursor[0]), 0);
+      prefetch_at(At::bounds(ln, first, ln.cursor[0]), 8 * sizeof(float) - 1);
+      prefetch_at(At::record(ln, first, ln.cursor[0]), 0);
     } else {
       prefetch_at(ln.records + ln.cursor[0], static_cast<std::ptrdiff_t>(first.step + kRecordHi) *
                                                  static_cast<std::ptrdiff_t>(sizeof(float)));
@@ -190,7 +200,7 @@ void section(const SectionArgs& a) {
       } else {
         const float t = ln.t;
         off = ln.cursor[j];
-        const float* b = kKeys ? bounds_at(ln, span, off) : ln.records + off;
+        const float* b = kKeys ? At::bounds(ln, span, off) : ln.records + off;
         if (t >= b[kRecordLo] && t < b[kRecordHi])
           memo = {span.times, kKeys ? off : off - span.first};
         else if constexpr (kKeys)  // crossed a key, or jumped
@@ -200,7 +210,7 @@ void section(const SectionArgs& a) {
       }
       ln.cursor[j] = off;
       // The record's lines, each once: a group's records share lines with their neighbours.
-      const float* record = record_at(ln, span, off);
+      const float* record = At::record(ln, span, off);
       const auto from = reinterpret_cast<std::uintptr_t>(record);
       std::uintptr_t line = from / 64 * 64;
       line = line < fetched && fetched <= from + 64 ? fetched : line;
@@ -210,8 +220,8 @@ void section(const SectionArgs& a) {
       if constexpr (kKeys) {  // the next record's keys (a prefetch past the table never faults)
         for (int q = 0; q < kStride; q += 16) prefetch_at(record, (span.step + q) * 4);
         if constexpr (kQuantised) {  // and the track's grids
-          prefetch_at(grids_at(ln, j), 0);
-          prefetch_at(grids_at(ln, j), 3 * M * 4 - 1);
+          prefetch_at(At::grids(ln, j), 0);
+          prefetch_at(At::grids(ln, j), 3 * M * 4 - 1);
         }
       }
     }
@@ -221,14 +231,14 @@ void section(const SectionArgs& a) {
     for (std::uint32_t l = 0; l < a.lanes; ++l) {
       const SectionLane& ln = a.lane[l];
       const TrackSpan& span = ln.span[j];
-      const float* r = record_at(ln, span, ln.cursor[j]);
-      const float* b = kKeys ? bounds_at(ln, span, ln.cursor[j]) : r;
+      const float* r = At::record(ln, span, ln.cursor[j]);
+      const float* b = kKeys ? At::bounds(ln, span, ln.cursor[j]) : r;
       float u = ln.t - b[kRecordKey];
       u = u > 0.0f ? u : 0.0f;  // t before the first key: the first key's value
       if constexpr (kKeys) {
         const float w = b[kKeyInvSpan];
         const float *k0, *k1;
-        segment_keys<L, C>(r, w, span.step, grids_at(ln, j), scratch, k0, k1);
+        segment_keys<L, C>(r, w, span.step, At::grids(ln, j), scratch, k0, k1);
         if constexpr (kInRegisters)
           regs[l] = key_values<L, M>(k0, k1, w, u, 0);
         else
@@ -306,17 +316,7 @@ void cached_section(const SectionArgs& a) {
     __builtin_memcpy(&at, b + kBoundAt * kLanes + l, sizeof at);
     return at;
   };
-  // As in section(): a key class's offset is the record index, its bounds the group's.
-  auto record_at = [](const SectionLane& ln, const TrackSpan& span, std::int32_t at) {
-    if constexpr (kKeys) return ln.records + span.first + at * span.step;
-    return ln.records + at;
-  };
-  auto bounds_at = [](const SectionLane& ln, const TrackSpan& span, std::int32_t i) {
-    return ln.key_bounds + static_cast<std::size_t>(span.times + i) * kKeyBoundFields;
-  };
-  auto grids_at = [](const SectionLane& ln, std::uint32_t j) {
-    return kQuantised ? ln.quant + std::size_t{j} * 3 * M : nullptr;
-  };
+  using At = LaneTrack<L, C>;
   alignas(64) float scratch[kQuantised ? 2 * (2 * M + 16) : 1] = {};  // decoded keys
   // Pass 1: the stale lanes' searches, their records' lines prefetched. Their values come from
   // the records in pass 3, after the cache lines have been read by pass 2: a copy here would
@@ -349,16 +349,16 @@ void cached_section(const SectionArgs& a) {
       ln.cursor[j] = off;
       // The new offset now, lo and hi in pass 3 (they still mark the lane stale until then).
       __builtin_memcpy(b + kBoundAt * kLanes + l, &off, sizeof off);
-      const auto p = reinterpret_cast<std::uintptr_t>(record_at(ln, span, off));
+      const auto p = reinterpret_cast<std::uintptr_t>(At::record(ln, span, off));
       for (int line = 0; line < kLinesPerRecord; ++line)
         __builtin_prefetch(reinterpret_cast<const void*>(p + 64 * line));
       if constexpr (kKeys) {  // the next record's keys, the bounds (past the table never faults)
         for (int q = 0; q < kStride; q += 16)
           __builtin_prefetch(
               reinterpret_cast<const void*>(p + static_cast<std::uintptr_t>(span.step + q) * 4));
-        __builtin_prefetch(bounds_at(ln, span, off));
+        __builtin_prefetch(At::bounds(ln, span, off));
         if constexpr (kQuantised) {  // and the track's grids
-          const auto g = reinterpret_cast<std::uintptr_t>(grids_at(ln, j));
+          const auto g = reinterpret_cast<std::uintptr_t>(At::grids(ln, j));
           __builtin_prefetch(reinterpret_cast<const void*>(g));
           __builtin_prefetch(reinterpret_cast<const void*>(g + 3 * M * 4 - 1));
         }
@@ -403,8 +403,8 @@ void cached_section(const SectionArgs& a) {
       const TrackSpan& span = ln.span[j];
       std::int32_t off = at_of(b, l);
       // The record and its bounds (a cubic record's are its own fields).
-      const float* r = record_at(ln, span, off);
-      const float* rb = kKeys ? bounds_at(ln, span, off) : r;
+      const float* r = At::record(ln, span, off);
+      const float* rb = kKeys ? At::bounds(ln, span, off) : r;
       if (!(times[l] < rb[kRecordHi])) {  // pass 1's next record, passed as well: search on
         if constexpr (kKeys)
           off = seek_key(ln.key_bounds, ln.start, span, off, rb[kRecordLo], rb[kRecordHi], times[l],
@@ -414,15 +414,15 @@ void cached_section(const SectionArgs& a) {
                              times[l], memo[l]);
         ln.cursor[j] = off;
         __builtin_memcpy(b + kBoundAt * kLanes + l, &off, sizeof off);
-        r = record_at(ln, span, off);
-        rb = kKeys ? bounds_at(ln, span, off) : r;
+        r = At::record(ln, span, off);
+        rb = kKeys ? At::bounds(ln, span, off) : r;
       }
       // The segment as the cache holds it: the record's own fields, or the cubic of its keys.
       float built[kKeys ? kValues : 1];
       const float* segment = r + kRecordKey;
       if constexpr (kKeys) {
         const float *k0, *k1;
-        segment_keys<L, C>(r, rb[kKeyInvSpan], span.step, grids_at(ln, j), scratch, k0, k1);
+        segment_keys<L, C>(r, rb[kKeyInvSpan], span.step, At::grids(ln, j), scratch, k0, k1);
         key_cubic<L, M>(k0, k1, rb, built);
         segment = built;
       }
