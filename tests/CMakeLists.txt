@@ -49,14 +49,19 @@ add_test(NAME niff2_shared_samples
                  ${NIFF2_SHARED_DIR}/samples/kirikobu.niff)
 set_tests_properties(niff2_shared_samples PROPERTIES SKIP_RETURN_CODE 77)
 
-# The whole suite again on lower CPUs, so the SSE2 and AVX2 paths run on this AVX-512 host.
+# The whole suite again on lower CPUs, so the SSE2 and AVX2 paths run on this AVX-512 host,
+# but for the quantised key-record variants (RecordForm::kQuantisedKeys): their compile runs
+# the reference evaluator at every key frame, a third of the suite's time under emulation, and
+# their kernels are the key records' with a scalar decode, which every ISA runs natively when
+# the tests force it (engine_test::isas()).
 find_program(NIFF2_QEMU_X86_64 qemu-x86_64)
 if(NOT NIFF2_SANITIZE AND NOT NIFF2_SANITIZE_THREAD AND NOT NIFF2_BUILD_FUZZ
    AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
   if(NIFF2_QEMU_X86_64)
     foreach(cpu Nehalem Haswell)
       add_test(NAME niff2_tests_qemu_${cpu}
-               COMMAND ${NIFF2_QEMU_X86_64} -cpu ${cpu} $<TARGET_FILE:niff2_tests>)
+               COMMAND ${NIFF2_QEMU_X86_64} -cpu ${cpu} $<TARGET_FILE:niff2_tests>
+                       "--gtest_filter=-*_quantised:*Quantised*")
       set_tests_properties(niff2_tests_qemu_${cpu} PROPERTIES
                            ENVIRONMENT "NIFF2_SHARED_DIR=${NIFF2_SHARED_DIR}" TIMEOUT 1800)
     endforeach()
