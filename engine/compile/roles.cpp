@@ -19,21 +19,6 @@ std::vector<u32> frames_of(const std::vector<Key<N>>& keys) {
   return f;
 }
 
-const std::vector<AngleKey>* first_angle(const LocalSpec& s) {
-  for (const auto* a : s.angle)
-    if (a) return a;
-  return nullptr;
-}
-
-void append_angles(const LocalSpec& s, std::size_t n, std::vector<Component>& components) {
-  for (const auto* a : s.angle) {
-    if (a)
-      append_components(*a, components);
-    else
-      append_zero(n, components);
-  }
-}
-
 }  // namespace
 
 TrackClass role_class(Role r) {
@@ -126,51 +111,17 @@ bool has_role(const LocalSpec& s, Role r) {
 
 TrackKeys track_keys(const LocalSpec& s, Role r) {
   TrackKeys t;
-  switch (r) {
-    case kRoleTranslation:
-      append_components(*s.translation, t.components);
-      t.frames = frames_of(*s.translation);
-      break;
-    case kRoleUniqueScale:
-      append_components(*s.unique_scale, t.components);
-      t.frames = frames_of(*s.unique_scale);
-      break;
-    case kRoleClassicalScale:
-      append_components(*s.classical_scale, t.components);
-      t.frames = frames_of(*s.classical_scale);
-      break;
-    case kRoleRotateX:
-    case kRoleRotateY:
-    case kRoleRotateZ: {
-      const auto& keys = *s.angle[r - kRoleRotateX];
-      append_components(keys, t.components);
-      t.frames = frames_of(keys);
-      break;
-    }
-    case kRoleEuler:
-      t.frames = frames_of(*first_angle(s));
-      append_angles(s, t.frames.size(), t.components);
-      break;
-    case kRoleTranslationEuler:
-    case kRoleTranslationEulerUniqueScale:
-    case kRoleTranslationEulerClassicalScale:
-      t.frames = frames_of(*s.translation);
-      append_components(*s.translation, t.components);
-      append_angles(s, t.frames.size(), t.components);
-      if (r == kRoleTranslationEulerUniqueScale) append_components(*s.unique_scale, t.components);
-      if (r == kRoleTranslationEulerClassicalScale)
-        append_components(*s.classical_scale, t.components);
-      break;
-    case kRoleRotateAxis:
-      append_components(*s.rotate_axis, t.components);
-      t.frames = frames_of(*s.rotate_axis);
-      break;
-    case kRoleOrientationXY:
-    default:
-      append_components(*s.orientation_xy, t.components);
-      t.frames = frames_of(*s.orientation_xy);
-      break;
-  }
+  // The track's frames are its first key vector's (merged channels share them).
+  bool first = true;
+  for_each_key_vector(s, r, [&](const auto* keys, std::size_t) {
+    if (keys && first) t.frames = frames_of(*keys), first = false;
+  });
+  for_each_key_vector(s, r, [&](const auto* keys, std::size_t) {
+    if (keys)
+      append_components(*keys, t.components);
+    else
+      append_zero(t.frames.size(), t.components);  // an absent Euler axis
+  });
   return t;
 }
 
