@@ -6,8 +6,11 @@
 #include <tbb/task_arena.h>
 
 #include <algorithm>
+#include <array>
+#include <cmath>
 #include <cstdint>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 #include "crowd/playback.hpp"
@@ -18,24 +21,81 @@ namespace niff2 {
 
 namespace crowd {
 
+// A layer's mask (one weight a node, Scene::nodes() order) as one weight a slot of the layout, or
+// nullptr for no mask (weight 1 everywhere). Throws for a wrong size or a weight outside [0, 1].
+std::shared_ptr<const std::vector<float>> slot_mask(const Layout& layout,
+                                                    const std::vector<float>& mask,
+                                                    const char* call) {
+  if (mask.empty()) return nullptr;
+  if (mask.size() != layout.node_count)
+    throw std::invalid_argument(std::string(call) + ": a mask has one weight a node (" +
+                                std::to_string(layout.node_count) + "), not " +
+                                std::to_string(mask.size()));
+  for (float m : mask)
+    if (!(m >= 0.0f && m <= 1.0f))
+      throw std::invalid_argument(std::string(call) + ": a mask weight is in [0, 1]");
+  auto slots = std::make_shared<std::vector<float>>(layout.slot_count, 1.0f);
+  for (const BatchedNode& b : layout.batched) (*slots)[b.slot] = mask[b.node];
+  for (const SpecialNode& n : layout.special) (*slots)[n.slot] = mask[n.node];
+  return slots;
+}
+
 struct CrowdData {
   CrowdOptions options;
   const simd::Implementation* kernels = nullptr;  // the ISA of CrowdOptions::isa
 
   // What a step reads of an instance is here or in the arrays below, not behind its clip: with
   // distinct clips, every pointer followed into a clip is a cache miss per instance per step.
-  struct Instance {
+  // An instance plays one layer, or blends up to kMaxLayers (docs/blending.md): layer 0 is
+  // kept in the Instance, the others and the weights in a Blend of `blends`, which an instance
+  // gets on its first blend and keeps (each layer's cursors and ranges serve its next clips).
+  struct Layer {
     std::shared_ptr<const CompiledClip> clip;
     const ClipData* data = nullptr;  // &ClipAccess::data(*clip)
     double time = 0;
     double speed = 1;
+    std::uint32_t cursor_at = 0, cursor_room = 0;  // its cursors in `cursors`
+    std::uint32_t range_at = 0, range_room = 0;    // its clip's ranges in `ranges`
     LoopMode loop = LoopMode::kClamp;
-    std::uint32_t group = 0;
-    bool jumped = false;  // seek() since the instance was last evaluated
-    std::size_t cursor_at = 0;
-    std::size_t range_at = 0;  // its clip's ranges (one per file) in `ranges`
-    std::size_t world_at = 0;
   };
+  struct Blend {
+    std::array<Layer, kMaxLayers - 1> layers;              // layers 1..
+    std::array<double, kMaxLayers> weight{1, 1, 1, 1};     // w of each layer
+    std::array<double, kMaxLayers> fade_from{1, 1, 1, 1};  // w when the crossfade began
+    std::array<std::shared_ptr<const std::vector<float>>, kMaxLayers> slot_mask;  // or nullptr
+    std::int32_t fade_to = -1;  // the layer a crossfade raises to 1 (the others fall), or -1
+    double fade_duration = 0, fade_elapsed = 0;
+  };
+  struct Instance {
+    Layer base;                // layer 0
+    std::int32_t blend = -1;   // its Blend in `blends`, or -1 (one layer, weight 1)
+    std::uint8_t layers = 1;   // in use
+    bool jumped = false;       // seek() since the instance was last evaluated
+    bool cache_stale = false;  // its layer 0 changed: its block's segment cache must be refilled
+    std::uint32_t group = 0;
+    std::uint32_t world_room = 0;  // floats of room at world_at
+    std::size_t world_at = 0;      // its matrices' first float
+  };
+  std::vector<Blend> blends;
+  Layer& layer(Instance& in, std::uint32_t k) {
+    return k == 0 ? in.base : blends[static_cast<std::size_t>(in.blend)].layers[k - 1];
+  }
+  Blend& blend_of(Instance& in) {  // allocates the instance's Blend on first use
+    if (in.blend < 0) {
+      in.blend = static_cast<std::int32_t>(blends.size());
+      blends.emplace_back();
+    }
+    return blends[static_cast<std::size_t>(in.blend)];
+  }
+  // Swaps layers j and k of an instance with everything that is theirs (weights, masks).
+  void swap_layers(Instance& in, std::uint32_t j, std::uint32_t k) {
+    Blend& b = blend_of(in);
+    std::swap(layer(in, j), layer(in, k));
+    std::swap(b.weight[j], b.weight[k]);
+    std::swap(b.fade_from[j], b.fade_from[k]);
+    std::swap(b.slot_mask[j], b.slot_mask[k]);
+    if (j == 0 || k == 0) in.cache_stale = true;
+  }
   std::vector<Instance> instances;
   std::vector<std::int32_t> cursors;
   std::vector<ClipRange> ranges;
@@ -51,8 +111,9 @@ struct CrowdData {
     std::vector<std::uint32_t> members;
     std::size_t cache_floats = 0;        // a block
     kernels::HugePageFloats cache;       // every block's, or empty when the records are read
-    std::vector<const ClipData*> clips;  // distinct, and the bytes of their records
+    std::vector<const ClipData*> clips;  // distinct (layer 0's), and the bytes of their records
     std::size_t clip_bytes = 0;
+    bool blended = false;  // some member plays more than one layer (scratch: the blend buffers)
 
     std::uint32_t block_count() const {
       return static_cast<std::uint32_t>((members.size() + kBlockLanes - 1) / kBlockLanes);
@@ -84,7 +145,7 @@ struct CrowdData {
       const bool cached = !groups[g].cache.empty();
       if (!cached)
         std::stable_sort(m.begin(), m.end(), [&](std::uint32_t a, std::uint32_t b) {
-          return instances[a].clip.get() < instances[b].clip.get();
+          return instances[a].base.data < instances[b].base.data;
         });
       for (std::size_t i = 0; i < m.size(); i += kBlockLanes) {
         const auto n = static_cast<std::uint32_t>(std::min<std::size_t>(kBlockLanes, m.size() - i));
@@ -118,12 +179,105 @@ struct CrowdData {
     return false;
   }
   // Sizes (or drops) g's cache after an add(). A new cache is zero-filled: every lane stale.
-  void update_cache(Group& g) {
+  // `refill`: members moved between blocks (or changed clips), the whole cache is made stale.
+  void update_cache(Group& g, bool refill = false) {
     if (!wants_cache(g)) {
       kernels::HugePageFloats().swap(g.cache);
       return;
     }
+    if (refill) std::fill(g.cache.begin(), g.cache.end(), 0.0f);
     g.cache.resize(g.block_count() * g.cache_floats, 0.0f);
+  }
+
+  // The group of instances with this layout (a new one if there is none).
+  std::uint32_t group_of(const std::shared_ptr<const Layout>& layout) {
+    std::uint32_t group = 0;
+    while (group < groups.size() && groups[group].layout != layout &&
+           !(*groups[group].layout == *layout))
+      ++group;
+    if (group == groups.size()) {
+      groups.emplace_back();
+      groups.back().layout = layout;
+      groups.back().cache_floats = segment_cache_floats(*layout);
+    }
+    return group;
+  }
+  // Recounts g's distinct clips and whether it blends, after its members changed.
+  void recount(Group& g) {
+    g.clips.clear();
+    g.clip_bytes = 0;
+    g.blended = false;
+    for (std::uint32_t m : g.members) {
+      const Instance& in = instances[m];
+      g.blended = g.blended || in.layers > 1;
+      if (std::find(g.clips.begin(), g.clips.end(), in.base.data) == g.clips.end()) {
+        g.clips.push_back(in.base.data);
+        g.clip_bytes += in.base.data->stats.segment_bytes;
+      }
+    }
+  }
+
+  // Points layer l at a new clip: its cursors reset (room reused when it fits), its ranges.
+  void assign(Layer& l, const CrowdLayer& from) {
+    const ClipData& c = ClipAccess::data(*from.clip);
+    const std::size_t tracks = c.layout->total_tracks();
+    if (l.cursor_room < tracks) {
+      l.cursor_at = checked_u32(cursors.size());
+      l.cursor_room = checked_u32(tracks);
+      cursors.resize(cursors.size() + tracks);
+    }
+    reset_cursors(c, cursors.data() + l.cursor_at);
+    if (l.range_room < c.ranges.size()) {
+      l.range_at = checked_u32(ranges.size());
+      l.range_room = checked_u32(c.ranges.size());
+      ranges.resize(ranges.size() + c.ranges.size());
+    }
+    std::copy(c.ranges.begin(), c.ranges.end(),
+              ranges.begin() + static_cast<std::ptrdiff_t>(l.range_at));
+    l.clip = from.clip;
+    l.data = &c;
+    l.time = from.start;
+    l.speed = from.speed;
+    l.loop = from.loop;
+  }
+  static std::uint32_t checked_u32(std::size_t n) {
+    if (n > 0xffffffffu) throw std::length_error("Crowd: more than 2^32 cursors or ranges");
+    return static_cast<std::uint32_t>(n);
+  }
+
+  // Moves instance i to group `to` (members sorted, both groups' caches made stale).
+  void move_to_group(std::uint32_t i, std::uint32_t to) {
+    Group& from = groups[instances[i].group];
+    from.members.erase(std::find(from.members.begin(), from.members.end(), i));
+    recount(from);
+    update_cache(from, true);
+    Group& g = groups[to];
+    g.members.insert(std::lower_bound(g.members.begin(), g.members.end(), i), i);
+    instances[i].group = to;
+    recount(g);
+    update_cache(g, true);
+    blocks_dirty = true;
+  }
+
+  // A crossfade's progress at the start of a step: the weights at elapsed / duration, and when
+  // it is complete, the target layer alone as layer 0.
+  void fade(Instance& in, double dt) {
+    Blend& b = blend_of(in);
+    b.fade_elapsed += std::abs(dt);
+    const double a = std::min(1.0, b.fade_elapsed / b.fade_duration);
+    if (a >= 1.0) {
+      const auto to = static_cast<std::uint32_t>(b.fade_to);
+      if (to != 0) swap_layers(in, 0, to);
+      b.weight[0] = b.fade_from[0] = 1;
+      b.slot_mask[0] = nullptr;  // alone, the layer plays unblended
+      in.layers = 1;
+      b.fade_to = -1;
+      return;
+    }
+    for (std::uint32_t k = 0; k < in.layers; ++k)
+      b.weight[k] = static_cast<std::int32_t>(k) == b.fade_to
+                        ? b.fade_from[k] + (1 - b.fade_from[k]) * a
+                        : b.fade_from[k] * (1 - a);
   }
 
   tbb::enumerable_thread_specific<ScratchData> scratch;
@@ -145,22 +299,40 @@ struct CrowdData {
   // segment with its own values) and refreshed from there when the block next runs from it.
   void run_block(const Group& g, const std::uint32_t* members, std::uint32_t n, double dt,
                  float* world, ScratchData& s, float* cache) {
-    s.ensure(*g.layout);
+    s.ensure(*g.layout, g.blended);
     LaneJob jobs[kBlockLanes];
     std::uint32_t jumped = 0;
+    bool stale = false;
     for (std::uint32_t l = 0; l < n; ++l) {
       Instance& in = instances[members[l]];
       jumped += in.jumped ? 1u : 0u;
       in.jumped = false;
-      in.time += dt * in.speed;
-      double* ft = s.file_times.data() + static_cast<std::size_t>(l) * s.files;
-      const ClipRange* range = ranges.data() + in.range_at;
-      for (std::uint32_t f = 0; f < g.layout->file_count; ++f)
-        ft[f] = in.loop == LoopMode::kLoop ? wrap_time(in.time, range[f]) : in.time;
-      jobs[l].clip = in.data;
-      jobs[l].cursors = cursors.data() + in.cursor_at;
-      jobs[l].file_times = ft;
-      jobs[l].world = world + in.world_at;
+      const Blend* blend = in.blend < 0 ? nullptr : &blends[static_cast<std::size_t>(in.blend)];
+      if (blend != nullptr && blend->fade_to >= 0) fade(in, dt);
+      stale = stale || in.cache_stale;
+      LaneJob& job = jobs[l];
+      job.layers = in.layers;
+      for (std::uint32_t k = 0; k < in.layers; ++k) {
+        Layer& layer_k = layer(in, k);
+        layer_k.time += dt * layer_k.speed;
+        double* ft =
+            s.file_times.data() + (static_cast<std::size_t>(k) * kBlockLanes + l) * s.files;
+        const ClipRange* range = ranges.data() + layer_k.range_at;
+        for (std::uint32_t f = 0; f < g.layout->file_count; ++f)
+          ft[f] =
+              layer_k.loop == LoopMode::kLoop ? wrap_time(layer_k.time, range[f]) : layer_k.time;
+        job.layer[k] = {layer_k.data, cursors.data() + layer_k.cursor_at, ft};
+        job.weight[k] = blend != nullptr ? static_cast<float>(blend->weight[k]) : 1.0f;
+        job.slot_mask[k] =
+            blend != nullptr && blend->slot_mask[k] ? blend->slot_mask[k]->data() : nullptr;
+      }
+      job.world = world + in.world_at;
+    }
+    // A lane whose layer 0 changed clips: its cached segments are another clip's. Its block's
+    // cache is refilled from the cursors (all lanes stale) when the block runs whole.
+    if (stale && cache != nullptr) {
+      std::fill_n(cache, g.cache_floats, 0.0f);
+      for (std::uint32_t l = 0; l < n; ++l) instances[members[l]].cache_stale = false;
     }
     evaluate_block(*g.layout, jobs, n, s, *kernels, {stream(world), options.world_layout},
                    2 * jumped > n ? nullptr : cache);
@@ -191,15 +363,7 @@ std::size_t Crowd::add(CrowdInstance instance) {
   if (!instance.clip) throw std::invalid_argument("Crowd::add: no clip");
   crowd::CrowdData& d = *data_;
   const compiler::ClipData& c = compiler::ClipAccess::data(*instance.clip);
-  std::uint32_t group = 0;
-  while (group < d.groups.size() && d.groups[group].layout != c.layout &&
-         !(*d.groups[group].layout == *c.layout))
-    ++group;
-  if (group == d.groups.size()) {
-    d.groups.emplace_back();
-    d.groups.back().layout = c.layout;
-    d.groups.back().cache_floats = crowd::segment_cache_floats(*c.layout);
-  }
+  const std::uint32_t group = d.group_of(c.layout);
   crowd::CrowdData::Group& g = d.groups[group];
   const auto index = static_cast<std::uint32_t>(d.instances.size());
   g.members.push_back(index);
@@ -211,19 +375,12 @@ std::size_t Crowd::add(CrowdInstance instance) {
   d.blocks_dirty = true;
 
   crowd::CrowdData::Instance in;
-  in.time = instance.start;
-  in.speed = instance.speed;
-  in.loop = instance.loop;
   in.group = group;
-  in.data = &c;
-  in.range_at = d.ranges.size();
-  d.ranges.insert(d.ranges.end(), c.ranges.begin(), c.ranges.end());
-  in.cursor_at = d.cursors.size();
   in.world_at = d.world_floats;
-  d.cursors.resize(d.cursors.size() + c.layout->total_tracks());
-  crowd::reset_cursors(c, d.cursors.data() + in.cursor_at);
-  d.world_floats += instance.clip->node_count() * world_floats_per_node(d.options.world_layout);
-  in.clip = std::move(instance.clip);
+  in.world_room = crowd::CrowdData::checked_u32(instance.clip->node_count() *
+                                                world_floats_per_node(d.options.world_layout));
+  d.world_floats += in.world_room;
+  d.assign(in.base, {instance.clip, instance.start, instance.speed, instance.loop, 1, {}});
   d.instances.push_back(std::move(in));
   return index;
 }
@@ -238,18 +395,159 @@ std::size_t Crowd::world_offset(std::size_t instance) const {
   return data_->instances.at(instance).world_at;
 }
 std::size_t Crowd::node_count(std::size_t instance) const {
-  return data_->instances.at(instance).clip->node_count();
+  return data_->instances.at(instance).base.clip->node_count();
 }
+
+namespace {
+
+crowd::CrowdData::Instance& checked_layer(crowd::CrowdData& d, std::size_t instance,
+                                          std::size_t layer, const char* call) {
+  crowd::CrowdData::Instance& in = d.instances.at(instance);
+  if (layer >= in.layers)
+    throw std::out_of_range(std::string(call) + ": instance " + std::to_string(instance) +
+                            " has no layer " + std::to_string(layer));
+  return in;
+}
+
+void check_weight(double weight, const char* call) {
+  if (!(weight >= 0) || !std::isfinite(weight))
+    throw std::invalid_argument(std::string(call) + ": a weight is finite and >= 0");
+}
+
+bool same_rig(const compiler::ClipData& a, const compiler::ClipData& b) {
+  return a.layout == b.layout || *a.layout == *b.layout;
+}
+
+}  // namespace
+
 double Crowd::time(std::size_t instance) const {
-  return data_->instances.at(instance).time;
+  return data_->instances.at(instance).base.time;
+}
+double Crowd::time(std::size_t instance, std::size_t layer) const {
+  crowd::CrowdData& d = *data_;
+  crowd::CrowdData::Instance& in = checked_layer(d, instance, layer, "Crowd::time");
+  return d.layer(in, static_cast<std::uint32_t>(layer)).time;
 }
 void Crowd::seek(std::size_t instance, double time) {
-  crowd::CrowdData::Instance& in = data_->instances.at(instance);
-  in.time = time;
+  seek(instance, 0, time);
+}
+void Crowd::seek(std::size_t instance, std::size_t layer, double time) {
+  crowd::CrowdData& d = *data_;
+  crowd::CrowdData::Instance& in = checked_layer(d, instance, layer, "Crowd::seek");
+  d.layer(in, static_cast<std::uint32_t>(layer)).time = time;
   in.jumped = true;
 }
 void Crowd::set_speed(std::size_t instance, double speed) {
-  data_->instances.at(instance).speed = speed;
+  set_speed(instance, 0, speed);
+}
+void Crowd::set_speed(std::size_t instance, std::size_t layer, double speed) {
+  crowd::CrowdData& d = *data_;
+  crowd::CrowdData::Instance& in = checked_layer(d, instance, layer, "Crowd::set_speed");
+  d.layer(in, static_cast<std::uint32_t>(layer)).speed = speed;
+}
+
+std::size_t Crowd::layer_count(std::size_t instance) const {
+  return data_->instances.at(instance).layers;
+}
+double Crowd::weight(std::size_t instance, std::size_t layer) const {
+  crowd::CrowdData& d = *data_;
+  const crowd::CrowdData::Instance& in = checked_layer(d, instance, layer, "Crowd::weight");
+  return in.blend < 0 ? 1.0 : d.blends[static_cast<std::size_t>(in.blend)].weight[layer];
+}
+void Crowd::set_weight(std::size_t instance, std::size_t layer, double weight) {
+  check_weight(weight, "Crowd::set_weight");
+  crowd::CrowdData& d = *data_;
+  crowd::CrowdData::Blend& b = d.blend_of(checked_layer(d, instance, layer, "Crowd::set_weight"));
+  b.weight[layer] = b.fade_from[layer] = weight;
+  b.fade_to = -1;  // a weight set by hand ends a crossfade
+}
+
+void Crowd::set_layers(std::size_t instance, std::span<const CrowdLayer> layers) {
+  crowd::CrowdData& d = *data_;
+  crowd::CrowdData::Instance& in = d.instances.at(instance);
+  if (layers.empty() || layers.size() > kMaxCrowdLayers)
+    throw std::invalid_argument("Crowd::set_layers: 1 to " + std::to_string(kMaxCrowdLayers) +
+                                " layers");
+  std::vector<std::shared_ptr<const std::vector<float>>> masks;
+  for (std::size_t k = 0; k < layers.size(); ++k) {
+    const CrowdLayer& l = layers[k];
+    if (!l.clip)
+      throw std::invalid_argument("Crowd::set_layers: layer " + std::to_string(k) + " has no clip");
+    const compiler::ClipData& c = compiler::ClipAccess::data(*l.clip);
+    if (!same_rig(c, compiler::ClipAccess::data(*layers.front().clip)))
+      throw std::invalid_argument("Crowd::set_layers: layer " + std::to_string(k) +
+                                  " plays another rig than layer 0 (their layouts differ)");
+    check_weight(l.weight, "Crowd::set_layers");
+    masks.push_back(crowd::slot_mask(*c.layout, l.mask, "Crowd::set_layers"));
+  }
+  const CompiledClip& first = *layers.front().clip;
+  const std::size_t floats = first.node_count() * world_floats_per_node(d.options.world_layout);
+  if (floats > in.world_room) {  // a larger rig: new room at the end of the world span
+    in.world_at = d.world_floats;
+    in.world_room = crowd::CrowdData::checked_u32(floats);
+    d.world_floats += floats;
+  }
+  const std::uint32_t group = d.group_of(compiler::ClipAccess::data(first).layout);
+  for (std::size_t k = 0; k < layers.size(); ++k) {
+    const auto kk = static_cast<std::uint32_t>(k);
+    if (k > 0) d.blend_of(in);
+    d.assign(d.layer(in, kk), layers[k]);
+  }
+  if (layers.size() > 1 || in.blend >= 0) {
+    crowd::CrowdData::Blend& b = d.blend_of(in);
+    for (std::size_t k = 0; k < layers.size(); ++k) {
+      b.weight[k] = b.fade_from[k] = layers[k].weight;
+      b.slot_mask[k] = std::move(masks[k]);
+    }
+    b.fade_to = -1;
+  }
+  in.layers = static_cast<std::uint8_t>(layers.size());
+  in.jumped = true;
+  in.cache_stale = true;
+  if (group != in.group) {
+    d.move_to_group(static_cast<std::uint32_t>(instance), group);
+  } else {
+    d.recount(d.groups[group]);
+    d.update_cache(d.groups[group]);
+  }
+  d.blocks_dirty = true;
+}
+
+void Crowd::crossfade(std::size_t instance, CrowdLayer to, double duration) {
+  crowd::CrowdData& d = *data_;
+  crowd::CrowdData::Instance& in = d.instances.at(instance);
+  if (!to.clip) throw std::invalid_argument("Crowd::crossfade: no clip");
+  if (!(duration > 0)) {  // at once: the new clip alone
+    to.weight = 1;
+    set_layers(instance, {&to, 1});
+    return;
+  }
+  if (!same_rig(compiler::ClipAccess::data(*to.clip), *in.base.data))
+    throw std::invalid_argument(
+        "Crowd::crossfade: the clip plays another rig than the instance (their layouts differ)");
+  auto mask = crowd::slot_mask(*in.base.data->layout, to.mask, "Crowd::crossfade");
+  crowd::CrowdData::Blend& b = d.blend_of(in);
+  if (in.layers == kMaxCrowdLayers) {  // full: the layer of least weight (the last on a tie) goes
+    std::uint32_t least = 0;
+    for (std::uint32_t k = 1; k < in.layers; ++k)
+      if (b.weight[k] <= b.weight[least]) least = k;
+    d.swap_layers(in, least, in.layers - 1u);
+    --in.layers;
+  }
+  for (std::uint32_t k = 0; k < in.layers; ++k) b.fade_from[k] = b.weight[k];
+  const std::uint32_t k = in.layers;
+  d.assign(d.layer(in, k), to);
+  b.weight[k] = b.fade_from[k] = 0;
+  b.slot_mask[k] = std::move(mask);
+  b.fade_to = static_cast<std::int32_t>(k);
+  b.fade_duration = duration;
+  b.fade_elapsed = 0;
+  ++in.layers;
+  crowd::CrowdData::Group& g = d.groups[in.group];
+  if (!g.blended) {
+    g.blended = true;
+    d.blocks_dirty = true;
+  }
 }
 
 std::size_t Crowd::state_bytes() const {
@@ -257,12 +555,13 @@ std::size_t Crowd::state_bytes() const {
   for (const auto& g : data_->groups) cache += g.cache.size() * sizeof(float);
   return data_->cursors.size() * sizeof(std::int32_t) +
          data_->instances.size() * sizeof(crowd::CrowdData::Instance) +
+         data_->blends.size() * sizeof(crowd::CrowdData::Blend) +
          data_->ranges.size() * sizeof(ClipRange) + cache;
 }
 
 CrowdScratch Crowd::make_scratch() const {
   CrowdScratch s;
-  for (const auto& g : data_->groups) crowd::ScratchAccess::data(s).ensure(*g.layout);
+  for (const auto& g : data_->groups) crowd::ScratchAccess::data(s).ensure(*g.layout, g.blended);
   return s;
 }
 

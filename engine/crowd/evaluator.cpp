@@ -63,9 +63,7 @@ void Evaluator::evaluate(std::span<const double> file_frames, std::span<float> w
     throw std::invalid_argument("Evaluator::evaluate: world span too small");
   if (c.layout->node_count == 0) return;
   crowd::LaneJob job;
-  job.clip = &c;
-  job.cursors = d.cursors.data();
-  job.file_times = file_frames.data();
+  job.layer[0] = {&c, d.cursors.data(), file_frames.data()};
   job.world = world.data();
   crowd::evaluate_block(*c.layout, &job, 1, d.scratch, *d.kernels, {false, d.world_layout});
 }

@@ -16,13 +16,22 @@ namespace niff2::crowd {
 
 // ---- scratch ------------------------------------------------------------------------------------
 
-bool ScratchData::fits(const Layout& layout) const {
+namespace {
+constexpr std::size_t kBlendPlanes = kMaxLayers + kernels::kBlendSums + 4;  // weights, sums, ref
+}  // namespace
+
+bool ScratchData::fits(const Layout& layout, bool blending) const {
   return layout.padded_slots <= padded_slots && layout.node_count <= nodes &&
-         layout.chains.size() <= chains && layout.file_count <= files;
+         layout.chains.size() <= chains && layout.file_count <= files &&
+         (!blending || blend.size() >= kBlendPlanes * padded_slots * kBlockLanes);
 }
 
-void ScratchData::ensure(const Layout& layout) {
-  if (fits(layout)) return;
+void ScratchData::ensure(const Layout& layout, bool blending) {
+  if (fits(layout, blending)) return;
+  if (blending) {
+    blend.clear();  // the buffers below are sized from here (they may be kept when they fit)
+    layer_in.assign(1, 0.0f);
+  }
   padded_slots = std::max(padded_slots, layout.padded_slots);
   nodes = std::max(nodes, layout.node_count);
   chains = std::max(chains, static_cast<std::uint32_t>(layout.chains.size()));
@@ -35,13 +44,18 @@ void ScratchData::ensure(const Layout& layout) {
   dummy_world.assign(static_cast<std::size_t>(nodes) * 16, 0.0f);
   staging.assign(staged_floats(nodes) * kBlockLanes, 0.0f);
   chain_scratch.assign(static_cast<std::size_t>(chains) * detail::kChainDoubles * kBlockLanes, 0.0);
-  file_times.assign(static_cast<std::size_t>(files) * kBlockLanes, 0.0);
+  file_times.assign(static_cast<std::size_t>(files) * kBlockLanes * kMaxLayers, 0.0);
   lane_times.assign(static_cast<std::size_t>(files) * kBlockLanes, 0.0f);
+  if (!layer_in.empty()) {  // blend buffers once a blended block has run, then at every growth
+    layer_in.assign(block_in.size(), 0.0f);
+    layer_rot.assign(rot.size(), 0.0f);
+    blend.assign(kBlendPlanes * sp * kBlockLanes, 0.0f);
+  }
 }
 
 std::size_t ScratchData::bytes() const {
   return (block_in.size() + rot.size() + state.size() + dummy_world.size() + staging.size() +
-          lane_times.size()) *
+          lane_times.size() + layer_in.size() + layer_rot.size() + blend.size()) *
              sizeof(float) +
          (chain_scratch.size() + file_times.size()) * sizeof(double);
 }
@@ -106,8 +120,13 @@ class Block {
         cache_(cache) {}
 
   void run() {
-    tracks();
-    rotations();
+    TrackJob jobs[kBlockLanes];
+    for (std::uint32_t l = 0; l < lane_count_; ++l) jobs[l] = lanes_[l].layer[0];
+    tracks(jobs, scratch_.block_in.data(), cache_);
+    rotations(scratch_.block_in.data(), scratch_.rot.data());
+    std::uint32_t layers = 1;
+    for (std::uint32_t l = 0; l < lane_count_; ++l) layers = std::max(layers, lanes_[l].layers);
+    if (layers > 1) blend(layers);
     init_constants();
     init_root();
     const bool rows = write_.layout == WorldLayout::kRowMajor3x4;
@@ -119,7 +138,7 @@ class Block {
                                    : scratch_.dummy_world.data();
     const ChainParams* chain_params[kBlockLanes];
     for (std::uint32_t l = 0; l < kBlockLanes; ++l)
-      chain_params[l] = lanes_[l < lane_count_ ? l : 0].clip->chains.data();
+      chain_params[l] = lanes_[l < lane_count_ ? l : 0].layer[0].clip->chains.data();
     SpecialArgs special;
     special.layout = &layout_;
     special.lanes = lane_count_;
@@ -161,13 +180,73 @@ class Block {
   }
 
  private:
-  void tracks() {
+  // Layer blending (docs/blending.md): the layers' weights at every slot and lane, layer 0's
+  // values (already in block_in and rot) and each further layer's (evaluated into layer_in and
+  // layer_rot from the records) added to the running sums, which then replace layer 0's values
+  // where some layer counted. A lane with fewer layers evaluates its layer 0 again in their
+  // place (the same cursors at the same times: nothing changes) with weight 0, as does every
+  // layer of a lane that plays one clip only, so that its values stay its own.
+  void blend(std::uint32_t layers) {
+    const std::size_t n = static_cast<std::size_t>(layout_.slot_count) * kBlockLanes;
+    const std::size_t plane = static_cast<std::size_t>(layout_.padded_slots) * kBlockLanes;
+    float* weights = scratch_.blend.data();
+    float* sums = weights + kMaxLayers * plane;
+    std::fill_n(sums, (kernels::kBlendSums + 4) * plane, 0.0f);
+    for (std::uint32_t k = 0; k < layers; ++k) {
+      float* w = weights + k * plane;
+      for (std::uint32_t l = 0; l < kBlockLanes; ++l) {
+        const bool counts = l < lane_count_ && lanes_[l].layers > 1 && k < lanes_[l].layers;
+        const float lw = counts ? lanes_[l].weight[k] : 0.0f;
+        const float* mask = counts ? lanes_[l].slot_mask[k] : nullptr;
+        for (std::uint32_t slot = 0; slot < layout_.slot_count; ++slot)
+          w[slot * kBlockLanes + l] = mask != nullptr ? lw * mask[slot] : lw;
+      }
+    }
+    const auto add = [&](std::uint32_t k, const float* in, const float* rot) {
+      kernels::BlendLayerArgs a;
+      a.n = n;
+      for (int i = 0; i < 3; ++i) {
+        a.t[i] = in + static_cast<std::size_t>(kPlaneT + i) * plane_slots_ * kBlockLanes;
+        a.s[i] = in + static_cast<std::size_t>(kPlaneScale + i) * plane_slots_ * kBlockLanes;
+      }
+      for (int i = 0; i < 9; ++i)
+        a.r[i] = rot + static_cast<std::size_t>(i) * plane_slots_ * kBlockLanes;
+      a.weight = weights + k * plane;
+      for (int i = 0; i < kernels::kBlendSums; ++i) a.sum[i] = sums + i * plane;
+      for (int i = 0; i < 4; ++i) a.ref[i] = sums + (kernels::kBlendSums + i) * plane;
+      kernels_.blend_layer(a);
+    };
+    add(0, scratch_.block_in.data(), scratch_.rot.data());
+    for (std::uint32_t k = 1; k < layers; ++k) {
+      TrackJob jobs[kBlockLanes];
+      for (std::uint32_t l = 0; l < lane_count_; ++l)
+        jobs[l] = lanes_[l].layer[k < lanes_[l].layers ? k : 0];
+      tracks(jobs, scratch_.layer_in.data(), nullptr);
+      rotations(scratch_.layer_in.data(), scratch_.layer_rot.data());
+      add(k, scratch_.layer_in.data(), scratch_.layer_rot.data());
+    }
+    kernels::BlendFinishArgs f;
+    f.n = n;
+    for (int i = 0; i < kernels::kBlendSums; ++i) f.sum[i] = sums + i * plane;
+    for (int i = 0; i < 3; ++i) {
+      f.t[i] = scratch_.block_in.data() +
+               static_cast<std::size_t>(kPlaneT + i) * plane_slots_ * kBlockLanes;
+      f.s[i] = scratch_.block_in.data() +
+               static_cast<std::size_t>(kPlaneScale + i) * plane_slots_ * kBlockLanes;
+    }
+    for (int i = 0; i < 9; ++i) f.r[i] = rot_plane(i, 0);
+    kernels_.blend_finish(f);
+  }
+
+  // The tracks of every lane's clip `jobs[l]` into the input planes `block` (block_in's shape),
+  // from the segment cache when there is one.
+  void tracks(const TrackJob* jobs, float* block, float* cache) {
     std::array<std::uint32_t, kTrackClassCount> base{};
     for (int c = 1; c < kTrackClassCount; ++c) base[c] = base[c - 1] + layout_.track_count[c - 1];
     // Where each class's tracks start in the two parts of the cache.
     std::array<float*, kTrackClassCount> bounds{}, values{};
-    if (cache_ != nullptr) {
-      float* at = cache_;
+    if (cache != nullptr) {
+      float* at = cache;
       for (int c = 0; c < kTrackClassCount; ++c) {
         bounds[c] = at;
         at += static_cast<std::size_t>(layout_.track_count[c]) * kBoundFields * kBlockLanes;
@@ -180,13 +259,13 @@ class Block {
       for (std::uint32_t f = 0; f < layout_.file_count; ++f)
         for (std::uint32_t l = 0; l < kBlockLanes; ++l)
           scratch_.lane_times[f * kBlockLanes + l] =
-              l < lane_count_ ? sample_time(lanes_[l].file_times[f]) : 0.0f;
+              l < lane_count_ ? sample_time(jobs[l].file_times[f]) : 0.0f;
     }
     SectionLane lane[kBlockLanes];
     for (const Section& sec : layout_.sections) {
       const int ci = static_cast<int>(sec.cls);
       for (std::uint32_t l = 0; l < lane_count_; ++l) {
-        const LaneJob& job = lanes_[l];
+        const TrackJob& job = jobs[l];
         const TrackTable& table = job.clip->tracks[ci];
         lane[l].records = table.records.data();
         lane[l].start = table.start.data();
@@ -203,10 +282,10 @@ class Block {
       a.count = sec.count;
       a.lanes = lane_count_;
       a.lane = lane;
-      a.block = scratch_.block_in.data() + static_cast<std::size_t>(sec.slot_begin) * kBlockLanes;
+      a.block = block + static_cast<std::size_t>(sec.slot_begin) * kBlockLanes;
       a.plane_stride = static_cast<std::size_t>(plane_slots_) * kBlockLanes;
       a.plane = sec.plane;
-      if (cache_ != nullptr) {
+      if (cache != nullptr) {
         a.bounds =
             bounds[ci] + static_cast<std::size_t>(sec.track_begin) * kBoundFields * kBlockLanes;
         a.values = values[ci] + static_cast<std::size_t>(sec.track_begin) *
@@ -219,21 +298,22 @@ class Block {
     }
   }
 
-  const float* in_plane(int q, std::uint32_t slot) const {
-    return scratch_.block_in.data() +
-           (static_cast<std::size_t>(q) * plane_slots_ + slot) * kBlockLanes;
+  const float* in_plane(const float* block, int q, std::uint32_t slot) const {
+    return block + (static_cast<std::size_t>(q) * plane_slots_ + slot) * kBlockLanes;
   }
   float* rot_plane(int r, std::uint32_t slot) {
     return scratch_.rot.data() + (static_cast<std::size_t>(r) * plane_slots_ + slot) * kBlockLanes;
   }
 
-  void rotations() {
+  // The rotation runs of the input planes `block` into the rotation planes `rot`.
+  void rotations(const float* block, float* rot) {
     for (const RotationRun& run : layout_.rotations) {
       const std::size_t n = static_cast<std::size_t>(run.count) * kBlockLanes;
       float* r[9];
-      for (int i = 0; i < 9; ++i) r[i] = rot_plane(i, run.slot_begin);
-      const auto euler_in = [&](int i) { return in_plane(kPlaneEuler + i, run.slot_begin); };
-      const auto aux_in = [&](int i) { return in_plane(kPlaneAux + i, run.slot_begin); };
+      for (int i = 0; i < 9; ++i)
+        r[i] = rot + (static_cast<std::size_t>(i) * plane_slots_ + run.slot_begin) * kBlockLanes;
+      const auto euler_in = [&](int i) { return in_plane(block, kPlaneEuler + i, run.slot_begin); };
+      const auto aux_in = [&](int i) { return in_plane(block, kPlaneAux + i, run.slot_begin); };
       switch (run.kind) {
         case RotationKind::kEuler: {
           kernels::EulerArgs a;
@@ -312,7 +392,9 @@ class Block {
 void evaluate_block(const Layout& layout, const LaneJob* lanes, std::uint32_t n,
                     ScratchData& scratch, const simd::Implementation& kernels, WorldWrite write,
                     float* cache) {
-  scratch.ensure(layout);
+  bool blending = false;
+  for (std::uint32_t l = 0; l < n; ++l) blending = blending || lanes[l].layers > 1;
+  scratch.ensure(layout, blending);
   Block(layout, lanes, n, scratch, kernels, write, cache).run();
 }
 

@@ -14,12 +14,24 @@
 
 namespace niff2::crowd {
 
-// What a block needs besides the layout, per lane.
-struct LaneJob {
+// The most layers (clips blended, docs/blending.md) an instance plays at once.
+inline constexpr std::uint32_t kMaxLayers = 4;
+
+// One clip of a lane: where its tracks are read.
+struct TrackJob {
   const ClipData* clip = nullptr;
   std::int32_t* cursors = nullptr;     // Layout::total_tracks() cursors, class by class
   const double* file_times = nullptr;  // the lane's sample time of each file (already wrapped)
-  float* world = nullptr;              // node_count() matrices
+};
+
+// What a block needs besides the layout, per lane: its clip, or the clips it blends.
+struct LaneJob {
+  TrackJob layer[kMaxLayers];  // layer 0 (read through the block's segment cache, if any), ...
+  std::uint32_t layers = 1;    // in use; 2 or more: blended
+  // Per layer, its weight w and its mask (one weight a slot, Layout order), or nullptr (1).
+  float weight[kMaxLayers] = {1, 0, 0, 0};
+  const float* slot_mask[kMaxLayers] = {};
+  float* world = nullptr;  // node_count() matrices
 };
 
 // Slots from one block plane to the next: one more than the layout's padded slots, so that planes
@@ -43,12 +55,19 @@ struct ScratchData {
   // spans with streaming stores after the block (WorldWrite: stream and kRowMajor3x4).
   kernels::FloatBuffer staging;
   std::vector<double> chain_scratch;  // chains × detail::kChainDoubles × kBlockLanes
-  std::vector<double> file_times;     // kBlockLanes × files (Crowd's per-lane times)
+  std::vector<double> file_times;     // kMaxLayers × kBlockLanes × files (Crowd's times)
   kernels::FloatBuffer lane_times;    // files × kBlockLanes sample times (cached sections)
+  // Blending (docs/blending.md): a layer's inputs and rotations after layer 0's, the weight of
+  // every layer at every slot and lane, the running sums and the reference hemisphere
+  // (kernels::BlendLayerArgs). Sized on the first blended block.
+  kernels::FloatBuffer layer_in;   // like block_in
+  kernels::FloatBuffer layer_rot;  // like rot
+  kernels::FloatBuffer blend;      // (kMaxLayers + kBlendSums + 4) planes of slots × kBlockLanes
 
-  // Grows the buffers for a layout (allocates only when they are too small).
-  void ensure(const Layout& layout);
-  bool fits(const Layout& layout) const;
+  // Grows the buffers for a layout (allocates only when they are too small); `blending`: the
+  // blend buffers too.
+  void ensure(const Layout& layout, bool blending = false);
+  bool fits(const Layout& layout, bool blending = false) const;
   std::size_t bytes() const;
 };
 

@@ -287,4 +287,102 @@ void rotate_axis(const RotateAxisArgs& a) {
   });
 }
 
+// ---- layer blending ----------------------------------------------------------------------------
+
+// The quaternion (w, x, y, z) of a rotation r (column-major planes' values), Shepperd's method
+// as reference::quaternion_of: the largest of the four diagonal forms (the first on a tie) by
+// compares and selects, h = √max / 2 and the other three from f = 1 / (4h).
+template <class L>
+void quaternion_of(const typename L::V* r, typename L::V* q) {
+  using V = typename L::V;
+  using M = typename L::M;
+  const V one(1.0f);
+  const V t0 = ((one + r[0]) + r[4]) + r[8];
+  const V t1 = ((one + r[0]) - r[4]) - r[8];
+  const V t2 = ((one - r[0]) + r[4]) - r[8];
+  const V t3 = ((one - r[0]) - r[4]) + r[8];
+  const M b1 = t1 > t0;
+  V big = L::select(b1, t1, t0);
+  const M b2 = t2 > big;
+  big = L::select(b2, t2, big);
+  const M b3 = t3 > big;
+  big = L::select(b3, t3, big);
+  const M is3 = b3;
+  const M is2 = L::mask_andnot(b2, b3);
+  const M is1 = L::mask_andnot(L::mask_andnot(b1, b2), b3);
+  const V h = V(0.5f) * L::sqrt(big);
+  const V f = V(0.25f) / h;
+  const V wx = f * (r[5] - r[7]), wy = f * (r[6] - r[2]), wz = f * (r[1] - r[3]);
+  const V xy = f * (r[3] + r[1]), xz = f * (r[6] + r[2]), yz = f * (r[7] + r[5]);
+  // Case 0 is the default: the selects below go from case 3 down to case 1.
+  q[0] = L::select(is3, wz, L::select(is2, wy, L::select(is1, wx, h)));
+  q[1] = L::select(is3, xz, L::select(is2, xy, L::select(is1, h, wx)));
+  q[2] = L::select(is3, yz, L::select(is2, h, L::select(is1, xy, wy)));
+  q[3] = L::select(is3, h, L::select(is2, yz, L::select(is1, xz, wz)));
+}
+
+template <class L>
+void blend_layer(const BlendLayerArgs& a) {
+  using V = typename L::V;
+  using M = typename L::M;
+  const float* const in[31] = {
+      a.t[0],   a.t[1],   a.t[2],    a.s[0],   a.s[1],   a.s[2],   a.r[0],   a.r[1],
+      a.r[2],   a.r[3],   a.r[4],    a.r[5],   a.r[6],   a.r[7],   a.r[8],   a.weight,
+      a.sum[0], a.sum[1], a.sum[2],  a.sum[3], a.sum[4], a.sum[5], a.sum[6], a.sum[7],
+      a.sum[8], a.sum[9], a.sum[10], a.ref[0], a.ref[1], a.ref[2], a.ref[3]};
+  float* const out[15] = {a.sum[0],  a.sum[1], a.sum[2], a.sum[3], a.sum[4],
+                          a.sum[5],  a.sum[6], a.sum[7], a.sum[8], a.sum[9],
+                          a.sum[10], a.ref[0], a.ref[1], a.ref[2], a.ref[3]};
+  run_planes<L>(a.n, in, out, [](const V* v, V* o) {
+    const V w = v[15];
+    const V* sum = v + 16;
+    const V* ref = v + 27;
+    const M counts = w > V(0.0f);
+    const M first = L::mask_and(counts, sum[kBlendSumW] == V(0.0f));
+    V q[4];
+    quaternion_of<L>(v + 6, q);
+    V r[4];
+    for (int i = 0; i < 4; ++i) r[i] = L::select(first, q[i], ref[i]);
+    const M flip = (((q[0] * r[0] + q[1] * r[1]) + q[2] * r[2]) + q[3] * r[3]) < V(0.0f);
+    for (int i = 0; i < 4; ++i) q[i] = L::select(flip, L::neg(q[i]), q[i]);
+    for (int i = 0; i < 3; ++i) {
+      o[kBlendSumT + i] = L::select(counts, sum[kBlendSumT + i] + w * v[i], sum[kBlendSumT + i]);
+      o[kBlendSumS + i] =
+          L::select(counts, sum[kBlendSumS + i] + w * v[3 + i], sum[kBlendSumS + i]);
+    }
+    for (int i = 0; i < 4; ++i)
+      o[kBlendSumQ + i] = L::select(counts, sum[kBlendSumQ + i] + w * q[i], sum[kBlendSumQ + i]);
+    o[kBlendSumW] = L::select(counts, sum[kBlendSumW] + w, sum[kBlendSumW]);
+    for (int i = 0; i < 4; ++i) o[kBlendSums + i] = r[i];
+  });
+}
+
+template <class L>
+void blend_finish(const BlendFinishArgs& a) {
+  using V = typename L::V;
+  using M = typename L::M;
+  const float* const in[26] = {
+      a.sum[0], a.sum[1],  a.sum[2], a.sum[3], a.sum[4], a.sum[5], a.sum[6], a.sum[7], a.sum[8],
+      a.sum[9], a.sum[10], a.t[0],   a.t[1],   a.t[2],   a.s[0],   a.s[1],   a.s[2],   a.r[0],
+      a.r[1],   a.r[2],    a.r[3],   a.r[4],   a.r[5],   a.r[6],   a.r[7],   a.r[8]};
+  float* const out[15] = {a.t[0], a.t[1], a.t[2], a.s[0], a.s[1], a.s[2], a.r[0], a.r[1],
+                          a.r[2], a.r[3], a.r[4], a.r[5], a.r[6], a.r[7], a.r[8]};
+  run_planes<L>(a.n, in, out, [](const V* v, V* o) {
+    const V ws = v[kBlendSumW];
+    const M blended = ws > V(0.0f);
+    for (int i = 0; i < 3; ++i) {
+      o[i] = L::select(blended, v[kBlendSumT + i] / ws, v[11 + i]);
+      o[3 + i] = L::select(blended, v[kBlendSumS + i] / ws, v[14 + i]);
+    }
+    const V w = v[kBlendSumQ], x = v[kBlendSumQ + 1], y = v[kBlendSumQ + 2], z = v[kBlendSumQ + 3];
+    const V one(1.0f);
+    const V s = V(2.0f) / (((w * w + x * x) + y * y) + z * z);
+    const V r[9] = {
+        one - s * (y * y + z * z), s * (x * y + w * z),       s * (x * z - w * y),
+        s * (x * y - w * z),       one - s * (x * x + z * z), s * (y * z + w * x),
+        s * (x * z + w * y),       s * (y * z - w * x),       one - s * (x * x + y * y)};
+    for (int i = 0; i < 9; ++i) o[6 + i] = L::select(blended, r[i], v[17 + i]);
+  });
+}
+
 }  // namespace niff2::kernels::detail

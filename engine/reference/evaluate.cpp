@@ -3,6 +3,7 @@
 // §7: clip ranges and looping.
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 #include <variant>
 
 #include "niff2/reference.hpp"
@@ -121,11 +122,14 @@ struct ChainSolution {
 
 class Evaluator {
  public:
-  Evaluator(const Scene& scene, std::span<const double> frames)
-      : scene_(scene),
-        frames_(frames),
-        states_(scene.nodes().size()),
-        solutions_(scene.chains().size()) {}
+  // Layer 0's scene gives the structure (hierarchy, constraints, IK); every layer its local
+  // values (docs/blending.md).
+  explicit Evaluator(std::span<const BlendLayer> layers)
+      : scene_(*layers.front().scene),
+        frames_(layers.front().file_frames),
+        layers_(layers),
+        states_(scene_.nodes().size()),
+        solutions_(scene_.chains().size()) {}
 
   std::vector<NodePose> run() {
     for (NodeId v : scene_.order()) {
@@ -160,6 +164,26 @@ class Evaluator {
  private:
   double frame_of(const SceneNode& n) const { return frames_[n.ref.file]; }
 
+  // The node's local values (§2): its own channels with one layer, else the blend of every
+  // layer's at the node (docs/blending.md).
+  LocalTransform local_of(const SceneNode& n) const {
+    if (layers_.size() <= 1) return sample_local(n.group, frame_of(n));
+    const auto v = static_cast<NodeId>(&n - scene_.nodes().data());
+    std::vector<LocalTransform> locals;
+    std::vector<WeightedLocal> weighted;
+    locals.reserve(layers_.size());
+    for (const BlendLayer& layer : layers_) {
+      const SceneNode& nk = layer.scene->node(v);
+      locals.push_back(sample_local(nk.group, layer.file_frames[nk.ref.file]));
+    }
+    for (std::size_t k = 0; k < layers_.size(); ++k) {
+      const BlendLayer& layer = layers_[k];
+      const double m = layer.mask.empty() ? 1.0 : static_cast<double>(layer.mask[v]);
+      weighted.push_back({&locals[k], layer.weight * m});
+    }
+    return blend_locals(weighted);
+  }
+
   const State& parent_state(const SceneNode& n) const {
     static const State kSceneRoot{};
     return n.parent == kNoNode ? kSceneRoot : states_[n.parent];
@@ -173,7 +197,7 @@ class Evaluator {
   // §3 composition with the §4 constraints and the §8.6 billboard frame: the node's inputs and
   // its active targets, composed by the rule body the engine shares (rule_bodies.hpp).
   State ordinary(const SceneNode& n) const {
-    LocalTransform local = sample_local(n.group, frame_of(n));
+    LocalTransform local = local_of(n);
     if (n.billboard.enabled) {  // §2.1: t = 0, scale 1, the rotation is an aim frame
       local.t = {0, 0, 0};
       local.R = Mat3::identity();
@@ -227,7 +251,7 @@ class Evaluator {
   Vec3 joint_scale(const SceneNode& joint) const {
     const AnimGroup* g = joint.group;
     if (!g || !g->channels || g->channels->unique_scale.size() <= 1) return {1, 1, 1};
-    const LocalTransform local = sample_local(g, frame_of(joint));
+    const LocalTransform local = local_of(joint);
     if (!local.channel_used[static_cast<std::size_t>(Channel::kUniqueScale)]) return {1, 1, 1};
     return local.u;
   }
@@ -264,7 +288,7 @@ class Evaluator {
     if (const State* target = active_target(e, Constraint::kPosition))
       in.goal = target->p;
     else
-      in.goal = sample_local(e.group, frame_of(e)).t;
+      in.goal = local_of(e).t;
     // Plane: UpVector when active, else PreferredAxis when active, else root-Z (§8.22).
     if (const State* up = active_target(n, Constraint::kUpVector)) {
       in.plane = PlaneSource::kUpVector;
@@ -297,7 +321,7 @@ class Evaluator {
 
   State effector(const SceneNode& n) const {
     const ChainSolution& sol = solutions_[n.chain];
-    const Mat3 r_e = sample_local(n.group, frame_of(n)).R;
+    const Mat3 r_e = local_of(n).R;
     State s;
     s.p = sol.ik.tip;
     s.Q = s.L = sol.ik.joint1_rotation * r_e;
@@ -308,6 +332,7 @@ class Evaluator {
 
   const Scene& scene_;
   std::span<const double> frames_;
+  std::span<const BlendLayer> layers_;
   std::vector<State> states_;
   std::vector<ChainSolution> solutions_;
 };
@@ -315,7 +340,23 @@ class Evaluator {
 }  // namespace
 
 std::vector<NodePose> evaluate(const Scene& scene, std::span<const double> file_frames) {
-  return Evaluator(scene, file_frames).run();
+  const BlendLayer layer{&scene, file_frames, 1, {}};
+  return Evaluator({&layer, 1}).run();
+}
+
+std::vector<NodePose> evaluate_blend(std::span<const BlendLayer> layers) {
+  if (layers.empty()) throw std::invalid_argument("reference::evaluate_blend: no layer");
+  const Scene& scene = *layers.front().scene;
+  for (const BlendLayer& layer : layers) {
+    if (layer.scene == nullptr || layer.scene->nodes().size() != scene.nodes().size() ||
+        layer.scene->file_count() != scene.file_count() ||
+        layer.file_frames.size() != layer.scene->file_count())
+      throw std::invalid_argument(
+          "reference::evaluate_blend: layers of different rigs (node or file counts differ)");
+    if (!layer.mask.empty() && layer.mask.size() != scene.nodes().size())
+      throw std::invalid_argument("reference::evaluate_blend: a mask needs a weight per node");
+  }
+  return Evaluator(layers).run();
 }
 
 std::vector<NodePose> evaluate(const Scene& scene, double frame) {

@@ -11,6 +11,7 @@
 #include <array>
 #include <cstdint>
 #include <optional>
+#include <span>
 #include <vector>
 
 #include "niff2/export.hpp"
@@ -143,6 +144,24 @@ struct LocalTransform {
 
 // The node's local transform at frame t from its AnimGroup (nullptr: identity).
 LocalTransform sample_local(const AnimGroup* group, double t);
+
+// ---- layer blending (docs/blending.md) ------------------------------------------------------
+
+using Quat = std::array<double, 4>;  // w, x, y, z
+// A unit quaternion of the rotation matrix r (Shepperd's method; its sign is either).
+Quat quaternion_of(const Mat3& r);
+// The rotation of q / |q| (q not zero).
+Mat3 rotation_of(const Quat& q);
+// One layer's local values at a node and its weight there, W = w · m(node).
+struct WeightedLocal {
+  const LocalTransform* local = nullptr;
+  double weight = 0;
+};
+// The blend of docs/blending.md over the layers whose weight is positive: t, u and c the
+// weighted means, R the rotation of the weighted sum of their quaternions, each turned into the
+// hemisphere of the first of them. No positive weight: layer 0's values as they are. Everything
+// but t, R, u and c is layer 0's.
+LocalTransform blend_locals(std::span<const WeightedLocal> layers);
 
 // A NIFF 1.0 record's tag and body layout fit the group's anim_type (§2.1, §8.7); an anim_type
 // outside {0, 2, 3, 4} fits no record. The fast engine's compiler asks the same question.

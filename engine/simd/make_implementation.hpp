@@ -23,7 +23,9 @@ constexpr Implementation make_table(Isa isa, std::integer_sequence<int, C...>) {
                         &crowd::detail::node<LD>,
                         &kernels::detail::euler<L>,
                         &kernels::detail::rotate_axis<L>,
-                        &kernels::detail::orthonormalize_xy<L>};
+                        &kernels::detail::orthonormalize_xy<L>,
+                        &kernels::detail::blend_layer<L>,
+                        &kernels::detail::blend_finish<L>};
 }
 
 template <class L, class LD>

@@ -241,6 +241,25 @@ struct NIFF2_API CrowdInstance {
   LoopMode loop = LoopMode::kClamp;
 };
 
+// The most clips one Crowd instance blends at once (CrowdLayer).
+inline constexpr std::size_t kMaxCrowdLayers = 4;
+
+// One clip of an instance that blends several (Crowd::set_layers, Crowd::crossfade;
+// docs/blending.md). Every layer of an instance plays the same rig: clips whose Layouts are equal.
+// At a node v, layer k weighs W_k = weight · mask[v]; translation and scale are the W-weighted
+// means of the layers', the rotation that of the W-weighted sum of their quaternions in one
+// hemisphere, before the hierarchy, constraints and IK (which act on the blended values). Weights
+// are relative (a sum other than 1 is normalised); where no layer weighs more than 0, layer 0's
+// own values. An instance with one layer plays it unblended, whatever its weight.
+struct NIFF2_API CrowdLayer {
+  std::shared_ptr<const CompiledClip> clip;
+  double start = 0;  // the layer's playback time now, frames
+  double speed = 1;  // frames of clip time per frame of dt
+  LoopMode loop = LoopMode::kClamp;
+  double weight = 1;        // finite, >= 0
+  std::vector<float> mask;  // one weight in [0, 1] a node (Scene::nodes() order); empty: all 1
+};
+
 // Many instances. Each advance step moves every instance's time by dt·speed and writes every
 // node's world matrix into caller memory at world_offset(instance). Instances whose clips have
 // the same structure (the same rig with different keys counts as the same) are evaluated
@@ -258,9 +277,34 @@ class NIFF2_API Crowd {
   std::size_t world_floats() const;                      // floats of all instances' matrices
   std::size_t world_offset(std::size_t instance) const;  // first float of its matrices
   std::size_t node_count(std::size_t instance) const;
-  double time(std::size_t instance) const;  // current (unwrapped) playback time
-  void seek(std::size_t instance, double time);
-  void set_speed(std::size_t instance, double speed);
+  double time(std::size_t instance) const;       // current (unwrapped) playback time of layer 0
+  void seek(std::size_t instance, double time);  // layer 0
+  void set_speed(std::size_t instance, double speed);  // layer 0
+
+  // Blending (docs/blending.md). An instance plays 1 to kMaxCrowdLayers layers; add() gives it
+  // one. The calls below throw std::out_of_range for an instance or layer that does not exist and
+  // std::invalid_argument for a bad value (a weight not finite and >= 0, a mask of the wrong size
+  // or outside [0, 1], a clip of another rig than the instance's other layers).
+  //
+  // Replaces every layer of the instance (and ends a crossfade). The new clips may be another rig
+  // than before (Layouts differ): the instance then moves to that rig's blocks, and when the rig
+  // has more nodes its matrices move to new room at the end of the world span (world_offset and
+  // world_floats change; the old room is left unwritten). One layer: replaces the instance's clip.
+  void set_layers(std::size_t instance, std::span<const CrowdLayer> layers);
+  std::size_t layer_count(std::size_t instance) const;
+  double time(std::size_t instance, std::size_t layer) const;
+  void seek(std::size_t instance, std::size_t layer, double time);
+  void set_speed(std::size_t instance, std::size_t layer, double speed);
+  double weight(std::size_t instance, std::size_t layer) const;  // w now (crossfades move it)
+  void set_weight(std::size_t instance, std::size_t layer, double weight);  // ends a crossfade
+  // Adds `to` as a new last layer and moves the weights linearly over `duration` frames of |dt|:
+  // each step sets the new layer's weight to f + (1 - f)·a and every other layer's to w0·(1 - a),
+  // a = min(1, elapsed / duration), f and w0 the weights when the crossfade began (to.weight is
+  // ignored: f = 0). At a = 1 the new layer is left alone as layer 0 with weight 1. A crossfade
+  // while another is under way starts from the weights of the moment. An instance with
+  // kMaxCrowdLayers layers first drops the one of least weight (the last of them on a tie).
+  // duration <= 0: set_layers with `to` alone.
+  void crossfade(std::size_t instance, CrowdLayer to, double duration);
 
   // Every instance, in parallel with TBB. world.size() >= world_floats(). Scratch comes from
   // per-thread storage created on a thread's first call.

@@ -38,6 +38,24 @@ NIFF2_API std::vector<NodePose> evaluate(const Scene& scene, double frame);
 // The same with a frame per file (file_frames.size() == scene.file_count()), e.g. looped
 // playback where each file wraps into its own clip range.
 NIFF2_API std::vector<NodePose> evaluate(const Scene& scene, std::span<const double> file_frames);
+// One layer of a blend (docs/blending.md): a scene of the rig, its frame per file
+// (file_frames.size() == scene->file_count()), its weight w (finite, >= 0) and its mask, a weight
+// m in [0, 1] per node in Scene::nodes() order (empty: 1 at every node). The layers' scenes must
+// be the same rig (the fast engine compares their compiled Layouts; here the node and file counts
+// are checked).
+struct NIFF2_API BlendLayer {
+  const Scene* scene = nullptr;
+  std::span<const double> file_frames;
+  double weight = 1;
+  std::span<const float> mask;
+};
+// Every node with its local values blended over the layers (docs/blending.md): at node v, layer
+// k weighs W_k = w_k · m_k(v); t and both scales are the W-weighted means, the rotation that of
+// the W-weighted sum of the layers' quaternions in one hemisphere; where no W_k is positive, layer
+// 0's own values. Layer 0's scene gives the hierarchy, constraints and IK, which act on the
+// blended values. One layer: evaluate(*layers[0].scene, layers[0].file_frames) exactly. Throws
+// std::invalid_argument for no layer, differing node or file counts, or a mask of the wrong size.
+NIFF2_API std::vector<NodePose> evaluate_blend(std::span<const BlendLayer> layers);
 // The frame of each file for looped playback of `frame` (wrap_time with the file's clip range).
 NIFF2_API std::vector<double> looped_frames(const Scene& scene, double frame);
 

@@ -1,0 +1,576 @@
+// Layer blending (docs/blending.md): the definition on hand-worked cases (reference), the Crowd's
+// blended instances against reference::evaluate_blend on the samples, generated rigs and random
+// files with random weights, masks and crossfades, bitwise equality across ISAs and cache modes,
+// crossfade arithmetic, clip replacement and the errors of the calls.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <numbers>
+#include <optional>
+#include <random>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "crowd_rigs.hpp"
+#include "crowd_test_util.hpp"
+#include "engine_test_util.hpp"
+#include "generate.hpp"
+#include "model_builder.hpp"
+#include "niff2/engine.hpp"
+#include "niff2/reference.hpp"
+
+namespace niff2 {
+namespace {
+
+using content::ModelBuilder;
+using crowd_test::same_bits;
+
+constexpr double kPi = std::numbers::pi;
+
+// ---- the definition, by hand --------------------------------------------------------------
+
+// One Obj with a constant translation, rotation about Z and unique scale.
+File one_node(float tx, float angle, float scale) {
+  ModelBuilder b;
+  auto g = b.group();
+  g.translation(tx, 0, 0).rotate_z(angle).unique_scale(scale, scale, scale);
+  b.obj("Node").anim(g);
+  return b.build();
+}
+
+std::vector<reference::NodePose> blend_two(const Scene& a, double wa, const Scene& b, double wb,
+                                           std::vector<float> mask_b = {}) {
+  static const std::vector<double> kFrames = {0.0};
+  const reference::BlendLayer layers[2] = {{&a, kFrames, wa, {}}, {&b, kFrames, wb, mask_b}};
+  return reference::evaluate_blend(layers);
+}
+
+// The rotation about Z by `angle`, column-major, against a pose's Q.
+void expect_rotation_z(const reference::NodePose& pose, double angle) {
+  const double c = std::cos(angle), s = std::sin(angle);
+  const double expected[9] = {c, s, 0, -s, c, 0, 0, 0, 1};
+  for (int i = 0; i < 9; ++i) EXPECT_NEAR(pose.rotation[i], expected[i], 1e-12) << "entry " << i;
+}
+
+TEST(BlendDefinition, TwoLayersWeighedByHand) {
+  const File fa = one_node(0, 0, 1), fb = one_node(4, static_cast<float>(kPi / 2), 3);
+  const Scene a(fa, "a.niff"), b(fb, "b.niff");
+  // Weights 3 : 1. t = (3·0 + 1·4) / 4 = 1; scale (3·1 + 1·3) / 4 = 1.5; the rotation is that of
+  // 3·(1, 0, 0, 0) + (cos 45°, 0, 0, sin 45°): about Z by 2·atan(sin 45° / (3 + cos 45°)), 45°
+  // being half of the file's float π/2.
+  const auto pose = blend_two(a, 3, b, 1);
+  ASSERT_EQ(pose.size(), 1u);
+  EXPECT_NEAR(pose[0].position[0], 1.0, 1e-12);
+  EXPECT_NEAR(pose[0].position[1], 0.0, 1e-12);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(pose[0].unique_scale[i], 1.5, 1e-12);
+  const double b_angle = static_cast<double>(static_cast<float>(kPi / 2));  // as the file has it
+  const double blended = 2 * std::atan(std::sin(b_angle / 2) / (3 + std::cos(b_angle / 2)));
+  expect_rotation_z(pose[0], blended);
+  // The angle really is the quaternions', not the weighted mean of the angles (22.5°).
+  EXPECT_GT(std::abs(blended - kPi / 8), 0.01);
+
+  // A weight sum other than 1 means the same: weights are relative.
+  const auto scaled = blend_two(a, 0.75, b, 0.25);
+  for (int i = 0; i < 16; ++i) EXPECT_NEAR(scaled[0].world[i], pose[0].world[i], 1e-12);
+}
+
+TEST(BlendDefinition, ZeroWeightsMasksAndTheShortWay) {
+  const File fa = one_node(2, 0.5f, 2), fb = one_node(-6, -1.0f, 4);
+  const Scene a(fa, "a.niff"), b(fb, "b.niff");
+  const auto alone_a = reference::evaluate(a, 0.0);
+  const auto alone_b = reference::evaluate(b, 0.0);
+  // A layer of weight 0, or masked out at the node, does not count.
+  for (const auto& pose : {blend_two(a, 1, b, 0), blend_two(a, 1, b, 1, {0.0f})})
+    for (int i = 0; i < 16; ++i) EXPECT_NEAR(pose[0].world[i], alone_a[0].world[i], 1e-12);
+  // Layer 0 not counting: layer 1 alone.
+  const auto only_b = blend_two(a, 0, b, 2);
+  for (int i = 0; i < 16; ++i) EXPECT_NEAR(only_b[0].world[i], alone_b[0].world[i], 1e-12);
+  // No layer counting: layer 0's own values.
+  const auto none = blend_two(a, 0, b, 0);
+  for (int i = 0; i < 16; ++i) EXPECT_EQ(none[0].world[i], alone_a[0].world[i]);
+  // A mask weight between: W_b = 1 · 0.5 against W_a = 1, so t = (2 − 3) / 1.5.
+  const auto half = blend_two(a, 1, b, 1, {0.5f});
+  EXPECT_NEAR(half[0].position[0], (2.0 - 3.0) / 1.5, 1e-12);
+
+  // Rotations 0 and 2π − 0.2 about Z are 0.2 apart: their quaternions lie in opposite
+  // hemispheres and the blend takes the short way, to −0.1, not π − 0.1.
+  const File fc = one_node(0, 0, 1), fd = one_node(0, static_cast<float>(2 * kPi - 0.2), 1);
+  const Scene c(fc, "c.niff"), d(fd, "d.niff");
+  const double turned = static_cast<double>(static_cast<float>(2 * kPi - 0.2)) - 2 * kPi;
+  expect_rotation_z(blend_two(c, 1, d, 1)[0], turned / 2);
+}
+
+TEST(BlendDefinition, OneLayerIsThePlainEvaluation) {
+  const File file = crowd_rigs::make_constrained_rig(5, 8, 60);
+  const Scene scene(file, "rig.niff");
+  for (double t : {0.0, 13.25, 59.0}) {
+    const std::vector<double> frames(scene.file_count(), t);
+    const reference::BlendLayer layer{&scene, frames, 0.3, {}};
+    const auto blended = reference::evaluate_blend({&layer, 1});
+    const auto plain = reference::evaluate(scene, t);
+    ASSERT_EQ(blended.size(), plain.size());
+    for (std::size_t n = 0; n < plain.size(); ++n) EXPECT_EQ(blended[n].world, plain[n].world);
+  }
+}
+
+TEST(BlendDefinition, RejectsLayersOfDifferentRigs) {
+  const File fa = one_node(0, 0, 1);
+  const File fb = crowd_rigs::make_plain_rig(1, 4, 20);
+  const Scene a(fa, "a.niff"), b(fb, "b.niff");
+  const std::vector<double> frames = {0.0};
+  const reference::BlendLayer layers[2] = {{&a, frames, 1, {}}, {&b, frames, 1, {}}};
+  EXPECT_THROW(reference::evaluate_blend(layers), std::invalid_argument);
+  const std::vector<float> bad_mask = {1, 1};
+  const reference::BlendLayer masked[2] = {{&a, frames, 1, {}}, {&a, frames, 1, bad_mask}};
+  EXPECT_THROW(reference::evaluate_blend(masked), std::invalid_argument);
+  EXPECT_THROW(reference::evaluate_blend({}), std::invalid_argument);
+}
+
+// ---- the crowd against the reference ------------------------------------------------------
+
+// The same file with every channel key's value and differential moved by a random amount (key
+// frames and interpolations kept): the same rig with other keys.
+File perturbed(const File& file, std::uint64_t seed) {
+  File out = file;
+  AnimList* anims = out.find<AnimList>();
+  if (anims == nullptr) return out;
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<float> delta(-0.2f, 0.2f);
+  auto move = [&](auto& keys) {
+    for (auto& k : keys) {
+      for (auto& v : k.value) v = static_cast<float>(v) + delta(rng);
+      for (auto& v : k.differential) v = static_cast<float>(v) + 0.1f * delta(rng);
+    }
+  };
+  for (AnimGroup& g : anims->elements) {
+    if (!g.channels) continue;
+    ChannelBlock& c = *g.channels;
+    move(c.rotate_axis);
+    move(c.rotate_x);
+    move(c.rotate_y);
+    move(c.rotate_z);
+    move(c.orientation_xy);
+    move(c.translation);
+    move(c.unique_scale);
+    move(c.classical_scale);
+  }
+  return out;
+}
+
+// A rig's variants: layer k plays clips[k] (compiled from scenes[k], the same rig).
+struct RigFamily {
+  std::string name;
+  std::vector<File> files;  // one file a scene (kept alive for the scenes)
+  std::vector<std::unique_ptr<Scene>> scenes;
+  std::vector<std::shared_ptr<const CompiledClip>> clips;
+};
+
+// The base file and up to three perturbed variants, each of which the engine plays within §7 on
+// its own (an IK chain that a perturbation drives to the edge of its reach can part float from
+// double there without any blend: such a variant is not a test of blending, and is left out).
+RigFamily family(std::string name, const File& base, std::uint64_t seed, const CompileOptions& o) {
+  RigFamily f;
+  f.name = std::move(name);
+  f.files.push_back(base);
+  for (std::uint64_t k = 1; k <= 8 && f.files.size() < kMaxCrowdLayers; ++k) {
+    File variant = perturbed(base, seed + k);
+    const Scene scene(variant, "rig.niff");
+    if (engine_test::differential(scene, engine_test::probe_frames(scene)).excess <= 0.5)
+      f.files.push_back(std::move(variant));
+  }
+  for (const File& file : f.files) {
+    f.scenes.push_back(std::make_unique<Scene>(file, "rig.niff"));
+    f.clips.push_back(compile(*f.scenes.back(), o));
+  }
+  return f;
+}
+
+// The reference blend of instance i of the crowd, from its layers' times (moved by `shift`
+// frames) and weights.
+std::vector<reference::NodePose> reference_blend(const RigFamily& f, const Crowd& crowd,
+                                                 std::size_t i,
+                                                 const std::vector<std::size_t>& clip_of_layer,
+                                                 const std::vector<LoopMode>& loops,
+                                                 const std::vector<std::vector<float>>& masks,
+                                                 double shift = 0) {
+  const std::size_t layers = crowd.layer_count(i);
+  std::vector<std::vector<double>> frames(layers);
+  std::vector<reference::BlendLayer> bl;
+  for (std::size_t k = 0; k < layers; ++k) {
+    const Scene& scene = *f.scenes[clip_of_layer[k]];
+    const double t = crowd.time(i, k) + shift;
+    frames[k] = loops[k] == LoopMode::kLoop ? reference::looped_frames(scene, t)
+                                            : std::vector<double>(scene.file_count(), t);
+  }
+  for (std::size_t k = 0; k < layers; ++k)
+    bl.push_back({f.scenes[clip_of_layer[k]].get(), frames[k], crowd.weight(i, k), masks[k]});
+  return reference::evaluate_blend(bl);
+}
+
+// Instances of random layer counts (1 to 4), clips, weights (a few 0), masks (some nodes 0, 1 or
+// between), speeds and loop modes, stepped and compared with the reference at every step.
+// Whether the reference pose is well conditioned in time: moving every layer's time by 1e-5
+// frames (about the rounding of a float frame near 100, which is what the engine samples at, §7)
+// moves no entry by more than twice the tolerance (20 units a frame). A blended pose can take
+// an IK chain to the edge of its reach, where no float evaluation meets §7 (random file 29:
+// 300 units a frame, 100 times its speed elsewhere), though each clip alone is fine.
+bool well_conditioned(const std::vector<reference::NodePose>& ref,
+                      const std::vector<reference::NodePose>& shifted) {
+  engine_test::Worst w;
+  std::vector<float> as_float;
+  for (const auto& pose : shifted)
+    for (double v : pose.world) as_float.push_back(static_cast<float>(v));
+  engine_test::compare(ref, as_float, "shifted", w);
+  return w.excess <= 2;
+}
+
+// nullopt when the family's clips compiled to different layouts (the key forms choose track
+// classes from the keys: to the engine, another rig). `ill_conditioned` counts the poses left
+// out (well_conditioned).
+std::optional<engine_test::Worst> crowd_against_reference(const RigFamily& f,
+                                                          const CrowdOptions& options,
+                                                          std::uint64_t seed, std::size_t& compared,
+                                                          std::size_t& ill_conditioned,
+                                                          int instances = 20, int steps = 4) {
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> uni(0, 1);
+  Crowd crowd(options);
+  const std::size_t nodes = f.clips[0]->node_count();
+  struct Setup {
+    std::vector<std::size_t> clip;
+    std::vector<LoopMode> loop;
+    std::vector<std::vector<float>> mask;
+  };
+  std::vector<Setup> setups;
+  const ClipRange range = f.clips[0]->range(0);
+  for (int i = 0; i < instances; ++i) {
+    const std::size_t index = crowd.add({f.clips[0], 0, 1, LoopMode::kClamp});
+    const std::size_t layers = 1 + static_cast<std::size_t>(rng() % kMaxCrowdLayers);
+    Setup s;
+    std::vector<CrowdLayer> ls;
+    for (std::size_t k = 0; k < layers; ++k) {
+      CrowdLayer l;
+      s.clip.push_back(static_cast<std::size_t>(rng() % f.clips.size()));
+      l.clip = f.clips[s.clip.back()];
+      l.start = range.start - 2 + (range.end - range.start + 4) * uni(rng);
+      l.speed = uni(rng) < 0.2 ? -0.5 : 0.25 + uni(rng);
+      l.loop = uni(rng) < 0.5 ? LoopMode::kLoop : LoopMode::kClamp;
+      l.weight = uni(rng) < 0.15 ? 0.0 : 0.1 + 2 * uni(rng);
+      if (uni(rng) < 0.4) {
+        l.mask.resize(nodes);
+        for (float& m : l.mask) {
+          const double r = uni(rng);
+          m = r < 0.3 ? 0.0f : r < 0.6 ? 1.0f : static_cast<float>(uni(rng));
+        }
+      }
+      s.loop.push_back(l.loop);
+      s.mask.push_back(l.mask);
+      ls.push_back(std::move(l));
+    }
+    try {
+      crowd.set_layers(index, ls);
+    } catch (const std::invalid_argument&) {
+      return std::nullopt;
+    }
+    setups.push_back(std::move(s));
+  }
+  std::vector<float> world(crowd.world_floats());
+  engine_test::Worst worst;
+  for (int step = 0; step < steps; ++step) {
+    crowd.advance(step == 2 ? 23.5 : 1.75, world);
+    for (std::size_t i = 0; i < crowd.size(); ++i) {
+      const auto ref = reference_blend(f, crowd, i, setups[i].clip, setups[i].loop, setups[i].mask);
+      ++compared;
+      if (!well_conditioned(ref, reference_blend(f, crowd, i, setups[i].clip, setups[i].loop,
+                                                 setups[i].mask, 1e-5))) {
+        ++ill_conditioned;
+        continue;
+      }
+      const std::vector<float> mine(
+          world.begin() + static_cast<std::ptrdiff_t>(crowd.world_offset(i)),
+          world.begin() + static_cast<std::ptrdiff_t>(crowd.world_offset(i) + nodes * 16));
+      engine_test::compare(ref, mine,
+                           f.name + " step " + std::to_string(step) + " instance " +
+                               std::to_string(i) + " (" + std::to_string(crowd.layer_count(i)) +
+                               " layers)",
+                           worst);
+    }
+  }
+  return worst;
+}
+
+class CrowdBlend : public ::testing::TestWithParam<engine_test::Variant> {};
+
+// kCubic compiles every variant of a rig to one layout; the key forms mostly do (counted).
+// Poses compared and left out as ill-conditioned, of one test.
+struct Counts {
+  std::size_t played = 0, compared = 0, ill_conditioned = 0;
+  ~Counts() {
+    std::printf("[ blended  ] %zu families, %zu poses, %zu ill-conditioned left out\n", played,
+                compared, ill_conditioned);
+    EXPECT_LE(20 * ill_conditioned, compared) << "more than 5% of the poses ill-conditioned";
+  }
+};
+
+void expect_blends(const std::optional<engine_test::Worst>& worst, RecordForm form,
+                   std::size_t& played) {
+  if (!worst) {
+    EXPECT_NE(form, RecordForm::kCubic) << "the variants of a rig compiled to different layouts";
+    return;
+  }
+  EXPECT_LE(worst->excess, 1.0) << worst->where;
+  ++played;
+}
+
+TEST_P(CrowdBlend, BenchmarkRigsMatchTheReference) {
+  Counts n;
+  for (const auto cache : crowd_test::kCacheModes) {
+    CrowdOptions o;
+    o.isa = GetParam().isa;
+    o.segment_cache = cache;
+    const RigFamily plain =
+        family("plain rig", crowd_rigs::make_plain_rig(31, 12, 90), 100, GetParam().options());
+    expect_blends(crowd_against_reference(plain, o, 7, n.compared, n.ill_conditioned),
+                  GetParam().form, n.played);
+    const RigFamily ik = family("constrained rig", crowd_rigs::make_constrained_rig(32, 12, 90),
+                                200, GetParam().options());
+    expect_blends(crowd_against_reference(ik, o, 8, n.compared, n.ill_conditioned), GetParam().form,
+                  n.played);
+  }
+}
+
+TEST_P(CrowdBlend, SamplesMatchTheReference) {
+  const auto paths = testlib::shared_files("samples");
+  NIFF2_SAMPLES_OR_SKIP(paths);
+  CrowdOptions o;
+  o.isa = GetParam().isa;
+  Counts n;
+  std::size_t families = 0;
+  for (const auto& path : paths) {
+    SCOPED_TRACE(path.filename().string());
+    const auto file = engine_test::load_file(path);
+    ASSERT_TRUE(file.has_value());
+    const RigFamily f = family(path.filename().string(), *file, 300, GetParam().options());
+    if (f.clips[0]->node_count() == 0) continue;
+    EXPECT_GE(f.clips.size(), 2u) << "no variant of the sample within §7 alone";
+    ++families;
+    expect_blends(crowd_against_reference(f, o, 9, n.compared, n.ill_conditioned, 6, 3),
+                  GetParam().form, n.played);
+  }
+  EXPECT_GE(2 * n.played, families) << "too few samples blended";
+}
+
+TEST_P(CrowdBlend, RandomFilesMatchTheReference) {
+  CrowdOptions o;
+  o.isa = GetParam().isa;
+  Counts n;
+  std::size_t families = 0;
+  for (std::uint64_t seed = 0; seed < 40; ++seed) {
+    const File file = content::make_random_file(seed);
+    const RigFamily f =
+        family("random " + std::to_string(seed), file, 1000 + 10 * seed, GetParam().options());
+    if (f.clips[0]->node_count() == 0 || f.clips.size() < 2) continue;
+    ++families;
+    expect_blends(crowd_against_reference(f, o, seed, n.compared, n.ill_conditioned, 4, 3),
+                  GetParam().form, n.played);
+  }
+  EXPECT_GE(families, 20u);
+  EXPECT_GE(2 * n.played, families) << "too few random files blended";
+}
+
+INSTANTIATE_TEST_SUITE_P(Isa, CrowdBlend, ::testing::ValuesIn(engine_test::variants()),
+                         engine_test::variant_name);
+
+// ---- bitwise across ISAs and cache modes ---------------------------------------------------
+
+std::vector<float> blended_worlds(const std::string& isa, CrowdOptions::SegmentCache cache,
+                                  const std::vector<std::shared_ptr<const CompiledClip>>& clips) {
+  CrowdOptions o;
+  o.isa = isa;
+  o.segment_cache = cache;
+  Crowd crowd(o);
+  std::vector<float> mask(clips[0]->node_count());
+  for (std::size_t n = 0; n < mask.size(); ++n) mask[n] = static_cast<float>(n % 3) * 0.5f;
+  for (int i = 0; i < 37; ++i) {
+    const std::size_t index = crowd.add({clips[0], 0.5 * i, 1, LoopMode::kLoop});
+    std::vector<CrowdLayer> ls;
+    for (int k = 0; k <= i % 4; ++k)
+      ls.push_back({clips[static_cast<std::size_t>((i + k) % 4)], 3.0 * k + i, 1.0 + 0.25 * k,
+                    LoopMode::kLoop, 0.5 + k, k == 1 ? mask : std::vector<float>{}});
+    crowd.set_layers(index, ls);
+    if (i % 5 == 0) crowd.crossfade(index, {clips[3], 1.0, 1, LoopMode::kLoop, 1, {}}, 6);
+  }
+  std::vector<float> world(crowd.world_floats()), all;
+  for (int step = 0; step < 6; ++step) {
+    crowd.advance(step == 3 ? 40.25 : 1.5, world);
+    all.insert(all.end(), world.begin(), world.end());
+  }
+  return all;
+}
+
+TEST(CrowdBlendIsa, BitwiseIdenticalOnEveryIsaAndCacheMode) {
+  for (RecordForm form : engine_test::kRecordForms) {
+    SCOPED_TRACE(engine_test::form_suffix(form));
+    const File base = crowd_rigs::make_constrained_rig(41, 10, 80);
+    std::vector<std::shared_ptr<const CompiledClip>> clips;
+    for (std::uint64_t k = 0; k < 4; ++k) {
+      const File file = k == 0 ? base : crowd_rigs::make_constrained_rig(41 + k, 10, 80);
+      clips.push_back(compile(Scene(file, "rig.niff"), CompileOptions{form}));
+    }
+    const auto expected = blended_worlds("scalar", CrowdOptions::SegmentCache::kOff, clips);
+    for (const std::string& isa : engine_test::isas())
+      for (const auto cache : crowd_test::kCacheModes) {
+        const auto got = blended_worlds(isa, cache, clips);
+        EXPECT_TRUE(same_bits(got, expected))
+            << isa << (cache == CrowdOptions::SegmentCache::kOn ? " cache" : " records")
+            << ": first difference at " << crowd_test::first_difference(got, expected);
+      }
+  }
+}
+
+// ---- crossfades, replacement, errors -------------------------------------------------------
+
+struct TwoClips {
+  File fa = crowd_rigs::make_plain_rig(51, 8, 60);
+  File fb = crowd_rigs::make_plain_rig(52, 8, 60);
+  Scene a{fa, "a.niff"};
+  Scene b{fb, "b.niff"};
+  std::shared_ptr<const CompiledClip> ca = compile(a);
+  std::shared_ptr<const CompiledClip> cb = compile(b);
+};
+
+TEST(CrowdCrossfade, WeightsMoveLinearlyThenTheNewClipPlaysAlone) {
+  const TwoClips c;
+  Crowd crowd;
+  const std::size_t i = crowd.add({c.ca, 10, 1, LoopMode::kClamp});
+  crowd.crossfade(i, {c.cb, 20, 2, LoopMode::kClamp, 1, {}}, 10);
+  ASSERT_EQ(crowd.layer_count(i), 2u);
+  EXPECT_EQ(crowd.weight(i, 1), 0.0);
+  std::vector<float> world(crowd.world_floats());
+  crowd.advance(2.5, world);  // a quarter of the way: weights 0.75, 0.25
+  EXPECT_DOUBLE_EQ(crowd.weight(i, 0), 0.75);
+  EXPECT_DOUBLE_EQ(crowd.weight(i, 1), 0.25);
+  EXPECT_DOUBLE_EQ(crowd.time(i, 0), 12.5);
+  EXPECT_DOUBLE_EQ(crowd.time(i, 1), 25.0);
+  // The matrices are the reference blend at those (hand-derived) weights and times.
+  const std::vector<double> fa = {12.5}, fb = {25.0};
+  const reference::BlendLayer layers[2] = {{&c.a, fa, 0.75, {}}, {&c.b, fb, 0.25, {}}};
+  engine_test::Worst worst;
+  engine_test::compare(reference::evaluate_blend(layers), world, "a quarter through", worst);
+  EXPECT_LE(worst.excess, 1.0) << worst.where;
+
+  crowd.advance(5, world);  // three quarters
+  EXPECT_DOUBLE_EQ(crowd.weight(i, 0), 0.25);
+  crowd.advance(2.5, world);  // done: the new clip alone, unblended
+  EXPECT_EQ(crowd.layer_count(i), 1u);
+  EXPECT_DOUBLE_EQ(crowd.weight(i, 0), 1.0);
+  EXPECT_DOUBLE_EQ(crowd.time(i), 40.0);
+  Crowd alone;
+  alone.add({c.cb, 40, 2, LoopMode::kClamp});
+  std::vector<float> expected(alone.world_floats());
+  alone.advance(0, expected);
+  EXPECT_TRUE(same_bits(world, expected));
+  // And it goes on playing the new clip.
+  crowd.advance(1, world);
+  alone.advance(1, expected);
+  EXPECT_TRUE(same_bits(world, expected));
+}
+
+TEST(CrowdCrossfade, ACrossfadeDuringAnotherStartsFromTheWeightsOfTheMoment) {
+  const TwoClips c;
+  Crowd crowd;
+  const std::size_t i = crowd.add({c.ca, 0, 1, LoopMode::kLoop});
+  crowd.crossfade(i, {c.cb, 0, 1, LoopMode::kLoop, 1, {}}, 4);
+  std::vector<float> world(crowd.world_floats());
+  crowd.advance(1, world);  // 0.75 / 0.25
+  crowd.crossfade(i, {c.ca, 5, 1, LoopMode::kLoop, 1, {}}, 2);
+  ASSERT_EQ(crowd.layer_count(i), 3u);
+  crowd.advance(1, world);  // half way: 0.375, 0.125, 0.5
+  EXPECT_DOUBLE_EQ(crowd.weight(i, 0), 0.375);
+  EXPECT_DOUBLE_EQ(crowd.weight(i, 1), 0.125);
+  EXPECT_DOUBLE_EQ(crowd.weight(i, 2), 0.5);
+  // Full: the layer of least weight goes first.
+  crowd.crossfade(i, {c.cb, 9, 1, LoopMode::kLoop, 1, {}}, 2);
+  ASSERT_EQ(crowd.layer_count(i), 4u);
+  crowd.crossfade(i, {c.ca, 1, 1, LoopMode::kLoop, 1, {}}, 2);
+  ASSERT_EQ(crowd.layer_count(i), 4u);
+  EXPECT_DOUBLE_EQ(crowd.time(i, 0), 2.0);  // the first layer (weight 0.375) stays
+  crowd.advance(3, world);
+  EXPECT_EQ(crowd.layer_count(i), 1u);
+  EXPECT_DOUBLE_EQ(crowd.time(i), 4.0);  // the last crossfade's clip, started at 1
+}
+
+TEST(CrowdLayers, ReplacingTheClipPlaysTheNewOneFromItsStart) {
+  const TwoClips c;
+  const File big = crowd_rigs::make_constrained_rig(53, 8, 60);
+  const auto cbig = compile(Scene(big, "big.niff"));
+  for (const auto cache : crowd_test::kCacheModes) {
+    Crowd crowd(crowd_test::with_cache(cache));
+    for (int i = 0; i < 20; ++i) crowd.add({c.ca, 1.0 * i, 1, LoopMode::kLoop});
+    std::vector<float> world(crowd.world_floats());
+    crowd.advance(1, world);
+    // Instance 3 plays clip b of the same rig, instance 7 another rig.
+    const CrowdLayer to_b{c.cb, 30, 1, LoopMode::kLoop, 1, {}};
+    const CrowdLayer to_big{cbig, 12, 1, LoopMode::kLoop, 1, {}};
+    crowd.set_layers(3, {&to_b, 1});
+    crowd.set_layers(7, {&to_big, 1});
+    world.resize(crowd.world_floats());
+    for (int step = 0; step < 3; ++step) crowd.advance(0.75, world);
+    Crowd expected_crowd;
+    for (int i = 0; i < 20; ++i)
+      expected_crowd.add(i == 3   ? CrowdInstance{c.cb, 30, 1, LoopMode::kLoop}
+                         : i == 7 ? CrowdInstance{cbig, 12, 1, LoopMode::kLoop}
+                                  : CrowdInstance{c.ca, 1.0 * i + 1, 1, LoopMode::kLoop});
+    std::vector<float> expected(expected_crowd.world_floats());
+    for (int step = 0; step < 3; ++step) expected_crowd.advance(0.75, expected);
+    for (std::size_t i = 0; i < crowd.size(); ++i) {
+      const std::size_t n = crowd.node_count(i) * 16;
+      ASSERT_EQ(n, expected_crowd.node_count(i) * 16);
+      const std::vector<float> got(
+          world.begin() + static_cast<std::ptrdiff_t>(crowd.world_offset(i)),
+          world.begin() + static_cast<std::ptrdiff_t>(crowd.world_offset(i) + n));
+      const std::vector<float> want(
+          expected.begin() + static_cast<std::ptrdiff_t>(expected_crowd.world_offset(i)),
+          expected.begin() + static_cast<std::ptrdiff_t>(expected_crowd.world_offset(i) + n));
+      EXPECT_TRUE(same_bits(got, want)) << "instance " << i;
+    }
+  }
+}
+
+TEST(CrowdLayers, BadCallsThrow) {
+  const TwoClips c;
+  const File other = crowd_rigs::make_constrained_rig(54, 8, 60);
+  const auto cother = compile(Scene(other, "other.niff"));
+  Crowd crowd;
+  const std::size_t i = crowd.add({c.ca, 0, 1, LoopMode::kLoop});
+  const CrowdLayer a{c.ca, 0, 1, LoopMode::kLoop, 1, {}};
+  const CrowdLayer foreign{cother, 0, 1, LoopMode::kLoop, 1, {}};
+  const CrowdLayer mixed[2] = {a, foreign};
+  EXPECT_THROW(crowd.set_layers(i, mixed), std::invalid_argument);
+  EXPECT_THROW(crowd.crossfade(i, foreign, 3), std::invalid_argument);
+  EXPECT_THROW(crowd.set_layers(i, {}), std::invalid_argument);
+  const CrowdLayer five[5] = {a, a, a, a, a};
+  EXPECT_THROW(crowd.set_layers(i, five), std::invalid_argument);
+  CrowdLayer bad = a;
+  bad.weight = -1;
+  EXPECT_THROW(crowd.set_layers(i, {&bad, 1}), std::invalid_argument);
+  bad.weight = std::nan("");
+  EXPECT_THROW(crowd.set_layers(i, {&bad, 1}), std::invalid_argument);
+  bad = a;
+  bad.mask = {1, 0};
+  EXPECT_THROW(crowd.set_layers(i, {&bad, 1}), std::invalid_argument);
+  bad.mask.assign(c.ca->node_count(), 1.5f);
+  EXPECT_THROW(crowd.set_layers(i, {&bad, 1}), std::invalid_argument);
+  EXPECT_THROW(crowd.set_weight(i, 1, 1), std::out_of_range);
+  EXPECT_THROW(crowd.set_weight(i, 0, INFINITY), std::invalid_argument);
+  EXPECT_THROW(crowd.time(i, 2), std::out_of_range);
+  // Nothing of the instance changed.
+  EXPECT_EQ(crowd.layer_count(i), 1u);
+  EXPECT_EQ(crowd.weight(i, 0), 1.0);
+}
+
+}  // namespace
+}  // namespace niff2
