@@ -19,6 +19,8 @@
 //   random_access_quantised/1/<isa>   differentials; every track of the rig qualifies)
 //   crowd_distinct_3x4/1/<isa>      crowd_distinct and crowd_shared writing 3×4 row-major
 //   crowd_shared_3x4/1/<isa>        matrices (CrowdOptions::world_layout, 48 bytes a node)
+//   crowd_blend2/1/<isa>            crowd_shared with every instance blending 2 (crowd_blend4:
+//   crowd_blend4/1/<isa>            4) of the 16 clips (docs/blending.md)
 //   random_access/<threads>/<isa>   crowd_distinct with every instance jumping to a random frame
 //                                   every step
 //   crowd_rig/1/<isa>               1,000 instances of the rig with IK legs and constraints
@@ -151,9 +153,12 @@ void set_counters(benchmark::State& state, double ns, double cpu_ns, std::size_t
 }
 
 // Instances of `set` (instance i plays clip i % size), phases spread over the clip.
+// `layers` > 1: every instance blends that many clips of the set (i % size, then 5 clips on
+// each time, at other phases), weights 0.7 / 0.3 or 0.4 / 0.3 / 0.2 / 0.1 (docs/blending.md).
 void bm_crowd(benchmark::State& state, const ClipSet* set, std::size_t instances, int threads,
               std::string isa, bool jump, WorldLayout world_layout = WorldLayout::kColumnMajor4x4,
-              CrowdOptions::SegmentCache cache = CrowdOptions::SegmentCache::kAuto) {
+              CrowdOptions::SegmentCache cache = CrowdOptions::SegmentCache::kAuto,
+              std::size_t layers = 1) {
   CrowdOptions options{isa, threads};
   options.world_layout = world_layout;
   options.segment_cache = cache;
@@ -163,6 +168,18 @@ void bm_crowd(benchmark::State& state, const ClipSet* set, std::size_t instances
     const auto& clip = set->clips[i % set->clips.size()];
     crowd.add({clip, static_cast<double>((i * 7919) % 2400) * 0.1, 1.0, LoopMode::kLoop});
     nodes += clip->node_count();
+    if (layers > 1) {
+      static constexpr double kWeights[2][4] = {{0.7, 0.3, 0, 0}, {0.4, 0.3, 0.2, 0.1}};
+      std::vector<CrowdLayer> ls;
+      for (std::size_t k = 0; k < layers; ++k)
+        ls.push_back({set->clips[(i + 5 * k) % set->clips.size()],
+                      static_cast<double>(((i + 31 * k) * 7919) % 2400) * 0.1,
+                      1.0,
+                      LoopMode::kLoop,
+                      kWeights[layers > 2 ? 1 : 0][k],
+                      {}});
+      crowd.set_layers(i, ls);
+    }
   }
   WorldBuffer world(crowd.world_floats());
   // Random jump targets, a fresh set for each of 64 steps (cycled).
@@ -464,6 +481,15 @@ int register_all() {
                                  })
         ->UseRealTime()
         ->Unit(benchmark::kMillisecond);
+    for (std::size_t layers : {2, 4})
+      benchmark::RegisterBenchmark(join({"crowd_blend", std::to_string(layers), suffix}).c_str(),
+                                   [=](benchmark::State& s) {
+                                     bm_crowd(s, &shared_clips(), 10000, 1, isa, false,
+                                              WorldLayout::kColumnMajor4x4,
+                                              CrowdOptions::SegmentCache::kAuto, layers);
+                                   })
+          ->UseRealTime()
+          ->Unit(benchmark::kMillisecond);
     benchmark::RegisterBenchmark(join({"crowd_shared_3x4", suffix}).c_str(),
                                  [=](benchmark::State& s) {
                                    bm_crowd(s, &shared_clips(), 10000, 1, isa, false,

@@ -16,22 +16,15 @@ namespace niff2::crowd {
 
 // ---- scratch ------------------------------------------------------------------------------------
 
-namespace {
-constexpr std::size_t kBlendPlanes = kMaxLayers + kernels::kBlendSums + 4;  // weights, sums, ref
-}  // namespace
-
 bool ScratchData::fits(const Layout& layout, bool blending) const {
   return layout.padded_slots <= padded_slots && layout.node_count <= nodes &&
          layout.chains.size() <= chains && layout.file_count <= files &&
-         (!blending || blend.size() >= kBlendPlanes * padded_slots * kBlockLanes);
+         (!blending || !weights.empty());
 }
 
 void ScratchData::ensure(const Layout& layout, bool blending) {
   if (fits(layout, blending)) return;
-  if (blending) {
-    blend.clear();  // the buffers below are sized from here (they may be kept when they fit)
-    layer_in.assign(1, 0.0f);
-  }
+  if (blending) weights.assign(1, 0.0f);  // sized below, with every other buffer
   padded_slots = std::max(padded_slots, layout.padded_slots);
   nodes = std::max(nodes, layout.node_count);
   chains = std::max(chains, static_cast<std::uint32_t>(layout.chains.size()));
@@ -46,16 +39,16 @@ void ScratchData::ensure(const Layout& layout, bool blending) {
   chain_scratch.assign(static_cast<std::size_t>(chains) * detail::kChainDoubles * kBlockLanes, 0.0);
   file_times.assign(static_cast<std::size_t>(files) * kBlockLanes * kMaxLayers, 0.0);
   lane_times.assign(static_cast<std::size_t>(files) * kBlockLanes, 0.0f);
-  if (!layer_in.empty()) {  // blend buffers once a blended block has run, then at every growth
-    layer_in.assign(block_in.size(), 0.0f);
-    layer_rot.assign(rot.size(), 0.0f);
-    blend.assign(kBlendPlanes * sp * kBlockLanes, 0.0f);
+  if (!weights.empty()) {  // blend buffers once a blended block has run, then at every growth
+    layer_in.assign((kMaxLayers - 1) * block_in.size(), 0.0f);
+    layer_rot.assign((kMaxLayers - 1) * rot.size(), 0.0f);
+    weights.assign(kMaxLayers * sp * kBlockLanes, 0.0f);
   }
 }
 
 std::size_t ScratchData::bytes() const {
   return (block_in.size() + rot.size() + state.size() + dummy_world.size() + staging.size() +
-          lane_times.size() + layer_in.size() + layer_rot.size() + blend.size()) *
+          lane_times.size() + layer_in.size() + layer_rot.size() + weights.size()) *
              sizeof(float) +
          (chain_scratch.size() + file_times.size()) * sizeof(double);
 }
@@ -180,18 +173,16 @@ class Block {
   }
 
  private:
-  // Layer blending (docs/blending.md): the layers' weights at every slot and lane, layer 0's
-  // values (already in block_in and rot) and each further layer's (evaluated into layer_in and
-  // layer_rot from the records) added to the running sums, which then replace layer 0's values
-  // where some layer counted. A lane with fewer layers evaluates its layer 0 again in their
+  // Layer blending (docs/blending.md): the layers' weights at every slot and lane, each further
+  // layer's tracks and rotations evaluated from the records into layer_in and layer_rot, then
+  // one kernel call over every slot that replaces layer 0's values (in block_in and rot) by the
+  // blend where some layer counts. A lane with fewer layers evaluates its layer 0 again in their
   // place (the same cursors at the same times: nothing changes) with weight 0, as does every
   // layer of a lane that plays one clip only, so that its values stay its own.
   void blend(std::uint32_t layers) {
-    const std::size_t n = static_cast<std::size_t>(layout_.slot_count) * kBlockLanes;
     const std::size_t plane = static_cast<std::size_t>(layout_.padded_slots) * kBlockLanes;
-    float* weights = scratch_.blend.data();
-    float* sums = weights + kMaxLayers * plane;
-    std::fill_n(sums, (kernels::kBlendSums + 4) * plane, 0.0f);
+    const std::size_t pitch = static_cast<std::size_t>(plane_slots_) * kBlockLanes;
+    float* weights = scratch_.weights.data();
     for (std::uint32_t k = 0; k < layers; ++k) {
       float* w = weights + k * plane;
       for (std::uint32_t l = 0; l < kBlockLanes; ++l) {
@@ -202,40 +193,34 @@ class Block {
           w[slot * kBlockLanes + l] = mask != nullptr ? lw * mask[slot] : lw;
       }
     }
-    const auto add = [&](std::uint32_t k, const float* in, const float* rot) {
-      kernels::BlendLayerArgs a;
-      a.n = n;
-      for (int i = 0; i < 3; ++i) {
-        a.t[i] = in + static_cast<std::size_t>(kPlaneT + i) * plane_slots_ * kBlockLanes;
-        a.s[i] = in + static_cast<std::size_t>(kPlaneScale + i) * plane_slots_ * kBlockLanes;
+    kernels::BlendArgs a;
+    a.n = static_cast<std::size_t>(layout_.slot_count) * kBlockLanes;
+    a.layers = layers;
+    for (std::uint32_t k = 0; k < layers; ++k) {
+      float* in = k == 0 ? scratch_.block_in.data()
+                         : scratch_.layer_in.data() + (k - 1) * scratch_.block_in.size();
+      float* rot =
+          k == 0 ? scratch_.rot.data() : scratch_.layer_rot.data() + (k - 1) * scratch_.rot.size();
+      if (k > 0) {
+        TrackJob jobs[kBlockLanes];
+        for (std::uint32_t l = 0; l < lane_count_; ++l)
+          jobs[l] = lanes_[l].layer[k < lanes_[l].layers ? k : 0];
+        tracks(jobs, in, nullptr);
+        rotations(in, rot);
       }
-      for (int i = 0; i < 9; ++i)
-        a.r[i] = rot + static_cast<std::size_t>(i) * plane_slots_ * kBlockLanes;
-      a.weight = weights + k * plane;
-      for (int i = 0; i < kernels::kBlendSums; ++i) a.sum[i] = sums + i * plane;
-      for (int i = 0; i < 4; ++i) a.ref[i] = sums + (kernels::kBlendSums + i) * plane;
-      kernels_.blend_layer(a);
-    };
-    add(0, scratch_.block_in.data(), scratch_.rot.data());
-    for (std::uint32_t k = 1; k < layers; ++k) {
-      TrackJob jobs[kBlockLanes];
-      for (std::uint32_t l = 0; l < lane_count_; ++l)
-        jobs[l] = lanes_[l].layer[k < lanes_[l].layers ? k : 0];
-      tracks(jobs, scratch_.layer_in.data(), nullptr);
-      rotations(scratch_.layer_in.data(), scratch_.layer_rot.data());
-      add(k, scratch_.layer_in.data(), scratch_.layer_rot.data());
+      for (int i = 0; i < 3; ++i) {
+        a.t[k][i] = in + static_cast<std::size_t>(kPlaneT + i) * pitch;
+        a.s[k][i] = in + static_cast<std::size_t>(kPlaneScale + i) * pitch;
+      }
+      for (int i = 0; i < 9; ++i) a.r[k][i] = rot + static_cast<std::size_t>(i) * pitch;
+      a.weight[k] = weights + k * plane;
     }
-    kernels::BlendFinishArgs f;
-    f.n = n;
-    for (int i = 0; i < kernels::kBlendSums; ++i) f.sum[i] = sums + i * plane;
     for (int i = 0; i < 3; ++i) {
-      f.t[i] = scratch_.block_in.data() +
-               static_cast<std::size_t>(kPlaneT + i) * plane_slots_ * kBlockLanes;
-      f.s[i] = scratch_.block_in.data() +
-               static_cast<std::size_t>(kPlaneScale + i) * plane_slots_ * kBlockLanes;
+      a.out_t[i] = scratch_.block_in.data() + static_cast<std::size_t>(kPlaneT + i) * pitch;
+      a.out_s[i] = scratch_.block_in.data() + static_cast<std::size_t>(kPlaneScale + i) * pitch;
     }
-    for (int i = 0; i < 9; ++i) f.r[i] = rot_plane(i, 0);
-    kernels_.blend_finish(f);
+    for (int i = 0; i < 9; ++i) a.out_r[i] = rot_plane(i, 0);
+    kernels_.blend(a);
   }
 
   // The tracks of every lane's clip `jobs[l]` into the input planes `block` (block_in's shape),

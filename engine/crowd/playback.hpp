@@ -15,7 +15,7 @@
 namespace niff2::crowd {
 
 // The most layers (clips blended, docs/blending.md) an instance plays at once.
-inline constexpr std::uint32_t kMaxLayers = 4;
+inline constexpr std::uint32_t kMaxLayers = kernels::kMaxBlendLayers;
 
 // One clip of a lane: where its tracks are read.
 struct TrackJob {
@@ -57,12 +57,12 @@ struct ScratchData {
   std::vector<double> chain_scratch;  // chains × detail::kChainDoubles × kBlockLanes
   std::vector<double> file_times;     // kMaxLayers × kBlockLanes × files (Crowd's times)
   kernels::FloatBuffer lane_times;    // files × kBlockLanes sample times (cached sections)
-  // Blending (docs/blending.md): a layer's inputs and rotations after layer 0's, the weight of
-  // every layer at every slot and lane, the running sums and the reference hemisphere
-  // (kernels::BlendLayerArgs). Sized on the first blended block.
-  kernels::FloatBuffer layer_in;   // like block_in
-  kernels::FloatBuffer layer_rot;  // like rot
-  kernels::FloatBuffer blend;      // (kMaxLayers + kBlendSums + 4) planes of slots × kBlockLanes
+  // Blending (docs/blending.md): the inputs and rotations of layers 1.. (layer 0's are block_in
+  // and rot) and the weight of every layer at every slot and lane (kernels::BlendArgs). Sized
+  // on the first blended block.
+  kernels::FloatBuffer layer_in;   // kMaxLayers - 1 times block_in
+  kernels::FloatBuffer layer_rot;  // kMaxLayers - 1 times rot
+  kernels::FloatBuffer weights;    // kMaxLayers planes of padded_slots × kBlockLanes
 
   // Grows the buffers for a layout (allocates only when they are too small); `blending`: the
   // blend buffers too.

@@ -293,7 +293,7 @@ void rotate_axis(const RotateAxisArgs& a) {
 // as reference::quaternion_of: the largest of the four diagonal forms (the first on a tie) by
 // compares and selects, h = √max / 2 and the other three from f = 1 / (4h).
 template <class L>
-void quaternion_of(const typename L::V* r, typename L::V* q) {
+[[gnu::always_inline]] inline void quaternion_of(const typename L::V* r, typename L::V* q) {
   using V = typename L::V;
   using M = typename L::M;
   const V one(1.0f);
@@ -321,68 +321,57 @@ void quaternion_of(const typename L::V* r, typename L::V* q) {
   q[3] = L::select(is3, h, L::select(is2, yz, L::select(is1, xz, wz)));
 }
 
+// Every layer of a slot-lane vector in registers: loads of all layers, then layer 0's stores.
 template <class L>
-void blend_layer(const BlendLayerArgs& a) {
+void blend(const BlendArgs& a) {
   using V = typename L::V;
   using M = typename L::M;
-  const float* const in[31] = {
-      a.t[0],   a.t[1],   a.t[2],    a.s[0],   a.s[1],   a.s[2],   a.r[0],   a.r[1],
-      a.r[2],   a.r[3],   a.r[4],    a.r[5],   a.r[6],   a.r[7],   a.r[8],   a.weight,
-      a.sum[0], a.sum[1], a.sum[2],  a.sum[3], a.sum[4], a.sum[5], a.sum[6], a.sum[7],
-      a.sum[8], a.sum[9], a.sum[10], a.ref[0], a.ref[1], a.ref[2], a.ref[3]};
-  float* const out[15] = {a.sum[0],  a.sum[1], a.sum[2], a.sum[3], a.sum[4],
-                          a.sum[5],  a.sum[6], a.sum[7], a.sum[8], a.sum[9],
-                          a.sum[10], a.ref[0], a.ref[1], a.ref[2], a.ref[3]};
-  run_planes<L>(a.n, in, out, [](const V* v, V* o) {
-    const V w = v[15];
-    const V* sum = v + 16;
-    const V* ref = v + 27;
-    const M counts = w > V(0.0f);
-    const M first = L::mask_and(counts, sum[kBlendSumW] == V(0.0f));
-    V q[4];
-    quaternion_of<L>(v + 6, q);
-    V r[4];
-    for (int i = 0; i < 4; ++i) r[i] = L::select(first, q[i], ref[i]);
-    const M flip = (((q[0] * r[0] + q[1] * r[1]) + q[2] * r[2]) + q[3] * r[3]) < V(0.0f);
-    for (int i = 0; i < 4; ++i) q[i] = L::select(flip, L::neg(q[i]), q[i]);
-    for (int i = 0; i < 3; ++i) {
-      o[kBlendSumT + i] = L::select(counts, sum[kBlendSumT + i] + w * v[i], sum[kBlendSumT + i]);
-      o[kBlendSumS + i] =
-          L::select(counts, sum[kBlendSumS + i] + w * v[3 + i], sum[kBlendSumS + i]);
+  constexpr std::size_t W = L::width;
+  const V zero(0.0f);
+  for (std::size_t i = 0; i < a.n; i += W) {
+    V sum_t[3] = {zero, zero, zero}, sum_s[3] = {zero, zero, zero};
+    V sum_q[4] = {zero, zero, zero, zero}, ref[4] = {zero, zero, zero, zero};
+    V sum_w = zero;
+    for (std::size_t k = 0; k < a.layers; ++k) {
+      const V w = L::load(a.weight[k] + i);
+      const M counts = w > zero;
+      const M first = L::mask_and(counts, sum_w == zero);
+      V r[9];
+      for (int j = 0; j < 9; ++j) r[j] = L::load(a.r[k][j] + i);
+      V q[4];
+      quaternion_of<L>(r, q);
+      for (int j = 0; j < 4; ++j) ref[j] = L::select(first, q[j], ref[j]);
+      const M flip = (((q[0] * ref[0] + q[1] * ref[1]) + q[2] * ref[2]) + q[3] * ref[3]) < zero;
+      for (int j = 0; j < 4; ++j) {
+        q[j] = L::select(flip, L::neg(q[j]), q[j]);
+        sum_q[j] = L::select(counts, sum_q[j] + w * q[j], sum_q[j]);
+      }
+      for (int j = 0; j < 3; ++j) {
+        sum_t[j] = L::select(counts, sum_t[j] + w * L::load(a.t[k][j] + i), sum_t[j]);
+        sum_s[j] = L::select(counts, sum_s[j] + w * L::load(a.s[k][j] + i), sum_s[j]);
+      }
+      sum_w = L::select(counts, sum_w + w, sum_w);
     }
-    for (int i = 0; i < 4; ++i)
-      o[kBlendSumQ + i] = L::select(counts, sum[kBlendSumQ + i] + w * q[i], sum[kBlendSumQ + i]);
-    o[kBlendSumW] = L::select(counts, sum[kBlendSumW] + w, sum[kBlendSumW]);
-    for (int i = 0; i < 4; ++i) o[kBlendSums + i] = r[i];
-  });
-}
-
-template <class L>
-void blend_finish(const BlendFinishArgs& a) {
-  using V = typename L::V;
-  using M = typename L::M;
-  const float* const in[26] = {
-      a.sum[0], a.sum[1],  a.sum[2], a.sum[3], a.sum[4], a.sum[5], a.sum[6], a.sum[7], a.sum[8],
-      a.sum[9], a.sum[10], a.t[0],   a.t[1],   a.t[2],   a.s[0],   a.s[1],   a.s[2],   a.r[0],
-      a.r[1],   a.r[2],    a.r[3],   a.r[4],   a.r[5],   a.r[6],   a.r[7],   a.r[8]};
-  float* const out[15] = {a.t[0], a.t[1], a.t[2], a.s[0], a.s[1], a.s[2], a.r[0], a.r[1],
-                          a.r[2], a.r[3], a.r[4], a.r[5], a.r[6], a.r[7], a.r[8]};
-  run_planes<L>(a.n, in, out, [](const V* v, V* o) {
-    const V ws = v[kBlendSumW];
-    const M blended = ws > V(0.0f);
-    for (int i = 0; i < 3; ++i) {
-      o[i] = L::select(blended, v[kBlendSumT + i] / ws, v[11 + i]);
-      o[3 + i] = L::select(blended, v[kBlendSumS + i] / ws, v[14 + i]);
+    const M blended = sum_w > zero;
+    V t[3], s[3], r0[9];
+    for (int j = 0; j < 3; ++j) {
+      t[j] = L::select(blended, sum_t[j] / sum_w, L::load(a.t[0][j] + i));
+      s[j] = L::select(blended, sum_s[j] / sum_w, L::load(a.s[0][j] + i));
     }
-    const V w = v[kBlendSumQ], x = v[kBlendSumQ + 1], y = v[kBlendSumQ + 2], z = v[kBlendSumQ + 3];
+    const V w = sum_q[0], x = sum_q[1], y = sum_q[2], z = sum_q[3];
     const V one(1.0f);
-    const V s = V(2.0f) / (((w * w + x * x) + y * y) + z * z);
+    const V f = V(2.0f) / (((w * w + x * x) + y * y) + z * z);
     const V r[9] = {
-        one - s * (y * y + z * z), s * (x * y + w * z),       s * (x * z - w * y),
-        s * (x * y - w * z),       one - s * (x * x + z * z), s * (y * z + w * x),
-        s * (x * z + w * y),       s * (y * z - w * x),       one - s * (x * x + y * y)};
-    for (int i = 0; i < 9; ++i) o[6 + i] = L::select(blended, r[i], v[17 + i]);
-  });
+        one - f * (y * y + z * z), f * (x * y + w * z),       f * (x * z - w * y),
+        f * (x * y - w * z),       one - f * (x * x + z * z), f * (y * z + w * x),
+        f * (x * z + w * y),       f * (y * z - w * x),       one - f * (x * x + y * y)};
+    for (int j = 0; j < 9; ++j) r0[j] = L::select(blended, r[j], L::load(a.r[0][j] + i));
+    for (int j = 0; j < 3; ++j) {
+      L::store(a.out_t[j] + i, t[j]);
+      L::store(a.out_s[j] + i, s[j]);
+    }
+    for (int j = 0; j < 9; ++j) L::store(a.out_r[j] + i, r0[j]);
+  }
 }
 
 }  // namespace niff2::kernels::detail

@@ -133,31 +133,24 @@ struct RotateAxisArgs {
   float* r[9] = {};
 };
 
-// Layer blending (docs/blending.md), over n slot-lanes of planes: each layer's local values are
-// added to running sums, then the sums replace layer 0's values where some layer counted.
-// Indices of BlendLayerArgs::sum: Σ W·t, Σ W·s (the slot's scale planes), Σ W·q, Σ W.
-inline constexpr int kBlendSumT = 0, kBlendSumS = 3, kBlendSumQ = 6, kBlendSumW = 10;
-inline constexpr int kBlendSums = 11;
-// Adds one layer where its weight W is positive: its quaternion (Shepperd's method) turned into
-// the hemisphere of `ref`, the quaternion of the first layer that counted (set here when Σ W is
-// still 0). sum and ref are read and written in place (zero them before the first layer).
-struct BlendLayerArgs {
+// Layer blending (docs/blending.md) over n slot-lanes of planes (n a multiple of 16): layer k's
+// translation, scale planes (UniqueScale or ClassicalScale, whichever the slot has) and rotation,
+// and its weight W_k = w_k · m_k at the slot. Where some W_k > 0, layer 0's planes (in place)
+// become t = Σ W·t / Σ W, s likewise, and the rotation of Σ W·q, each layer's quaternion q
+// (Shepperd's method) turned into the hemisphere of the first layer that counts (2/|q|² in
+// place of a normalisation); elsewhere they are left as they are. Sums in layer order.
+inline constexpr std::size_t kMaxBlendLayers = 4;
+struct BlendArgs {
   std::size_t n = 0;
-  const float* t[3] = {};
-  const float* s[3] = {};
-  const float* r[9] = {};
-  const float* weight = nullptr;
-  float* sum[kBlendSums] = {};
-  float* ref[4] = {};
-};
-// Where Σ W > 0: t = Σ W·t / Σ W, s likewise, r the rotation of Σ W·q (2/|q|² in place of a
-// normalisation); elsewhere t, s and r are left as they are (layer 0's).
-struct BlendFinishArgs {
-  std::size_t n = 0;
-  const float* sum[kBlendSums] = {};
-  float* t[3] = {};
-  float* s[3] = {};
-  float* r[9] = {};
+  std::size_t layers = 0;  // 2 .. kMaxBlendLayers
+  const float* t[kMaxBlendLayers][3] = {};
+  const float* s[kMaxBlendLayers][3] = {};
+  const float* r[kMaxBlendLayers][9] = {};
+  const float* weight[kMaxBlendLayers] = {};
+  // Layer 0's planes, written: the same arrays as t[0], s[0] and r[0].
+  float* out_t[3] = {};
+  float* out_s[3] = {};
+  float* out_r[9] = {};
 };
 
 }  // namespace niff2::kernels

@@ -28,8 +28,7 @@ struct Implementation {
   void (*rotate_axis)(const kernels::RotateAxisArgs&);
   void (*orthonormalize_xy)(const kernels::OrthonormalizeArgs&);
   // Layer blending over SoA planes (kernels/kernel_bodies.hpp, docs/blending.md).
-  void (*blend_layer)(const kernels::BlendLayerArgs&);
-  void (*blend_finish)(const kernels::BlendFinishArgs&);
+  void (*blend)(const kernels::BlendArgs&);
 };
 
 // The implementation of one ISA, or nullptr when this build lacks it or this CPU cannot run it

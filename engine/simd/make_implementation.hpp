@@ -24,8 +24,7 @@ constexpr Implementation make_table(Isa isa, std::integer_sequence<int, C...>) {
                         &kernels::detail::euler<L>,
                         &kernels::detail::rotate_axis<L>,
                         &kernels::detail::orthonormalize_xy<L>,
-                        &kernels::detail::blend_layer<L>,
-                        &kernels::detail::blend_finish<L>};
+                        &kernels::detail::blend<L>};
 }
 
 template <class L, class LD>
