@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <vector>
 
+#include "crowd/palette.hpp"
 #include "crowd/playback.hpp"
 #include "crowd/world_stores.hpp"
 #include "niff2/engine.hpp"
@@ -40,6 +41,7 @@ struct CrowdData {
   std::vector<std::int32_t> cursors;
   std::vector<ClipRange> ranges;
   std::size_t world_floats = 0;
+  CrowdPalettes palettes;  // CrowdOptions::palette_rest_frame: each instance's W(rest)⁻¹
 
   // Instances whose clips have equal layouts, by index (ascending). Members 16b .. 16b + 15
   // are block b: they are evaluated together, and the block keeps their current segments in
@@ -161,6 +163,7 @@ struct CrowdData {
       jobs[l].cursors = cursors.data() + in.cursor_at;
       jobs[l].file_times = ft;
       jobs[l].world = world + in.world_at;
+      jobs[l].rest_inverse = palettes.of(members[l]);
     }
     evaluate_block(*g.layout, jobs, n, s, *kernels, {stream(world), options.world_layout},
                    2 * jumped > n ? nullptr : cache);
@@ -191,6 +194,7 @@ std::size_t Crowd::add(CrowdInstance instance) {
   if (!instance.clip) throw std::invalid_argument("Crowd::add: no clip");
   crowd::CrowdData& d = *data_;
   const compiler::ClipData& c = compiler::ClipAccess::data(*instance.clip);
+  d.palettes.add(c, d.options.palette_rest_frame, *d.kernels);  // may throw: before any change
   std::uint32_t group = 0;
   while (group < d.groups.size() && d.groups[group].layout != c.layout &&
          !(*d.groups[group].layout == *c.layout))
@@ -257,7 +261,7 @@ std::size_t Crowd::state_bytes() const {
   for (const auto& g : data_->groups) cache += g.cache.size() * sizeof(float);
   return data_->cursors.size() * sizeof(std::int32_t) +
          data_->instances.size() * sizeof(crowd::CrowdData::Instance) +
-         data_->ranges.size() * sizeof(ClipRange) + cache;
+         data_->ranges.size() * sizeof(ClipRange) + cache + data_->palettes.bytes();
 }
 
 CrowdScratch Crowd::make_scratch() const {

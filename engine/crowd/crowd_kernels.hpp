@@ -109,4 +109,24 @@ struct SpecialArgs {
   bool kappa = true;                // keep κ (Layout::needs_kappa)
 };
 
+// Skinning palettes (EvaluatorOptions::palette_rest_frame) of one lane: P = W · B for each of
+// `nodes` nodes, W the lane's 3×4 row-major matrices (the block's staging), B its clip's inverse
+// rest matrices (crowd/palette.hpp: 3×4 row-major, 16 nodes at a time component by component),
+// written as 4×4 column-major matrices (non-temporal stores when `stream`: `out` 64-byte aligned)
+// or 3×4 row-major ones (ordinary stores; `out` may be `world` itself). Each entry is
+//   P[r][c] = (W[r][0]·B[0][c] + W[r][1]·B[1][c]) + W[r][2]·B[2][c]   (+ W[r][3] for c = 3),
+// B's fourth row being 0 0 0 1; P's fourth row is written as 0 0 0 1.
+// Nodes of one group of the inverse rest matrices: component q of node n at
+// rest_inverse[(n / 16 · 12 + q) · 16 + n % 16], so that a vector of any width that divides 16
+// loads one component of its nodes in one load.
+inline constexpr std::size_t kPaletteGroup = 16;
+struct PaletteArgs {
+  const float* world = nullptr;
+  const float* rest_inverse = nullptr;
+  float* out = nullptr;
+  std::uint32_t nodes = 0;
+  bool rows = false;    // 3×4 row-major out, else 4×4 column-major
+  bool stream = false;  // 4×4 only
+};
+
 }  // namespace niff2::crowd

@@ -3,6 +3,7 @@
 #include <string>
 #include <vector>
 
+#include "crowd/palette.hpp"
 #include "crowd/playback.hpp"
 #include "niff2/engine.hpp"
 
@@ -17,6 +18,7 @@ struct EvaluatorData {
   std::vector<std::int32_t> cursors;
   std::vector<double> frames;
   ScratchData scratch;
+  kernels::FloatBuffer rest_inverse;  // EvaluatorOptions::palette_rest_frame's (palette.hpp)
 };
 
 }  // namespace crowd
@@ -33,6 +35,8 @@ Evaluator::Evaluator(std::shared_ptr<const CompiledClip> clip, EvaluatorOptions 
   crowd::reset_cursors(c, d.cursors.data());
   d.frames.resize(c.layout->file_count);
   d.scratch.ensure(*c.layout);
+  if (options.palette_rest_frame)
+    d.rest_inverse = crowd::rest_inverse(c, *options.palette_rest_frame, *d.kernels, "Evaluator");
 }
 
 Evaluator::~Evaluator() = default;
@@ -67,6 +71,7 @@ void Evaluator::evaluate(std::span<const double> file_frames, std::span<float> w
   job.cursors = d.cursors.data();
   job.file_times = file_frames.data();
   job.world = world.data();
+  job.rest_inverse = d.rest_inverse.empty() ? nullptr : d.rest_inverse.data();
   crowd::evaluate_block(*c.layout, &job, 1, d.scratch, *d.kernels, {false, d.world_layout});
 }
 

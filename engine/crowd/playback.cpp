@@ -4,6 +4,8 @@
 // over the lanes (special_nodes.hpp). Baseline TU.
 #include "crowd/playback.hpp"
 
+#include "crowd/palette.hpp"
+
 #if defined(__SSE2__)
 #include <emmintrin.h>
 #endif
@@ -111,7 +113,10 @@ class Block {
     init_constants();
     init_root();
     const bool rows = write_.layout == WorldLayout::kRowMajor3x4;
-    const bool staged = rows && write_.stream;
+    const bool streamed_rows = rows && write_.stream;
+    // Skinning palettes (palette.hpp): the matrices are staged as 3×4 and a post-pass writes them.
+    const bool palette = lanes_[0].rest_inverse != nullptr;
+    const bool staged = streamed_rows || palette;
     float* world[kBlockLanes];
     for (std::uint32_t l = 0; l < kBlockLanes; ++l)
       world[l] = staged            ? scratch_.staging.data() + l * staged_floats(layout_.node_count)
@@ -131,7 +136,7 @@ class Block {
     special.chain_params = chain_params;
     special.chain_scratch = scratch_.chain_scratch.data();
     special.kappa = layout_.needs_kappa;
-    special.rows = rows;
+    special.rows = rows || palette;
     for (const Level& lv : layout_.levels) {
       if (lv.batched_end > lv.batched_begin) {
         HierarchyArgs a;
@@ -144,7 +149,7 @@ class Block {
         a.state = scratch_.state.data();
         a.world = world;
         a.stream = write_.stream && !staged;
-        a.rows = rows;
+        a.rows = rows || palette;
         a.kappa = layout_.needs_kappa;
         kernels_.hierarchy(a);
       }
@@ -153,7 +158,8 @@ class Block {
         kernels_.special(special);
       }
     }
-    if (staged) {
+    if (palette) write_palettes(lanes_, lane_count_, layout_.node_count, world, write_, kernels_);
+    if (streamed_rows) {
       for (std::uint32_t l = 0; l < lane_count_; ++l)
         stream_copy(world[l], lanes_[l].world, static_cast<std::size_t>(layout_.node_count) * 12);
       stream_fence();

@@ -20,6 +20,9 @@ struct LaneJob {
   std::int32_t* cursors = nullptr;     // Layout::total_tracks() cursors, class by class
   const double* file_times = nullptr;  // the lane's sample time of each file (already wrapped)
   float* world = nullptr;              // node_count() matrices
+  // Its clip's inverse rest matrices (crowd/palette.hpp): the block writes skinning palettes
+  // W · W(rest)⁻¹ instead of world matrices. Every lane of a block has them, or none.
+  const float* rest_inverse = nullptr;
 };
 
 // Slots from one block plane to the next: one more than the layout's padded slots, so that planes
@@ -40,7 +43,8 @@ struct ScratchData {
   kernels::FloatBuffer state;        // (padded_slots + 1) × kStateFloats × kBlockLanes
   kernels::FloatBuffer dummy_world;  // where padding lanes write
   // 3×4 matrices of every lane (kBlockLanes × staged_floats(nodes)), written out to the lanes'
-  // spans with streaming stores after the block (WorldWrite: stream and kRowMajor3x4).
+  // spans with streaming stores after the block (WorldWrite: stream and kRowMajor3x4), or read by
+  // the palette post-pass (LaneJob::rest_inverse).
   kernels::FloatBuffer staging;
   std::vector<double> chain_scratch;  // chains × detail::kChainDoubles × kBlockLanes
   std::vector<double> file_times;     // kBlockLanes × files (Crowd's per-lane times)

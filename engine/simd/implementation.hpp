@@ -23,6 +23,8 @@ struct Implementation {
   void (*cached_section[compiler::kTrackClassCount])(const crowd::SectionArgs&);
   void (*hierarchy)(const crowd::HierarchyArgs&);
   void (*special)(const crowd::SpecialArgs&);
+  // One lane's skinning palettes from its staged matrices (crowd/palette_bodies.hpp).
+  void (*palette)(const crowd::PaletteArgs&);
   // The rotation kernels over SoA planes (kernels/kernel_bodies.hpp).
   void (*euler)(const kernels::EulerArgs&);
   void (*rotate_axis)(const kernels::RotateAxisArgs&);

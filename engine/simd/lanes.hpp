@@ -150,6 +150,28 @@ struct SimdLanes {
     }
   }
 
+  // out[q] lane l = src[l][q] for q < K (K a multiple of 4, at most 16): the transpose of one
+  // row of K floats a lane, reading exactly those K floats at each src[l].
+  template <int K>
+  static void load_lanes(const float* const* src, V* out) {
+    for (int q0 = 0; q0 < K; q0 += static_cast<int>(width)) {
+      const int n = static_cast<int>(width) < K - q0 ? static_cast<int>(width) : K - q0;
+      V r[width];
+      for (std::size_t l = 0; l < width; ++l) r[l] = load_quads(src[l] + q0, n);
+      transpose(r);
+      for (int q = 0; q < static_cast<int>(width) && q0 + q < K; ++q) out[q0 + q] = r[q];
+    }
+  }
+  // The n floats at p (n a multiple of 4, at most width), the rest of the vector 0.
+  static V load_quads(const float* p, int n) {
+    if constexpr (kAvx512)
+      return V(_mm512_maskz_loadu_ps(static_cast<__mmask16>((1u << n) - 1u), p));
+    else if constexpr (kAvx2)
+      return n == 8 ? load(p) : V(_mm256_insertf128_ps(_mm256_setzero_ps(), _mm_loadu_ps(p), 0));
+    else
+      return load(p);
+  }
+
   // The first k lanes of v to p[0..k), leaving p[k..width) as it is.
   static void store_first(float* p, const V& v, int k) {
     if (k >= static_cast<int>(width)) {

@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "crowd/crowd_bodies.hpp"
+#include "crowd/palette_bodies.hpp"
 #include "kernels/kernel_bodies.hpp"
 #include "simd/implementation.hpp"
 
@@ -21,6 +22,7 @@ constexpr Implementation make_table(Isa isa, std::integer_sequence<int, C...>) {
                         {&crowd::detail::cached_section<L, static_cast<TrackClass>(C)>...},
                         &crowd::detail::hierarchy<L>,
                         &crowd::detail::node<LD>,
+                        &crowd::detail::palette<L>,
                         &kernels::detail::euler<L>,
                         &kernels::detail::rotate_axis<L>,
                         &kernels::detail::orthonormalize_xy<L>};

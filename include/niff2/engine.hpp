@@ -29,6 +29,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -157,6 +158,18 @@ struct NIFF2_API EvaluatorOptions {
   std::string isa;
   // The layout of the world matrices written (world_floats() follows it).
   WorldLayout world_layout = WorldLayout::kColumnMajor4x4;
+  // A skinning palette instead of world matrices: with a rest frame r, every matrix written is
+  //   P(t) = W(t) · W(r)⁻¹
+  // for each node, W(r) being the node's world matrix in the instance's own clip at frame r
+  // (clamped playback, every file at r). W(r)⁻¹ is computed once per distinct clip, when the
+  // Evaluator is made or the clip first comes to a Crowd (Crowd::add): the engine evaluates W(r),
+  // inverts it in double and rounds it to float. P is affine like W (its fourth row 0 0 0 1),
+  // laid out as world_layout says, written with the same stores; bitwise identical on every ISA;
+  // within §7's tolerance of the reference's W(t) · W(r)⁻¹ where W(r) is well conditioned. A
+  // W(r) with no inverse (a zero scale at r, or columns within 1e-6 of linear dependence:
+  // |det| <= 1e-6·|c0||c1||c2|) or a non-finite r throws std::invalid_argument naming the node
+  // (by its index in Scene::nodes()). docs/fast-engine.md, "Skinning palettes".
+  std::optional<double> palette_rest_frame = std::nullopt;
 };
 
 // Options of a Crowd: which implementation runs it, and how it spreads, stores and reads.
@@ -183,10 +196,15 @@ struct NIFF2_API CrowdOptions {
   enum class SegmentCache : std::uint8_t { kAuto, kOn, kOff };
   SegmentCache segment_cache = SegmentCache::kAuto;
   WorldLayout world_layout = WorldLayout::kColumnMajor4x4;  // as EvaluatorOptions::world_layout
+  // As EvaluatorOptions::palette_rest_frame: every instance's palette against its own clip's rest
+  // pose (one W(r)⁻¹ per distinct clip, shared by the instances that play it).
+  std::optional<double> palette_rest_frame = std::nullopt;
 
-  // A crowd's options also choose an Evaluator's implementation and layout (the rest does not
-  // concern it).
-  operator EvaluatorOptions() const { return {isa, world_layout}; }  // NOLINT: implicit by design
+  // A crowd's options also choose an Evaluator's implementation, layout and palette (the rest
+  // does not concern it).
+  operator EvaluatorOptions() const {  // NOLINT: implicit by design
+    return {isa, world_layout, palette_rest_frame};
+  }
 };
 
 // The one options struct of both classes before they were told apart; code written with it
@@ -272,7 +290,8 @@ class NIFF2_API Crowd {
                      CrowdScratch& scratch);
   CrowdScratch make_scratch() const;
 
-  // Bytes the crowd holds per instance state (cursors, times) and in total.
+  // Bytes the crowd holds per instance state (cursors, times) and in total (with the segment
+  // caches and, with a palette_rest_frame, each distinct clip's inverse rest matrices).
   std::size_t state_bytes() const;
 
  private:

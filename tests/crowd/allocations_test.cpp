@@ -1,7 +1,8 @@
 // No heap allocation while playing: advance_range() and Evaluator::evaluate() make none once
 // their scratch exists, read through the segment cache and from the records, over forward steps,
-// jumps and seeks. Counted by interposing malloc and friends for this test binary (every operator
-// new goes through them), checked first to see an allocation that does happen.
+// jumps and seeks, writing world matrices or skinning palettes (palette_rest_frame). Counted by
+// interposing malloc and friends for this test binary (every operator new goes through them),
+// checked first to see an allocation that does happen.
 #include <gtest/gtest.h>
 
 #include <cerrno>
@@ -102,31 +103,40 @@ TEST(EngineAllocations, AdvanceRangeMakesNoHeapAllocation) {
             2u);
   const CrowdFixture fx;
   for (const auto mode : kCacheModes) {
-    SCOPED_TRACE(mode == CrowdOptions::SegmentCache::kOn ? "segment cache" : "records");
-    Crowd crowd(with_cache(mode));
-    fx.fill(crowd);
-    std::vector<float> world(crowd.world_floats());
-    CrowdScratch scratch = crowd.make_scratch();
-    const std::size_t n = crowd.size();
-    for (int step = 0; step < 30; ++step) {
-      const double dt = step % 10 == 9 ? 37.0 : 0.5;  // forward steps and jumps
-      if (step % 5 == 4) crowd.seek(static_cast<std::size_t>(step) % n, -1.0 * step);
-      const kernels::HugePageUsage pages = kernels::huge_page_usage();
-      const std::size_t count = allocations_during([&] {
-        crowd.advance_range(dt, 0, n / 2, world, scratch);
-        crowd.advance_range(dt, n / 2, n, world, scratch);
-      });
-      EXPECT_EQ(count, 0u) << "step " << step;
-      // Nor from the huge-page pool (mmap, which the malloc counter does not see).
-      EXPECT_EQ(kernels::huge_page_usage().live_bytes, pages.live_bytes) << "step " << step;
-      EXPECT_EQ(kernels::huge_page_usage().mappings, pages.mappings) << "step " << step;
+    for (const bool palette : {false, true}) {  // CrowdOptions::palette_rest_frame
+      SCOPED_TRACE(mode == CrowdOptions::SegmentCache::kOn ? "segment cache" : "records");
+      SCOPED_TRACE(palette ? "palettes" : "world matrices");
+      CrowdOptions options = with_cache(mode);
+      if (palette) options.palette_rest_frame = 20.0;
+      Crowd crowd(options);
+      fx.fill(crowd);
+      std::vector<float> world(crowd.world_floats());
+      CrowdScratch scratch = crowd.make_scratch();
+      const std::size_t n = crowd.size();
+      for (int step = 0; step < 30; ++step) {
+        const double dt = step % 10 == 9 ? 37.0 : 0.5;  // forward steps and jumps
+        if (step % 5 == 4) crowd.seek(static_cast<std::size_t>(step) % n, -1.0 * step);
+        const kernels::HugePageUsage pages = kernels::huge_page_usage();
+        const std::size_t count = allocations_during([&] {
+          crowd.advance_range(dt, 0, n / 2, world, scratch);
+          crowd.advance_range(dt, n / 2, n, world, scratch);
+        });
+        EXPECT_EQ(count, 0u) << "step " << step;
+        // Nor from the huge-page pool (mmap, which the malloc counter does not see).
+        EXPECT_EQ(kernels::huge_page_usage().live_bytes, pages.live_bytes) << "step " << step;
+        EXPECT_EQ(kernels::huge_page_usage().mappings, pages.mappings) << "step " << step;
+      }
     }
   }
-  Evaluator ev(fx.clips[1]);
-  std::vector<float> w(ev.world_floats());
-  for (double t : {0.0, 50.5, 3.25, 99.0, -4.0}) {
-    EXPECT_EQ(allocations_during([&] { ev.evaluate(t, w); }), 0u) << "Evaluator at " << t;
-    EXPECT_EQ(allocations_during([&] { ev.evaluate_looped(t, w); }), 0u) << "looped " << t;
+  EvaluatorOptions palette;
+  palette.palette_rest_frame = 20.0;
+  for (const EvaluatorOptions& options : {EvaluatorOptions{}, palette}) {
+    Evaluator ev(fx.clips[1], options);
+    std::vector<float> w(ev.world_floats());
+    for (double t : {0.0, 50.5, 3.25, 99.0, -4.0}) {
+      EXPECT_EQ(allocations_during([&] { ev.evaluate(t, w); }), 0u) << "Evaluator at " << t;
+      EXPECT_EQ(allocations_during([&] { ev.evaluate_looped(t, w); }), 0u) << "looped " << t;
+    }
   }
 }
 #else

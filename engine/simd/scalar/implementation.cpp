@@ -73,6 +73,10 @@ struct ScalarLanes {
     return v;
   }
   static void transpose(float*) {}
+  template <int K>
+  static void load_lanes(const float* const* src, float* out) {
+    for (int q = 0; q < K; ++q) out[q] = src[0][q];
+  }
   static void store_first(float* p, float v, int) { *p = v; }
 
   template <int N>
