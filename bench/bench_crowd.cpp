@@ -19,6 +19,8 @@
 //   random_access_quantised/1/<isa>   differentials; every track of the rig qualifies)
 //   crowd_distinct_3x4/1/<isa>      crowd_distinct and crowd_shared writing 3×4 row-major
 //   crowd_shared_3x4/1/<isa>        matrices (CrowdOptions::world_layout, 48 bytes a node)
+//   crowd_shared_palette/1/<isa>    crowd_shared writing skinning palettes W(t)·W(rest)⁻¹
+//   crowd_shared_palette_3x4/1/<isa>  (CrowdOptions::palette_rest_frame = 0), 4×4 and 3×4
 //   random_access/<threads>/<isa>   crowd_distinct with every instance jumping to a random frame
 //                                   every step
 //   crowd_rig/1/<isa>               1,000 instances of the rig with IK legs and constraints
@@ -153,10 +155,12 @@ void set_counters(benchmark::State& state, double ns, double cpu_ns, std::size_t
 // Instances of `set` (instance i plays clip i % size), phases spread over the clip.
 void bm_crowd(benchmark::State& state, const ClipSet* set, std::size_t instances, int threads,
               std::string isa, bool jump, WorldLayout world_layout = WorldLayout::kColumnMajor4x4,
-              CrowdOptions::SegmentCache cache = CrowdOptions::SegmentCache::kAuto) {
+              CrowdOptions::SegmentCache cache = CrowdOptions::SegmentCache::kAuto,
+              std::optional<double> palette_rest_frame = std::nullopt) {
   CrowdOptions options{isa, threads};
   options.world_layout = world_layout;
   options.segment_cache = cache;
+  options.palette_rest_frame = palette_rest_frame;
   Crowd crowd(options);
   std::size_t nodes = 0;
   for (std::size_t i = 0; i < instances; ++i) {
@@ -471,6 +475,16 @@ int register_all() {
                                  })
         ->UseRealTime()
         ->Unit(benchmark::kMillisecond);
+    for (const WorldLayout layout : {WorldLayout::kColumnMajor4x4, WorldLayout::kRowMajor3x4})
+      benchmark::RegisterBenchmark(
+          join({"crowd_shared_palette", layout == WorldLayout::kRowMajor3x4 ? "_3x4" : "", suffix})
+              .c_str(),
+          [=](benchmark::State& s) {
+            bm_crowd(s, &shared_clips(), 10000, 1, isa, false, layout,
+                     CrowdOptions::SegmentCache::kAuto, 0.0);
+          })
+          ->UseRealTime()
+          ->Unit(benchmark::kMillisecond);
   }
   benchmark::RegisterBenchmark("memory_floor/crowd_distinct",
                                [](benchmark::State& s) { bm_memory_floor(s, 2048); })
