@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "crowd/palette.hpp"
 #include "crowd/playback.hpp"
 #include "crowd/world_stores.hpp"
 #include "niff2/engine.hpp"
@@ -100,6 +101,7 @@ struct CrowdData {
   std::vector<std::int32_t> cursors;
   std::vector<ClipRange> ranges;
   std::size_t world_floats = 0;
+  CrowdPalettes palettes;  // CrowdOptions::palette_rest_frame: each instance's W(rest)⁻¹
 
   // Instances whose clips have equal layouts, by index (ascending). Members 16b .. 16b + 15
   // are block b: they are evaluated together, and the block keeps their current segments in
@@ -261,13 +263,16 @@ struct CrowdData {
 
   // A crossfade's progress at the start of a step: the weights at elapsed / duration, and when
   // it is complete, the target layer alone as layer 0.
-  void fade(Instance& in, double dt) {
+  void fade(std::uint32_t index, Instance& in, double dt) {
     Blend& b = blend_of(in);
     b.fade_elapsed += std::abs(dt);
     const double a = std::min(1.0, b.fade_elapsed / b.fade_duration);
     if (a >= 1.0) {
       const auto to = static_cast<std::uint32_t>(b.fade_to);
-      if (to != 0) swap_layers(in, 0, to);
+      if (to != 0) {
+        swap_layers(in, 0, to);
+        palettes.set(index, in.base.clip);  // prepared by crossfade()
+      }
       b.weight[0] = b.fade_from[0] = 1;
       b.slot_mask[0] = nullptr;  // alone, the layer plays unblended
       in.layers = 1;
@@ -308,7 +313,7 @@ struct CrowdData {
       jumped += in.jumped ? 1u : 0u;
       in.jumped = false;
       const Blend* blend = in.blend < 0 ? nullptr : &blends[static_cast<std::size_t>(in.blend)];
-      if (blend != nullptr && blend->fade_to >= 0) fade(in, dt);
+      if (blend != nullptr && blend->fade_to >= 0) fade(members[l], in, dt);
       stale = stale || in.cache_stale;
       LaneJob& job = jobs[l];
       job.layers = in.layers;
@@ -327,6 +332,7 @@ struct CrowdData {
             blend != nullptr && blend->slot_mask[k] ? blend->slot_mask[k]->data() : nullptr;
       }
       job.world = world + in.world_at;
+      job.rest_inverse = palettes.of(members[l]);
     }
     // A lane whose layer 0 changed clips: its cached segments are another clip's. Its block's
     // cache is refilled from the cursors (all lanes stale) when the block runs whole.
@@ -363,6 +369,8 @@ std::size_t Crowd::add(CrowdInstance instance) {
   if (!instance.clip) throw std::invalid_argument("Crowd::add: no clip");
   crowd::CrowdData& d = *data_;
   const compiler::ClipData& c = compiler::ClipAccess::data(*instance.clip);
+  d.palettes.prepare(instance.clip, d.options.palette_rest_frame, *d.kernels, "Crowd::add");
+  d.palettes.add(instance.clip);
   const std::uint32_t group = d.group_of(c.layout);
   crowd::CrowdData::Group& g = d.groups[group];
   const auto index = static_cast<std::uint32_t>(d.instances.size());
@@ -480,6 +488,8 @@ void Crowd::set_layers(std::size_t instance, std::span<const CrowdLayer> layers)
     check_weight(l.weight, "Crowd::set_layers");
     masks.push_back(crowd::slot_mask(*c.layout, l.mask, "Crowd::set_layers"));
   }
+  d.palettes.prepare(layers.front().clip, d.options.palette_rest_frame, *d.kernels,
+                     "Crowd::set_layers");
   const CompiledClip& first = *layers.front().clip;
   const std::size_t floats = first.node_count() * world_floats_per_node(d.options.world_layout);
   if (floats > in.world_room) {  // a larger rig: new room at the end of the world span
@@ -504,6 +514,7 @@ void Crowd::set_layers(std::size_t instance, std::span<const CrowdLayer> layers)
   in.layers = static_cast<std::uint8_t>(layers.size());
   in.jumped = true;
   in.cache_stale = true;
+  d.palettes.set(instance, layers.front().clip);
   if (group != in.group) {
     d.move_to_group(static_cast<std::uint32_t>(instance), group);
   } else {
@@ -526,12 +537,15 @@ void Crowd::crossfade(std::size_t instance, CrowdLayer to, double duration) {
     throw std::invalid_argument(
         "Crowd::crossfade: the clip plays another rig than the instance (their layouts differ)");
   auto mask = crowd::slot_mask(*in.base.data->layout, to.mask, "Crowd::crossfade");
+  // The clip becomes layer 0 when the crossfade ends: its rest pose then serves the palettes.
+  d.palettes.prepare(to.clip, d.options.palette_rest_frame, *d.kernels, "Crowd::crossfade");
   crowd::CrowdData::Blend& b = d.blend_of(in);
   if (in.layers == kMaxCrowdLayers) {  // full: the layer of least weight (the last on a tie) goes
     std::uint32_t least = 0;
     for (std::uint32_t k = 1; k < in.layers; ++k)
       if (b.weight[k] <= b.weight[least]) least = k;
     d.swap_layers(in, least, in.layers - 1u);
+    if (least == 0) d.palettes.set(instance, in.base.clip);
     --in.layers;
   }
   for (std::uint32_t k = 0; k < in.layers; ++k) b.fade_from[k] = b.weight[k];
@@ -556,7 +570,7 @@ std::size_t Crowd::state_bytes() const {
   return data_->cursors.size() * sizeof(std::int32_t) +
          data_->instances.size() * sizeof(crowd::CrowdData::Instance) +
          data_->blends.size() * sizeof(crowd::CrowdData::Blend) +
-         data_->ranges.size() * sizeof(ClipRange) + cache;
+         data_->ranges.size() * sizeof(ClipRange) + cache + data_->palettes.bytes();
 }
 
 CrowdScratch Crowd::make_scratch() const {

@@ -32,6 +32,9 @@ struct LaneJob {
   float weight[kMaxLayers] = {1, 0, 0, 0};
   const float* slot_mask[kMaxLayers] = {};
   float* world = nullptr;  // node_count() matrices
+  // Its clip's inverse rest matrices (crowd/palette.hpp): the block writes skinning palettes
+  // W · W(rest)⁻¹ instead of world matrices. Every lane of a block has them, or none.
+  const float* rest_inverse = nullptr;
 };
 
 // Slots from one block plane to the next: one more than the layout's padded slots, so that planes
@@ -52,7 +55,8 @@ struct ScratchData {
   kernels::FloatBuffer state;        // (padded_slots + 1) × kStateFloats × kBlockLanes
   kernels::FloatBuffer dummy_world;  // where padding lanes write
   // 3×4 matrices of every lane (kBlockLanes × staged_floats(nodes)), written out to the lanes'
-  // spans with streaming stores after the block (WorldWrite: stream and kRowMajor3x4).
+  // spans with streaming stores after the block (WorldWrite: stream and kRowMajor3x4), or read by
+  // the palette post-pass (LaneJob::rest_inverse).
   kernels::FloatBuffer staging;
   std::vector<double> chain_scratch;  // chains × detail::kChainDoubles × kBlockLanes
   std::vector<double> file_times;     // kMaxLayers × kBlockLanes × files (Crowd's times)
