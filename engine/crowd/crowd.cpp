@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <stdexcept>
 #include <string>
+#include <unordered_map>
 #include <vector>
 
 #include "crowd/palette.hpp"
@@ -56,7 +57,8 @@ struct CrowdData {
     double time = 0;
     double speed = 1;
     std::uint32_t cursor_at = 0, cursor_room = 0;  // its cursors in `cursors`
-    std::uint32_t range_at = 0, range_room = 0;    // its clip's ranges in `ranges`
+    std::uint32_t range_at = 0;                    // its clip's ranges in `ranges`
+    std::uint16_t range_room = 0;                  // (files: at most 2^16, Section::file)
     LoopMode loop = LoopMode::kClamp;
   };
   struct Blend {
@@ -76,6 +78,8 @@ struct CrowdData {
     std::uint32_t group = 0;
     std::uint32_t world_room = 0;  // floats of room at world_at
     std::size_t world_at = 0;      // its matrices' first float
+    // The layer 0 it was given (Group::clips; a crossfade's end leaves it): an address only.
+    const ClipData* counted = nullptr;
   };
   std::vector<Blend> blends;
   Layer& layer(Instance& in, std::uint32_t k) {
@@ -111,9 +115,15 @@ struct CrowdData {
   struct Group {
     std::shared_ptr<const Layout> layout;
     std::vector<std::uint32_t> members;
-    std::size_t cache_floats = 0;        // a block
-    kernels::HugePageFloats cache;       // every block's, or empty when the records are read
-    std::vector<const ClipData*> clips;  // distinct (layer 0's), and the bytes of their records
+    std::size_t cache_floats = 0;   // a block
+    kernels::HugePageFloats cache;  // every block's, or empty when the records are read
+    // The distinct clips the members were given as their layer 0 (Instance::counted), with how
+    // many and the bytes of their records (kept here: a clip may be gone, its address a key).
+    struct ClipUse {
+      std::uint32_t members = 0;
+      std::size_t bytes = 0;
+    };
+    std::unordered_map<const ClipData*, ClipUse> clips;
     std::size_t clip_bytes = 0;
     bool blended = false;  // some member plays more than one layer (scratch: the blend buffers)
 
@@ -204,19 +214,22 @@ struct CrowdData {
     }
     return group;
   }
-  // Recounts g's distinct clips and whether it blends, after its members changed.
-  void recount(Group& g) {
-    g.clips.clear();
-    g.clip_bytes = 0;
-    g.blended = false;
-    for (std::uint32_t m : g.members) {
-      const Instance& in = instances[m];
-      g.blended = g.blended || in.layers > 1;
-      if (std::find(g.clips.begin(), g.clips.end(), in.base.data) == g.clips.end()) {
-        g.clips.push_back(in.base.data);
-        g.clip_bytes += in.base.data->stats.segment_bytes;
-      }
+  // Instance i of g is given clip c as its layer 0 (add, set_layers), in place of the one before.
+  static void count_clip(Group& g, Instance& in, const ClipData& c) {
+    Group::ClipUse& use = g.clips[&c];
+    if (use.members++ == 0) {
+      use.bytes = c.stats.segment_bytes;
+      g.clip_bytes += use.bytes;
     }
+    in.counted = &c;
+  }
+  static void uncount_clip(Group& g, Instance& in) {
+    const auto at = g.clips.find(in.counted);
+    if (--at->second.members == 0) {
+      g.clip_bytes -= at->second.bytes;
+      g.clips.erase(at);
+    }
+    in.counted = nullptr;
   }
 
   // Points layer l at a new clip: its cursors reset (room reused when it fits), its ranges.
@@ -229,9 +242,10 @@ struct CrowdData {
       cursors.resize(cursors.size() + tracks);
     }
     reset_cursors(c, cursors.data() + l.cursor_at);
+    if (c.ranges.size() > 0xffffu) throw std::length_error("Crowd: a clip of more than 2^16 files");
     if (l.range_room < c.ranges.size()) {
       l.range_at = checked_u32(ranges.size());
-      l.range_room = checked_u32(c.ranges.size());
+      l.range_room = static_cast<std::uint16_t>(c.ranges.size());
       ranges.resize(ranges.size() + c.ranges.size());
     }
     std::copy(c.ranges.begin(), c.ranges.end(),
@@ -247,16 +261,15 @@ struct CrowdData {
     return static_cast<std::uint32_t>(n);
   }
 
-  // Moves instance i to group `to` (members sorted, both groups' caches made stale).
+  // Moves instance i to group `to` (members sorted, both groups' caches made stale); its clips
+  // are counted by the caller.
   void move_to_group(std::uint32_t i, std::uint32_t to) {
     Group& from = groups[instances[i].group];
-    from.members.erase(std::find(from.members.begin(), from.members.end(), i));
-    recount(from);
+    from.members.erase(std::lower_bound(from.members.begin(), from.members.end(), i));
     update_cache(from, true);
     Group& g = groups[to];
     g.members.insert(std::lower_bound(g.members.begin(), g.members.end(), i), i);
     instances[i].group = to;
-    recount(g);
     update_cache(g, true);
     blocks_dirty = true;
   }
@@ -375,14 +388,11 @@ std::size_t Crowd::add(CrowdInstance instance) {
   crowd::CrowdData::Group& g = d.groups[group];
   const auto index = static_cast<std::uint32_t>(d.instances.size());
   g.members.push_back(index);
-  if (std::find(g.clips.begin(), g.clips.end(), &c) == g.clips.end()) {
-    g.clips.push_back(&c);
-    g.clip_bytes += c.stats.segment_bytes;
-  }
+  crowd::CrowdData::Instance in;
+  crowd::CrowdData::count_clip(g, in, c);
   d.update_cache(g);
   d.blocks_dirty = true;
 
-  crowd::CrowdData::Instance in;
   in.group = group;
   in.world_at = d.world_floats;
   in.world_room = crowd::CrowdData::checked_u32(instance.clip->node_count() *
@@ -497,7 +507,10 @@ void Crowd::set_layers(std::size_t instance, std::span<const CrowdLayer> layers)
     in.world_room = crowd::CrowdData::checked_u32(floats);
     d.world_floats += floats;
   }
-  const std::uint32_t group = d.group_of(compiler::ClipAccess::data(first).layout);
+  const compiler::ClipData& first_data = compiler::ClipAccess::data(first);
+  const std::uint32_t group = d.group_of(first_data.layout);
+  crowd::CrowdData::uncount_clip(d.groups[in.group], in);
+  crowd::CrowdData::count_clip(d.groups[group], in, first_data);
   for (std::size_t k = 0; k < layers.size(); ++k) {
     const auto kk = static_cast<std::uint32_t>(k);
     if (k > 0) d.blend_of(in);
@@ -515,12 +528,11 @@ void Crowd::set_layers(std::size_t instance, std::span<const CrowdLayer> layers)
   in.jumped = true;
   in.cache_stale = true;
   d.palettes.set(instance, layers.front().clip);
-  if (group != in.group) {
+  d.groups[group].blended = d.groups[group].blended || layers.size() > 1;
+  if (group != in.group)
     d.move_to_group(static_cast<std::uint32_t>(instance), group);
-  } else {
-    d.recount(d.groups[group]);
+  else
     d.update_cache(d.groups[group]);
-  }
   d.blocks_dirty = true;
 }
 
