@@ -189,17 +189,29 @@ class Block {
     const std::size_t plane = static_cast<std::size_t>(layout_.padded_slots) * kBlockLanes;
     const std::size_t pitch = static_cast<std::size_t>(plane_slots_) * kBlockLanes;
     float* weights = scratch_.weights.data();
+    kernels::BlendArgs a;
     for (std::uint32_t k = 0; k < layers; ++k) {
       float* w = weights + k * plane;
+      float lane_weight[kBlockLanes];
+      const float* mask[kBlockLanes];
+      bool masked = false;
       for (std::uint32_t l = 0; l < kBlockLanes; ++l) {
         const bool counts = l < lane_count_ && lanes_[l].layers > 1 && k < lanes_[l].layers;
-        const float lw = counts ? lanes_[l].weight[k] : 0.0f;
-        const float* mask = counts ? lanes_[l].slot_mask[k] : nullptr;
-        for (std::uint32_t slot = 0; slot < layout_.slot_count; ++slot)
-          w[slot * kBlockLanes + l] = mask != nullptr ? lw * mask[slot] : lw;
+        lane_weight[l] = counts ? lanes_[l].weight[k] : 0.0f;
+        mask[l] = counts ? lanes_[l].slot_mask[k] : nullptr;
+        masked = masked || mask[l] != nullptr;
       }
+      // No lane masks the layer: one row of lane weights serves every slot.
+      a.weight_row[k] = !masked;
+      if (!masked) {
+        std::copy_n(lane_weight, kBlockLanes, w);
+        continue;
+      }
+      for (std::uint32_t slot = 0; slot < layout_.slot_count; ++slot)
+        for (std::uint32_t l = 0; l < kBlockLanes; ++l)
+          w[slot * kBlockLanes + l] =
+              mask[l] != nullptr ? lane_weight[l] * mask[l][slot] : lane_weight[l];
     }
-    kernels::BlendArgs a;
     a.n = static_cast<std::size_t>(layout_.slot_count) * kBlockLanes;
     a.layers = layers;
     for (std::uint32_t k = 0; k < layers; ++k) {

@@ -333,7 +333,7 @@ void blend(const BlendArgs& a) {
     V sum_q[4] = {zero, zero, zero, zero}, ref[4] = {zero, zero, zero, zero};
     V sum_w = zero;
     for (std::size_t k = 0; k < a.layers; ++k) {
-      const V w = L::load(a.weight[k] + i);
+      const V w = L::load(a.weight[k] + (a.weight_row[k] ? i % 16 : i));
       const M counts = w > zero;
       const M first = L::mask_and(counts, sum_w == zero);
       V r[9];

@@ -146,7 +146,10 @@ struct BlendArgs {
   const float* t[kMaxBlendLayers][3] = {};
   const float* s[kMaxBlendLayers][3] = {};
   const float* r[kMaxBlendLayers][9] = {};
+  // W_k: a plane of n (slot-lane i at weight[k][i]), or, where weight_row[k], one row of 16
+  // lanes that every slot shares (slot-lane i at weight[k][i % 16]: no mask).
   const float* weight[kMaxBlendLayers] = {};
+  bool weight_row[kMaxBlendLayers] = {};
   // Layer 0's planes, written: the same arrays as t[0], s[0] and r[0].
   float* out_t[3] = {};
   float* out_s[3] = {};
