@@ -128,6 +128,37 @@ TEST(EngineAllocations, AdvanceRangeMakesNoHeapAllocation) {
       }
     }
   }
+  // Blended instances, masks and crossfades that end during the steps (docs/blending.md).
+  for (const auto mode : kCacheModes) {
+    SCOPED_TRACE(mode == CrowdOptions::SegmentCache::kOn ? "blended, segment cache"
+                                                         : "blended, records");
+    Crowd crowd(with_cache(mode));
+    fx.fill(crowd);
+    const std::size_t n = crowd.size();
+    for (std::size_t i = 0; i < n; i += 3) {
+      const auto& clip = fx.clips[i % 4];
+      // Clips 0 and 3 are one rig with other keys; 1 and 2 blend with themselves.
+      const auto& other = fx.clips[i % 4 == 0 ? 3 : i % 4 == 3 ? 0 : i % 4];
+      std::vector<float> mask(clip->node_count(), 0.5f);
+      const CrowdLayer layers[3] = {
+          {clip, static_cast<double>(i), 1, LoopMode::kLoop, 1, {}},
+          {other, 2.0 * static_cast<double>(i), 0.5, LoopMode::kLoop, 0.5, mask},
+          {clip, 5.0, 1, LoopMode::kClamp, 0.25, {}}};
+      crowd.set_layers(i, {layers, 1 + (i / 3) % 3});
+      if (i % 2 == 0) crowd.crossfade(i, {other, 0, 1, LoopMode::kLoop, 1, {}}, 4);
+    }
+    std::vector<float> world(crowd.world_floats());
+    CrowdScratch scratch = crowd.make_scratch();
+    for (int step = 0; step < 12; ++step) {
+      const std::size_t count = allocations_during([&] {
+        crowd.advance_range(0.75, 0, n / 2, world, scratch);
+        crowd.advance_range(0.75, n / 2, n, world, scratch);
+      });
+      EXPECT_EQ(count, 0u) << "step " << step;
+    }
+    EXPECT_EQ(crowd.layer_count(0), 1u);  // its crossfade has ended
+    EXPECT_EQ(crowd.layer_count(3), 2u);  // set to two layers
+  }
   EvaluatorOptions palette;
   palette.palette_rest_frame = 20.0;
   for (const EvaluatorOptions& options : {EvaluatorOptions{}, palette}) {
