@@ -9,8 +9,10 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <stdexcept>
 #include <utility>
 #include <variant>
+#include <vector>
 
 #include "scene/scene_building.hpp"
 
@@ -267,6 +269,20 @@ bool is_scene_only_code(std::string_view code) {
         "mixed-scale-modes", "one-joint-chain", "broken-chain", "rotation-constraint-conflict"})
     if (code == c) return true;
   return false;
+}
+
+std::vector<float> subtree_mask(const Scene& scene, NodeId root, float inside, float outside) {
+  const std::span<const SceneNode> nodes = scene.nodes();
+  if (root >= nodes.size()) throw std::out_of_range("subtree_mask: no such node");
+  // In schedule order every parent comes before its children: one pass marks the subtree.
+  std::vector<char> below(nodes.size(), 0);
+  below[root] = 1;
+  for (NodeId v : scene.order())
+    if (nodes[v].parent != kNoNode && below[nodes[v].parent]) below[v] = 1;
+  std::vector<float> mask(nodes.size(), outside);
+  for (std::size_t v = 0; v < nodes.size(); ++v)
+    if (below[v]) mask[v] = inside;
+  return mask;
 }
 
 }  // namespace niff2

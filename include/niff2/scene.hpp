@@ -186,4 +186,10 @@ class NIFF2_API Scene {
   std::vector<Diagnostic> diagnostics_;
 };
 
+// A blend mask (CrowdLayer::mask, reference::BlendLayer::mask; docs/blending.md): one weight a
+// node in nodes() order, `inside` at `root` and every node below it in the hierarchy (§3 parents),
+// `outside` elsewhere. Throws std::out_of_range for a root that is not a node of the scene.
+NIFF2_API std::vector<float> subtree_mask(const Scene& scene, NodeId root, float inside = 1.0f,
+                                          float outside = 0.0f);
+
 }  // namespace niff2

@@ -4,6 +4,7 @@
 // crossfade arithmetic, clip replacement and the errors of the calls.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -127,6 +128,25 @@ TEST(BlendDefinition, RejectsLayersOfDifferentRigs) {
   const reference::BlendLayer masked[2] = {{&a, frames, 1, {}}, {&a, frames, 1, bad_mask}};
   EXPECT_THROW(reference::evaluate_blend(masked), std::invalid_argument);
   EXPECT_THROW(reference::evaluate_blend({}), std::invalid_argument);
+}
+
+TEST(BlendDefinition, SubtreeMasks) {
+  // The benchmark skeleton (crowd_rigs.hpp): 0 hips, 1-3 spine, 4 neck, 5 head, 6-9 the left
+  // clavicle, upper arm, forearm and hand, 10-24 its fingers, 25-43 the right arm, 44-51 the
+  // legs, 52-63 face bones on the head.
+  const File file = crowd_rigs::make_plain_rig(3, 4, 20);
+  const Scene scene(file, "rig.niff");
+  const auto count = [](const std::vector<float>& m, float v) {
+    return std::count(m.begin(), m.end(), v);
+  };
+  const auto hand = subtree_mask(scene, 9);
+  EXPECT_EQ(count(hand, 1.0f), 16);
+  for (NodeId v = 0; v < 64; ++v) EXPECT_EQ(hand[v], v >= 9 && v <= 24 ? 1.0f : 0.0f) << v;
+  const auto upper = subtree_mask(scene, 3, 0.75f, 0.25f);  // the top of the spine
+  EXPECT_EQ(count(upper, 0.75f), 1 + 1 + 1 + 12 + 2 * 19);
+  EXPECT_EQ(upper[44], 0.25f);
+  EXPECT_EQ(count(subtree_mask(scene, 0), 1.0f), 64);
+  EXPECT_THROW(subtree_mask(scene, 64), std::out_of_range);
 }
 
 // ---- the crowd against the reference ------------------------------------------------------
