@@ -17,6 +17,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <utility>
 #include <vector>
 
 #include "kernels/huge_pages.hpp"
@@ -356,6 +357,10 @@ struct ClipData {
 // A CompiledClip's data, which the public class keeps private: the engine reads it from here.
 struct ClipAccess {
   static const ClipData& data(const CompiledClip& clip) { return *clip.data_; }
+  // A clip of data that is already whole (load_compiled: checked by compile/clip_file.cpp).
+  static std::shared_ptr<const CompiledClip> make(std::unique_ptr<ClipData> data) {
+    return std::shared_ptr<const CompiledClip>(new CompiledClip(std::move(data)));
+  }
 };
 
 }  // namespace niff2::compiler

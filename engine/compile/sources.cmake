@@ -12,4 +12,5 @@ list(APPEND NIFF2_ENGINE_SOURCES
   ${CMAKE_CURRENT_LIST_DIR}/sections.cpp
   ${CMAKE_CURRENT_LIST_DIR}/schedule.cpp
   ${CMAKE_CURRENT_LIST_DIR}/clip_stats.cpp
-  ${CMAKE_CURRENT_LIST_DIR}/compile.cpp)
+  ${CMAKE_CURRENT_LIST_DIR}/compile.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/clip_file.cpp)

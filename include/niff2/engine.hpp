@@ -28,6 +28,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <filesystem>
 #include <memory>
 #include <span>
 #include <string>
@@ -35,6 +36,7 @@
 #include <vector>
 
 #include "niff2/clip_range.hpp"
+#include "niff2/io.hpp"
 #include "niff2/scene.hpp"
 
 #include "niff2/export.hpp"  // NIFF2_API: exported from a shared niff2 (docs/packaging.md)
@@ -136,6 +138,48 @@ class NIFF2_API CompiledClip {
 NIFF2_API std::shared_ptr<const CompiledClip> compile(const Scene& scene);
 NIFF2_API std::shared_ptr<const CompiledClip> compile(const Scene& scene,
                                                       const CompileOptions& options);
+
+// ---- compiled-clip files (docs/compiled-files.md) -----------------------------------------------
+//
+// A CompiledClip as bytes, to be loaded without reading, building or compiling the scene again:
+//
+//   std::vector<std::uint8_t> bytes = niff2::save_compiled(*clip);   // or `niff2 compile`
+//   auto loaded = niff2::load_compiled(bytes);                       // one pass over the bytes
+//   if (!loaded) report(loaded.error());      // a ReadError: code (clip_error), offset, path
+//   niff2::Evaluator ev(*loaded);             // the same matrices, bit for bit, as `clip`'s
+//
+// The file is the clip's arrays as they lie in memory (records raw, 64-byte aligned) behind a
+// versioned header with a CRC-32 of the rest. load_compiled checks the header, every size and
+// offset, the checksum, and every index and range the engine relies on (slots, nodes, tracks,
+// files, chains, record spans and their bounds), in one pass bounded by the input's size: any
+// byte string gives a clip or an error, never a crash, and allocates no more than a small
+// constant times the input. A clip that loads evaluates in Evaluator and Crowd like a compiled
+// one. Files are written in the machine's byte order; another order is refused
+// (clip_error::kBadEndianness), as is another format version (clip_error::kBadVersion).
+namespace clip_error {
+// Besides read_error::kTruncated (an array or the header runs past the input),
+// read_error::kFileSizeMismatch (the header's size differs from the input's) and
+// read_error::kBadSize (an array's size is not a whole number of elements, or disagrees with a
+// count), read_error::kTooLarge (load_compiled(path): over ReadOptions::max_input_bytes):
+inline constexpr std::string_view kNotCompiledClip = "not-compiled-clip";  // no magic
+inline constexpr std::string_view kBadVersion = "bad-version";             // another format version
+inline constexpr std::string_view kBadEndianness = "bad-endianness";       // another byte order
+inline constexpr std::string_view kBadChecksum = "bad-checksum";           // the CRC-32 differs
+inline constexpr std::string_view kBadLayout = "bad-layout";  // arrays not where they belong
+inline constexpr std::string_view kBadIndex = "bad-index";  // a slot, node, track, ... out of range
+inline constexpr std::string_view kBadSpan = "bad-span";    // a track's records out of its tables
+inline constexpr std::string_view kBadValue = "bad-value";  // an enum, flag, bound or order invalid
+}  // namespace clip_error
+
+// The compiled-clip file of a clip (format version kCompiledClipVersion).
+inline constexpr std::uint32_t kCompiledClipVersion = 1;
+NIFF2_API std::vector<std::uint8_t> save_compiled(const CompiledClip& clip);
+// The clip of a compiled-clip file's bytes, or why not. save_compiled(*load_compiled(b)) == b.
+NIFF2_API Result<std::shared_ptr<const CompiledClip>> load_compiled(
+    std::span<const std::uint8_t> bytes);
+// read_bytes(path, options), then load_compiled on the bytes.
+NIFF2_API Result<std::shared_ptr<const CompiledClip>> load_compiled(
+    const std::filesystem::path& path, const ReadOptions& options = {});
 
 // How world matrices are laid out in the caller's span (EvaluatorOptions::world_layout,
 // CrowdOptions::world_layout).

@@ -1,0 +1,423 @@
+// Compiled-clip files (engine/compile/clip_file.cpp; niff2/engine.hpp save_compiled,
+// load_compiled): the bytes round-trip, a loaded clip evaluates bit for bit like the compiled one
+// on every ISA (Evaluator and Crowd, every record form), and corrupt files (every truncation,
+// bit flips, targeted field changes with the checksum made good again) are errors with the
+// expected code, never a crash.
+#include <gtest/gtest.h>
+#include <unistd.h>
+#include <zlib.h>
+
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "compile/clip_data.hpp"
+#include "compile/clip_file.hpp"
+#include "crowd_rigs.hpp"
+#include "crowd_test_util.hpp"
+#include "engine_test_util.hpp"
+#include "generate.hpp"
+#include "niff2/engine.hpp"
+
+namespace niff2 {
+namespace {
+
+using Bytes = std::vector<std::uint8_t>;
+using compiler::ClipAccess;
+
+Bytes save(const std::shared_ptr<const CompiledClip>& clip) {
+  return save_compiled(*clip);
+}
+std::shared_ptr<const CompiledClip> load_ok(const Bytes& bytes) {
+  auto r = load_compiled(std::span<const std::uint8_t>(bytes));
+  EXPECT_TRUE(r.ok()) << (r.ok() ? "" : to_text(r.error(), "clip"));
+  return r.ok() ? *r : nullptr;
+}
+
+// Every ISA's matrices of a clip at the probe frames, the same frame and looped.
+std::vector<float> evaluate_all(const std::shared_ptr<const CompiledClip>& clip,
+                                const std::string& isa, const std::vector<double>& frames) {
+  Evaluator ev(clip, EvaluatorOptions{isa});
+  std::vector<float> out, world(ev.world_floats());
+  for (double t : frames) {
+    ev.evaluate(t, world);
+    out.insert(out.end(), world.begin(), world.end());
+    ev.evaluate_looped(t, world);
+    out.insert(out.end(), world.begin(), world.end());
+  }
+  return out;
+}
+
+// The round trip and the matrices of one scene's clip in every form on every ISA.
+void expect_same_clip(const Scene& scene, const std::string& what) {
+  const auto frames = engine_test::probe_frames(scene);
+  for (RecordForm form : engine_test::kRecordForms) {
+    const std::string name = what + engine_test::form_suffix(form);
+    const auto clip = compile(scene, CompileOptions{form});
+    const Bytes bytes = save(clip);
+    const auto loaded = load_ok(bytes);
+    ASSERT_TRUE(loaded) << name;
+    EXPECT_EQ(save(loaded), bytes) << name << ": save → load → save changed the bytes";
+    EXPECT_EQ(loaded->node_count(), clip->node_count()) << name;
+    ASSERT_EQ(loaded->file_count(), clip->file_count()) << name;
+    for (std::size_t f = 0; f < clip->file_count(); ++f)
+      EXPECT_EQ(loaded->range(f), clip->range(f)) << name;
+    EXPECT_EQ(loaded->stats().segment_bytes, clip->stats().segment_bytes) << name;
+    EXPECT_EQ(loaded->stats().quantised_tracks, clip->stats().quantised_tracks) << name;
+    EXPECT_TRUE(*ClipAccess::data(*loaded).layout == *ClipAccess::data(*clip).layout) << name;
+    for (const std::string& isa : engine_test::isas()) {
+      const long at = crowd_test::first_difference(evaluate_all(clip, isa, frames),
+                                                   evaluate_all(loaded, isa, frames));
+      EXPECT_EQ(at, -1) << name << " " << isa << ": the loaded clip differs at float " << at;
+    }
+  }
+}
+
+TEST(CompileClipFile, GeneratedFilesRoundTripBitwise) {
+  for (std::uint64_t seed = 0; seed < 40; ++seed) {
+    const File file = content::make_random_file(seed);
+    expect_same_clip(Scene(file, "random.niff"), "seed " + std::to_string(seed));
+  }
+  const File demo = content::make_demo_file(33, 6);
+  expect_same_clip(Scene(demo, "demo.niff"), "demo");
+  const File plain = crowd_rigs::make_plain_rig(5);
+  expect_same_clip(Scene(plain, "plain.niff"), "plain rig");
+  const File rig = crowd_rigs::make_constrained_rig(9);
+  expect_same_clip(Scene(rig, "rig.niff"), "constrained rig");
+}
+
+TEST(CompileClipFile, SamplesRoundTripBitwise) {
+  const auto files = testlib::shared_files("samples");
+  NIFF2_SAMPLES_OR_SKIP(files);
+  for (const auto& path : files) {
+    const auto file = engine_test::load_file(path);
+    ASSERT_TRUE(file.has_value()) << path;
+    expect_same_clip(Scene(*file, path.string()), path.filename().string());
+  }
+}
+
+// A crowd of loaded clips (both segment-cache modes, partial blocks, mixed rigs) writes the same
+// bits as one of the compiled clips, on every ISA.
+TEST(CompileClipFile, CrowdOfLoadedClipsBitwise) {
+  const crowd_test::CrowdFixture fixture;
+  crowd_test::CrowdFixture loaded_fixture;
+  for (auto& clip : loaded_fixture.clips) clip = load_ok(save(clip));
+  for (const std::string& isa : engine_test::isas())
+    for (auto cache : crowd_test::kCacheModes) {
+      CrowdOptions options = crowd_test::with_cache(cache);
+      options.isa = isa;
+      Crowd a(options), b(options);
+      fixture.fill(a);
+      loaded_fixture.fill(b);
+      std::vector<float> wa(a.world_floats()), wb(b.world_floats());
+      ASSERT_EQ(wa.size(), wb.size());
+      for (int step = 0; step < 12; ++step) {
+        a.advance(step == 5 ? -3.5 : 0.75, wa);
+        b.advance(step == 5 ? -3.5 : 0.75, wb);
+        ASSERT_EQ(crowd_test::first_difference(wa, wb), -1) << isa << " step " << step;
+      }
+    }
+}
+
+TEST(CompileClipFile, BytesOnDiskCloseToMemory) {
+  const File rig = crowd_rigs::make_plain_rig(3);
+  const auto clip = compile(Scene(rig, "rig.niff"));
+  const Bytes bytes = save(clip);
+  const std::size_t memory = clip->stats().compiled_bytes();
+  // The arrays themselves, a 64-byte header, a 16-byte directory entry and up to 63 bytes of
+  // alignment per array (76 arrays).
+  EXPECT_LE(bytes.size(), memory + 64 + 76 * (16 + 63)) << memory;
+  EXPECT_GE(bytes.size() + 4096, clip->stats().segment_bytes);
+}
+
+TEST(CompileClipFile, LoadFromPath) {
+  const File demo = content::make_demo_file(4, 5);
+  const auto clip = compile(Scene(demo, "demo.niff"));
+  const auto path = std::filesystem::temp_directory_path() /
+                    ("niff2_clip_file_test_" + std::to_string(::getpid()) + ".niffc");
+  ASSERT_TRUE(testlib::write_bytes(path, save(clip)));
+  auto loaded = load_compiled(path);
+  std::filesystem::remove(path);
+  ASSERT_TRUE(loaded.ok());
+  EXPECT_EQ(save(*loaded), save(clip));
+  auto missing = load_compiled(path);
+  ASSERT_FALSE(missing.ok());
+  EXPECT_EQ(missing.error().code, read_error::kUnreadable);
+}
+
+// ---- corrupt files ---------------------------------------------------------------------------
+
+// A small clip with special nodes, IK, key and quantised records: every kind of array filled.
+Bytes small_file(RecordForm form = RecordForm::kKeys) {
+  const File rig = crowd_rigs::make_constrained_rig(2, 4, 24);
+  return save(compile(Scene(rig, "rig.niff"), CompileOptions{form}));
+}
+
+std::uint32_t read_u32(const Bytes& b, std::size_t at) {
+  std::uint32_t v;
+  std::memcpy(&v, b.data() + at, 4);
+  return v;
+}
+template <class T>
+void write(Bytes& b, std::size_t at, T v) {
+  std::memcpy(b.data() + at, &v, sizeof v);
+}
+// The checksum made good again (zlib's crc32 of bytes 28 onwards, docs/compiled-files.md).
+void reseal(Bytes& b) {
+  const uLong crc = crc32_z(crc32_z(0, Z_NULL, 0), b.data() + 28, b.size() - 28);
+  write<std::uint32_t>(b, 24, static_cast<std::uint32_t>(crc));
+}
+// Array a's offset and byte size (the directory after the 64-byte header).
+std::size_t array_at(const Bytes& b, int a) {
+  std::uint64_t v;
+  std::memcpy(&v, b.data() + 64 + 16 * static_cast<std::size_t>(a), 8);
+  return static_cast<std::size_t>(v);
+}
+std::size_t array_bytes(const Bytes& b, int a) {
+  std::uint64_t v;
+  std::memcpy(&v, b.data() + 64 + 16 * static_cast<std::size_t>(a) + 8, 8);
+  return static_cast<std::size_t>(v);
+}
+int track_array(compiler::TrackClass c, int k) {
+  return compiler::kArrayTracks + static_cast<int>(c) * compiler::kTrackArrays + k;
+}
+
+// The error of loading `b`; "" when it loads (then its clip is evaluated, which must not crash).
+std::string load_error(const Bytes& b, std::string* path = nullptr) {
+  auto r = load_compiled(std::span<const std::uint8_t>(b));
+  if (r.ok()) {
+    Evaluator ev(*r);
+    std::vector<float> world(ev.world_floats());
+    for (double t : {-3.0, 0.0, 2.5, 11.0, 1e9}) ev.evaluate(t, world);
+    return "";
+  }
+  if (path != nullptr) *path = r.error().path;
+  return r.error().code;
+}
+
+TEST(CompileClipFile, EveryTruncationIsAnError) {
+  const Bytes full = small_file();
+  ASSERT_EQ(load_error(full), "");
+  for (std::size_t n = 0; n < full.size(); ++n) {
+    const Bytes cut(full.begin(), full.begin() + static_cast<std::ptrdiff_t>(n));
+    const std::string code = load_error(cut);
+    const std::string expected = n == 0   ? std::string(clip_error::kNotCompiledClip)
+                                 : n < 64 ? std::string(read_error::kTruncated)
+                                          : std::string(read_error::kFileSizeMismatch);
+    ASSERT_EQ(code, expected) << "truncated to " << n << " of " << full.size();
+  }
+  Bytes longer = full;
+  longer.push_back(0);
+  EXPECT_EQ(load_error(longer), read_error::kFileSizeMismatch);
+}
+
+TEST(CompileClipFile, EveryBitFlipIsAnError) {
+  const Bytes full = small_file();
+  std::size_t checksum_errors = 0;
+  for (std::size_t i = 0; i < full.size(); ++i) {
+    Bytes b = full;
+    b[i] ^= static_cast<std::uint8_t>(1u << (i % 8));
+    const std::string code = load_error(b);
+    ASSERT_NE(code, "") << "a flip of bit " << i % 8 << " of byte " << i << " loaded";
+    checksum_errors += code == clip_error::kBadChecksum ? 1 : 0;
+  }
+  // Every byte from the array count onwards is under the checksum, and the checksum's own 4.
+  EXPECT_EQ(checksum_errors, full.size() - 28 + 4);
+}
+
+TEST(CompileClipFile, HeaderFields) {
+  const Bytes full = small_file();
+  Bytes b = full;
+  b[0] = 'X';
+  EXPECT_EQ(load_error(b), clip_error::kNotCompiledClip);
+  b = full;
+  write<std::uint32_t>(b, 8, 2);  // version
+  EXPECT_EQ(load_error(b), clip_error::kBadVersion);
+  b = full;
+  write<std::uint32_t>(b, 12, 0x04030201u);  // the mark in the other byte order
+  EXPECT_EQ(load_error(b), clip_error::kBadEndianness);
+  b = full;
+  write<std::uint64_t>(b, 16, full.size() + 64);
+  EXPECT_EQ(load_error(b), read_error::kFileSizeMismatch);
+  b = full;
+  b[full.size() / 2] ^= 0x10;
+  EXPECT_EQ(load_error(b), clip_error::kBadChecksum);
+  b = full;
+  write<std::uint32_t>(b, 24, read_u32(b, 24) + 1);
+  EXPECT_EQ(load_error(b), clip_error::kBadChecksum);
+  b = full;
+  write<std::uint64_t>(b, 64 + 16 * 3, array_at(b, 3) + 64);  // an array moved
+  reseal(b);
+  EXPECT_EQ(load_error(b), clip_error::kBadLayout);
+  b = full;
+  write<std::uint64_t>(b, 64 + 16 * 1 + 8, array_bytes(b, 1) + 3);  // sections: 16-byte elements
+  reseal(b);
+  EXPECT_EQ(load_error(b), read_error::kBadSize);
+  b = full;
+  write<std::uint64_t>(b, 64 + 16 * (compiler::kArrayCount - 1), full.size() + 64);  // past end
+  reseal(b);
+  EXPECT_EQ(load_error(b), read_error::kTruncated);
+}
+
+// One field changed, the checksum made good: the loader's own checks catch it.
+struct Corruption {
+  const char* what;
+  std::string code;
+  std::string path;  // expected prefix of the error's path
+};
+
+TEST(CompileClipFile, TargetedCorruptionsAreErrors) {
+  using compiler::TrackClass;
+  const Bytes full = small_file(RecordForm::kKeys);
+  std::string path;
+  auto expect = [&](Bytes b, const std::string& code, const std::string& path_prefix,
+                    const char* what) {
+    reseal(b);
+    path.clear();
+    EXPECT_EQ(load_error(b, &path), code) << what;
+    EXPECT_EQ(path.rfind(path_prefix, 0), 0u) << what << ": path " << path;
+  };
+  const std::size_t scalars = array_at(full, compiler::kArrayScalars);
+  const std::size_t sections = array_at(full, compiler::kArraySections);
+  const std::size_t batched = array_at(full, compiler::kArrayBatched);
+  const std::size_t special = array_at(full, compiler::kArraySpecial);
+  ASSERT_GT(array_bytes(full, compiler::kArraySections), 0u);
+  ASSERT_GT(array_bytes(full, compiler::kArrayBatched), 0u);
+  ASSERT_GT(array_bytes(full, compiler::kArraySpecial), 0u);
+  const std::uint32_t nodes = read_u32(full, scalars);
+  {
+    Bytes b = full;  // a section's slots past slot_count
+    write<std::uint32_t>(b, sections + 12, nodes);
+    expect(b, std::string(clip_error::kBadIndex), "Layout/sections[0]", "section slot");
+  }
+  {
+    Bytes b = full;  // a section's file past file_count
+    write<std::uint16_t>(b, sections + 2, 7);
+    expect(b, std::string(clip_error::kBadIndex), "Layout/sections[0]", "section file");
+  }
+  {
+    Bytes b = full;  // a section's class out of the enum
+    b[sections] = 13;
+    expect(b, std::string(clip_error::kBadValue), "Layout/sections[0]", "section class");
+  }
+  {
+    Bytes b = full;  // a section's planes past the 16 input planes
+    b[sections + 1] = 14;
+    expect(b, std::string(clip_error::kBadIndex), "Layout/sections[0]", "section plane");
+  }
+  {
+    Bytes b = full;  // a batched node's world matrix past node_count
+    write<std::uint32_t>(b, batched, nodes);
+    expect(b, std::string(clip_error::kBadIndex), "Layout/batched[0]", "batched node");
+  }
+  {
+    Bytes b = full;  // a batched node whose parent is evaluated after it (or never)
+    write<std::uint32_t>(b, batched + 8, nodes - 1);
+    expect(b, std::string(clip_error::kBadIndex), "Layout/batched[0]", "batched parent");
+  }
+  {
+    Bytes b = full;  // a special node's kind out of the enum
+    b[special] = 6;
+    expect(b, std::string(clip_error::kBadValue), "Layout/special[0]", "special kind");
+  }
+  {
+    Bytes b = full;  // a bool that is not 0 or 1
+    b[special + 2] = 2;
+    expect(b, std::string(clip_error::kBadValue), "Layout/special[0]", "billboard bool");
+  }
+  {
+    Bytes b = full;  // node_count no longer matches the slots
+    write<std::uint32_t>(b, scalars, nodes + 1);
+    expect(b, std::string(clip_error::kBadValue), "Layout", "node count");
+  }
+  {
+    Bytes b = full;  // a track count that disagrees with its spans
+    write<std::uint32_t>(b, scalars + 16 + 4 * 1, read_u32(b, scalars + 16 + 4) + 1);
+    expect(b, std::string(read_error::kBadSize), "tracks/", "track count");
+  }
+  // The track tables of the classes the rig uses.
+  int spans_checked = 0;
+  for (int c = 0; c < compiler::kTrackClassCount; ++c) {
+    const auto cls = static_cast<TrackClass>(c);
+    const int spans_array = track_array(cls, compiler::kTrackSpans);
+    if (array_bytes(full, spans_array) == 0) continue;
+    ++spans_checked;
+    const std::size_t spans = array_at(full, spans_array);
+    const std::string name = std::string("tracks/");
+    const std::size_t records = array_bytes(full, track_array(cls, compiler::kTrackRecords)) / 4;
+    {
+      Bytes b = full;  // a span past the records
+      write<std::int32_t>(b, spans + 12, static_cast<std::int32_t>(records));  // count
+      expect(b, std::string(clip_error::kBadSpan), name, "span count");
+    }
+    {
+      Bytes b = full;  // a first record outside the table
+      write<std::int32_t>(b, spans, static_cast<std::int32_t>(records));
+      expect(b, std::string(clip_error::kBadSpan), name, "span first");
+    }
+    {
+      Bytes b = full;  // a negative step
+      write<std::int32_t>(b, spans + 4, -compiler::class_stride(cls));
+      expect(b, std::string(clip_error::kBadSpan), name, "span step");
+    }
+    {
+      Bytes b = full;  // starts past the start array
+      const std::size_t starts = array_bytes(full, track_array(cls, compiler::kTrackStart)) / 4;
+      write<std::int32_t>(b, spans + 8, static_cast<std::int32_t>(starts));
+      expect(b, std::string(clip_error::kBadSpan), name, "span times");
+    }
+    {
+      Bytes b = full;  // the first start not -kBigTime (a key class: its bounds' lo too)
+      const std::size_t start = array_at(full, track_array(cls, compiler::kTrackStart));
+      write<float>(b, start, -1.0f);
+      expect(b, std::string(clip_error::kBadValue), name, "first start");
+    }
+    {
+      Bytes b = full;  // the padding after the last record not zero
+      const std::size_t rec = array_at(full, track_array(cls, compiler::kTrackRecords));
+      write<float>(b, rec + records * 4 - 4, 1.0f);
+      expect(b, std::string(clip_error::kBadValue), name, "record padding");
+    }
+    if (compiler::class_keys(cls)) {
+      Bytes b = full;  // the last record's w not 0: the kernels would read the record after it
+      const std::size_t kb = array_at(full, track_array(cls, compiler::kTrackKeyBounds));
+      const std::size_t n = array_bytes(full, track_array(cls, compiler::kTrackKeyBounds)) / 4;
+      write<float>(b, kb + (n - 1) * 4, 0.5f);
+      expect(b, std::string(clip_error::kBadValue), name, "last w");
+    } else {
+      Bytes b = full;  // a cubic record's hi not its group's next start
+      const std::size_t rec = array_at(full, track_array(cls, compiler::kTrackRecords));
+      write<float>(b, rec + 4, 1e30f);
+      expect(b, std::string(clip_error::kBadValue), name, "record hi");
+    }
+  }
+  EXPECT_GT(spans_checked, 1);
+}
+
+// Random changes of a few bytes with the checksum made good: an error, or a clip that evaluates
+// (under ASan in the fuzz and sanitizer builds; fuzz/fuzz_load_compiled.cpp goes further).
+TEST(CompileClipFile, RandomResealedCorruptionsNeverCrash) {
+  for (RecordForm form : engine_test::kRecordForms) {
+    const Bytes full = small_file(form);
+    std::mt19937_64 rng(42);
+    std::size_t errors = 0;
+    for (int trial = 0; trial < 3000; ++trial) {
+      Bytes b = full;
+      const int changes = 1 + static_cast<int>(rng() % 3);
+      for (int k = 0; k < changes; ++k) {
+        const std::size_t i = 28 + rng() % (b.size() - 28);
+        b[i] = static_cast<std::uint8_t>(rng());
+      }
+      reseal(b);
+      errors += load_error(b).empty() ? 0 : 1;
+    }
+    EXPECT_GT(errors, 0u);
+  }
+}
+
+}  // namespace
+}  // namespace niff2
