@@ -4,6 +4,7 @@
 //   niff2_gen_corpus <out_dir> [count=20] [first_seed=1]
 //   niff2_gen_corpus --gltf <out_dir>
 //   niff2_gen_corpus --files <out_dir> [count=8] [first_seed=1]
+//   niff2_gen_corpus --compiled <out_dir>
 //
 // NIFF: valid files from testlib/generate.hpp (minimal NIFF2 and NIFF1, two demo scenes, `count`
 // random files for seeds first_seed, first_seed+1, ...) and malformed variants of the demo file
@@ -20,6 +21,10 @@
 // and one to three random library files whose first Objs are named Ext0, Ext1, Ext2, so that
 // the scene's external targets (lib<i>.niff / Ext<j>) resolve; every file has its own key
 // range and so its own loop.
+//
+// --compiled: inputs of fuzz_load_compiled, compiled-clip files (niff2::save_compiled) of small
+// scenes in every record form: the minimal NIFF 2.0 and NIFF 1.0 files, a demo scene, a small
+// constrained rig (special nodes, an IK chain, record groups), a random file.
 
 #include <cstdint>
 #include <cstdio>
@@ -28,9 +33,12 @@
 #include <string>
 #include <vector>
 
+#include "crowd_rigs.hpp"
 #include "generate.hpp"
 #include "import_gltf_support.hpp"
+#include "niff2/engine.hpp"
 #include "niff2/io.hpp"
+#include "niff2/scene.hpp"
 #include "samples.hpp"
 #include "scene_files.hpp"
 
@@ -237,6 +245,39 @@ int main(int argc, char** argv) {
       total += joined.size();
     }
     std::printf("wrote %lu files, %zu bytes, to %s\n", count, total, dir.c_str());
+    return ok ? 0 : 1;
+  }
+  if (argc == 3 && std::string(argv[1]) == "--compiled") {
+    const fs::path dir(argv[2]);
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    bool ok = true;
+    std::size_t written = 0, total = 0;
+    using namespace niff2::content;
+    const std::pair<const char*, niff2::File> scenes[] = {
+        {"minimal_niff2", make_minimal_niff2()},
+        {"minimal_niff1", make_minimal_niff1()},
+        {"demo", make_demo_file(3, 4)},
+        {"rig", niff2::crowd_rigs::make_constrained_rig(2, 4, 24)},
+        {"random_3", make_random_file(3)},
+    };
+    const std::pair<const char*, niff2::RecordForm> forms[] = {
+        {"cubic", niff2::RecordForm::kCubic},
+        {"keys", niff2::RecordForm::kKeys},
+        {"quantised", niff2::RecordForm::kQuantisedKeys}};
+    for (const auto& [scene_name, file] : scenes)
+      for (const auto& [form_name, form] : forms) {
+        const niff2::Scene scene(file, std::string(scene_name) + ".niff");
+        const Bytes bytes = niff2::save_compiled(*niff2::compile(scene, {form}));
+        const fs::path path = dir / (std::string(scene_name) + "_" + form_name + ".niffc");
+        if (!niff2::testlib::write_bytes(path, bytes)) {
+          std::fprintf(stderr, "gen_corpus: cannot write %s\n", path.c_str());
+          ok = false;
+        }
+        ++written;
+        total += bytes.size();
+      }
+    std::printf("wrote %zu files, %zu bytes, to %s\n", written, total, dir.c_str());
     return ok ? 0 : 1;
   }
   if (argc < 2 || argc > 4) {
