@@ -38,7 +38,9 @@ if(TARGET xsimd AND NOT TARGET xtl) # Debian xsimd 8.1 links a non-existent -lxt
   set_property(TARGET xsimd PROPERTY INTERFACE_LINK_LIBRARIES "")
 endif()
 find_package(TBB 2021 REQUIRED)
-find_package(ZLIB REQUIRED)  # crc32: the checksum of compiled-clip files (engine/compile/clip_file.cpp)
+# XXH3-64 (Debian libxxhash-dev): the checksum of compiled-clip files (engine/compile/clip_file.cpp).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
 
 if(NIFF2_SANITIZE OR NIFF2_BUILD_FUZZ)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
@@ -116,7 +118,7 @@ foreach(t IN LISTS _niff2_linked)
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   # TBB is private: a static library carries it as $<LINK_ONLY:TBB::tbb> (niff2Config.cmake
   # finds it again); xsimd is header-only and stays $<BUILD_INTERFACE:...> (toolchain.md §2.1).
-  target_link_libraries(${t} PRIVATE TBB::tbb ZLIB::ZLIB)
+  target_link_libraries(${t} PRIVATE TBB::tbb PkgConfig::XXHASH)
 endforeach()
 set_target_properties(niff2_engine PROPERTIES
   POSITION_INDEPENDENT_CODE ON          # a static niff2 can go into a host's .so plugin

@@ -1,12 +1,12 @@
 // load_compiled on arbitrary bytes (niff2/engine.hpp, engine/compile/clip_file.cpp): never a
 // crash, an out-of-bounds read or a runaway allocation (ASan, UBSan, -rss_limit_mb), for the
-// input as given and for a copy whose checksum is made good (zlib's crc32 of bytes 28 onwards),
+// input as given and for a copy whose checksum is made good (XXH3-64 of bytes 32 onwards),
 // so that mutations reach the checks behind the checksum. An error is well formed (a known
 // code, an offset within the input, a path and a message). A clip that loads saves back to the
 // same bytes, and is evaluated by an Evaluator on every ISA the CPU runs (plain and looped, at
 // frames before, inside and after its keys) and by a small Crowd (segment cache on and off,
 // forward, backward and a seek).
-#include <zlib.h>
+#include <xxhash.h>
 
 #include <cstddef>
 #include <cstdint>
@@ -24,6 +24,8 @@
 #include "niff2/isa.hpp"
 
 namespace {
+
+std::size_t g_inputs = 0, g_loaded = 0;  // for the replay's summary
 
 [[noreturn]] void fail(const char* what, const niff2::ReadError* e = nullptr) {
   std::fprintf(stderr, "fuzz_load_compiled: %s\n", what);
@@ -85,18 +87,26 @@ void load(std::span<const std::uint8_t> bytes) {
   if (again.size() != bytes.size() || std::memcmp(again.data(), bytes.data(), bytes.size()) != 0)
     fail("save_compiled(load_compiled(b)) != b");
   evaluate(*r);
+  ++g_loaded;
 }
 
 }  // namespace
 
+// The replay prints how many inputs loaded as given (the committed seeds all should).
+extern "C" void niff2_fuzz_replay_summary() {
+  std::printf("fuzz_load_compiled: %zu of %zu inputs loaded as given\n", g_loaded, g_inputs);
+}
+
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  ++g_inputs;
   load(std::span<const std::uint8_t>(data, size));
-  if (size >= 28) {  // the same bytes with a good checksum
+  const std::size_t loaded_as_given = g_loaded;
+  if (size >= 32) {  // the same bytes with a good checksum
     std::vector<std::uint8_t> sealed(data, data + size);
-    const uLong crc = crc32_z(crc32_z(0, Z_NULL, 0), sealed.data() + 28, size - 28);
-    const auto word = static_cast<std::uint32_t>(crc);
-    std::memcpy(sealed.data() + 24, &word, sizeof word);
+    const auto sum = static_cast<std::uint64_t>(XXH3_64bits(sealed.data() + 32, size - 32));
+    std::memcpy(sealed.data() + 24, &sum, sizeof sum);
     load(sealed);
   }
+  g_loaded = loaded_as_given;
   return 0;
 }

@@ -7,7 +7,7 @@ packages=(
   g++ cmake ninja-build pkg-config
   libxsimd-dev libtbb-dev libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev libtinygltf-dev libstb-dev
-  zlib1g-dev  # crc32: the checksum of compiled-clip files
+  libxxhash-dev  # XXH3: the checksum of compiled-clip files
   clang-14 libclang-rt-14-dev clang-format-14 qemu-user
   curl xz-utils  # scripts/tsan.sh fetches Debian's oneTBB source
   python3  # tests/tools/cli: the JSON checks (sample against reference, UTF-8 escapes)

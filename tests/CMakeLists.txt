@@ -28,7 +28,7 @@ endif()
 add_executable(niff2_tests ${NIFF2_TEST_SOURCES})
 target_link_libraries(niff2_tests PRIVATE niff2::engine ${_optional_libraries} niff2_content
                                           niff2_testlib GTest::gtest_main niff2_warnings
-                                          ZLIB::ZLIB)  # compile/clip_file_test.cpp: crc32
+                                          PkgConfig::XXHASH)  # clip_file_test.cpp: XXH3
 # engine/ for white-box tests of engine internals, the root for import/'s internal headers.
 # Each test folder for the helpers its tests share (engine_test_util.hpp, ...).
 target_include_directories(niff2_tests PRIVATE ${PROJECT_SOURCE_DIR}/engine ${PROJECT_SOURCE_DIR}

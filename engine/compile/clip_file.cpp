@@ -6,7 +6,7 @@
 // its element size), and every pass is linear in the input.
 #include "compile/clip_file.hpp"
 
-#include <zlib.h>
+#include <xxhash.h>
 
 #include <algorithm>
 #include <array>
@@ -47,8 +47,13 @@ constexpr const char* kClassNames[kTrackClassCount] = {"scalar",
 constexpr const char* kTrackArrayNames[kTrackArrays] = {"records", "spans", "start", "key_bounds",
                                                         "quant"};
 
-std::uint32_t checksum(std::span<const std::uint8_t> bytes) {
-  return static_cast<std::uint32_t>(crc32_z(crc32_z(0, Z_NULL, 0), bytes.data(), bytes.size()));
+std::uint64_t checksum(std::span<const std::uint8_t> bytes) {
+  return static_cast<std::uint64_t>(XXH3_64bits(bytes.data(), bytes.size()));
+}
+
+std::string hex64(std::uint64_t v) {
+  return hex_word(static_cast<std::uint32_t>(v >> 32)) +
+         hex_word(static_cast<std::uint32_t>(v)).substr(2);
 }
 
 // ---- little fixed records ------------------------------------------------------------------
@@ -315,7 +320,7 @@ std::vector<std::uint8_t> save_clip(const ClipData& clip) {
     std::memcpy(p + offset[a], arrays[a].raw ? arrays[a].raw : arrays[a].encoded.data(),
                 arrays[a].bytes);
   }
-  put<std::uint32_t>(p, kAtChecksum,
+  put<std::uint64_t>(p, kAtChecksum,
                      checksum(std::span<const std::uint8_t>(out).subspan(kChecksumFrom)));
   return out;
 }
@@ -323,6 +328,15 @@ std::vector<std::uint8_t> save_clip(const ClipData& clip) {
 // ---- load ----------------------------------------------------------------------------------
 
 namespace {
+
+// Where a problem is, as the error's path, built only for an error: an element of an array
+// ("Layout/sections[3]"), a whole array ("tracks/vec3/records") or its directory entry.
+struct Where {
+  enum Kind : std::uint8_t { kElement, kArray, kDirectory };
+  int array = 0;
+  std::size_t index = 0;
+  Kind kind = kElement;
+};
 
 class Loader {
  public:
@@ -338,6 +352,20 @@ class Loader {
 
  private:
   // ---- errors --------------------------------------------------------------------------------
+  bool fail(std::string_view code, std::size_t offset, const Where& where, std::string message) {
+    switch (where.kind) {
+      case Where::kElement:
+        return fail(code, offset, path(where.array, where.index), std::move(message));
+      case Where::kArray:
+        return fail(code, offset, array_path(where.array), std::move(message));
+      case Where::kDirectory:
+      default:
+        return fail(
+            code, offset,
+            "Directory[" + std::to_string(where.array) + "] (" + array_path(where.array) + ")",
+            std::move(message));
+    }
+  }
   bool fail(std::string_view code, std::size_t offset, std::string path, std::string message) {
     error_.severity = Diagnostic::Severity::kError;
     error_.code = std::string(code);
@@ -398,11 +426,11 @@ class Loader {
       return fail(read_error::kFileSizeMismatch, kAtFileSize, "Header",
                   "file_size " + std::to_string(size) + ", the input has " +
                       std::to_string(in_.size()) + " bytes");
-    const auto sum = get<std::uint32_t>(p, kAtChecksum);
-    const std::uint32_t actual = checksum(in_.subspan(kChecksumFrom));
+    const auto sum = get<std::uint64_t>(p, kAtChecksum);
+    const std::uint64_t actual = checksum(in_.subspan(kChecksumFrom));
     if (sum != actual)
       return fail(clip_error::kBadChecksum, kAtChecksum, "Header",
-                  "checksum " + hex_word(sum) + ", the bytes give " + hex_word(actual));
+                  "checksum " + hex64(sum) + ", the bytes give " + hex64(actual));
     if (get<std::uint32_t>(p, kAtArrayCount) != kArrayCount)
       return fail(clip_error::kBadLayout, kAtArrayCount, "Header",
                   "array count " + std::to_string(get<std::uint32_t>(p, kAtArrayCount)) +
@@ -425,7 +453,7 @@ class Loader {
       const std::size_t entry = kHeaderBytes + static_cast<std::size_t>(a) * kDirectoryEntryBytes;
       const auto offset = get<std::uint64_t>(in_.data(), entry);
       const auto bytes = get<std::uint64_t>(in_.data(), entry + 8);
-      const std::string where = "Directory[" + std::to_string(a) + "] (" + array_path(a) + ")";
+      const Where where{a, 0, Where::kDirectory};
       if (offset > in_.size())
         return fail(read_error::kTruncated, entry, where,
                     "array at " + std::to_string(offset) + " past the end (" +
@@ -463,24 +491,24 @@ class Loader {
     return fail(read_error::kBadSize, at(a, 0), array_path(a),
                 std::to_string(count_[a]) + " elements, expected 1");
   }
-  bool count_is(int a, std::size_t n, const std::string& what) {
+  bool count_is(int a, std::size_t n, const char* what) {
     if (count_[a] == n) return true;
     return fail(
         read_error::kBadSize, at(a, 0), array_path(a),
         std::to_string(count_[a]) + " elements, expected " + std::to_string(n) + " (" + what + ")");
   }
-  bool boolean(std::uint8_t v, std::size_t offset, const std::string& where, const char* what) {
+  bool boolean(std::uint8_t v, std::size_t offset, const Where& where, const char* what) {
     if (v <= 1) return true;
     return fail(clip_error::kBadValue, offset, where,
                 std::string(what) + " is " + std::to_string(v) + ", not 0 or 1");
   }
   bool zeros(const std::uint8_t* p, std::size_t from, std::size_t to, std::size_t offset,
-             const std::string& where) {
+             const Where& where) {
     for (std::size_t i = from; i < to; ++i)
       if (p[i] != 0) return fail(clip_error::kBadValue, offset + i, where, "padding byte not zero");
     return true;
   }
-  bool index_ok(std::uint64_t v, std::uint64_t limit, std::size_t offset, const std::string& where,
+  bool index_ok(std::uint64_t v, std::uint64_t limit, std::size_t offset, const Where& where,
                 const char* what, const char* limit_name) {
     if (v < limit) return true;
     return fail(clip_error::kBadIndex, offset, where,
@@ -549,7 +577,7 @@ class Loader {
     for (std::size_t i = 0; i < layout_.sections.size(); ++i) {
       const std::uint8_t* p = element(kArraySections, i);
       Section& s = layout_.sections[i];
-      const std::string where = path(kArraySections, i);
+      const Where where{kArraySections, i};
       const auto cls = get<std::uint8_t>(p, 0);
       if (cls >= kTrackClassCount)
         return fail(clip_error::kBadValue, at(kArraySections, i), where,
@@ -585,7 +613,7 @@ class Loader {
     for (std::size_t i = 0; i < layout_.rotations.size(); ++i) {
       const std::uint8_t* p = element(kArrayRotations, i);
       RotationRun& r = layout_.rotations[i];
-      const std::string where = path(kArrayRotations, i);
+      const Where where{kArrayRotations, i};
       const auto kind = get<std::uint8_t>(p, 0);
       if (kind > static_cast<std::uint8_t>(RotationKind::kOxy))
         return fail(clip_error::kBadValue, at(kArrayRotations, i), where,
@@ -606,7 +634,7 @@ class Loader {
     layout_.slot_linear_is_q.resize(count_[kArrayLinearIsQ]);
     for (std::size_t i = 0; i < layout_.slot_linear_is_q.size(); ++i) {
       const std::uint8_t v = *element(kArrayLinearIsQ, i);
-      if (!boolean(v, at(kArrayLinearIsQ, i), path(kArrayLinearIsQ, i), "slot_linear_is_q"))
+      if (!boolean(v, at(kArrayLinearIsQ, i), Where{kArrayLinearIsQ, i}, "slot_linear_is_q"))
         return false;
       layout_.slot_linear_is_q[i] = v;
     }
@@ -637,8 +665,7 @@ class Loader {
   }
 
   // A slot whose state is read: the root slot, or a slot written by a node evaluated before.
-  bool state_ready(std::int64_t slot, std::size_t offset, const std::string& where,
-                   const char* what) {
+  bool state_ready(std::int64_t slot, std::size_t offset, const Where& where, const char* what) {
     if (slot == layout_.root_slot() ||
         (slot >= 0 && slot < layout_.slot_count && written_[static_cast<std::size_t>(slot)]))
       return true;
@@ -646,11 +673,10 @@ class Loader {
                 std::string(what) + " slot " + std::to_string(slot) +
                     " is neither the root slot nor a slot evaluated before");
   }
-  bool optional_state(std::int32_t slot, std::size_t offset, const std::string& where,
-                      const char* what) {
+  bool optional_state(std::int32_t slot, std::size_t offset, const Where& where, const char* what) {
     return slot == kNoSlot || state_ready(slot, offset, where, what);
   }
-  bool claim(std::uint32_t node, std::uint32_t slot, std::size_t offset, const std::string& where) {
+  bool claim(std::uint32_t node, std::uint32_t slot, std::size_t offset, const Where& where) {
     if (!index_ok(node, layout_.node_count, offset, where, "node", "node_count") ||
         !index_ok(slot, layout_.slot_count, offset + 4, where, "slot", "slot_count"))
       return false;
@@ -684,7 +710,7 @@ class Loader {
   bool batched(std::size_t i) {
     const std::uint8_t* p = element(kArrayBatched, i);
     BatchedNode& b = layout_.batched[i];
-    const std::string where = path(kArrayBatched, i);
+    const Where where{kArrayBatched, i};
     b.node = get<std::uint32_t>(p, 0);
     b.slot = get<std::uint32_t>(p, 4);
     b.parent_slot = get<std::uint32_t>(p, 8);
@@ -702,7 +728,7 @@ class Loader {
   bool special(std::size_t i) {
     const std::uint8_t* p = element(kArraySpecial, i);
     SpecialNode& s = layout_.special[i];
-    const std::string where = path(kArraySpecial, i);
+    const Where where{kArraySpecial, i};
     using C = Codec<SpecialNode>;
     const auto kind = get<std::uint8_t>(p, 0);
     if (kind > static_cast<std::uint8_t>(IkMode::kRootFrame))
@@ -797,8 +823,7 @@ class Loader {
     }
   }
 
-  bool slot_or_none(std::int32_t slot, std::size_t offset, const std::string& where,
-                    const char* what) {
+  bool slot_or_none(std::int32_t slot, std::size_t offset, const Where& where, const char* what) {
     if (slot == kNoSlot || (slot >= 0 && slot < static_cast<std::int64_t>(layout_.slot_count)))
       return true;
     return fail(clip_error::kBadIndex, offset, where,
@@ -809,7 +834,7 @@ class Loader {
     for (std::size_t i = 0; i < layout_.chains.size(); ++i) {
       const std::uint8_t* p = element(kArrayChains, i);
       ChainLayout& c = layout_.chains[i];
-      const std::string where = path(kArrayChains, i);
+      const Where where{kArrayChains, i};
       const std::size_t o = at(kArrayChains, i);
       if (p[25] > static_cast<std::uint8_t>(PlaneSource::kPreferredAxis))
         return fail(clip_error::kBadValue, o + 25, where, "plane source " + std::to_string(p[25]));
@@ -839,7 +864,7 @@ class Loader {
     for (std::size_t i = 0; i < data_->chains.size(); ++i) {
       const std::uint8_t* p = element(kArrayChainParams, i);
       ChainParams& c = data_->chains[i];
-      const std::string where = path(kArrayChainParams, i);
+      const Where where{kArrayChainParams, i};
       c.length0 = get<float>(p, 0);
       c.length1 = get<float>(p, 4);
       for (std::size_t k = 0; k < 3; ++k) c.resplane[k] = get<float>(p, 8 + 4 * k);
@@ -885,7 +910,6 @@ class Loader {
     const auto cls = static_cast<TrackClass>(c);
     const int base = kArrayTracks + c * kTrackArrays;
     TrackTable& t = data_->tracks[static_cast<std::size_t>(c)];
-    const std::string name = std::string("tracks/") + kClassNames[c];
     const std::size_t records = count_[base + kTrackRecords];
     const std::size_t starts = count_[base + kTrackStart];
     const std::size_t tracks = count_[base + kTrackSpans];
@@ -905,10 +929,12 @@ class Loader {
     }
     if (records < kRecordPadding ||
         records > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max()))
-      return fail(read_error::kBadSize, at(base + kTrackRecords, 0), name + "/records",
+      return fail(read_error::kBadSize, at(base + kTrackRecords, 0),
+                  Where{base + kTrackRecords, 0, Where::kArray},
                   std::to_string(records) + " floats");
     if (starts > static_cast<std::size_t>(std::numeric_limits<std::int32_t>::max()))
-      return fail(read_error::kBadSize, at(base + kTrackStart, 0), name + "/start", "too many");
+      return fail(read_error::kBadSize, at(base + kTrackStart, 0),
+                  Where{base + kTrackStart, 0, Where::kArray}, "too many");
     copy_floats(base + kTrackRecords, t.records);
     copy_floats(base + kTrackStart, t.start);
     copy_floats(base + kTrackKeyBounds, t.key_bounds);
@@ -918,7 +944,8 @@ class Loader {
                 tracks * sizeof(TrackSpan));
     for (std::size_t i = records - kRecordPadding; i < records; ++i)
       if (t.records[i] != 0.0f || std::signbit(t.records[i]))
-        return fail(clip_error::kBadValue, at(base + kTrackRecords, i), name + "/records",
+        return fail(clip_error::kBadValue, at(base + kTrackRecords, i),
+                    Where{base + kTrackRecords, 0, Where::kArray},
                     "the padding after the last record is not zero");
     const auto usable = static_cast<std::int64_t>(records - kRecordPadding);
     // Per group (by times): its count and step, and whether it was checked.
@@ -929,7 +956,7 @@ class Loader {
     std::vector<std::int32_t> group_times;  // distinct groups' times, in first-seen order
     for (std::size_t j = 0; j < tracks; ++j) {
       const TrackSpan& s = t.spans[j];
-      const std::string where = name + "/spans[" + std::to_string(j) + "]";
+      const Where where{base + kTrackSpans, j};
       const std::size_t o = at(base + kTrackSpans, j);
       if (s.count < 1 || s.first < 0 || s.first % stride != 0 || s.step < stride ||
           s.step % stride != 0 || s.times < 0)
@@ -985,15 +1012,14 @@ class Loader {
       if (k > 0 && t.spans[by_first[k - 1]].first == s.first) {
         if (!(t.spans[by_first[k - 1]] == s))
           return fail(clip_error::kBadSpan, at(base + kTrackSpans, by_first[k]),
-                      name + "/spans[" + std::to_string(by_first[k]) + "]",
+                      Where{base + kTrackSpans, by_first[k]},
                       "shares its first record with a track of another span");
         continue;
       }
       distinct_records += s.count;
       if (distinct_records * stride > usable)
         return fail(clip_error::kBadSpan, at(base + kTrackSpans, by_first[k]),
-                    name + "/spans[" + std::to_string(by_first[k]) + "]",
-                    "tracks overlap in the records");
+                    Where{base + kTrackSpans, by_first[k]}, "tracks overlap in the records");
     }
     // Groups' start runs are disjoint (each is written once), so checking every group reads each
     // start once.
@@ -1003,19 +1029,19 @@ class Loader {
       const auto count = static_cast<std::size_t>(group[times].count);
       if (k + 1 < group_times.size() &&
           times + count > static_cast<std::size_t>(group_times[k + 1]))
-        return fail(clip_error::kBadSpan, at(base + kTrackStart, times), name + "/start",
-                    "record groups' starts overlap");
+        return fail(clip_error::kBadSpan, at(base + kTrackStart, times),
+                    Where{base + kTrackStart, 0, Where::kArray}, "record groups' starts overlap");
       for (std::size_t i = 0; i < count; ++i) {
         const float lo = t.start[times + i];
         if (std::isnan(lo) || (i > 0 && !(t.start[times + i - 1] <= lo)))
           return fail(clip_error::kBadValue, at(base + kTrackStart, times + i),
-                      name + "/start[" + std::to_string(times + i) + "]", "starts not in order");
+                      Where{base + kTrackStart, times + i}, "starts not in order");
         if (keys) {
           const float* b = t.key_bounds.data() + (times + i) * kKeyBoundFields;
           const float hi = i + 1 < count ? t.start[times + i + 1] : kBigTime;
           if (b[kRecordLo] != lo || b[kRecordHi] != hi)
             return fail(clip_error::kBadValue, at(base + kTrackKeyBounds, (times + i) * 4),
-                        name + "/key_bounds[" + std::to_string((times + i) * 4) + "]",
+                        Where{base + kTrackKeyBounds, (times + i) * 4},
                         "bounds disagree with the group's starts");
         }
       }
@@ -1033,7 +1059,7 @@ class Loader {
             return fail(clip_error::kBadValue,
                         at(base + kTrackRecords,
                            static_cast<std::size_t>(s.first + std::int64_t{i} * s.step)),
-                        name + "/spans[" + std::to_string(j) + "]",
+                        Where{base + kTrackSpans, j},
                         "record " + std::to_string(i) + "'s bounds disagree with its starts");
         }
       }

@@ -5,7 +5,7 @@
 //
 // Layout of a file (native byte order, checked by kEndianMark):
 //   header, kHeaderBytes:  magic[8] "NIFF2CLP" | u32 version | u32 kEndianMark | u64 file_size |
-//                          u32 crc32 of bytes [kChecksumFrom, file_size) | u32 kArrayCount |
+//                          u64 XXH3-64 of bytes [kChecksumFrom, file_size) | u32 kArrayCount |
 //                          u32 kHeaderBytes | zeros
 //   directory:             kArrayCount × {u64 offset, u64 bytes}
 //   arrays:                in ClipArray order, each at the next multiple of kArrayAlignment
@@ -30,13 +30,13 @@ namespace niff2::compiler {
 inline constexpr char kClipMagic[8] = {'N', 'I', 'F', 'F', '2', 'C', 'L', 'P'};
 inline constexpr std::uint32_t kEndianMark = 0x01020304u;
 inline constexpr std::size_t kHeaderBytes = 64;
-inline constexpr std::size_t kChecksumFrom = 28;  // the checksum covers the array count onwards
+inline constexpr std::size_t kChecksumFrom = 32;  // the checksum covers the array count onwards
 inline constexpr std::size_t kArrayAlignment = 64;
 inline constexpr std::size_t kDirectoryEntryBytes = 16;
 
 // Header fields' offsets.
 inline constexpr std::size_t kAtVersion = 8, kAtEndian = 12, kAtFileSize = 16, kAtChecksum = 24,
-                             kAtArrayCount = 28, kAtHeaderBytes = 32;
+                             kAtArrayCount = 32, kAtHeaderBytes = 36;
 
 enum ClipArray : int {
   kArrayScalars = 0,  // Layout's counts and flags: one element

@@ -149,10 +149,10 @@ NIFF2_API std::shared_ptr<const CompiledClip> compile(const Scene& scene,
 //   niff2::Evaluator ev(*loaded);             // the same matrices, bit for bit, as `clip`'s
 //
 // The file is the clip's arrays as they lie in memory (records raw, 64-byte aligned) behind a
-// versioned header with a CRC-32 of the rest. load_compiled checks the header, every size and
-// offset, the checksum, and every index and range the engine relies on (slots, nodes, tracks,
-// files, chains, record spans and their bounds), in one pass bounded by the input's size: any
-// byte string gives a clip or an error, never a crash, and allocates no more than a small
+// versioned header with a checksum (XXH3-64) of the rest. load_compiled checks the header, every
+// size and offset, the checksum, and every index and range the engine relies on (slots, nodes,
+// tracks, files, chains, record spans and their bounds), in one pass bounded by the input's size:
+// any byte string gives a clip or an error, never a crash, and allocates no more than a small
 // constant times the input. A clip that loads evaluates in Evaluator and Crowd like a compiled
 // one. Files are written in the machine's byte order; another order is refused
 // (clip_error::kBadEndianness), as is another format version (clip_error::kBadVersion).
@@ -164,7 +164,7 @@ namespace clip_error {
 inline constexpr std::string_view kNotCompiledClip = "not-compiled-clip";  // no magic
 inline constexpr std::string_view kBadVersion = "bad-version";             // another format version
 inline constexpr std::string_view kBadEndianness = "bad-endianness";       // another byte order
-inline constexpr std::string_view kBadChecksum = "bad-checksum";           // the CRC-32 differs
+inline constexpr std::string_view kBadChecksum = "bad-checksum";           // the checksum differs
 inline constexpr std::string_view kBadLayout = "bad-layout";  // arrays not where they belong
 inline constexpr std::string_view kBadIndex = "bad-index";  // a slot, node, track, ... out of range
 inline constexpr std::string_view kBadSpan = "bad-span";    // a track's records out of its tables

@@ -5,7 +5,7 @@
 // expected code, never a crash.
 #include <gtest/gtest.h>
 #include <unistd.h>
-#include <zlib.h>
+#include <xxhash.h>
 
 #include <cstdint>
 #include <cstring>
@@ -166,10 +166,10 @@ template <class T>
 void write(Bytes& b, std::size_t at, T v) {
   std::memcpy(b.data() + at, &v, sizeof v);
 }
-// The checksum made good again (zlib's crc32 of bytes 28 onwards, docs/compiled-files.md).
+// The checksum made good again (XXH3-64 of bytes 32 onwards, docs/compiled-files.md).
 void reseal(Bytes& b) {
-  const uLong crc = crc32_z(crc32_z(0, Z_NULL, 0), b.data() + 28, b.size() - 28);
-  write<std::uint32_t>(b, 24, static_cast<std::uint32_t>(crc));
+  write<std::uint64_t>(b, 24,
+                       static_cast<std::uint64_t>(XXH3_64bits(b.data() + 32, b.size() - 32)));
 }
 // Array a's offset and byte size (the directory after the 64-byte header).
 std::size_t array_at(const Bytes& b, int a) {
@@ -225,8 +225,8 @@ TEST(CompileClipFile, EveryBitFlipIsAnError) {
     ASSERT_NE(code, "") << "a flip of bit " << i % 8 << " of byte " << i << " loaded";
     checksum_errors += code == clip_error::kBadChecksum ? 1 : 0;
   }
-  // Every byte from the array count onwards is under the checksum, and the checksum's own 4.
-  EXPECT_EQ(checksum_errors, full.size() - 28 + 4);
+  // Every byte from the array count onwards is under the checksum, and the checksum's own 8.
+  EXPECT_EQ(checksum_errors, full.size() - 32 + 8);
 }
 
 TEST(CompileClipFile, HeaderFields) {
@@ -247,7 +247,7 @@ TEST(CompileClipFile, HeaderFields) {
   b[full.size() / 2] ^= 0x10;
   EXPECT_EQ(load_error(b), clip_error::kBadChecksum);
   b = full;
-  write<std::uint32_t>(b, 24, read_u32(b, 24) + 1);
+  write<std::uint32_t>(b, 28, read_u32(b, 28) + 1);
   EXPECT_EQ(load_error(b), clip_error::kBadChecksum);
   b = full;
   write<std::uint64_t>(b, 64 + 16 * 3, array_at(b, 3) + 64);  // an array moved
@@ -409,7 +409,7 @@ TEST(CompileClipFile, RandomResealedCorruptionsNeverCrash) {
       Bytes b = full;
       const int changes = 1 + static_cast<int>(rng() % 3);
       for (int k = 0; k < changes; ++k) {
-        const std::size_t i = 28 + rng() % (b.size() - 28);
+        const std::size_t i = 32 + rng() % (b.size() - 32);
         b[i] = static_cast<std::uint8_t>(rng());
       }
       reseal(b);

@@ -16,3 +16,4 @@ void register_plot_command(CLI::App& app, int& exit_code);
 void register_make_biped_command(CLI::App& app, int& exit_code);
 void register_demo_command(CLI::App& app, int& exit_code);
 void register_bench_command(CLI::App& app, int& exit_code);
+void register_compile_command(CLI::App& app, int& exit_code);

@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   register_roundtrip_command(app, exit_code);
   register_make_sample_command(app, exit_code);
   register_sample_command(app, exit_code);
+  register_compile_command(app, exit_code);
   register_make_biped_command(app, exit_code);
   register_demo_command(app, exit_code);
   register_bench_command(app, exit_code);

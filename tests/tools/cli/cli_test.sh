@@ -74,6 +74,19 @@ expect_out "info lists AnimGroups" '^anim groups 8$'
 check "validate generated" 0 "$niff2" validate --strict "$tmp/demo.niff"
 check "roundtrip generated" 0 "$niff2" roundtrip "$tmp/demo.niff" "$tmp/demo2.niff"
 check "roundtrip identical" 0 cmp "$tmp/demo.niff" "$tmp/demo2.niff"
+for records in cubic keys quantised; do
+  check "compile generated ($records)" 0 "$niff2" compile "$tmp/demo.niff" "$tmp/demo_$records.niffc" --records "$records"
+  expect_out "compile summary ($records)" "demo_$records.niffc: 1 file, [0-9]+ nodes, [0-9]+ tracks \\([0-9]+ key, [0-9]+ quantised\\), [0-9]+ bytes \\([0-9]+ in memory\\)$"
+  check "compiled file magic ($records)" 0 sh -c "head -c 8 '$tmp/demo_$records.niffc' | grep -q NIFF2CLP"
+done
+check "compile deterministic" 0 "$niff2" compile "$tmp/demo.niff" "$tmp/demo_again.niffc"
+check "compile deterministic identical" 0 cmp "$tmp/demo_cubic.niffc" "$tmp/demo_again.niffc"
+check "compile two files" 0 "$niff2" compile "$tmp/demo.niff" "$tmp/demo2.niff" "$tmp/two.niffc"
+expect_out "compile two files summary" "2 files"
+check "compile without output" 2 "$niff2" compile "$tmp/demo.niff"
+check "compile missing input" 2 "$niff2" compile "$tmp/missing.niff" "$tmp/x.niffc"
+expect_err "compile missing input form" "^error unreadable .*missing.niff:0x0"
+check "compile bad records" 2 "$niff2" compile "$tmp/demo.niff" "$tmp/x.niffc" --records bogus
 check "dump generated" 0 "$niff2" dump "$tmp/demo.niff"
 expect_out "dump has channels" '"use_animation_channel"'
 check "sample generated" 0 "$niff2" sample "$tmp/demo.niff" --frame 0 --frame 12.5 --engine reference
