@@ -344,7 +344,7 @@ class Loader {
 
   Result<std::unique_ptr<ClipData>> run() {
     if (!header() || !directory() || !scalars() || !structure() || !schedule() || !chains() ||
-        !tracks())
+        !inputs() || !tracks())
       return std::move(error_);
     data_->layout = std::make_shared<const Layout>(std::move(layout_));
     return std::move(data_);
@@ -877,6 +877,65 @@ class Loader {
     for (std::size_t i = 0; i < data_->ranges.size(); ++i) {
       const std::uint8_t* p = element(kArrayRanges, i);
       data_->ranges[i] = {get<double>(p, 0), get<double>(p, 8)};
+    }
+    return true;
+  }
+
+  // ---- inputs --------------------------------------------------------------------------------
+  // Every input plane a slot's flags say it has is written by a section (and its rotation by a
+  // rotation run, whose own input planes are written): a block never reads planes left over from
+  // another clip or an earlier call, so a loaded clip's matrices depend on its bytes alone.
+  bool inputs() {
+    std::vector<std::uint16_t> planes(layout_.slot_count, 0);  // bit q: plane q written
+    std::vector<bool> rotated(layout_.slot_count, false);
+    for (const Section& sec : layout_.sections) {
+      const int out = sec.cls == TrackClass::kAxis ? 7 : class_components(sec.cls);
+      const auto bits = static_cast<std::uint16_t>(((1u << out) - 1u) << sec.plane);
+      for (std::uint32_t k = 0; k < sec.count; ++k) planes[sec.slot_begin + k] |= bits;
+    }
+    constexpr std::uint16_t kTranslation = 0x7u << kPlaneT, kEuler = 0x7u << kPlaneEuler,
+                            kScale = 0x7u << kPlaneScale, kAxisPlanes = 0x7fu << kPlaneAux,
+                            kOxyPlanes = 0x3fu << kPlaneAux;
+    for (std::size_t i = 0; i < layout_.rotations.size(); ++i) {
+      const RotationRun& r = layout_.rotations[i];
+      const std::uint16_t need = r.kind == RotationKind::kEuler  ? kEuler
+                                 : r.kind == RotationKind::kAxis ? kAxisPlanes
+                                 : r.kind == RotationKind::kOxy  ? kOxyPlanes
+                                                                 : 0;
+      for (std::uint32_t k = 0; k < r.count; ++k) {
+        if ((planes[r.slot_begin + k] & need) != need)
+          return fail(clip_error::kBadIndex, at(kArrayRotations, i), Where{kArrayRotations, i},
+                      "slot " + std::to_string(r.slot_begin + k) +
+                          ": the rotation's input planes are not written by any section");
+        rotated[r.slot_begin + k] = rotated[r.slot_begin + k] || r.kind != RotationKind::kNone;
+      }
+    }
+    auto has = [&](std::uint32_t slot, std::uint8_t flags) {
+      return ((flags & kHasTranslation) == 0 || (planes[slot] & kTranslation) == kTranslation) &&
+             ((flags & (kHasUniqueScale | kHasClassicalScale)) == 0 ||
+              (planes[slot] & kScale) == kScale) &&
+             ((flags & kHasRotation) == 0 || rotated[slot]);
+    };
+    for (std::size_t i = 0; i < layout_.batched.size(); ++i)
+      if (!has(layout_.batched[i].slot, layout_.batched[i].flags))
+        return fail(clip_error::kBadIndex, at(kArrayBatched, i, 12), Where{kArrayBatched, i},
+                    "an input the flags name is not written by any section or rotation run");
+    for (std::size_t i = 0; i < layout_.special.size(); ++i)
+      if (!has(layout_.special[i].slot, layout_.special[i].flags))
+        return fail(clip_error::kBadIndex, at(kArraySpecial, i, 1), Where{kArraySpecial, i},
+                    "an input the flags name is not written by any section or rotation run");
+    for (std::size_t i = 0; i < layout_.chains.size(); ++i) {
+      const ChainLayout& c = layout_.chains[i];
+      const bool ok =
+          (c.effector_slot == kNoSlot ||
+           has(static_cast<std::uint32_t>(c.effector_slot),
+               static_cast<std::uint8_t>(c.effector_flags & kHasTranslation))) &&
+          (!c.joint0_scaled || has(static_cast<std::uint32_t>(c.joint0_slot), kHasUniqueScale)) &&
+          (!c.joint1_scaled || c.joint1_slot == kNoSlot ||
+           has(static_cast<std::uint32_t>(c.joint1_slot), kHasUniqueScale));
+      if (!ok)
+        return fail(clip_error::kBadIndex, at(kArrayChains, i), Where{kArrayChains, i},
+                    "an input the chain's solve reads is not written by any section");
     }
     return true;
   }

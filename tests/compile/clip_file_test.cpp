@@ -339,6 +339,23 @@ TEST(CompileClipFile, TargetedCorruptionsAreErrors) {
     write<std::uint32_t>(b, scalars + 16 + 4 * 1, read_u32(b, scalars + 16 + 4) + 1);
     expect(b, std::string(read_error::kBadSize), "tracks/", "track count");
   }
+  {
+    // A translation section moved to other planes: the nodes' translation planes would be read
+    // unwritten (left over from another clip).
+    Bytes b = full;
+    const std::size_t n = array_bytes(full, compiler::kArraySections) / 16;
+    std::size_t moved = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::size_t at = sections + 16 * i;
+      const int m = compiler::class_components(static_cast<TrackClass>(b[at]));
+      if (b[at + 1] == compiler::kPlaneT && m <= 6) {
+        b[at + 1] = compiler::kPlaneAux;
+        ++moved;
+      }
+    }
+    ASSERT_GT(moved, 0u);
+    expect(b, std::string(clip_error::kBadIndex), "Layout/", "unwritten translation planes");
+  }
   // The track tables of the classes the rig uses.
   int spans_checked = 0;
   for (int c = 0; c < compiler::kTrackClassCount; ++c) {
