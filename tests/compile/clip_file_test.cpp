@@ -52,10 +52,10 @@ std::vector<float> evaluate_all(const std::shared_ptr<const CompiledClip>& clip,
   return out;
 }
 
-// The round trip and the matrices of one scene's clip in every form on every ISA.
-void expect_same_clip(const Scene& scene, const std::string& what) {
+// The round trip and the matrices of one scene's clip in one record form on every ISA.
+void expect_same_clip(const Scene& scene, const std::string& what, RecordForm form) {
   const auto frames = engine_test::probe_frames(scene);
-  for (RecordForm form : engine_test::kRecordForms) {
+  {
     const std::string name = what + engine_test::form_suffix(form);
     const auto clip = compile(scene, CompileOptions{form});
     const Bytes bytes = save(clip);
@@ -77,26 +77,37 @@ void expect_same_clip(const Scene& scene, const std::string& what) {
   }
 }
 
-TEST(CompileClipFile, GeneratedFilesRoundTripBitwise) {
+// One record form a test, named records_cubic, records_keys, records_quantised (the qemu runs
+// leave out *_quantised: tests/CMakeLists.txt).
+class CompileClipFileForm : public ::testing::TestWithParam<RecordForm> {};
+std::string form_name(const ::testing::TestParamInfo<RecordForm>& p) {
+  return p.param == RecordForm::kKeys            ? "records_keys"
+         : p.param == RecordForm::kQuantisedKeys ? "records_quantised"
+                                                 : "records_cubic";
+}
+INSTANTIATE_TEST_SUITE_P(, CompileClipFileForm, ::testing::ValuesIn(engine_test::kRecordForms),
+                         form_name);
+
+TEST_P(CompileClipFileForm, GeneratedFilesRoundTripBitwise) {
   for (std::uint64_t seed = 0; seed < 40; ++seed) {
     const File file = content::make_random_file(seed);
-    expect_same_clip(Scene(file, "random.niff"), "seed " + std::to_string(seed));
+    expect_same_clip(Scene(file, "random.niff"), "seed " + std::to_string(seed), GetParam());
   }
   const File demo = content::make_demo_file(33, 6);
-  expect_same_clip(Scene(demo, "demo.niff"), "demo");
+  expect_same_clip(Scene(demo, "demo.niff"), "demo", GetParam());
   const File plain = crowd_rigs::make_plain_rig(5);
-  expect_same_clip(Scene(plain, "plain.niff"), "plain rig");
+  expect_same_clip(Scene(plain, "plain.niff"), "plain rig", GetParam());
   const File rig = crowd_rigs::make_constrained_rig(9);
-  expect_same_clip(Scene(rig, "rig.niff"), "constrained rig");
+  expect_same_clip(Scene(rig, "rig.niff"), "constrained rig", GetParam());
 }
 
-TEST(CompileClipFile, SamplesRoundTripBitwise) {
+TEST_P(CompileClipFileForm, SamplesRoundTripBitwise) {
   const auto files = testlib::shared_files("samples");
   NIFF2_SAMPLES_OR_SKIP(files);
   for (const auto& path : files) {
     const auto file = engine_test::load_file(path);
     ASSERT_TRUE(file.has_value()) << path;
-    expect_same_clip(Scene(*file, path.string()), path.filename().string());
+    expect_same_clip(Scene(*file, path.string()), path.filename().string(), GetParam());
   }
 }
 
@@ -417,9 +428,9 @@ TEST(CompileClipFile, TargetedCorruptionsAreErrors) {
 
 // Random changes of a few bytes with the checksum made good: an error, or a clip that evaluates
 // (under ASan in the fuzz and sanitizer builds; fuzz/fuzz_load_compiled.cpp goes further).
-TEST(CompileClipFile, RandomResealedCorruptionsNeverCrash) {
-  for (RecordForm form : engine_test::kRecordForms) {
-    const Bytes full = small_file(form);
+TEST_P(CompileClipFileForm, RandomResealedCorruptionsNeverCrash) {
+  {
+    const Bytes full = small_file(GetParam());
     std::mt19937_64 rng(42);
     std::size_t errors = 0;
     for (int trial = 0; trial < 3000; ++trial) {
