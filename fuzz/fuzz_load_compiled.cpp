@@ -25,7 +25,7 @@
 
 namespace {
 
-std::size_t g_inputs = 0, g_loaded = 0;  // for the replay's summary
+std::size_t g_inputs = 0, g_loaded = 0, g_sealed_loaded = 0;  // for the replay's summary
 
 [[noreturn]] void fail(const char* what, const niff2::ReadError* e = nullptr) {
   std::fprintf(stderr, "fuzz_load_compiled: %s\n", what);
@@ -92,9 +92,11 @@ void load(std::span<const std::uint8_t> bytes) {
 
 }  // namespace
 
-// The replay prints how many inputs loaded as given (the committed seeds all should).
+// The replay prints how many inputs loaded as given (the committed seeds all should) and with
+// the checksum made good.
 extern "C" void niff2_fuzz_replay_summary() {
-  std::printf("fuzz_load_compiled: %zu of %zu inputs loaded as given\n", g_loaded, g_inputs);
+  std::printf("fuzz_load_compiled: %zu of %zu inputs loaded as given, %zu resealed\n", g_loaded,
+              g_inputs, g_sealed_loaded);
 }
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
@@ -107,6 +109,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     std::memcpy(sealed.data() + 24, &sum, sizeof sum);
     load(sealed);
   }
+  g_sealed_loaded += g_loaded - loaded_as_given;
   g_loaded = loaded_as_given;
   return 0;
 }
