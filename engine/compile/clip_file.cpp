@@ -3,18 +3,19 @@
 // Invariant: a ClipData that load_clip returns satisfies everything playback relies on when it
 // reads a clip; each check below names the read it protects. Every count is bounded by the
 // input's size before anything is allocated (an array's element count is its byte size over
-// its element size), and every pass is linear in the input.
+// its element size), and every pass is linear in the input (but for one sort of each class's
+// tracks by first record).
 #include "compile/clip_file.hpp"
 
 #include <xxhash.h>
 
 #include <algorithm>
 #include <array>
-#include <bit>
 #include <cmath>
 #include <cstring>
 #include <limits>
 #include <string>
+#include <type_traits>
 #include <utility>
 
 #include "niff2/engine.hpp"
@@ -170,8 +171,6 @@ struct Codec<ChainParams> {
 };
 
 static_assert(sizeof(TrackSpan) == 16 && std::is_trivially_copyable_v<TrackSpan>);
-static_assert(std::endian::native == std::endian::little ||
-              std::endian::native == std::endian::big);
 
 std::array<std::size_t, kArrayCount> make_element_bytes() {
   std::array<std::size_t, kArrayCount> e{};
@@ -402,7 +401,7 @@ class Loader {
   // ---- header and directory ------------------------------------------------------------------
   bool header() {
     const std::size_t n = std::min(in_.size(), sizeof kClipMagic);
-    if (std::memcmp(in_.data(), kClipMagic, n) != 0 || in_.empty())
+    if (in_.empty() || std::memcmp(in_.data(), kClipMagic, n) != 0)
       return fail(clip_error::kNotCompiledClip, 0, "Header",
                   "not a compiled-clip file (no NIFF2CLP magic)");
     if (in_.size() < kHeaderBytes)

@@ -242,6 +242,9 @@ TEST(CompileClipFile, EveryBitFlipIsAnError) {
 
 TEST(CompileClipFile, HeaderFields) {
   const Bytes full = small_file();
+  auto empty = load_compiled(std::span<const std::uint8_t>());  // no bytes, no pointer
+  ASSERT_FALSE(empty.ok());
+  EXPECT_EQ(empty.error().code, clip_error::kNotCompiledClip);
   Bytes b = full;
   b[0] = 'X';
   EXPECT_EQ(load_error(b), clip_error::kNotCompiledClip);
