@@ -49,6 +49,7 @@ struct DemoOptions {
   std::size_t figures = 64;
   double yaw = -55, pitch = 15;
   std::uint64_t seed = 1;
+  bool blend = false;  // walkers that turn into runners and back, some waving (docs/blending.md)
 };
 
 // The files' common AnimGroup frame_rate, when they agree on one above 1 (Nintendo's exporter
@@ -151,7 +152,14 @@ struct Timing {
   double wall_s = 0, cpu_s = 0;
 };
 
-Timing play(const Playback& p, niff2::Crowd& crowd, std::vector<float>& worlds) {
+// --blend: what changes the crowd between steps (crossfades); nothing without --blend.
+struct Director {
+  virtual ~Director() = default;
+  virtual void before_step(std::size_t step, niff2::Crowd& crowd) = 0;
+};
+
+Timing play(const Playback& p, niff2::Crowd& crowd, std::vector<float>& worlds,
+            Director* director = nullptr) {
   crowd.advance(0, worlds);  // warm-up: TBB workers and per-thread scratch; time does not move
   Timing t;
   niff2::demo::Progress progress(p.steps, isatty(fileno(stdout)) != 0);
@@ -159,6 +167,7 @@ Timing play(const Playback& p, niff2::Crowd& crowd, std::vector<float>& worlds) 
   const auto wall0 = clock::now();
   const double cpu0 = niff2::demo::process_cpu_seconds();
   for (std::size_t s = 0; s < p.steps; ++s) {
+    if (director != nullptr) director->before_step(s, crowd);  // not timed: it is the caller's
     const auto t0 = clock::now();
     crowd.advance(p.dt, worlds);
     const auto t1 = clock::now();
@@ -232,6 +241,142 @@ bool write_picture(const DemoOptions& o, const DemoScene& d, const Playback& p,
   return true;
 }
 
+// ---- --blend ----------------------------------------------------------------------------------
+
+// The walk made a run: every Euler angle key (value and differential) 1.6 times wider and the
+// strides (translation z) 1.5 times longer; the same rig, so it blends with the walk.
+niff2::File run_variant(const niff2::File& walk) {
+  niff2::File run = walk;
+  if (auto* anims = run.find<niff2::AnimList>())
+    for (auto& g : anims->elements) {
+      if (!g.channels) continue;
+      for (auto* keys : {&g.channels->rotate_x, &g.channels->rotate_y, &g.channels->rotate_z})
+        for (auto& k : *keys) {
+          k.value[0] = 1.6f * k.value[0];
+          k.differential[0] = 1.6f * k.differential[0];
+        }
+      for (auto& k : g.channels->translation) {
+        k.value[2] = 1.5f * k.value[2];
+        k.differential[2] = 1.5f * k.differential[2];
+      }
+    }
+  return run;
+}
+
+// The walk with every RotateZ key of the AnimGroups of Objs named `arm` turned by `raise` and its
+// RotateX keys swinging `swing` times wider: a raised, waving arm (blended over a masked subtree).
+niff2::File wave_variant(const niff2::File& walk, const niff2::Scene& scene, const char* arm,
+                         float raise, float swing) {
+  niff2::File wave = walk;
+  auto* anims = wave.find<niff2::AnimList>();
+  if (anims == nullptr) return wave;
+  for (const niff2::SceneNode& n : scene.nodes()) {
+    if (n.name != arm || n.group == nullptr || n.ref.file != 0) continue;
+    const auto g = static_cast<std::size_t>(n.group - walk.anims()->elements.data());
+    auto& channels = anims->elements[g].channels;
+    if (!channels) continue;
+    for (auto& k : channels->rotate_z) k.value[0] = k.value[0] + raise;
+    for (auto& k : channels->rotate_x) {
+      k.value[0] = swing * k.value[0];
+      k.differential[0] = swing * k.differential[0];
+    }
+  }
+  return wave;
+}
+
+// Every instance walks, turns into a runner over `fade` frames at its own moment of each period
+// and back half a period later, but one in kWaveEvery, which waves instead (a second layer,
+// weight 3, masked to the right arm's subtree). 12: every third figure of the picture's subset.
+constexpr std::size_t kWaveEvery = 12;
+class Blender : public Director {
+ public:
+  Blender(std::shared_ptr<const niff2::CompiledClip> walk,
+          std::shared_ptr<const niff2::CompiledClip> run, std::size_t instances,
+          std::size_t period_steps, double fade)
+      : walk_(std::move(walk)), run_(std::move(run)), period_(period_steps), fade_(fade) {
+    for (std::size_t i = 0; i < instances; ++i) switch_at_.push_back(i * period_ / instances);
+  }
+  void before_step(std::size_t step, niff2::Crowd& crowd) override {
+    for (std::size_t i = 0; i < switch_at_.size(); ++i) {
+      if (i % kWaveEvery == 0) continue;  // wavers keep walking (a crossfade fades the wave out)
+      if (step % (period_ / 2) != switch_at_[i] % (period_ / 2)) continue;
+      const bool to_run =
+          step % period_ < period_ / 2 ? switch_at_[i] < period_ / 2 : switch_at_[i] >= period_ / 2;
+      if (crowd.layer_count(i) >= niff2::kMaxCrowdLayers) continue;
+      crowd.crossfade(i, {to_run ? run_ : walk_, crowd.time(i), 1, niff2::LoopMode::kLoop, 1, {}},
+                      fade_);
+      ++crossfades_;
+    }
+  }
+  std::size_t crossfades() const { return crossfades_; }
+
+ private:
+  std::shared_ptr<const niff2::CompiledClip> walk_, run_;
+  std::size_t period_;
+  double fade_;
+  std::vector<std::size_t> switch_at_;
+  std::size_t crossfades_ = 0;
+};
+
+// The same crowd twice, plain and blended, the step costs side by side; the picture shows the
+// blended one. false after printing why it failed.
+bool run_blend(const DemoOptions& o, const DemoScene& d, Playback& p, int& exit_code) {
+  if (d.scene->file_count() != 1) {
+    std::cerr << "error: --blend plays one file (the walk it turns into a run)\n";
+    return false;
+  }
+  const niff2::File run_file = run_variant(d.files[0].file);
+  const niff2::Scene run_scene(run_file, d.files[0].path);
+  const auto run = niff2::compile(run_scene);
+  niff2::NodeId arm = niff2::kNoNode;
+  for (niff2::NodeId v = 0; v < d.scene->nodes().size(); ++v)
+    if (d.scene->node(v).name == "R_Clavicle") arm = v;
+  const niff2::File wave_file = wave_variant(d.files[0].file, *d.scene, "R_Shoulder", -2.2f, 3);
+  const niff2::Scene wave_scene(wave_file, d.files[0].path);
+  const auto wave = niff2::compile(wave_scene);
+
+  niff2::CrowdOptions eo;
+  eo.max_threads = o.threads;
+  niff2::Crowd plain(eo), blended(eo);
+  add_instances(o, p, plain);
+  add_instances(o, p, blended);
+  std::size_t waving = 0;
+  for (std::size_t i = 0; i < blended.size(); i += kWaveEvery) {
+    if (arm == niff2::kNoNode) break;
+    const niff2::CrowdLayer layers[2] = {
+        {p.clip, blended.time(i), 1, niff2::LoopMode::kLoop, 1, {}},
+        {wave, blended.time(i), 1, niff2::LoopMode::kLoop, 3, niff2::subtree_mask(*d.scene, arm)}};
+    blended.set_layers(i, layers);
+    ++waving;
+  }
+  std::vector<float> worlds(plain.world_floats());
+  print_setup(o, d, p);
+  const std::size_t period = std::max<std::size_t>(4, static_cast<std::size_t>(4 * o.rate));
+  Blender director(p.clip, run, blended.size(), period, 0.25 * p.fps);
+  std::cout << "  --blend: every instance turns from walk to run over 0.25 s once every "
+            << fmt("%.3g", static_cast<double>(period) / o.rate) << " s and back half way; "
+            << waving
+            << " walk waving their right arm (a second layer over R_Clavicle's subtree)\n";
+  std::cout << "without blending:\n";
+  const Timing t_plain = play(p, plain, worlds);
+  print_numbers(o, p, plain, d.scene->nodes().size(), t_plain);
+  std::cout << "with blending (" << director.crossfades() << " crossfades so far):\n";
+  const Timing t_blend = play(p, blended, worlds, &director);
+  print_numbers(o, p, blended, d.scene->nodes().size(), t_blend);
+  std::cout << "blending: " << director.crossfades() << " crossfades; median step "
+            << fmt("%.3f", t_blend.step_ns.quantile(0.5) / 1e6) << " ms against "
+            << fmt("%.3f", t_plain.step_ns.quantile(0.5) / 1e6) << " ms without ("
+            << fmt("%.2f", t_blend.step_ns.quantile(0.5) / t_plain.step_ns.quantile(0.5)) << "x)\n";
+  const auto bad =
+      std::count_if(worlds.begin(), worlds.end(), [](float v) { return !std::isfinite(v); });
+  if (bad > 0) {
+    std::cerr << "error: " << bad << " world matrix entries are not finite\n";
+    exit_code = 1;
+    return false;
+  }
+  return o.no_image || write_picture(o, d, p, blended, worlds);
+}
+
 void run_demo(const DemoOptions& o, int& exit_code) {
   exit_code = 2;
   const double planned_steps = std::round(o.seconds * o.rate);
@@ -259,6 +404,10 @@ void run_demo(const DemoOptions& o, int& exit_code) {
   p.fps = o.fps > 0 ? o.fps : p.file_fps > 0 ? p.file_fps : 30;
   p.dt = p.fps / o.rate;
   p.steps = static_cast<std::size_t>(planned_steps);
+  if (o.blend) {
+    if (run_blend(o, d, p, exit_code)) exit_code = 0;
+    return;
+  }
   niff2::CrowdOptions eo;
   eo.max_threads = o.threads;
   niff2::Crowd crowd(eo);
@@ -308,5 +457,8 @@ void register_demo_command(CLI::App& app, int& exit_code) {
                   {-360, 360});
   add_real_option(*cmd, "--pitch", o->pitch, "view pitch in degrees (default 15)", {-89, 89});
   add_count_option(*cmd, "--seed", o->seed, "seed of the phases and speeds (default 1)");
+  cmd->add_flag("--blend", o->blend,
+                "walkers that turn into runners and back (crossfades), one in twelve waving its "
+                "right arm; prints the step cost without and with blending");
   cmd->callback([o, &exit_code] { run_demo(*o, exit_code); });
 }

@@ -101,6 +101,9 @@ check "demo" 0 "$niff2" demo "$root/data/biped.niff" --instances 64 --seconds 0.
 expect_out "demo prints its figures" 'ns per node per step'
 check "demo wrote a picture" 0 test -s "$tmp/crowd.png"
 check "demo refuses zero steps" 2 "$niff2" demo --seconds 0 --no-image
+check "demo --blend" 0 "$niff2" demo --blend --instances 96 --seconds 4.2 --out "$tmp/blend.png"
+expect_out "demo --blend prints both costs" '^blending: [1-9][0-9]* crossfades; median step [0-9.]+ ms against [0-9.]+ ms without'
+check "demo --blend wrote a picture" 0 test -s "$tmp/blend.png"
 check "bench" 0 "$niff2" bench --instances 4,16 --isa scalar --repetitions 2 --min-time 0.01 \
   --plot "$tmp/perf.svg" --json "$tmp/perf.json"
 expect_out "bench prints a row per point" '^  scalar +16 '
