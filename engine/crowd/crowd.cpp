@@ -82,6 +82,17 @@ struct CrowdData {
     const ClipData* counted = nullptr;
   };
   std::vector<Blend> blends;
+  std::vector<std::uint32_t> removed;  // removed instances' indices, ascending (add() reuses them)
+  // Instance i, or std::out_of_range when there is none or it was removed.
+  Instance& live(std::size_t i, const char* call) {
+    if (i >= instances.size() || instances[i].layers == 0)
+      throw std::out_of_range(std::string(call) + ": no instance " + std::to_string(i) +
+                              (i < instances.size() ? " (removed)" : ""));
+    return instances[i];
+  }
+  const Instance& live(std::size_t i, const char* call) const {
+    return const_cast<CrowdData*>(this)->live(i, call);
+  }
   Layer& layer(Instance& in, std::uint32_t k) {
     return k == 0 ? in.base : blends[static_cast<std::size_t>(in.blend)].layers[k - 1];
   }
@@ -383,24 +394,69 @@ std::size_t Crowd::add(CrowdInstance instance) {
   crowd::CrowdData& d = *data_;
   const compiler::ClipData& c = compiler::ClipAccess::data(*instance.clip);
   d.palettes.prepare(instance.clip, d.options.palette_rest_frame, *d.kernels, "Crowd::add");
-  d.palettes.add(instance.clip);
+  const std::size_t floats =
+      instance.clip->node_count() * world_floats_per_node(d.options.world_layout);
+  // A removed instance's index whose room fits the matrices (the lowest), else a new one.
+  const auto reuse = std::find_if(d.removed.begin(), d.removed.end(), [&](std::uint32_t i) {
+    return d.instances[i].world_room >= floats;
+  });
+  const bool reused = reuse != d.removed.end();
+  const auto index = reused ? *reuse : crowd::CrowdData::checked_u32(d.instances.size());
+  if (!reused) {
+    crowd::CrowdData::Instance fresh;
+    fresh.world_at = d.world_floats;
+    fresh.world_room = crowd::CrowdData::checked_u32(floats);
+    d.world_floats += floats;
+    d.instances.push_back(std::move(fresh));
+    d.palettes.add(instance.clip);
+  } else {
+    d.removed.erase(reuse);
+    d.palettes.set(index, instance.clip);
+  }
+  crowd::CrowdData::Instance& in = d.instances[index];
   const std::uint32_t group = d.group_of(c.layout);
   crowd::CrowdData::Group& g = d.groups[group];
-  const auto index = static_cast<std::uint32_t>(d.instances.size());
-  g.members.push_back(index);
-  crowd::CrowdData::Instance in;
+  g.members.insert(std::lower_bound(g.members.begin(), g.members.end(), index), index);
   crowd::CrowdData::count_clip(g, in, c);
-  d.update_cache(g);
-  d.blocks_dirty = true;
-
   in.group = group;
-  in.world_at = d.world_floats;
-  in.world_room = crowd::CrowdData::checked_u32(instance.clip->node_count() *
-                                                world_floats_per_node(d.options.world_layout));
-  d.world_floats += in.world_room;
+  in.layers = 1;
+  in.jumped = false;
+  in.cache_stale = false;  // a new lane's cache is zero (stale), a reused index's refilled below
+  if (in.blend >= 0) {     // a reused index's: layer 0 as add() gives it, weight 1, no mask
+    crowd::CrowdData::Blend& b = d.blend_of(in);
+    b.weight[0] = b.fade_from[0] = 1;
+    b.slot_mask[0] = nullptr;
+  }
   d.assign(in.base, {instance.clip, instance.start, instance.speed, instance.loop, 1, {}});
-  d.instances.push_back(std::move(in));
+  // A reused index joins the group's members in the middle: the lanes after it move.
+  d.update_cache(g, reused);
+  d.blocks_dirty = true;
   return index;
+}
+
+void Crowd::remove(std::size_t instance) {
+  crowd::CrowdData& d = *data_;
+  crowd::CrowdData::Instance& in = d.live(instance, "Crowd::remove");
+  crowd::CrowdData::Group& g = d.groups[in.group];
+  g.members.erase(
+      std::lower_bound(g.members.begin(), g.members.end(), static_cast<std::uint32_t>(instance)));
+  crowd::CrowdData::uncount_clip(g, in);
+  d.update_cache(g, true);  // the members after it moved up a lane
+  d.blocks_dirty = true;
+  in.base.clip.reset();  // its clips are released; its rooms wait for the next add()
+  if (in.blend >= 0) {
+    crowd::CrowdData::Blend& b = d.blend_of(in);
+    for (auto& l : b.layers) l.clip.reset();
+    b.slot_mask = {};
+    b.fade_to = -1;
+  }
+  in.layers = 0;
+  const auto i = static_cast<std::uint32_t>(instance);
+  d.removed.insert(std::lower_bound(d.removed.begin(), d.removed.end(), i), i);
+}
+
+bool Crowd::removed(std::size_t instance) const {
+  return data_->instances.at(instance).layers == 0;
 }
 
 std::size_t Crowd::size() const {
@@ -410,17 +466,17 @@ std::size_t Crowd::world_floats() const {
   return data_->world_floats;
 }
 std::size_t Crowd::world_offset(std::size_t instance) const {
-  return data_->instances.at(instance).world_at;
+  return data_->live(instance, "Crowd::world_offset").world_at;
 }
 std::size_t Crowd::node_count(std::size_t instance) const {
-  return data_->instances.at(instance).base.clip->node_count();
+  return data_->live(instance, "Crowd::node_count").base.clip->node_count();
 }
 
 namespace {
 
 crowd::CrowdData::Instance& checked_layer(crowd::CrowdData& d, std::size_t instance,
                                           std::size_t layer, const char* call) {
-  crowd::CrowdData::Instance& in = d.instances.at(instance);
+  crowd::CrowdData::Instance& in = d.live(instance, call);
   if (layer >= in.layers)
     throw std::out_of_range(std::string(call) + ": instance " + std::to_string(instance) +
                             " has no layer " + std::to_string(layer));
@@ -439,7 +495,7 @@ bool same_rig(const compiler::ClipData& a, const compiler::ClipData& b) {
 }  // namespace
 
 double Crowd::time(std::size_t instance) const {
-  return data_->instances.at(instance).base.time;
+  return data_->live(instance, "Crowd::time").base.time;
 }
 double Crowd::time(std::size_t instance, std::size_t layer) const {
   crowd::CrowdData& d = *data_;
@@ -465,7 +521,7 @@ void Crowd::set_speed(std::size_t instance, std::size_t layer, double speed) {
 }
 
 std::size_t Crowd::layer_count(std::size_t instance) const {
-  return data_->instances.at(instance).layers;
+  return data_->live(instance, "Crowd::layer_count").layers;
 }
 double Crowd::weight(std::size_t instance, std::size_t layer) const {
   crowd::CrowdData& d = *data_;
@@ -482,7 +538,7 @@ void Crowd::set_weight(std::size_t instance, std::size_t layer, double weight) {
 
 void Crowd::set_layers(std::size_t instance, std::span<const CrowdLayer> layers) {
   crowd::CrowdData& d = *data_;
-  crowd::CrowdData::Instance& in = d.instances.at(instance);
+  crowd::CrowdData::Instance& in = d.live(instance, "Crowd::set_layers");
   if (layers.empty() || layers.size() > kMaxCrowdLayers)
     throw std::invalid_argument("Crowd::set_layers: 1 to " + std::to_string(kMaxCrowdLayers) +
                                 " layers");
@@ -538,7 +594,7 @@ void Crowd::set_layers(std::size_t instance, std::span<const CrowdLayer> layers)
 
 void Crowd::crossfade(std::size_t instance, CrowdLayer to, double duration) {
   crowd::CrowdData& d = *data_;
-  crowd::CrowdData::Instance& in = d.instances.at(instance);
+  crowd::CrowdData::Instance& in = d.live(instance, "Crowd::crossfade");
   if (!to.clip) throw std::invalid_argument("Crowd::crossfade: no clip");
   if (!(duration > 0)) {  // at once: the new clip alone
     to.weight = 1;

@@ -333,9 +333,17 @@ class NIFF2_API Crowd {
   Crowd(Crowd&&) noexcept;
   Crowd& operator=(Crowd&&) noexcept;
 
-  // Appends an instance; returns its index (0, 1, ...). Not thread-safe; allocates.
+  // Adds an instance; returns its index: the lowest removed instance's whose room holds the
+  // new instance's matrices (it then takes that world_offset), else the next (0, 1, ...). Not
+  // thread-safe; allocates.
   std::size_t add(CrowdInstance instance);
-  std::size_t size() const;
+  // Removes an instance: it is no longer evaluated (its matrices are left as they are), its clips
+  // are released, and its index, state and world room wait for the next add(). The other
+  // instances keep their indices and offsets and play on unchanged. Calls on a removed instance
+  // throw std::out_of_range (but removed()).
+  void remove(std::size_t instance);
+  bool removed(std::size_t instance) const;
+  std::size_t size() const;                              // indices in use, removed ones included
   std::size_t world_floats() const;                      // floats of all instances' matrices
   std::size_t world_offset(std::size_t instance) const;  // first float of its matrices
   std::size_t node_count(std::size_t instance) const;

@@ -158,6 +158,14 @@ TEST(EngineAllocations, AdvanceRangeMakesNoHeapAllocation) {
     }
     EXPECT_EQ(crowd.layer_count(0), 1u);  // its crossfade has ended
     EXPECT_EQ(crowd.layer_count(3), 2u);  // set to two layers
+    // Instances removed, another added into a removed index: still none.
+    crowd.remove(4);
+    crowd.remove(11);
+    EXPECT_EQ(crowd.add({fx.clips[2], 1, 1, LoopMode::kLoop}), 4u);
+    scratch = crowd.make_scratch();
+    for (int step = 0; step < 4; ++step)
+      EXPECT_EQ(allocations_during([&] { crowd.advance_range(0.75, 0, n, world, scratch); }), 0u)
+          << "after remove, step " << step;
   }
   EvaluatorOptions palette;
   palette.palette_rest_frame = 20.0;

@@ -594,3 +594,70 @@ TEST(CrowdLayers, BadCallsThrow) {
 
 }  // namespace
 }  // namespace niff2
+
+namespace niff2 {
+namespace {
+
+// Instance lifecycle (issue 15 §4): remove an instance, add another into its index.
+TEST(CrowdLifecycle, RemovedInstancesStopAndTheirIndexIsReused) {
+  const File fa = crowd_rigs::make_plain_rig(61, 8, 60);
+  const File fb = crowd_rigs::make_plain_rig(62, 8, 60);
+  const File fsmall = content::make_demo_file(9, 6);  // another rig, fewer nodes
+  const auto ca = compile(Scene(fa, "a.niff"));
+  const auto cb = compile(Scene(fb, "b.niff"));
+  const auto csmall = compile(Scene(fsmall, "small.niff"));
+  for (const auto cache : crowd_test::kCacheModes) {
+    SCOPED_TRACE(cache == CrowdOptions::SegmentCache::kOn ? "segment cache" : "records");
+    Crowd crowd(crowd_test::with_cache(cache)), expected(crowd_test::with_cache(cache));
+    for (int i = 0; i < 40; ++i) {
+      const CrowdInstance in{i % 2 ? ca : cb, 1.5 * i, 1, LoopMode::kLoop};
+      crowd.add(in);
+      expected.add(in);
+    }
+    std::vector<float> world(crowd.world_floats()), want(expected.world_floats());
+    crowd.advance(1, world);
+    expected.advance(1, want);
+    crowd.remove(7);
+    crowd.remove(20);
+    EXPECT_TRUE(crowd.removed(7));
+    EXPECT_FALSE(crowd.removed(8));
+    EXPECT_THROW(crowd.time(7), std::out_of_range);
+    EXPECT_THROW(crowd.remove(7), std::out_of_range);
+    // A sentinel in the removed instances' room stays: they are no longer written.
+    const std::size_t at7 = expected.world_offset(7), n = expected.node_count(7) * 16;
+    std::fill_n(world.begin() + static_cast<std::ptrdiff_t>(at7), n, -7.0f);
+    for (int step = 0; step < 3; ++step) {
+      crowd.advance(0.75, world);
+      expected.advance(0.75, want);
+    }
+    EXPECT_EQ(world[at7], -7.0f);
+    EXPECT_EQ(world[at7 + n - 1], -7.0f);
+    // The others play on, bit for bit as if nothing had happened.
+    for (std::size_t i = 0; i < crowd.size(); ++i) {
+      if (crowd.removed(i)) continue;
+      const auto at = static_cast<std::ptrdiff_t>(crowd.world_offset(i));
+      const auto len = static_cast<std::ptrdiff_t>(crowd.node_count(i) * 16);
+      EXPECT_TRUE(std::equal(world.begin() + at, world.begin() + at + len, want.begin() + at))
+          << "instance " << i;
+    }
+    // add() reuses the lowest removed index whose room fits (the demo file has fewer nodes than
+    // the rig): 7, its matrices where 7's went, then 20; then a new index.
+    EXPECT_EQ(crowd.add({csmall, 3, 1, LoopMode::kLoop}), 7u);
+    EXPECT_EQ(crowd.world_offset(7), at7);
+    EXPECT_EQ(crowd.add({cb, 4, 1, LoopMode::kLoop}), 20u);
+    EXPECT_EQ(crowd.add({cb, 5, 1, LoopMode::kLoop}), 40u);
+    EXPECT_EQ(crowd.size(), 41u);
+    world.resize(crowd.world_floats());
+    for (int step = 0; step < 3; ++step) crowd.advance(0.5, world);
+    // The reused index plays its new clip as a fresh crowd would.
+    Crowd fresh(crowd_test::with_cache(cache));
+    fresh.add({csmall, 3, 1, LoopMode::kLoop});
+    std::vector<float> fw(fresh.world_floats());
+    for (int step = 0; step < 3; ++step) fresh.advance(0.5, fw);
+    EXPECT_TRUE(std::equal(fw.begin(), fw.end(),
+                           world.begin() + static_cast<std::ptrdiff_t>(crowd.world_offset(7))));
+  }
+}
+
+}  // namespace
+}  // namespace niff2
