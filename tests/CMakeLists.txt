@@ -54,7 +54,11 @@ set_tests_properties(niff2_shared_samples PROPERTIES SKIP_RETURN_CODE 77)
 # but for the quantised key-record variants (RecordForm::kQuantisedKeys): their compile runs
 # the reference evaluator at every key frame, a third of the suite's time under emulation, and
 # their kernels are the key records' with a scalar decode, which every ISA runs natively when
-# the tests force it (engine_test::isas()).
+# the tests force it (engine_test::isas()). Left out too, for their time under emulation: the
+# compiled-clip file tests (the loader is baseline code, the same on every CPU; loaded clips are
+# compared bitwise on every ISA natively) and the blend and palette differentials against the
+# reference on samples and random files (every ISA runs them natively, forced; the qemu runs keep
+# the blends on the benchmark rigs and the bitwise ISA comparisons of blends and palettes).
 find_program(NIFF2_QEMU_X86_64 qemu-x86_64)
 if(NOT NIFF2_SANITIZE AND NOT NIFF2_SANITIZE_THREAD AND NOT NIFF2_BUILD_FUZZ
    AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
@@ -62,7 +66,7 @@ if(NOT NIFF2_SANITIZE AND NOT NIFF2_SANITIZE_THREAD AND NOT NIFF2_BUILD_FUZZ
     foreach(cpu Nehalem Haswell)
       add_test(NAME niff2_tests_qemu_${cpu}
                COMMAND ${NIFF2_QEMU_X86_64} -cpu ${cpu} $<TARGET_FILE:niff2_tests>
-                       "--gtest_filter=-*_quantised:*Quantised*")
+                       "--gtest_filter=-*_quantised:*Quantised*:CompileClipFile*:*CrowdBlend.SamplesMatchTheReference/*:*CrowdBlend.RandomFilesMatchTheReference/*:*EnginePaletteDifferential*")
       set_tests_properties(niff2_tests_qemu_${cpu} PROPERTIES
                            ENVIRONMENT "NIFF2_SHARED_DIR=${NIFF2_SHARED_DIR}" TIMEOUT 1800)
     endforeach()
