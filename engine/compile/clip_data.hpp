@@ -272,6 +272,20 @@ struct Level {
   friend bool operator==(const Level&, const Level&) = default;
 };
 
+// Level of detail (docs/lod.md, niff2::lod_active_nodes): the camera distances at which the set
+// of evaluated nodes changes, and each band's set. Band j holds the distances d with
+// bounds[j - 1] <= d < bounds[j] (band 0: d < bounds[0]; the last band: d >= bounds.back(), and
+// NaN). Consecutive bands with the same set are merged. Empty (one band, every node) for a scene
+// without LOD links. Structure: clips whose tables differ are different rigs.
+struct LodTable {
+  std::vector<double> bounds;        // ascending
+  std::vector<std::uint8_t> active;  // band-major: active[band · node_count + node], 1: evaluated
+  std::vector<std::uint8_t> full;    // per band: every node active (the band is the whole rig)
+  std::size_t band_count() const { return bounds.size() + 1; }
+  std::size_t band(double distance) const;  // NaN: the last band
+  friend bool operator==(const LodTable&, const LodTable&) = default;
+};
+
 struct Layout {
   std::uint32_t node_count = 0;
   std::uint32_t slot_count = 0;    // slots in use (one per node)
@@ -289,6 +303,7 @@ struct Layout {
   std::vector<std::uint8_t> slot_linear_is_q;
   // Some node reads κ (an active ClassicalScaleConstraint); otherwise κ is not kept at all.
   bool needs_kappa = false;
+  LodTable lod;  // camera-distance bands (compile/lod_layout.hpp)
 
   std::uint32_t root_slot() const { return padded_slots; }  // identity state, never written
   std::uint32_t total_tracks() const {

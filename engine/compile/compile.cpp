@@ -10,6 +10,7 @@
 
 #include "compile/clip_data.hpp"
 #include "compile/compile_steps.hpp"
+#include "compile/lod_layout.hpp"
 #include "niff2/engine.hpp"
 
 namespace niff2 {
@@ -20,7 +21,8 @@ std::size_t Layout::bytes() const {
   return sizeof(Layout) + sections.size() * sizeof(Section) +
          rotations.size() * sizeof(RotationRun) + batched.size() * sizeof(BatchedNode) +
          special.size() * sizeof(SpecialNode) + chains.size() * sizeof(ChainLayout) +
-         levels.size() * sizeof(Level) + slot_linear_is_q.size();
+         levels.size() * sizeof(Level) + slot_linear_is_q.size() +
+         lod.bounds.size() * sizeof(double) + lod.active.size() + lod.full.size();
 }
 
 namespace {
@@ -39,6 +41,7 @@ std::unique_ptr<ClipData> compile_clip(const Scene& scene, const CompileOptions&
   build_schedule(scene, slots, layout);
   build_chains(scene, slots, layout, *data);
   mark_unread_states(layout);
+  layout.lod = lod_table(scene);
   for (std::size_t f = 0; f < scene.file_count(); ++f)
     data->ranges.push_back(clip_range(scene.file(f)));
   data->stats = clip_stats(layout, *data, key_record_bytes, budget);

@@ -11,5 +11,6 @@ list(APPEND NIFF2_ENGINE_SOURCES
   ${CMAKE_CURRENT_LIST_DIR}/record_groups.cpp
   ${CMAKE_CURRENT_LIST_DIR}/sections.cpp
   ${CMAKE_CURRENT_LIST_DIR}/schedule.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/lod_layout.cpp
   ${CMAKE_CURRENT_LIST_DIR}/clip_stats.cpp
   ${CMAKE_CURRENT_LIST_DIR}/compile.cpp)

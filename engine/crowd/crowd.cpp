@@ -9,11 +9,13 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <unordered_map>
 #include <vector>
 
+#include "crowd/lod.hpp"
 #include "crowd/palette.hpp"
 #include "crowd/playback.hpp"
 #include "crowd/world_stores.hpp"
@@ -126,6 +128,7 @@ struct CrowdData {
     std::unordered_map<const ClipData*, ClipUse> clips;
     std::size_t clip_bytes = 0;
     bool blended = false;  // some member plays more than one layer (scratch: the blend buffers)
+    GroupLod lod;          // level of detail (docs/lod.md): its bands, whether it runs them
 
     std::uint32_t block_count() const {
       return static_cast<std::uint32_t>((members.size() + kBlockLanes - 1) / kBlockLanes);
@@ -152,7 +155,15 @@ struct CrowdData {
   void rebuild_blocks() {
     blocks.clear();
     block_members.clear();
+    lod_windows.clear();
     for (std::uint32_t g = 0; g < groups.size(); ++g) {
+      if (groups[g].lod.on) {  // level of detail: windows of members, pooled at each step
+        for (std::size_t at = 0; at < groups[g].members.size(); at += kLodWindow)
+          lod_windows.push_back({g, static_cast<std::uint32_t>(at),
+                                 static_cast<std::uint32_t>(std::min<std::size_t>(
+                                     at + kLodWindow, groups[g].members.size()))});
+        continue;
+      }
       std::vector<std::uint32_t> m = groups[g].members;
       const bool cached = !groups[g].cache.empty();
       if (!cached)
@@ -315,8 +326,11 @@ struct CrowdData {
   // are stale anyway, and reading and rewriting the cache besides the records would double the
   // memory traffic of a step of seeks. The cache is left alone (each lane's entry is still a
   // segment with its own values) and refreshed from there when the block next runs from it.
+  // `band`: the members' LOD band (docs/lod.md), whose reduced layout the block runs, or nullptr
+  // (every node).
   void run_block(const Group& g, const std::uint32_t* members, std::uint32_t n, double dt,
-                 float* world, ScratchData& s, float* cache) {
+                 float* world, ScratchData& s, float* cache,
+                 const compiler::ReducedLayout* band = nullptr) {
     s.ensure(*g.layout, g.blended);
     LaneJob jobs[kBlockLanes];
     std::uint32_t jumped = 0;
@@ -353,8 +367,98 @@ struct CrowdData {
       std::fill_n(cache, g.cache_floats, 0.0f);
       for (std::uint32_t l = 0; l < n; ++l) instances[members[l]].cache_stale = false;
     }
-    evaluate_block(*g.layout, jobs, n, s, *kernels, {stream(world), options.world_layout},
-                   2 * jumped > n ? nullptr : cache);
+    evaluate_block(
+        band != nullptr ? *band->layout : *g.layout, jobs, n, s, *kernels,
+        {stream(world), options.world_layout, band != nullptr ? band->written.data() : nullptr},
+        2 * jumped > n ? nullptr : cache);
+  }
+
+  // ---- level of detail (docs/lod.md, crowd/lod.hpp) ----
+  std::vector<InstanceLod> lods;  // per instance, once some instance has LOD (empty: none)
+  IntervalPhases phases;
+  struct LodWindow {
+    std::uint32_t group = 0, begin = 0, end = 0;  // members [begin, end) of the group
+  };
+  std::vector<LodWindow> lod_windows;  // advance(): the windows of the groups with LOD
+
+  InstanceLod& lod_of(std::size_t i) {  // allocates the table on first use
+    if (lods.size() <= i) lods.resize(instances.size());
+    return lods[i];
+  }
+  const InstanceLod* lod_if(std::size_t i) const { return i < lods.size() ? &lods[i] : nullptr; }
+  // Instance i's band in its group after a distance, or its clip, changed; its group runs the
+  // LOD path from now on (a band's reduced layout is built here, never in advance).
+  void select_lod(std::size_t i) {
+    InstanceLod& s = lod_of(i);
+    Group& g = groups[instances[i].group];
+    s.band = s.has_distance ? g.lod.select(*g.layout, s.distance) : -1;
+    if (s.any() && !g.lod.on) {
+      g.lod.on = true;
+      blocks_dirty = true;
+    }
+  }
+  // A skipped step (update interval): the times move on (and a crossfade), nothing is evaluated.
+  void skip_step(std::uint32_t index, double dt) {
+    Instance& in = instances[index];
+    if (in.blend >= 0 && blends[static_cast<std::size_t>(in.blend)].fade_to >= 0)
+      fade(index, in, dt);
+    for (std::uint32_t k = 0; k < in.layers; ++k) {
+      Layer& l = layer(in, k);
+      l.time += dt * l.speed;
+    }
+  }
+  // Members [lo, hi) of a group with LOD (hi - lo <= kLodWindow): a whole cache block whose
+  // lanes are all due and in one band runs from its cache; the other due members are pooled by
+  // band (then instance) and run in blocks of up to kBlockLanes, from the records; the members
+  // not due this step only move their times.
+  void run_lod_window(Group& g, std::size_t lo, std::size_t hi, double dt, float* world,
+                      ScratchData& s) {
+    std::uint64_t pool[kLodWindow];  // band + 1 above, the instance below
+    std::uint32_t pooled = 0;
+    auto key = [&](std::uint32_t i) -> std::uint64_t {
+      const InstanceLod* l = lod_if(i);
+      return l == nullptr ? 0 : static_cast<std::uint64_t>(l->band + 1);
+    };
+    for (std::size_t at = lo; at < hi;) {
+      const std::size_t block_begin = at / kBlockLanes * kBlockLanes;
+      const std::size_t stop = std::min({block_begin + kBlockLanes, g.members.size(), hi});
+      const std::uint32_t* m = g.members.data() + at;
+      const auto n = static_cast<std::uint32_t>(stop - at);
+      bool uniform = !g.cache.empty() && at == block_begin &&
+                     stop == std::min(block_begin + kBlockLanes, g.members.size());
+      for (std::uint32_t l = 0; uniform && l < n; ++l) {
+        const InstanceLod* x = lod_if(m[l]);
+        uniform = (x == nullptr || x->due()) && key(m[l]) == key(m[0]);
+      }
+      if (uniform) {
+        for (std::uint32_t l = 0; l < n; ++l)
+          if (m[l] < lods.size()) lods[m[l]].tick();
+        const InstanceLod* first = lod_if(m[0]);
+        run_block(g, m, n, dt, world, s,
+                  g.block_cache(static_cast<std::uint32_t>(block_begin / kBlockLanes)),
+                  first == nullptr ? nullptr : g.lod.band(first->band));
+      } else {
+        for (std::uint32_t l = 0; l < n; ++l) {
+          InstanceLod* x = m[l] < lods.size() ? &lods[m[l]] : nullptr;
+          const bool due = x == nullptr || x->due();
+          if (x != nullptr) x->tick();
+          if (due)
+            pool[pooled++] = key(m[l]) << 32 | m[l];
+          else
+            skip_step(m[l], dt);
+        }
+      }
+      at = stop;
+    }
+    std::sort(pool, pool + pooled);
+    for (std::uint32_t p = 0; p < pooled;) {
+      const std::uint64_t k = pool[p] >> 32;
+      std::uint32_t ids[kBlockLanes];
+      std::uint32_t n = 0;
+      while (p < pooled && n < kBlockLanes && pool[p] >> 32 == k)
+        ids[n++] = static_cast<std::uint32_t>(pool[p++]);
+      run_block(g, ids, n, dt, world, s, nullptr, g.lod.band(static_cast<std::int32_t>(k) - 1));
+    }
   }
 };
 
@@ -534,6 +638,8 @@ void Crowd::set_layers(std::size_t instance, std::span<const CrowdLayer> layers)
   else
     d.update_cache(d.groups[group]);
   d.blocks_dirty = true;
+  if (const crowd::InstanceLod* lod = d.lod_if(instance); lod != nullptr && lod->any())
+    d.select_lod(instance);  // the band in the new rig
 }
 
 void Crowd::crossfade(std::size_t instance, CrowdLayer to, double duration) {
@@ -578,17 +684,59 @@ void Crowd::crossfade(std::size_t instance, CrowdLayer to, double duration) {
 
 std::size_t Crowd::state_bytes() const {
   std::size_t cache = 0;
-  for (const auto& g : data_->groups) cache += g.cache.size() * sizeof(float);
+  for (const auto& g : data_->groups) cache += g.cache.size() * sizeof(float) + g.lod.bytes();
   return data_->cursors.size() * sizeof(std::int32_t) +
          data_->instances.size() * sizeof(crowd::CrowdData::Instance) +
          data_->blends.size() * sizeof(crowd::CrowdData::Blend) +
-         data_->ranges.size() * sizeof(ClipRange) + cache + data_->palettes.bytes();
+         data_->ranges.size() * sizeof(ClipRange) + cache + data_->palettes.bytes() +
+         data_->lods.size() * sizeof(crowd::InstanceLod);
 }
 
 CrowdScratch Crowd::make_scratch() const {
   CrowdScratch s;
   for (const auto& g : data_->groups) crowd::ScratchAccess::data(s).ensure(*g.layout, g.blended);
   return s;
+}
+
+void Crowd::set_camera_distance(std::size_t instance, double distance) {
+  crowd::CrowdData& d = *data_;
+  (void)d.instances.at(instance);
+  crowd::InstanceLod& lod = d.lod_of(instance);
+  lod.distance = distance;
+  lod.has_distance = true;
+  d.select_lod(instance);
+}
+void Crowd::clear_camera_distance(std::size_t instance) {
+  crowd::CrowdData& d = *data_;
+  (void)d.instances.at(instance);
+  if (d.lod_if(instance) == nullptr) return;
+  crowd::InstanceLod& lod = d.lod_of(instance);
+  lod.has_distance = false;
+  lod.distance = std::numeric_limits<double>::quiet_NaN();
+  d.select_lod(instance);
+}
+std::size_t Crowd::active_node_count(std::size_t instance) const {
+  const crowd::CrowdData& d = *data_;
+  const crowd::CrowdData::Instance& in = d.instances.at(instance);
+  const crowd::InstanceLod* lod = d.lod_if(instance);
+  const compiler::ReducedLayout* band =
+      lod == nullptr ? nullptr : d.groups[in.group].lod.band(lod->band);
+  return band != nullptr ? band->active_nodes : in.base.clip->node_count();
+}
+void Crowd::set_update_interval(std::size_t instance, std::uint32_t interval) {
+  crowd::CrowdData& d = *data_;
+  (void)d.instances.at(instance);
+  if (interval == 0)
+    throw std::invalid_argument("Crowd::set_update_interval: an interval is at least 1");
+  crowd::InstanceLod& lod = d.lod_of(instance);
+  lod.interval = interval;
+  lod.countdown = d.phases.next(interval);
+  d.select_lod(instance);
+}
+std::uint32_t Crowd::update_interval(std::size_t instance) const {
+  (void)data_->instances.at(instance);
+  const crowd::InstanceLod* lod = data_->lod_if(instance);
+  return lod == nullptr ? 1 : lod->interval;
 }
 
 void Crowd::advance_range(double dt, std::size_t begin, std::size_t end, std::span<float> world,
@@ -607,6 +755,14 @@ void Crowd::advance_range(double dt, std::size_t begin, std::size_t end, std::sp
         std::lower_bound(g.members.begin() + static_cast<std::ptrdiff_t>(at), g.members.end(),
                          end) -
         g.members.begin());
+    if (g.lod.on) {  // level of detail: window by window
+      while (at < hi) {
+        const std::size_t stop = std::min(hi, (at / crowd::kLodWindow + 1) * crowd::kLodWindow);
+        d.run_lod_window(g, at, stop, dt, world.data(), crowd::ScratchAccess::data(scratch));
+        at = stop;
+      }
+      continue;
+    }
     while (at < hi) {
       const auto b = static_cast<std::uint32_t>(at / compiler::kBlockLanes);
       const std::size_t block_begin = static_cast<std::size_t>(b) * compiler::kBlockLanes;
@@ -629,6 +785,11 @@ void Crowd::advance(double dt, std::span<float> world) {
   auto body = [&d, dt, &world](const tbb::blocked_range<std::size_t>& r) {
     crowd::ScratchData& s = d.scratch.local();
     for (std::size_t b = r.begin(); b != r.end(); ++b) {
+      if (b >= d.blocks.size()) {  // a window of a group with level of detail
+        const auto& w = d.lod_windows[b - d.blocks.size()];
+        d.run_lod_window(d.groups[w.group], w.begin, w.end, dt, world.data(), s);
+        continue;
+      }
       const auto& blk = d.blocks[b];
       crowd::CrowdData::Group& g = d.groups[blk.group];
       d.run_block(g, d.block_members.data() + blk.begin, blk.count, dt, world.data(), s,
@@ -636,7 +797,7 @@ void Crowd::advance(double dt, std::span<float> world) {
                                       : g.block_cache(static_cast<std::uint32_t>(blk.cache_block)));
     }
   };
-  const tbb::blocked_range<std::size_t> range(0, d.blocks.size(), 1);
+  const tbb::blocked_range<std::size_t> range(0, d.blocks.size() + d.lod_windows.size(), 1);
   if (d.arena)
     d.arena->execute([&] { tbb::parallel_for(range, body); });
   else

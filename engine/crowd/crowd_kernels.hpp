@@ -127,6 +127,9 @@ struct PaletteArgs {
   std::uint32_t nodes = 0;
   bool rows = false;    // 3×4 row-major out, else 4×4 column-major
   bool stream = false;  // 4×4 only
+  // Level of detail: one flag a node, 1 where a palette is written (the others' `out` is left
+  // as it is), or nullptr: every node.
+  const std::uint8_t* written = nullptr;
 };
 
 }  // namespace niff2::crowd

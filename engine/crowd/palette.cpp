@@ -123,6 +123,7 @@ void write_palettes(const LaneJob* lanes, std::uint32_t n, std::uint32_t nodes,
     a.nodes = nodes;
     a.rows = rows;
     a.stream = write.stream && !rows;
+    a.written = write.written;
     kernels.palette(a);
   }
 }

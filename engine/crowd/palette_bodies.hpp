@@ -36,7 +36,8 @@ void palette(const PaletteArgs& a) {
     float* dst[W];
     for (std::size_t l = 0; l < W; ++l) {
       src[l] = a.world + (n0 + (l < m ? l : 0)) * 12;
-      dst[l] = l < m ? a.out + (n0 + l) * out_floats : spare + l * 16;
+      const bool written = l < m && (a.written == nullptr || a.written[n0 + l] != 0);
+      dst[l] = written ? a.out + (n0 + l) * out_floats : spare + l * 16;
     }
     V w[12];  // w[r * 4 + c]: W[r][c] of the nodes
     L::template load_lanes<12>(src, w);

@@ -172,8 +172,25 @@ class Block {
     }
     if (palette) write_palettes(lanes_, lane_count_, layout_.node_count, world, write_, kernels_);
     if (streamed_rows) {
-      for (std::uint32_t l = 0; l < lane_count_; ++l)
-        stream_copy(world[l], lanes_[l].world, static_cast<std::size_t>(layout_.node_count) * 12);
+      for (std::uint32_t l = 0; l < lane_count_; ++l) {
+        if (write_.written == nullptr) {
+          stream_copy(world[l], lanes_[l].world, static_cast<std::size_t>(layout_.node_count) * 12);
+          continue;
+        }
+        // Level of detail: the runs of written nodes only (the others keep their matrices).
+        for (std::uint32_t v = 0; v < layout_.node_count;) {
+          if (write_.written[v] == 0) {
+            ++v;
+            continue;
+          }
+          std::uint32_t e = v;
+          while (e < layout_.node_count && write_.written[e] != 0) ++e;
+          stream_copy(world[l] + static_cast<std::size_t>(v) * 12,
+                      lanes_[l].world + static_cast<std::size_t>(v) * 12,
+                      static_cast<std::size_t>(e - v) * 12);
+          v = e;
+        }
+      }
       stream_fence();
     }
   }

@@ -101,6 +101,9 @@ struct WorldWrite {
   // lane by lane, so that each cache line is written whole.
   bool stream = false;
   WorldLayout layout = WorldLayout::kColumnMajor4x4;
+  // Level of detail (docs/lod.md): one flag a node, 1 where the block writes its matrix (the
+  // layout's active nodes; the others are left as they are), or nullptr: every node.
+  const std::uint8_t* written = nullptr;
 };
 
 // Evaluates lanes [0, n) (1 <= n <= kBlockLanes) of one block. Every lane's clip has `layout`.

@@ -6,5 +6,6 @@ list(APPEND NIFF2_ENGINE_SOURCES
   ${_niff2_crowd_dir}/playback.cpp
   ${_niff2_crowd_dir}/palette.cpp
   ${_niff2_crowd_dir}/evaluator.cpp
+  ${_niff2_crowd_dir}/lod.cpp
   ${_niff2_crowd_dir}/crowd.cpp)
 unset(_niff2_crowd_dir)

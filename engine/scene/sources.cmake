@@ -5,5 +5,6 @@ list(APPEND NIFF2_ENGINE_SOURCES
   ${CMAKE_CURRENT_LIST_DIR}/dependencies.cpp
   ${CMAKE_CURRENT_LIST_DIR}/file_graph.cpp
   ${CMAKE_CURRENT_LIST_DIR}/graph.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/lod.cpp
   ${CMAKE_CURRENT_LIST_DIR}/scene.cpp
   ${CMAKE_CURRENT_LIST_DIR}/targets.cpp)

@@ -324,6 +324,33 @@ class NIFF2_API Crowd {
   // duration <= 0: set_layers with `to` alone.
   void crossfade(std::size_t instance, CrowdLayer to, double duration);
 
+  // Level of detail (docs/lod.md). Both kinds leave an instance's results otherwise unchanged:
+  // every matrix written is bitwise the one written without them.
+  //
+  // Distance LOD: with a camera distance d, an instance evaluates only the nodes its rig's LOD
+  // links select (niff2::lod_active_nodes of its scene at d: each Obj with obj_lod_link[] keeps
+  // LOD child i, the first with d < obj_lod_dist[i], or none when d >= every distance or d is
+  // NaN, and drops the others' subtrees but for what active nodes need). The other nodes'
+  // matrices are not written: they keep what the span held (the last evaluation that had them,
+  // or the caller's). Instances are grouped into blocks by rig and selection at each step, so a
+  // changed selection applies at the next step; the first instance of a rig to select a given
+  // band builds its reduced schedule here (allocates), advance() and advance_range() never do.
+  // Without a distance (the default, or after clear_camera_distance) every node is evaluated.
+  // A rig without LOD links evaluates every node at any distance.
+  void set_camera_distance(std::size_t instance, double distance);
+  void clear_camera_distance(std::size_t instance);
+  // Nodes the instance evaluates now (node_count(instance) without a distance).
+  std::size_t active_node_count(std::size_t instance) const;
+  // Update-rate LOD: the instance is evaluated on one step in `interval` (>= 1; 1, the default:
+  // every step; 0 throws std::invalid_argument). Every step still moves its times by dt·speed
+  // (and its crossfade); a skipped step writes nothing, so its matrices stay as they were. Phases
+  // are staggered: the n-th instance given interval k is first evaluated at its (n / 16 mod k)-th
+  // step from now (whole blocks of 16 consecutive instances together), so that each step
+  // evaluates about 1/k of them. A "step" is one advance() or advance_range() call covering the
+  // instance.
+  void set_update_interval(std::size_t instance, std::uint32_t interval);
+  std::uint32_t update_interval(std::size_t instance) const;
+
   // Every instance, in parallel with TBB. world.size() >= world_floats(). Scratch comes from
   // per-thread storage created on a thread's first call.
   void advance(double dt, std::span<float> world);

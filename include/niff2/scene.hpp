@@ -186,4 +186,22 @@ class NIFF2_API Scene {
   std::vector<Diagnostic> diagnostics_;
 };
 
+// Level of detail (docs/lod.md; the project's reading: NIFF gives no selection rule). The nodes
+// of `scene` evaluated for a camera distance d, indexed by NodeId (Scene::nodes() order):
+//  * an Obj with LOD links (obj_lod_link[], obj_lod_dist[]) has LOD child i active, i the first
+//    index in array order with d < obj_lod_dist[i]; none when d >= every distance or d is NaN;
+//  * a LOD child that is not active, with its hierarchy subtree (every node whose parent chain,
+//    SceneNode::parent, reaches it), is inactive; obj_child_link[] children are not LOD-gated;
+//  * an inactive node is active again when an active node needs it: the closure over the parent,
+//    the active constraint targets (SlotState::kActive, IK goals and planes among them), the
+//    billboard links and the whole IK chain (IkChain: root, joints, effector, reached) of every
+//    active node.
+// Everything is active in a scene without LOD links. External LODs are ignored (§3 rule 12).
+NIFF2_API std::vector<bool> lod_active_nodes(const Scene& scene, double camera_distance);
+
+// The distinct camera distances at which lod_active_nodes may change, ascending (every non-NaN
+// obj_lod_dist[] of the evaluated files): the set is constant on each of
+// d < b[0], b[0] <= d < b[1], ..., d >= b.back() (where NaN belongs too).
+NIFF2_API std::vector<double> lod_distances(const Scene& scene);
+
 }  // namespace niff2

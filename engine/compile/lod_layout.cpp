@@ -1,0 +1,142 @@
+// Level of detail in the compiled clip (lod_layout.hpp, docs/lod.md).
+#include "compile/lod_layout.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace niff2::compiler {
+
+std::size_t LodTable::band(double distance) const {
+  if (std::isnan(distance)) return bounds.size();
+  // The first bound greater than d: d < bounds[j] and bounds[j - 1] <= d.
+  return static_cast<std::size_t>(std::upper_bound(bounds.begin(), bounds.end(), distance) -
+                                  bounds.begin());
+}
+
+LodTable lod_table(const Scene& scene) {
+  LodTable t;
+  const std::vector<double> bounds = lod_distances(scene);
+  if (bounds.empty()) return t;
+  const std::size_t n = scene.nodes().size();
+  auto band_set = [&](double at) {
+    const std::vector<bool> a = lod_active_nodes(scene, at);
+    return std::vector<std::uint8_t>(a.begin(), a.end());
+  };
+  std::vector<std::uint8_t> previous = band_set(-std::numeric_limits<double>::infinity());
+  t.active = previous;
+  for (double b : bounds) {
+    std::vector<std::uint8_t> s = band_set(b);
+    if (s == previous) continue;  // the same set on both sides: no bound here
+    t.bounds.push_back(b);
+    t.active.insert(t.active.end(), s.begin(), s.end());
+    previous = std::move(s);
+  }
+  if (t.bounds.empty()) return {};  // one set for every distance
+  for (std::size_t j = 0; j < t.band_count(); ++j) {
+    const auto* a = t.active.data() + j * n;
+    t.full.push_back(std::all_of(a, a + n, [](std::uint8_t v) { return v != 0; }) ? 1 : 0);
+  }
+  return t;
+}
+
+namespace {
+
+[[noreturn]] void not_closed(std::uint32_t node, const char* what) {
+  throw std::logic_error("reduce_layout: active node " + std::to_string(node) + " reads " + what +
+                         " of an inactive node");
+}
+
+}  // namespace
+
+ReducedLayout reduce_layout(const Layout& full, std::span<const std::uint8_t> active) {
+  if (active.size() != full.node_count) throw std::logic_error("reduce_layout: one flag a node");
+  // Per slot (and the root slot, always there): its node's flag.
+  std::vector<std::uint8_t> slot_on(static_cast<std::size_t>(full.padded_slots) + 1, 0);
+  slot_on[full.root_slot()] = 1;
+  for (const BatchedNode& b : full.batched) slot_on[b.slot] = active[b.node];
+  for (const SpecialNode& s : full.special) slot_on[s.slot] = active[s.node];
+  auto on = [&](std::int64_t slot) { return slot == kNoSlot || slot_on[slot] != 0; };
+
+  auto layout = std::make_shared<Layout>(full);
+  Layout& r = *layout;
+  r.sections.clear();
+  for (const Section& sec : full.sections)
+    for (std::uint32_t i = 0; i < sec.count;) {
+      if (!on(sec.slot_begin + i)) {
+        ++i;
+        continue;
+      }
+      std::uint32_t j = i;
+      while (j < sec.count && on(sec.slot_begin + j)) ++j;
+      Section part = sec;
+      part.track_begin = sec.track_begin + i;
+      part.slot_begin = sec.slot_begin + i;
+      part.count = j - i;
+      r.sections.push_back(part);
+      i = j;
+    }
+  r.rotations.clear();
+  for (const RotationRun& run : full.rotations)
+    for (std::uint32_t i = 0; i < run.count;) {
+      if (!on(run.slot_begin + i)) {
+        ++i;
+        continue;
+      }
+      std::uint32_t j = i;
+      while (j < run.count && on(run.slot_begin + j)) ++j;
+      RotationRun part = run;
+      part.slot_begin = run.slot_begin + i;
+      part.count = j - i;
+      r.rotations.push_back(part);
+      i = j;
+    }
+  r.batched.clear();
+  r.special.clear();
+  r.levels.clear();
+  auto chain_closed = [&](const ChainLayout& c) {
+    return on(c.root_slot) && on(c.joint0_slot) && on(c.joint1_slot) && on(c.effector_slot) &&
+           on(c.goal_slot) && on(c.plane_slot);
+  };
+  for (const Level& lv : full.levels) {
+    Level out;
+    out.batched_begin = static_cast<std::uint32_t>(r.batched.size());
+    for (std::uint32_t i = lv.batched_begin; i < lv.batched_end; ++i) {
+      const BatchedNode& b = full.batched[i];
+      if (!active[b.node]) continue;
+      if (!on(b.parent_slot)) not_closed(b.node, "the state");
+      r.batched.push_back(b);
+    }
+    out.batched_end = static_cast<std::uint32_t>(r.batched.size());
+    out.special_begin = static_cast<std::uint32_t>(r.special.size());
+    for (std::uint32_t i = lv.special_begin; i < lv.special_end; ++i) {
+      const SpecialNode& s = full.special[i];
+      if (!active[s.node]) continue;
+      if (!on(s.parent_slot)) not_closed(s.node, "the parent state");
+      for (std::int32_t t : s.target)
+        if (!on(t)) not_closed(s.node, "a constraint target");
+      if (!on(s.lookat_slot) || !on(s.upper_slot)) not_closed(s.node, "a billboard link");
+      const bool ik =
+          s.kind == IkMode::kJoint0 || s.kind == IkMode::kJoint1 || s.kind == IkMode::kEffector;
+      if (ik && full.chains.at(s.chain).joint0_slot != kNoSlot &&
+          !chain_closed(full.chains[s.chain]))
+        not_closed(s.node, "the IK chain");
+      r.special.push_back(s);
+    }
+    out.special_end = static_cast<std::uint32_t>(r.special.size());
+    if (out.batched_end > out.batched_begin || out.special_end > out.special_begin)
+      r.levels.push_back(out);
+  }
+  ReducedLayout out;
+  out.written.assign(active.begin(), active.end());
+  out.active_nodes = static_cast<std::uint32_t>(std::count(active.begin(), active.end(), 1));
+  // Every node is in one list; a set that names a node of neither would leave it unwritten.
+  if (r.batched.size() + r.special.size() != out.active_nodes)
+    throw std::logic_error("reduce_layout: an active node has no schedule entry");
+  out.layout = std::move(layout);
+  return out;
+}
+
+}  // namespace niff2::compiler

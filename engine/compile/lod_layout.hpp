@@ -1,0 +1,36 @@
+// Level of detail in the compiled clip (docs/lod.md): the camera-distance bands of a Scene
+// (Layout::lod, a compile step) and the reduced Layout that evaluates one band's nodes only.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <vector>
+
+#include "compile/clip_data.hpp"
+#include "niff2/scene.hpp"
+
+namespace niff2::compiler {
+
+// The scene's bands: lod_distances() as bounds, each band's lod_active_nodes() (at its lowest
+// distance, -inf for band 0), consecutive equal bands merged. Empty without LOD links.
+LodTable lod_table(const Scene& scene);
+
+// One band of a Layout, as a block evaluates it: the same slots, node count, files and
+// track_count (so cursors, segment caches and scratch are those of the full layout), with the
+// sections, rotation runs, batched and special nodes and levels of inactive nodes left out
+// (sections and rotation runs split where an inactive slot interrupts them, empty levels
+// dropped); the chains are kept whole. Only active nodes' world matrices are written.
+struct ReducedLayout {
+  std::shared_ptr<const Layout> layout;
+  std::vector<std::uint8_t> written;  // per node: 1 where the block writes its matrix
+  std::uint32_t active_nodes = 0;
+};
+
+// `active`: one flag a node (Scene::nodes() order), closed under what the layout's nodes read
+// (parents, constraint targets, billboard links, the chains of IK nodes); lod_active_nodes()
+// sets are. Throws std::logic_error for a set that is not (an active node that reads an inactive
+// one) or of the wrong size.
+ReducedLayout reduce_layout(const Layout& full, std::span<const std::uint8_t> active);
+
+}  // namespace niff2::compiler
