@@ -1,6 +1,6 @@
 // The rigs of bench/bench_crowd.cpp, which the tests in tests/crowd/ check against the reference
 // (grep for crowd_rigs.hpp there): a 64-node humanoid skeleton with dense HERMITE channels, and
-// the same skeleton with IK legs and constraints.
+// the same skeleton with IK legs and constraints, and a rig with three levels of detail.
 //
 //   niff2::File f = niff2::crowd_rigs::make_plain_rig(seed);   // distinct keys per seed
 //
@@ -204,6 +204,63 @@ inline File make_constrained_rig(std::uint64_t seed, std::size_t keys = 32, u32 
     b.objs().elements[obj[thigh + 2]].parent_link = kNone;
     e.hang(obj[thigh + 2]);
   }
+  return b.build();
+}
+
+// A rig with three levels of detail (docs/lod.md), like LMS-lod.niff: Obj 0, the switch, has
+// obj_lod_link[] to the hips of three skeletons, at kLodDistances:
+//   LOD 0 (d < 20): the 64-node skeleton (Objs 1..64);
+//   LOD 1 (d < 60): its first 16 nodes (Objs 65..80), with a two-bone IK leg on its hips
+//                   (ChainRoot, Joint0, Joint1, Effector with keyed goals: nodes 86..89);
+//   LOD 2 (d < 150): its first 4 nodes (Objs 81..84);
+// and Obj 85, a prop child of the switch (not LOD-gated), follows LOD 0's right hand (Position +
+// Orientation), which keeps that hand's path (hips, spine ×3, clavicle, upper arm, forearm, hand:
+// 8 nodes of LOD 0) at every distance. 90 nodes; every Obj but the switch has dense channels.
+// Active nodes by hand: d < 20: 66 (every node but LOD 1's 20 and LOD 2's 4); 20 <= d < 60: 30
+// (switch, prop, LOD 1's 20, the hand's 8); 60 <= d < 150: 14 (switch, prop, LOD 2's 4, the 8);
+// d >= 150: 10 (switch, prop, the 8).
+inline constexpr std::array<float, 3> kLodDistances = {20, 60, 150};
+inline constexpr std::array<std::size_t, 4> kLodActiveNodes = {66, 30, 14, 10};
+inline File make_lod_rig(std::uint64_t seed, std::size_t keys = 32, u32 frames = 240) {
+  RigRng rng(seed);
+  content::ModelBuilder b;
+  const auto parents = skeleton_parents();
+  auto sw = b.obj("switch");
+  auto skeleton = [&](std::size_t nodes) {
+    const u32 first = static_cast<u32>(b.objs().elements.size());
+    for (std::size_t i = 0; i < nodes; ++i) {
+      auto g = b.group();
+      add_dense_channels(g, rng, keys, frames, {0.0f, i == 0 ? 1.0f : 0.2f, 0.0f});
+      auto o = b.obj().anim(g);
+      if (parents[i] != kNone) o.parent(first + parents[i]);
+    }
+    return first;
+  };
+  const u32 lod0 = skeleton(kRigNodes);
+  const u32 lod1 = skeleton(16);
+  const u32 lod2 = skeleton(4);
+  sw.lod(lod0, kLodDistances[0]).lod(lod1, kLodDistances[1]).lod(lod2, kLodDistances[2]);
+  {
+    const u32 right_hand = lod0 + 6 + 19 + 3;
+    auto g = b.group();
+    g.constraint(Constraint::kPosition, NodeList::kObj, right_hand);
+    g.constraint(Constraint::kOrientation, NodeList::kObj, right_hand);
+    g.rotate_y(0.5f);
+    b.obj("prop").anim(g).parent(sw);
+  }
+  auto cr = b.chain_root();
+  auto j0 = b.joint(0.45f);
+  auto j1 = b.joint(0.42f);
+  auto e = b.effector();
+  cr.first_joint(j0);
+  j0.next(j1);
+  j1.effector(e);
+  auto eg = b.group();
+  for (u32 k : key_frames(keys / 2, frames))
+    eg.translation_key(k, {0.2f, rng.uniform(0.0f, 0.3f), rng.uniform(-0.3f, 0.3f)},
+                       interp::kLinear);
+  e.anim(eg);
+  b.obj_at(lod1).chain_root(cr);
   return b.build();
 }
 
