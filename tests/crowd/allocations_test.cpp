@@ -1,6 +1,7 @@
 // No heap allocation while playing: advance_range() and Evaluator::evaluate() make none once
 // their scratch exists, read through the segment cache and from the records, over forward steps,
-// jumps and seeks, writing world matrices or skinning palettes (palette_rest_frame). Counted by
+// jumps and seeks, writing world matrices or skinning palettes (palette_rest_frame), with level
+// of detail (camera distances, update intervals) once its bands are known. Counted by
 // interposing malloc and friends for this test binary (every operator new goes through them),
 // checked first to see an allocation that does happen.
 #include <gtest/gtest.h>
@@ -139,8 +140,47 @@ TEST(EngineAllocations, AdvanceRangeMakesNoHeapAllocation) {
     }
   }
 }
+
+// Level of detail (docs/lod.md): once every band in use has been selected (set_camera_distance
+// builds its reduced layout), advance_range allocates nothing, with instances moving between
+// bands between steps, update intervals skipping some, blended instances, cache on or off.
+TEST(EngineAllocations, AdvanceRangeWithLodMakesNoHeapAllocation) {
+  const File rig = crowd_rigs::make_lod_rig(5, 8, 60);
+  const File rig2 = crowd_rigs::make_lod_rig(6, 8, 60);
+  const auto clip = compile(Scene(rig, "lod.niff"));
+  const auto clip2 = compile(Scene(rig2, "lod2.niff"));
+  const double distances[] = {1, 30, 70, 500};  // one in each band
+  for (const auto mode : kCacheModes) {
+    SCOPED_TRACE(mode == CrowdOptions::SegmentCache::kOn ? "segment cache" : "records");
+    Crowd crowd(with_cache(mode));
+    for (int i = 0; i < 70; ++i) crowd.add({clip, 0.5 * i, 1, LoopMode::kLoop});
+    for (std::size_t i = 0; i < 70; i += 7) {
+      const CrowdLayer layers[] = {{clip, 1, 1, LoopMode::kLoop, 0.5, {}},
+                                   {clip2, 2, 1, LoopMode::kLoop, 0.5, {}}};
+      crowd.set_layers(i, layers);
+    }
+    for (std::size_t i = 0; i < 70; ++i) crowd.set_camera_distance(i, distances[i % 4]);
+    for (std::size_t i = 0; i < 70; i += 3)
+      crowd.set_update_interval(i, static_cast<std::uint32_t>(2 + i % 3));
+    std::vector<float> world(crowd.world_floats());
+    CrowdScratch scratch = crowd.make_scratch();
+    for (int step = 0; step < 12; ++step) {
+      for (std::size_t i = 0; i < 70; i += 5)  // known bands only
+        crowd.set_camera_distance(i, distances[(i + static_cast<std::size_t>(step)) % 4]);
+      if (step == 6) crowd.clear_camera_distance(9);
+      const std::size_t count = allocations_during([&] {
+        crowd.advance_range(0.5, 0, 33, world, scratch);
+        crowd.advance_range(0.5, 33, 70, world, scratch);
+      });
+      EXPECT_EQ(count, 0u) << "step " << step;
+    }
+  }
+}
 #else
 TEST(EngineAllocations, AdvanceRangeMakesNoHeapAllocation) {
+  GTEST_SKIP() << "malloc is not interposable here (sanitizer or non-glibc build)";
+}
+TEST(EngineAllocations, AdvanceRangeWithLodMakesNoHeapAllocation) {
   GTEST_SKIP() << "malloc is not interposable here (sanitizer or non-glibc build)";
 }
 #endif
