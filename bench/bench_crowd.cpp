@@ -21,6 +21,12 @@
 //   crowd_shared_3x4/1/<isa>        matrices (CrowdOptions::world_layout, 48 bytes a node)
 //   crowd_blend2/1/<isa>            crowd_shared with every instance blending 2 (crowd_blend4:
 //   crowd_blend4/1/<isa>            4) of the 16 clips (docs/blending.md)
+//   crowd_lod_<mode>/1/<isa>        2,048 instances of 16 clips of the LOD rig (crowd_rigs::
+//                                   make_lod_rig: 90 nodes, three LODs; docs/lod.md) with mode
+//                                   full (no distance), lod0 .. lod3 (every instance at a
+//                                   distance in that band: 66, 30, 14, 10 nodes evaluated),
+//                                   mixed (instance i in band i mod 4) or interval4 (no distance,
+//                                   Crowd::set_update_interval 4)
 //   crowd_shared_palette/1/<isa>    crowd_shared writing skinning palettes W(t)·W(rest)⁻¹
 //   crowd_shared_palette_3x4/1/<isa>  (CrowdOptions::palette_rest_frame = 0), 4×4 and 3×4
 //   random_access/<threads>/<isa>   crowd_distinct with every instance jumping to a random frame
@@ -42,6 +48,8 @@
 //                           plus the crowd's playback state, over instances × nodes
 //           bytes_moved_per_node (memory_floor) bytes read and written per node per step
 //           world_bytes_per_node the bytes of one world matrix written (64 for 4×4, 48 for 3×4)
+//           nodes_evaluated_fraction (crowd_lod) the nodes evaluated a step over all nodes
+//           ns_per_evaluated_node (crowd_lod) ns_per_node over that fraction
 // Threads are the Crowd's TBB arena size (CrowdOptions::max_threads).
 #include <benchmark/benchmark.h>
 #include <emmintrin.h>
@@ -216,6 +224,57 @@ void bm_crowd(benchmark::State& state, const ClipSet* set, std::size_t instances
                static_cast<double>(set->compiled_bytes + crowd.state_bytes()));
   state.counters["world_bytes_per_node"] =
       static_cast<double>(world_floats_per_node(world_layout) * sizeof(float));
+}
+
+// ---- level of detail ----------------------------------------------------------------------------
+
+const ClipSet& lod_clips() {
+  static const ClipSet set = [] {
+    ClipSet out;
+    for (std::uint64_t i = 0; i < 16; ++i) {
+      const File file = crowd_rigs::make_lod_rig(200 + i);
+      out.clips.push_back(compile(Scene(file, "lod.niff")));
+      out.compiled_bytes += out.clips.back()->stats().compiled_bytes();
+      out.key_bytes += out.clips.back()->stats().key_record_bytes;
+    }
+    return out;
+  }();
+  return set;
+}
+
+// mode: -1 full, 0..3 that band for every instance, 4 mixed (band i mod 4), 5 interval 4.
+void bm_lod(benchmark::State& state, int mode, std::string isa) {
+  const ClipSet& set = lod_clips();
+  constexpr std::size_t kInstances = 2048;
+  Crowd crowd(CrowdOptions{isa, 1});
+  const double in_band[4] = {1, 40, 100, 1000};  // crowd_rigs::kLodDistances: 20, 60, 150
+  std::size_t nodes = 0;
+  double evaluated = 0;
+  for (std::size_t i = 0; i < kInstances; ++i) {
+    const auto& clip = set.clips[i % set.clips.size()];
+    crowd.add({clip, static_cast<double>((i * 7919) % 2400) * 0.1, 1.0, LoopMode::kLoop});
+    nodes += clip->node_count();
+    if (mode >= 0 && mode <= 4) crowd.set_camera_distance(i, in_band[mode == 4 ? i % 4 : mode]);
+    if (mode == 5) crowd.set_update_interval(i, 4);
+    evaluated += static_cast<double>(crowd.active_node_count(i)) / (mode == 5 ? 4.0 : 1.0);
+  }
+  WorldBuffer world(crowd.world_floats());
+  crowd.advance(0, world.span());  // warm
+  double ns = 0, cpu = 0;
+  for (auto _ : state) {
+    const auto t0 = Clock::now();
+    const double c0 = process_cpu_ns();
+    crowd.advance(0.5, world.span());
+    benchmark::DoNotOptimize(world.data());
+    benchmark::ClobberMemory();
+    cpu += process_cpu_ns() - c0;
+    ns += std::chrono::duration<double, std::nano>(Clock::now() - t0).count();
+  }
+  set_counters(state, ns, cpu, nodes,
+               static_cast<double>(set.compiled_bytes + crowd.state_bytes()));
+  const double fraction = evaluated / static_cast<double>(nodes);
+  state.counters["nodes_evaluated_fraction"] = fraction;
+  state.counters["ns_per_evaluated_node"] = state.counters["ns_per_node"] / fraction;
 }
 
 // ---- the memory floor
@@ -500,6 +559,13 @@ int register_all() {
                                  })
         ->UseRealTime()
         ->Unit(benchmark::kMillisecond);
+    static constexpr const char* kLodModes[] = {"full", "lod0",  "lod1",     "lod2",
+                                                "lod3", "mixed", "interval4"};
+    for (int mode = -1; mode <= 5; ++mode)
+      benchmark::RegisterBenchmark(join({"crowd_lod_", kLodModes[mode + 1], suffix}).c_str(),
+                                   [=](benchmark::State& s) { bm_lod(s, mode, isa); })
+          ->UseRealTime()
+          ->Unit(benchmark::kMillisecond);
     for (const WorldLayout layout : {WorldLayout::kColumnMajor4x4, WorldLayout::kRowMajor3x4})
       benchmark::RegisterBenchmark(
           join({"crowd_shared_palette", layout == WorldLayout::kRowMajor3x4 ? "_3x4" : "", suffix})
