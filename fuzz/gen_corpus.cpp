@@ -24,7 +24,8 @@
 //
 // --compiled: inputs of fuzz_load_compiled, compiled-clip files (niff2::save_compiled) of small
 // scenes in every record form: the minimal NIFF 2.0 and NIFF 1.0 files, a demo scene, a small
-// constrained rig (special nodes, an IK chain, record groups), a random file.
+// constrained rig (special nodes, an IK chain, record groups), a random file, the LOD rig
+// (Layout::lod: its bands, docs/lod.md).
 
 #include <cstdint>
 #include <cstdio>
@@ -259,6 +260,7 @@ int main(int argc, char** argv) {
         {"minimal_niff1", make_minimal_niff1()},
         {"demo", make_demo_file(3, 4)},
         {"rig", niff2::crowd_rigs::make_constrained_rig(2, 4, 24)},
+        {"lod", niff2::crowd_rigs::make_lod_rig(2, 4, 24)},  // Layout::lod (docs/lod.md)
         {"random_3", make_random_file(3)},
     };
     const std::pair<const char*, niff2::RecordForm> forms[] = {

@@ -14,10 +14,13 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <span>
+#include <stdexcept>
 #include <string>
 #include <type_traits>
 #include <utility>
 
+#include "compile/lod_layout.hpp"
 #include "niff2/engine.hpp"
 
 namespace niff2 {
@@ -193,6 +196,9 @@ std::array<std::size_t, kArrayCount> make_element_bytes() {
     e[a + kTrackKeyBounds] = sizeof(float);
     e[a + kTrackQuant] = sizeof(float);
   }
+  e[kArrayLodBounds] = sizeof(double);
+  e[kArrayLodActive] = 1;
+  e[kArrayLodFull] = 1;
   return e;
 }
 const std::array<std::size_t, kArrayCount> kElementBytes = make_element_bytes();
@@ -297,6 +303,9 @@ std::vector<std::uint8_t> save_clip(const ClipData& clip) {
     arrays[a + kTrackKeyBounds] = raw(t.key_bounds);
     arrays[a + kTrackQuant] = raw(t.quant);
   }
+  arrays[kArrayLodBounds] = raw(layout.lod.bounds);
+  arrays[kArrayLodActive] = raw(layout.lod.active);
+  arrays[kArrayLodFull] = raw(layout.lod.full);
   std::array<std::size_t, kArrayCount> offset{};
   std::size_t at = align_up(kHeaderBytes + kArrayCount * kDirectoryEntryBytes);
   for (int a = 0; a < kArrayCount; ++a) {
@@ -343,7 +352,7 @@ class Loader {
 
   Result<std::unique_ptr<ClipData>> run() {
     if (!header() || !directory() || !scalars() || !structure() || !schedule() || !chains() ||
-        !inputs() || !tracks())
+        !inputs() || !tracks() || !lod())
       return std::move(error_);
     data_->layout = std::make_shared<const Layout>(std::move(layout_));
     return std::move(data_);
@@ -390,6 +399,9 @@ class Loader {
                                                          "chains",
                                                          "stats"};
     if (a < kArrayTracks) return kNames[a];
+    if (a == kArrayLodBounds) return "Layout/lod/bounds";
+    if (a == kArrayLodActive) return "Layout/lod/active";
+    if (a == kArrayLodFull) return "Layout/lod/full";
     const int c = (a - kArrayTracks) / kTrackArrays, k = (a - kArrayTracks) % kTrackArrays;
     return std::string("tracks/") + kClassNames[c] + "/" + kTrackArrayNames[k];
   }
@@ -433,7 +445,8 @@ class Loader {
     if (get<std::uint32_t>(p, kAtArrayCount) != kArrayCount)
       return fail(clip_error::kBadLayout, kAtArrayCount, "Header",
                   "array count " + std::to_string(get<std::uint32_t>(p, kAtArrayCount)) +
-                      ", version 1 has " + std::to_string(kArrayCount));
+                      ", version " + std::to_string(kCompiledClipVersion) + " has " +
+                      std::to_string(kArrayCount));
     if (get<std::uint32_t>(p, kAtHeaderBytes) != kHeaderBytes)
       return fail(clip_error::kBadLayout, kAtHeaderBytes, "Header", "header size is not 64");
     for (std::size_t i = kAtHeaderBytes + 4; i < kHeaderBytes; ++i)
@@ -1120,6 +1133,57 @@ class Loader {
                         Where{base + kTrackSpans, j},
                         "record " + std::to_string(i) + "'s bounds disagree with its starts");
         }
+      }
+    }
+    return true;
+  }
+
+  // Layout::lod (docs/lod.md): ascending finite-or-infinite bounds (no NaN), a 0/1 flag a node a
+  // band, `full` true exactly where a band has every node, and every band's set closed under
+  // what its nodes read (reduce_layout's check: a reduced block never reads a slot it skipped).
+  bool lod() {
+    LodTable& t = layout_.lod;
+    const std::size_t bounds = count_[kArrayLodBounds];
+    if (bounds == 0) {
+      if (!count_is(kArrayLodActive, 0, "no bands without bounds") ||
+          !count_is(kArrayLodFull, 0, "no bands without bounds"))
+        return false;
+      return true;
+    }
+    const std::size_t bands = bounds + 1;
+    if (layout_.node_count > 0 &&
+        bands > std::numeric_limits<std::size_t>::max() / layout_.node_count)
+      return fail(read_error::kBadSize, at(kArrayLodBounds, 0), "Layout/lod", "too many bands");
+    if (!count_is(kArrayLodActive, bands * layout_.node_count, "one a node a band") ||
+        !count_is(kArrayLodFull, bands, "one a band"))
+      return false;
+    t.bounds.resize(bounds);
+    for (std::size_t i = 0; i < bounds; ++i) {
+      t.bounds[i] = get<double>(element(kArrayLodBounds, i), 0);
+      if (std::isnan(t.bounds[i]) || (i > 0 && !(t.bounds[i - 1] < t.bounds[i])))
+        return fail(clip_error::kBadValue, at(kArrayLodBounds, i), path(kArrayLodBounds, i),
+                    "LOD bounds are ascending, without NaN");
+    }
+    t.active.resize(bands * layout_.node_count);
+    for (std::size_t i = 0; i < t.active.size(); ++i) {
+      t.active[i] = *element(kArrayLodActive, i);
+      if (!boolean(t.active[i], at(kArrayLodActive, i), Where{kArrayLodActive, i}, "LOD flag"))
+        return false;
+    }
+    t.full.resize(bands);
+    for (std::size_t b = 0; b < bands; ++b) {
+      t.full[b] = *element(kArrayLodFull, b);
+      const auto* a = t.active.data() + b * layout_.node_count;
+      const bool all = std::all_of(a, a + layout_.node_count, [](std::uint8_t v) { return v; });
+      if (t.full[b] != (all ? 1 : 0))
+        return fail(clip_error::kBadValue, at(kArrayLodFull, b), path(kArrayLodFull, b),
+                    "full is 1 exactly where the band has every node");
+      try {
+        (void)reduce_layout(layout_, std::span<const std::uint8_t>(a, layout_.node_count));
+      } catch (const std::logic_error& e) {
+        return fail(clip_error::kBadIndex, at(kArrayLodActive, b * layout_.node_count),
+                    path(kArrayLodActive, b * layout_.node_count),
+                    "band " + std::to_string(b) + ": " + e.what());
       }
     }
     return true;

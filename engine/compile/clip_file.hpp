@@ -54,7 +54,12 @@ enum ClipArray : int {
 };
 enum TrackArray : int { kTrackRecords, kTrackSpans, kTrackStart, kTrackKeyBounds, kTrackQuant };
 inline constexpr int kTrackArrays = 5;
-inline constexpr int kArrayCount = kArrayTracks + kTrackArrays * kTrackClassCount;
+// After the tracks (version 2): Layout::lod, its bounds (f64), band sets (u8, band-major) and
+// full flags (u8, one a band); all empty for a clip without LOD links (docs/lod.md).
+inline constexpr int kArrayLodBounds = kArrayTracks + kTrackArrays * kTrackClassCount;
+inline constexpr int kArrayLodActive = kArrayLodBounds + 1;
+inline constexpr int kArrayLodFull = kArrayLodBounds + 2;
+inline constexpr int kArrayCount = kArrayLodBounds + 3;
 
 // Bytes of one element of array `a`.
 std::size_t element_bytes(int a);

@@ -7,6 +7,7 @@
 #include <unistd.h>
 #include <xxhash.h>
 
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
@@ -249,7 +250,7 @@ TEST(CompileClipFile, HeaderFields) {
   b[0] = 'X';
   EXPECT_EQ(load_error(b), clip_error::kNotCompiledClip);
   b = full;
-  write<std::uint32_t>(b, 8, 2);  // version
+  write<std::uint32_t>(b, 8, kCompiledClipVersion + 1);  // version
   EXPECT_EQ(load_error(b), clip_error::kBadVersion);
   b = full;
   write<std::uint32_t>(b, 12, 0x04030201u);  // the mark in the other byte order
@@ -448,6 +449,49 @@ TEST_P(CompileClipFileForm, RandomResealedCorruptionsNeverCrash) {
     }
     EXPECT_GT(errors, 0u);
   }
+}
+
+// Level of detail (Layout::lod, docs/lod.md): the bands round-trip, a crowd with distances plays
+// the loaded clip as the compiled one, and a table the engine could not run is refused. The LOD
+// rig (crowd_rigs::make_lod_rig): bounds 20, 60, 150; nodes 0..85 the Objs (LOD 0 = Objs 1..64,
+// the head Obj 6, its face bones 53..64), 86..89 the chain.
+TEST(CompileClipFile, LodBands) {
+  const File rig = crowd_rigs::make_lod_rig(4, 4, 20);
+  const auto clip = compile(Scene(rig, "lod.niff"));
+  const Bytes full = save(clip);
+  const auto loaded = load_ok(full);
+  ASSERT_TRUE(loaded);
+  EXPECT_EQ(ClipAccess::data(*loaded).layout->lod, ClipAccess::data(*clip).layout->lod);
+  ASSERT_EQ(array_bytes(full, compiler::kArrayLodBounds), 3u * 8u);
+  ASSERT_EQ(array_bytes(full, compiler::kArrayLodActive), 4u * 90u);
+  Crowd a, b;
+  a.add({clip});
+  b.add({loaded});
+  std::vector<float> wa(a.world_floats()), wb(b.world_floats());
+  for (double d : {1.0, 30.0, 100.0, 1000.0}) {
+    a.set_camera_distance(0, d);
+    b.set_camera_distance(0, d);
+    EXPECT_EQ(b.active_node_count(0), a.active_node_count(0)) << d;
+    a.advance(0.5, wa);
+    b.advance(0.5, wb);
+    EXPECT_TRUE(crowd_test::same_bits(wa, wb)) << d;
+  }
+  const std::size_t bounds = array_at(full, compiler::kArrayLodBounds);
+  const std::size_t active = array_at(full, compiler::kArrayLodActive);
+  const std::size_t flags = array_at(full, compiler::kArrayLodFull);
+  auto corrupt = [&](auto change) {
+    Bytes x = full;
+    change(x);
+    reseal(x);
+    return load_error(x);
+  };
+  const std::string bad_value(clip_error::kBadValue), bad_index(clip_error::kBadIndex);
+  EXPECT_EQ(corrupt([&](Bytes& x) { write<double>(x, bounds, 100.0); }), bad_value);  // > 60
+  EXPECT_EQ(corrupt([&](Bytes& x) { write<double>(x, bounds + 8, std::nan("")); }), bad_value);
+  EXPECT_EQ(corrupt([&](Bytes& x) { x[active + 3] = 2; }), bad_value);  // a flag is 0 or 1
+  EXPECT_EQ(corrupt([&](Bytes& x) { x[flags] = 1; }), bad_value);       // band 0 is not full
+  // Band 1 (20 <= d < 60) keeps LOD 0's hand path but not the head: a face bone on reads it.
+  EXPECT_EQ(corrupt([&](Bytes& x) { x[active + 90 + 64] = 1; }), bad_index);
 }
 
 }  // namespace
