@@ -388,8 +388,9 @@ class NIFF2_API Crowd {
   // Update-rate LOD: the instance is evaluated on one step in `interval` (>= 1; 1, the default:
   // every step; 0 throws std::invalid_argument). Every step still moves its times by dt·speed
   // (and its crossfade); a skipped step writes nothing, so its matrices stay as they were. Phases
-  // are staggered: the n-th instance given interval k is first evaluated at its (n / 16 mod k)-th
-  // step from now (whole blocks of 16 consecutive instances together), so that each step
+  // are staggered: the n-th instance given interval k (n = 0, 1, ... over the crowd's calls with
+  // that k) is evaluated at steps s = p, p + k, p + 2k, ... counted from 0 after the call, with
+  // p = (n / 16) mod k (whole blocks of 16 consecutive instances together), so that each step
   // evaluates about 1/k of them. A "step" is one advance() or advance_range() call covering the
   // instance.
   void set_update_interval(std::size_t instance, std::uint32_t interval);
