@@ -555,6 +555,7 @@ void Crowd::remove(std::size_t instance) {
     b.fade_to = -1;
   }
   in.layers = 0;
+  if (instance < d.lods.size()) d.lods[instance] = {};  // the next add() here starts without LOD
   const auto i = static_cast<std::uint32_t>(instance);
   d.removed.insert(std::lower_bound(d.removed.begin(), d.removed.end(), i), i);
 }

@@ -617,6 +617,8 @@ TEST(CrowdLifecycle, RemovedInstancesStopAndTheirIndexIsReused) {
     std::vector<float> world(crowd.world_floats()), want(expected.world_floats());
     crowd.advance(1, world);
     expected.advance(1, want);
+    crowd.set_camera_distance(7, 1e9);  // LOD state that must not outlive the instance
+    crowd.set_update_interval(20, 3);
     crowd.remove(7);
     crowd.remove(20);
     EXPECT_TRUE(crowd.removed(7));
@@ -644,7 +646,9 @@ TEST(CrowdLifecycle, RemovedInstancesStopAndTheirIndexIsReused) {
     // the rig): 7, its matrices where 7's went, then 20; then a new index.
     EXPECT_EQ(crowd.add({csmall, 3, 1, LoopMode::kLoop}), 7u);
     EXPECT_EQ(crowd.world_offset(7), at7);
+    EXPECT_EQ(crowd.active_node_count(7), crowd.node_count(7));  // no distance: every node
     EXPECT_EQ(crowd.add({cb, 4, 1, LoopMode::kLoop}), 20u);
+    EXPECT_EQ(crowd.update_interval(20), 1u);
     EXPECT_EQ(crowd.add({cb, 5, 1, LoopMode::kLoop}), 40u);
     EXPECT_EQ(crowd.size(), 41u);
     world.resize(crowd.world_floats());
