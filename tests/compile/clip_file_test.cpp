@@ -39,20 +39,6 @@ std::shared_ptr<const CompiledClip> load_ok(const Bytes& bytes) {
   return r.ok() ? *r : nullptr;
 }
 
-// Every ISA's matrices of a clip at the probe frames, the same frame and looped.
-std::vector<float> evaluate_all(const std::shared_ptr<const CompiledClip>& clip,
-                                const std::string& isa, const std::vector<double>& frames) {
-  Evaluator ev(clip, EvaluatorOptions{isa});
-  std::vector<float> out, world(ev.world_floats());
-  for (double t : frames) {
-    ev.evaluate(t, world);
-    out.insert(out.end(), world.begin(), world.end());
-    ev.evaluate_looped(t, world);
-    out.insert(out.end(), world.begin(), world.end());
-  }
-  return out;
-}
-
 // The round trip and the matrices of one scene's clip in one record form on every ISA.
 void expect_same_clip(const Scene& scene, const std::string& what, RecordForm form) {
   const auto frames = engine_test::probe_frames(scene);
@@ -71,8 +57,9 @@ void expect_same_clip(const Scene& scene, const std::string& what, RecordForm fo
     EXPECT_EQ(loaded->stats().quantised_tracks, clip->stats().quantised_tracks) << name;
     EXPECT_TRUE(*ClipAccess::data(*loaded).layout == *ClipAccess::data(*clip).layout) << name;
     for (const std::string& isa : engine_test::isas()) {
-      const long at = crowd_test::first_difference(evaluate_all(clip, isa, frames),
-                                                   evaluate_all(loaded, isa, frames));
+      const long at = crowd_test::first_difference(
+          engine_test::evaluate_all(clip, EvaluatorOptions{isa}, frames),
+          engine_test::evaluate_all(loaded, EvaluatorOptions{isa}, frames));
       EXPECT_EQ(at, -1) << name << " " << isa << ": the loaded clip differs at float " << at;
     }
   }

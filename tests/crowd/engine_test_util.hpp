@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
+#include <memory>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -124,6 +125,22 @@ inline Worst differential(const Scene& scene, const std::vector<double>& frames,
             "looped frame " + std::to_string(t), worst);
   }
   return worst;
+}
+
+// An Evaluator's matrices at every frame, plain then looped (evaluate, evaluate_looped), one
+// frame after the other: what the ISA-equality tests compare bit for bit.
+inline std::vector<float> evaluate_all(const std::shared_ptr<const CompiledClip>& clip,
+                                       const EvaluatorOptions& options,
+                                       const std::vector<double>& frames) {
+  Evaluator ev(clip, options);
+  std::vector<float> out, world(ev.world_floats());
+  for (double t : frames) {
+    ev.evaluate(t, world);
+    out.insert(out.end(), world.begin(), world.end());
+    ev.evaluate_looped(t, world);
+    out.insert(out.end(), world.begin(), world.end());
+  }
+  return out;
 }
 
 // Frames that probe a clip: before the first key, keys, fractions, after the last key.

@@ -20,30 +20,18 @@ namespace {
 
 using crowd_test::first_difference;
 
-std::vector<float> evaluate_all(const std::shared_ptr<const CompiledClip>& clip,
-                                const std::string& isa, const std::vector<double>& frames) {
-  Evaluator ev(clip, EvaluatorOptions{isa});
-  std::vector<float> out;
-  std::vector<float> world(ev.world_floats());
-  for (double t : frames) {
-    ev.evaluate(t, world);
-    out.insert(out.end(), world.begin(), world.end());
-    ev.evaluate_looped(t, world);
-    out.insert(out.end(), world.begin(), world.end());
-  }
-  return out;
-}
-
 // For every record form (CompileOptions::records).
 void expect_isas_identical(const Scene& scene, const std::string& what) {
   const auto frames = engine_test::probe_frames(scene);
   for (RecordForm form : engine_test::kRecordForms) {
     const auto clip = compile(scene, CompileOptions{form});
     const std::string records = engine_test::form_suffix(form);
-    const std::vector<float> scalar = evaluate_all(clip, "scalar", frames);
+    const std::vector<float> scalar =
+        engine_test::evaluate_all(clip, EvaluatorOptions{"scalar"}, frames);
     for (const std::string& isa : engine_test::isas()) {
       if (isa == "scalar") continue;
-      const std::vector<float> other = evaluate_all(clip, isa, frames);
+      const std::vector<float> other =
+          engine_test::evaluate_all(clip, EvaluatorOptions{isa}, frames);
       const long at = first_difference(scalar, other);
       EXPECT_EQ(at, -1) << what << records << ": " << isa << " differs from scalar at float " << at
                         << " (" << (at >= 0 ? other[static_cast<std::size_t>(at)] : 0) << " vs "

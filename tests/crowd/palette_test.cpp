@@ -226,15 +226,7 @@ std::vector<float> evaluate_all(const std::shared_ptr<const CompiledClip>& clip,
                                 const std::vector<double>& frames) {
   EvaluatorOptions options{isa, layout};
   options.palette_rest_frame = rest;
-  Evaluator ev(clip, options);
-  std::vector<float> out, world(ev.world_floats());
-  for (double t : frames) {
-    ev.evaluate(t, world);
-    out.insert(out.end(), world.begin(), world.end());
-    ev.evaluate_looped(t, world);
-    out.insert(out.end(), world.begin(), world.end());
-  }
-  return out;
+  return engine_test::evaluate_all(clip, options, frames);
 }
 
 void expect_isas_identical(const Scene& scene, const std::string& what) {
