@@ -154,6 +154,25 @@ double process_cpu_ns() {
   return static_cast<double>(ts.tv_sec) * 1e9 + static_cast<double>(ts.tv_nsec);
 }
 
+// Runs `step` (one crowd step, or the reference's) once per benchmark iteration; the wall and
+// process CPU nanoseconds of all of them.
+struct StepTimes {
+  double ns = 0, cpu = 0;
+};
+template <class Step>
+StepTimes time_steps(benchmark::State& state, Step step) {
+  StepTimes t;
+  for (auto _ : state) {
+    const auto t0 = Clock::now();
+    const double c0 = process_cpu_ns();
+    step();
+    benchmark::ClobberMemory();
+    t.cpu += process_cpu_ns() - c0;
+    t.ns += std::chrono::duration<double, std::nano>(Clock::now() - t0).count();
+  }
+  return t;
+}
+
 void set_counters(benchmark::State& state, double ns, double cpu_ns, std::size_t nodes,
                   double resident) {
   const double steps = static_cast<double>(state.iterations());
@@ -202,11 +221,8 @@ void bm_crowd(benchmark::State& state, const ClipSet* set, std::size_t instances
     for (double& j : jumps) j = frame(rng);
   }
   crowd.advance(0, world.span());  // warm: per-thread scratch, cursors
-  double ns = 0, cpu = 0;
   std::size_t step = 0;
-  for (auto _ : state) {
-    const auto t0 = Clock::now();
-    const double c0 = process_cpu_ns();
+  const StepTimes t = time_steps(state, [&] {
     if (jump) {
       const double* j = jumps.data() + (step % 64) * instances;
       for (std::size_t i = 0; i < instances; ++i) crowd.seek(i, j[i]);
@@ -215,12 +231,9 @@ void bm_crowd(benchmark::State& state, const ClipSet* set, std::size_t instances
       crowd.advance(0.5, world.span());
     }
     benchmark::DoNotOptimize(world.data());
-    benchmark::ClobberMemory();
-    cpu += process_cpu_ns() - c0;
-    ns += std::chrono::duration<double, std::nano>(Clock::now() - t0).count();
     ++step;
-  }
-  set_counters(state, ns, cpu, nodes,
+  });
+  set_counters(state, t.ns, t.cpu, nodes,
                static_cast<double>(set->compiled_bytes + crowd.state_bytes()));
   state.counters["world_bytes_per_node"] =
       static_cast<double>(world_floats_per_node(world_layout) * sizeof(float));
@@ -260,17 +273,11 @@ void bm_lod(benchmark::State& state, int mode, std::string isa) {
   }
   WorldBuffer world(crowd.world_floats());
   crowd.advance(0, world.span());  // warm
-  double ns = 0, cpu = 0;
-  for (auto _ : state) {
-    const auto t0 = Clock::now();
-    const double c0 = process_cpu_ns();
+  const StepTimes t = time_steps(state, [&] {
     crowd.advance(0.5, world.span());
     benchmark::DoNotOptimize(world.data());
-    benchmark::ClobberMemory();
-    cpu += process_cpu_ns() - c0;
-    ns += std::chrono::duration<double, std::nano>(Clock::now() - t0).count();
-  }
-  set_counters(state, ns, cpu, nodes,
+  });
+  set_counters(state, t.ns, t.cpu, nodes,
                static_cast<double>(set.compiled_bytes + crowd.state_bytes()));
   const double fraction = evaluated / static_cast<double>(nodes);
   state.counters["nodes_evaluated_fraction"] = fraction;
@@ -421,18 +428,12 @@ void bm_rig_fast(benchmark::State& state, const RigScene* rig, std::string isa,
     crowd.add({rig->clip, rig_phase(i, rig->end), 1.0, LoopMode::kLoop});
   WorldBuffer world(crowd.world_floats());
   crowd.advance(0, world.span());
-  double ns = 0, cpu = 0;
-  for (auto _ : state) {
-    const auto t0 = Clock::now();
-    const double c0 = process_cpu_ns();
+  const StepTimes t = time_steps(state, [&] {
     crowd.advance(0.5, world.span());
     benchmark::DoNotOptimize(world.data());
-    benchmark::ClobberMemory();
-    cpu += process_cpu_ns() - c0;
-    ns += std::chrono::duration<double, std::nano>(Clock::now() - t0).count();
-  }
+  });
   const std::size_t nodes = kRigInstances * rig->clip->node_count();
-  set_counters(state, ns, cpu, nodes,
+  set_counters(state, t.ns, t.cpu, nodes,
                static_cast<double>(rig->clip->stats().compiled_bytes() + crowd.state_bytes()));
 }
 
@@ -444,20 +445,15 @@ void bm_rig_reference(benchmark::State& state, const RigScene* rig) {
   }
   std::vector<double> time(kRigInstances);
   for (std::size_t i = 0; i < kRigInstances; ++i) time[i] = rig_phase(i, rig->end);
-  double ns = 0, cpu = 0;
-  for (auto _ : state) {
-    const auto t0 = Clock::now();
-    const double c0 = process_cpu_ns();
+  const StepTimes t = time_steps(state, [&] {
     for (std::size_t i = 0; i < kRigInstances; ++i) {
       time[i] += 0.5;
       auto pose = reference::evaluate(*rig->scene, reference::looped_frames(*rig->scene, time[i]));
       benchmark::DoNotOptimize(pose.data());
     }
-    cpu += process_cpu_ns() - c0;
-    ns += std::chrono::duration<double, std::nano>(Clock::now() - t0).count();
-  }
+  });
   const std::size_t nodes = kRigInstances * rig->scene->nodes().size();
-  set_counters(state, ns, cpu, nodes, static_cast<double>(rig->clip->stats().key_record_bytes));
+  set_counters(state, t.ns, t.cpu, nodes, static_cast<double>(rig->clip->stats().key_record_bytes));
 }
 
 // Appends rather than prepends: g++ 12 at -O3 reports a false -Werror=restrict inside

@@ -223,12 +223,15 @@ struct CrowdData {
     g.cache.resize(g.block_count() * g.cache_floats, 0.0f);
   }
 
+  // One rig to the crowd: the same Layout, or an equal one (the same rig with other keys).
+  static bool same_rig(const std::shared_ptr<const Layout>& a,
+                       const std::shared_ptr<const Layout>& b) {
+    return a == b || *a == *b;
+  }
   // The group of instances with this layout (a new one if there is none).
   std::uint32_t group_of(const std::shared_ptr<const Layout>& layout) {
     std::uint32_t group = 0;
-    while (group < groups.size() && groups[group].layout != layout &&
-           !(*groups[group].layout == *layout))
-      ++group;
+    while (group < groups.size() && !same_rig(groups[group].layout, layout)) ++group;
     if (group == groups.size()) {
       groups.emplace_back();
       groups.back().layout = layout;
@@ -594,7 +597,7 @@ void check_weight(double weight, const char* call) {
 }
 
 bool same_rig(const compiler::ClipData& a, const compiler::ClipData& b) {
-  return a.layout == b.layout || *a.layout == *b.layout;
+  return crowd::CrowdData::same_rig(a.layout, b.layout);
 }
 
 }  // namespace

@@ -21,12 +21,12 @@ namespace niff2::crowd {
 bool ScratchData::fits(const Layout& layout, bool blending) const {
   return layout.padded_slots <= padded_slots && layout.node_count <= nodes &&
          layout.chains.size() <= chains && layout.file_count <= files &&
-         (!blending || !weights.empty());
+         (!blending || blend_buffers);
 }
 
 void ScratchData::ensure(const Layout& layout, bool blending) {
   if (fits(layout, blending)) return;
-  if (blending) weights.assign(1, 0.0f);  // sized below, with every other buffer
+  blend_buffers = blend_buffers || blending;  // sized below, with every other buffer
   padded_slots = std::max(padded_slots, layout.padded_slots);
   nodes = std::max(nodes, layout.node_count);
   chains = std::max(chains, static_cast<std::uint32_t>(layout.chains.size()));
@@ -41,7 +41,7 @@ void ScratchData::ensure(const Layout& layout, bool blending) {
   chain_scratch.assign(static_cast<std::size_t>(chains) * detail::kChainDoubles * kBlockLanes, 0.0);
   file_times.assign(static_cast<std::size_t>(files) * kBlockLanes * kMaxLayers, 0.0);
   lane_times.assign(static_cast<std::size_t>(files) * kBlockLanes, 0.0f);
-  if (!weights.empty()) {  // blend buffers once a blended block has run, then at every growth
+  if (blend_buffers) {  // once a blended block has run, then at every growth
     layer_in.assign((kMaxLayers - 1) * block_in.size(), 0.0f);
     layer_rot.assign((kMaxLayers - 1) * rot.size(), 0.0f);
     weights.assign(kMaxLayers * sp * kBlockLanes, 0.0f);

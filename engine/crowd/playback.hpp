@@ -67,6 +67,7 @@ struct ScratchData {
   kernels::FloatBuffer layer_in;   // kMaxLayers - 1 times block_in
   kernels::FloatBuffer layer_rot;  // kMaxLayers - 1 times rot
   kernels::FloatBuffer weights;    // kMaxLayers planes of padded_slots × kBlockLanes
+  bool blend_buffers = false;      // the three above are sized (ensure(layout, true) was called)
 
   // Grows the buffers for a layout (allocates only when they are too small); `blending`: the
   // blend buffers too.

@@ -34,17 +34,14 @@ void run_compile(const CompileCommandOptions& options, int& exit_code) {
     return;
   }
   const std::string& out = options.paths.back();
-  std::vector<cli::LoadedFile> loaded;
-  for (std::size_t i = 0; i + 1 < options.paths.size(); ++i) {
-    auto file = cli::load(options.paths[i]);
-    if (!file) {
-      exit_code = 2;
-      return;
-    }
-    loaded.push_back(std::move(*file));
+  const auto loaded =
+      cli::load_all(std::span<const std::string>(options.paths).first(options.paths.size() - 1));
+  if (!loaded) {
+    exit_code = 2;
+    return;
   }
   std::vector<SceneFile> scene_files;
-  for (const cli::LoadedFile& l : loaded) scene_files.push_back({&l.file, l.path});
+  for (const cli::LoadedFile& l : *loaded) scene_files.push_back({&l.file, l.path});
   const Scene scene(std::move(scene_files));
   const auto clip = compile(scene, CompileOptions{record_form(options.records)});
   const std::vector<std::uint8_t> bytes = save_compiled(*clip);
@@ -60,7 +57,7 @@ void run_compile(const CompileCommandOptions& options, int& exit_code) {
     return;
   }
   const ClipStats& s = clip->stats();
-  std::cout << out << ": " << loaded.size() << (loaded.size() == 1 ? " file, " : " files, ")
+  std::cout << out << ": " << loaded->size() << (loaded->size() == 1 ? " file, " : " files, ")
             << s.nodes << " nodes, " << s.tracks << " tracks (" << s.key_tracks << " key, "
             << s.quantised_tracks << " quantised), " << bytes.size() << " bytes ("
             << s.compiled_bytes() << " in memory)\n";

@@ -52,23 +52,18 @@ const char* list_key(NodeList list) {
 }
 
 void run_sample(const SampleOptions& options, int& exit_code) {
-  std::vector<cli::LoadedFile> loaded;
-  loaded.reserve(options.files.size());
-  for (const std::string& path : options.files) {
-    auto file = cli::load(path);
-    if (!file) {
-      exit_code = 2;
-      return;
-    }
-    loaded.push_back(std::move(*file));
+  const auto loaded = cli::load_all(options.files);
+  if (!loaded) {
+    exit_code = 2;
+    return;
   }
   std::vector<SceneFile> scene_files;
-  for (const cli::LoadedFile& l : loaded) scene_files.push_back({&l.file, l.path});
+  for (const cli::LoadedFile& l : *loaded) scene_files.push_back({&l.file, l.path});
   const Scene scene(std::move(scene_files));
 
   const bool fast = options.engine == "fast";
   if (fast)  // it keeps frames in float: say where, and that the reference engine is to be trusted
-    for (const cli::LoadedFile& l : loaded)
+    for (const cli::LoadedFile& l : *loaded)
       if (has_keys_beyond_float_precision(l.file))
         for (const Diagnostic& d : validate_file(l.file))
           if (d.code == "key-beyond-float-precision") std::cerr << to_text(d, l.path) << '\n';

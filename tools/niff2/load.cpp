@@ -63,17 +63,21 @@ std::optional<fs::path> find_bundled() {
 
 }  // namespace
 
+std::optional<std::vector<LoadedFile>> load_all(std::span<const std::string> paths) {
+  std::vector<LoadedFile> loaded;
+  loaded.reserve(paths.size());
+  for (const std::string& path : paths) {
+    auto f = load(path);
+    if (!f) return std::nullopt;
+    loaded.push_back(std::move(*f));
+  }
+  return loaded;
+}
+
 std::optional<std::vector<LoadedFile>> load_files_or_biped(const std::vector<std::string>& files,
                                                            std::string& note) {
+  if (!files.empty()) return load_all(files);
   std::vector<LoadedFile> loaded;
-  if (!files.empty()) {
-    for (const std::string& path : files) {
-      auto f = load(path);
-      if (!f) return std::nullopt;
-      loaded.push_back(std::move(*f));
-    }
-    return loaded;
-  }
   if (auto p = find_bundled()) {
     auto f = load(p->string());
     if (!f) return std::nullopt;

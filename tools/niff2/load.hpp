@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,8 @@ struct LoadedFile {
 // Read and decode a file (niff2::read_file: the size is checked before reading); on failure
 // print `error <code> <file>:<0xoffset> <path>: <message>` to stderr and return nullopt.
 std::optional<LoadedFile> load(const std::string& path);
+// Every path loaded, in order, or nullopt after the first that cannot be (load() printed why).
+std::optional<std::vector<LoadedFile>> load_all(std::span<const std::string> paths);
 
 // Write the bytes; false when the file cannot be written or closed.
 bool write_bytes(const std::string& path, const std::vector<std::uint8_t>& bytes);
