@@ -342,10 +342,29 @@ struct CrowdData {
   // segment with its own values) and refreshed from there when the block next runs from it.
   // `band`: the members' LOD band (docs/lod.md), whose reduced layout the block runs, or nullptr
   // (every node).
+  // A blended lane reads its Blend, and each layer's ranges behind it: chains of misses (a
+  // Blend is several lines, 10,000 of them megabytes) that the lane loop of run_block would wait
+  // for one lane at a time. Asking for every lane's lines first lets them arrive together.
+  void prefetch_blends(const std::uint32_t* members, std::uint32_t n) const {
+    for (std::uint32_t l = 0; l < n; ++l) {
+      const Instance& in = instances[members[l]];
+      if (in.blend < 0) continue;
+      const auto* b = reinterpret_cast<const char*>(&blends[static_cast<std::size_t>(in.blend)]);
+      for (std::size_t at = 0; at < sizeof(Blend); at += 64) __builtin_prefetch(b + at);
+    }
+    for (std::uint32_t l = 0; l < n; ++l) {
+      const Instance& in = instances[members[l]];
+      for (std::uint32_t k = 1; k < in.layers; ++k)
+        __builtin_prefetch(ranges.data() +
+                           blends[static_cast<std::size_t>(in.blend)].layers[k - 1].range_at);
+    }
+  }
+
   void run_block(const Group& g, const std::uint32_t* members, std::uint32_t n, double dt,
                  float* world, ScratchData& s, float* cache,
                  const compiler::ReducedLayout* band = nullptr) {
     s.ensure(*g.layout, g.blended);
+    if (g.blended) prefetch_blends(members, n);
     LaneJob jobs[kBlockLanes];
     std::uint32_t jumped = 0;
     bool stale = false;

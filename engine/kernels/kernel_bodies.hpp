@@ -353,10 +353,12 @@ void blend(const BlendArgs& a) {
       sum_w = L::select(counts, sum_w + w, sum_w);
     }
     const M blended = sum_w > zero;
+    // One division for the six means (divisions bound this kernel; the product is within an ulp).
+    const V inv_w = V(1.0f) / sum_w;
     V t[3], s[3], r0[9];
     for (int j = 0; j < 3; ++j) {
-      t[j] = L::select(blended, sum_t[j] / sum_w, L::load(a.t[0][j] + i));
-      s[j] = L::select(blended, sum_s[j] / sum_w, L::load(a.s[0][j] + i));
+      t[j] = L::select(blended, sum_t[j] * inv_w, L::load(a.t[0][j] + i));
+      s[j] = L::select(blended, sum_s[j] * inv_w, L::load(a.s[0][j] + i));
     }
     const V w = sum_q[0], x = sum_q[1], y = sum_q[2], z = sum_q[3];
     const V one(1.0f);
