@@ -44,6 +44,21 @@ std::shared_ptr<const std::vector<float>> slot_mask(const Layout& layout,
   return slots;
 }
 
+// An additive layer's reference values (crowd/playback.hpp), or nullptr for a blended layer.
+std::shared_ptr<const kernels::FloatBuffer> layer_reference(const CrowdLayer& layer,
+                                                            const simd::Implementation& kernels,
+                                                            const char* call) {
+  if (!layer.additive) return nullptr;
+  if (!std::isfinite(layer.reference_frame))
+    throw std::invalid_argument(std::string(call) + ": a reference_frame is finite");
+  const ClipData& c = compiler::ClipAccess::data(*layer.clip);
+  std::vector<double> times(c.ranges.size(), layer.reference_frame);
+  if (layer.loop == LoopMode::kLoop)
+    for (std::size_t f = 0; f < times.size(); ++f) times[f] = wrap_time(times[f], c.ranges[f]);
+  return std::make_shared<const kernels::FloatBuffer>(
+      crowd::additive_reference(c, times.data(), kernels));
+}
+
 struct CrowdData {
   CrowdOptions options;
   const simd::Implementation* kernels = nullptr;  // the ISA of CrowdOptions::isa
@@ -68,6 +83,8 @@ struct CrowdData {
     std::array<double, kMaxLayers> weight{1, 1, 1, 1};     // w of each layer
     std::array<double, kMaxLayers> fade_from{1, 1, 1, 1};  // w when the crossfade began
     std::array<std::shared_ptr<const std::vector<float>>, kMaxLayers> slot_mask;  // or nullptr
+    // An additive layer's reference values (additive_reference), or nullptr: the layer blends.
+    std::array<std::shared_ptr<const kernels::FloatBuffer>, kMaxLayers> additive;
     std::int32_t fade_to = -1;  // the layer a crossfade raises to 1 (the others fall), or -1
     double fade_duration = 0, fade_elapsed = 0;
   };
@@ -112,6 +129,7 @@ struct CrowdData {
     std::swap(b.weight[j], b.weight[k]);
     std::swap(b.fade_from[j], b.fade_from[k]);
     std::swap(b.slot_mask[j], b.slot_mask[k]);
+    std::swap(b.additive[j], b.additive[k]);
     if (j == 0 || k == 0) in.cache_stale = true;
   }
   std::vector<Instance> instances;
@@ -390,6 +408,8 @@ struct CrowdData {
         job.weight[k] = blend != nullptr ? static_cast<float>(blend->weight[k]) : 1.0f;
         job.slot_mask[k] =
             blend != nullptr && blend->slot_mask[k] ? blend->slot_mask[k]->data() : nullptr;
+        job.additive_ref[k] =
+            blend != nullptr && blend->additive[k] ? blend->additive[k]->data() : nullptr;
       }
       job.world = world + in.world_at;
       job.rest_inverse = palettes.of(members[l]);
@@ -552,6 +572,7 @@ std::size_t Crowd::add(CrowdInstance instance) {
     crowd::CrowdData::Blend& b = d.blend_of(in);
     b.weight[0] = b.fade_from[0] = 1;
     b.slot_mask[0] = nullptr;
+    b.additive[0] = nullptr;
   }
   d.assign(in.base, {instance.clip, instance.start, instance.speed, instance.loop, 1, {}});
   // A reused index joins the group's members in the middle: the lanes after it move.
@@ -574,6 +595,7 @@ void Crowd::remove(std::size_t instance) {
     crowd::CrowdData::Blend& b = d.blend_of(in);
     for (auto& l : b.layers) l.clip.reset();
     b.slot_mask = {};
+    b.additive = {};
     b.fade_to = -1;
   }
   in.layers = 0;
@@ -669,7 +691,10 @@ void Crowd::set_layers(std::size_t instance, std::span<const CrowdLayer> layers)
   if (layers.empty() || layers.size() > kMaxCrowdLayers)
     throw std::invalid_argument("Crowd::set_layers: 1 to " + std::to_string(kMaxCrowdLayers) +
                                 " layers");
+  if (layers.front().additive)
+    throw std::invalid_argument("Crowd::set_layers: layer 0 cannot be additive");
   std::vector<std::shared_ptr<const std::vector<float>>> masks;
+  std::vector<std::shared_ptr<const kernels::FloatBuffer>> additive;
   for (std::size_t k = 0; k < layers.size(); ++k) {
     const CrowdLayer& l = layers[k];
     if (!l.clip)
@@ -681,6 +706,8 @@ void Crowd::set_layers(std::size_t instance, std::span<const CrowdLayer> layers)
     check_weight(l.weight, "Crowd::set_layers");
     masks.push_back(crowd::slot_mask(*c.layout, l.mask, "Crowd::set_layers"));
   }
+  for (const CrowdLayer& l : layers)  // after every check: a layer's reference costs a block
+    additive.push_back(crowd::layer_reference(l, *d.kernels, "Crowd::set_layers"));
   d.palettes.prepare(layers.front().clip, d.options.palette_rest_frame, *d.kernels,
                      "Crowd::set_layers");
   const CompiledClip& first = *layers.front().clip;
@@ -704,6 +731,7 @@ void Crowd::set_layers(std::size_t instance, std::span<const CrowdLayer> layers)
     for (std::size_t k = 0; k < layers.size(); ++k) {
       b.weight[k] = b.fade_from[k] = layers[k].weight;
       b.slot_mask[k] = std::move(masks[k]);
+      b.additive[k] = std::move(additive[k]);
     }
     b.fade_to = -1;
   }
@@ -725,6 +753,8 @@ void Crowd::crossfade(std::size_t instance, CrowdLayer to, double duration) {
   crowd::CrowdData& d = *data_;
   crowd::CrowdData::Instance& in = d.live(instance, "Crowd::crossfade");
   if (!to.clip) throw std::invalid_argument("Crowd::crossfade: no clip");
+  if (to.additive)
+    throw std::invalid_argument("Crowd::crossfade: the target (layer 0 at the end) is additive");
   if (!(duration > 0)) {  // at once: the new clip alone
     to.weight = 1;
     set_layers(instance, {&to, 1});
@@ -750,10 +780,16 @@ void Crowd::crossfade(std::size_t instance, CrowdLayer to, double duration) {
   d.assign(d.layer(in, k), to);
   b.weight[k] = b.fade_from[k] = 0;
   b.slot_mask[k] = std::move(mask);
+  b.additive[k] = nullptr;
   b.fade_to = static_cast<std::int32_t>(k);
   b.fade_duration = duration;
   b.fade_elapsed = 0;
   ++in.layers;
+  if (b.additive[0]) {  // the drop above left an additive layer first: the target takes its place
+    d.swap_layers(in, 0, k);
+    b.fade_to = 0;
+    d.palettes.set(instance, in.base.clip);
+  }
   crowd::CrowdData::Group& g = d.groups[in.group];
   if (!g.blended) {
     g.blended = true;

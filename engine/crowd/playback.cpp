@@ -44,13 +44,15 @@ void ScratchData::ensure(const Layout& layout, bool blending) {
   if (blend_buffers) {  // once a blended block has run, then at every growth
     layer_in.assign((kMaxLayers - 1) * block_in.size(), 0.0f);
     layer_rot.assign((kMaxLayers - 1) * rot.size(), 0.0f);
-    weights.assign(kMaxLayers * sp * kBlockLanes, 0.0f);
+    weights.assign(2 * kMaxLayers * sp * kBlockLanes, 0.0f);
+    references.assign((kMaxLayers - 1) * kReferenceValues * sp * kBlockLanes, 0.0f);
   }
 }
 
 std::size_t ScratchData::bytes() const {
   return (block_in.size() + rot.size() + state.size() + dummy_world.size() + staging.size() +
-          lane_times.size() + layer_in.size() + layer_rot.size() + weights.size()) *
+          lane_times.size() + layer_in.size() + layer_rot.size() + weights.size() +
+          references.size()) *
              sizeof(float) +
          (chain_scratch.size() + file_times.size()) * sizeof(double);
 }
@@ -113,6 +115,22 @@ class Block {
         plane_slots_(plane_slots(layout.padded_slots)),
         write_(write),
         cache_(cache) {}
+
+  // Lane 0's local values (tracks and rotations, no blend) at every slot into `out`
+  // (additive_reference's planes).
+  void locals(float* out) {
+    TrackJob job = lanes_[0].layer[0];
+    tracks(&job, scratch_.block_in.data(), nullptr);
+    rotations(scratch_.block_in.data(), scratch_.rot.data());
+    const std::size_t slots = layout_.slot_count;
+    for (std::uint32_t slot = 0; slot < layout_.slot_count; ++slot) {
+      for (int i = 0; i < 3; ++i) {
+        out[i * slots + slot] = in_plane(scratch_.block_in.data(), kPlaneT + i, slot)[0];
+        out[(3 + i) * slots + slot] = in_plane(scratch_.block_in.data(), kPlaneScale + i, slot)[0];
+      }
+      for (int i = 0; i < 9; ++i) out[(6 + i) * slots + slot] = rot_plane(i, slot)[0];
+    }
+  }
 
   void run() {
     TrackJob jobs[kBlockLanes];
@@ -202,32 +220,73 @@ class Block {
   // blend where some layer counts. A lane with fewer layers evaluates its layer 0 again in their
   // place (the same cursors at the same times: nothing changes) with weight 0, as does every
   // layer of a lane that plays one clip only, so that its values stay its own.
+  // Layer k's weights at every slot and lane into w, for the lanes that blend it (W) or add it
+  // (A, `additive`): lane_weight · mask, 0 for the other lanes. True when no lane masks it: w is
+  // then one row of lane weights that every slot shares.
+  bool fill_weights(std::uint32_t k, bool additive, float* w) const {
+    float lane_weight[kBlockLanes];
+    const float* mask[kBlockLanes];
+    bool masked = false;
+    for (std::uint32_t l = 0; l < kBlockLanes; ++l) {
+      const bool counts = l < lane_count_ && lanes_[l].layers > 1 && k < lanes_[l].layers &&
+                          (lanes_[l].additive_ref[k] != nullptr) == additive;
+      lane_weight[l] = counts ? lanes_[l].weight[k] : 0.0f;
+      mask[l] = counts ? lanes_[l].slot_mask[k] : nullptr;
+      masked = masked || mask[l] != nullptr;
+    }
+    if (!masked) {
+      std::copy_n(lane_weight, kBlockLanes, w);
+      return true;
+    }
+    for (std::uint32_t slot = 0; slot < layout_.slot_count; ++slot)
+      for (std::uint32_t l = 0; l < kBlockLanes; ++l)
+        w[slot * kBlockLanes + l] =
+            mask[l] != nullptr ? lane_weight[l] * mask[l][slot] : lane_weight[l];
+    return false;
+  }
+
+  // Layer k's additive references of every lane into kReferenceValues planes at `ref` (pitch
+  // `plane`): a lane that does not add layer k gets t = 0, s = 1, R = I (weight 0 there anyway).
+  void fill_references(std::uint32_t k, float* ref, std::size_t plane) const {
+    static constexpr float kNeutral[kReferenceValues] = {0, 0, 0, 1, 1, 1, 1, 0,
+                                                         0, 0, 1, 0, 0, 0, 1};
+    const std::size_t slots = layout_.slot_count;
+    for (std::uint32_t l = 0; l < kBlockLanes; ++l) {
+      const float* table =
+          l < lane_count_ && k < lanes_[l].layers ? lanes_[l].additive_ref[k] : nullptr;
+      for (int v = 0; v < kReferenceValues; ++v) {
+        float* dst = ref + static_cast<std::size_t>(v) * plane + l;
+        if (table == nullptr) {
+          for (std::size_t slot = 0; slot < slots; ++slot) dst[slot * kBlockLanes] = kNeutral[v];
+          continue;
+        }
+        const float* src = table + static_cast<std::size_t>(v) * slots;
+        for (std::size_t slot = 0; slot < slots; ++slot) dst[slot * kBlockLanes] = src[slot];
+      }
+    }
+  }
+
   void blend(std::uint32_t layers) {
     const std::size_t plane = static_cast<std::size_t>(layout_.padded_slots) * kBlockLanes;
     const std::size_t pitch = static_cast<std::size_t>(plane_slots_) * kBlockLanes;
     float* weights = scratch_.weights.data();
     kernels::BlendArgs a;
     for (std::uint32_t k = 0; k < layers; ++k) {
-      float* w = weights + k * plane;
-      float lane_weight[kBlockLanes];
-      const float* mask[kBlockLanes];
-      bool masked = false;
-      for (std::uint32_t l = 0; l < kBlockLanes; ++l) {
-        const bool counts = l < lane_count_ && lanes_[l].layers > 1 && k < lanes_[l].layers;
-        lane_weight[l] = counts ? lanes_[l].weight[k] : 0.0f;
-        mask[l] = counts ? lanes_[l].slot_mask[k] : nullptr;
-        masked = masked || mask[l] != nullptr;
+      a.weight_row[k] = fill_weights(k, false, weights + k * plane);
+      bool adds = false;
+      for (std::uint32_t l = 0; l < lane_count_; ++l)
+        adds = adds || (k < lanes_[l].layers && lanes_[l].additive_ref[k] != nullptr);
+      if (!adds) continue;
+      float* add_weight = weights + (kMaxLayers + k) * plane;
+      a.add_weight_row[k] = fill_weights(k, true, add_weight);
+      a.add_weight[k] = add_weight;
+      float* ref = scratch_.references.data() + (k - 1) * kReferenceValues * plane;
+      fill_references(k, ref, plane);
+      for (int i = 0; i < 3; ++i) {
+        a.ref_t[k][i] = ref + static_cast<std::size_t>(i) * plane;
+        a.ref_s[k][i] = ref + static_cast<std::size_t>(3 + i) * plane;
       }
-      // No lane masks the layer: one row of lane weights serves every slot.
-      a.weight_row[k] = !masked;
-      if (!masked) {
-        std::copy_n(lane_weight, kBlockLanes, w);
-        continue;
-      }
-      for (std::uint32_t slot = 0; slot < layout_.slot_count; ++slot)
-        for (std::uint32_t l = 0; l < kBlockLanes; ++l)
-          w[slot * kBlockLanes + l] =
-              mask[l] != nullptr ? lane_weight[l] * mask[l][slot] : lane_weight[l];
+      for (int i = 0; i < 9; ++i) a.ref_r[k][i] = ref + static_cast<std::size_t>(6 + i) * plane;
     }
     a.n = static_cast<std::size_t>(layout_.slot_count) * kBlockLanes;
     a.layers = layers;
@@ -408,6 +467,21 @@ class Block {
 };
 
 }  // namespace
+
+kernels::FloatBuffer additive_reference(const ClipData& clip, const double* file_times,
+                                        const simd::Implementation& kernels) {
+  const Layout& layout = *clip.layout;
+  kernels::FloatBuffer out(static_cast<std::size_t>(kReferenceValues) * layout.slot_count, 0.0f);
+  if (layout.slot_count == 0) return out;
+  ScratchData scratch;
+  scratch.ensure(layout);
+  std::vector<std::int32_t> cursors(layout.total_tracks());
+  reset_cursors(clip, cursors.data());
+  LaneJob job;
+  job.layer[0] = {&clip, cursors.data(), file_times};
+  Block(layout, &job, 1, scratch, kernels, {}, nullptr).locals(out.data());
+  return out;
+}
 
 void evaluate_block(const Layout& layout, const LaneJob* lanes, std::uint32_t n,
                     ScratchData& scratch, const simd::Implementation& kernels, WorldWrite write,

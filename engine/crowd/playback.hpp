@@ -31,6 +31,8 @@ struct LaneJob {
   // Per layer, its weight w and its mask (one weight a slot, Layout order), or nullptr (1).
   float weight[kMaxLayers] = {1, 0, 0, 0};
   const float* slot_mask[kMaxLayers] = {};
+  // Per layer, its additive reference (additive_reference()), or nullptr: the layer blends.
+  const float* additive_ref[kMaxLayers] = {};
   float* world = nullptr;  // node_count() matrices
   // Its clip's inverse rest matrices (crowd/palette.hpp): the block writes skinning palettes
   // W · W(rest)⁻¹ instead of world matrices. Every lane of a block has them, or none.
@@ -64,10 +66,11 @@ struct ScratchData {
   // Blending (docs/blending.md): the inputs and rotations of layers 1.. (layer 0's are block_in
   // and rot) and the weight of every layer at every slot and lane (kernels::BlendArgs). Sized
   // on the first blended block.
-  kernels::FloatBuffer layer_in;   // kMaxLayers - 1 times block_in
-  kernels::FloatBuffer layer_rot;  // kMaxLayers - 1 times rot
-  kernels::FloatBuffer weights;    // kMaxLayers planes of padded_slots × kBlockLanes
-  bool blend_buffers = false;      // the three above are sized (ensure(layout, true) was called)
+  kernels::FloatBuffer layer_in;    // kMaxLayers - 1 times block_in
+  kernels::FloatBuffer layer_rot;   // kMaxLayers - 1 times rot
+  kernels::FloatBuffer weights;     // 2 × kMaxLayers planes of padded_slots × kBlockLanes (W, A)
+  kernels::FloatBuffer references;  // kMaxLayers - 1 times kReferenceValues planes (additive)
+  bool blend_buffers = false;       // the four above are sized (ensure(layout, true) was called)
 
   // Grows the buffers for a layout (allocates only when they are too small); `blending`: the
   // blend buffers too.
@@ -80,6 +83,13 @@ struct ScratchData {
 struct ScratchAccess {
   static ScratchData& data(CrowdScratch& scratch) { return *scratch.data_; }
 };
+
+// An additive layer's reference (docs/blending.md rule 7): its clip's local values at the
+// reference times, lane 0 of the planes a block evaluates there, kReferenceValues planes of
+// Layout::slot_count floats: t (3), s (3), R (9, column-major).
+inline constexpr int kReferenceValues = 15;
+kernels::FloatBuffer additive_reference(const ClipData& clip, const double* file_times,
+                                        const simd::Implementation& kernels);
 
 // Sets a clip's cursors to each track's first record.
 void reset_cursors(const ClipData& clip, std::int32_t* cursors);

@@ -321,6 +321,48 @@ template <class L>
   q[3] = L::select(is3, h, L::select(is2, yz, L::select(is1, xz, wz)));
 }
 
+// Additive layer k at slot-lanes [i, i + W) (rule 7) on the blend so far (t, s and the
+// unnormalised quaternion Q), where its weight A is positive; returns where that is.
+template <class L>
+[[gnu::always_inline]] inline typename L::M add_difference(const BlendArgs& a, std::size_t k,
+                                                           std::size_t i, typename L::V* t,
+                                                           typename L::V* s, typename L::V* Q) {
+  using V = typename L::V;
+  using M = typename L::M;
+  const V zero(0.0f), one(1.0f);
+  const V A = L::load(a.add_weight[k] + (a.add_weight_row[k] ? i % 16 : i));
+  const M counts = A > zero;
+  V r[9], q[4], c[4];  // R_k's quaternion, R°'s
+  for (int j = 0; j < 9; ++j) r[j] = L::load(a.r[k][j] + i);
+  quaternion_of<L>(r, q);
+  for (int j = 0; j < 9; ++j) r[j] = L::load(a.ref_r[k][j] + i);
+  quaternion_of<L>(r, c);
+  // d = conj(c) ⊗ q, turned to d_w >= 0.
+  V d[4];
+  d[0] = ((c[0] * q[0] + c[1] * q[1]) + c[2] * q[2]) + c[3] * q[3];
+  d[1] = ((c[0] * q[1] - q[0] * c[1]) - c[2] * q[3]) + c[3] * q[2];
+  d[2] = ((c[0] * q[2] - q[0] * c[2]) - c[3] * q[1]) + c[1] * q[3];
+  d[3] = ((c[0] * q[3] - q[0] * c[3]) - c[1] * q[2]) + c[2] * q[1];
+  const M flip = d[0] < zero;
+  for (int j = 0; j < 4; ++j) d[j] = L::select(flip, L::neg(d[j]), d[j]);
+  const V p[4] = {(one - A) + A * d[0], A * d[1], A * d[2], A * d[3]};
+  // Q ⊗ p
+  const V n[4] = {((Q[0] * p[0] - Q[1] * p[1]) - Q[2] * p[2]) - Q[3] * p[3],
+                  ((Q[0] * p[1] + p[0] * Q[1]) + Q[2] * p[3]) - Q[3] * p[2],
+                  ((Q[0] * p[2] + p[0] * Q[2]) + Q[3] * p[1]) - Q[1] * p[3],
+                  ((Q[0] * p[3] + p[0] * Q[3]) + Q[1] * p[2]) - Q[2] * p[1]};
+  for (int j = 0; j < 4; ++j) Q[j] = L::select(counts, n[j], Q[j]);
+  for (int j = 0; j < 3; ++j) {
+    const V tk = L::load(a.t[k][j] + i), t_ref = L::load(a.ref_t[k][j] + i);
+    t[j] = L::select(counts, t[j] + A * (tk - t_ref), t[j]);
+    const V sk = L::load(a.s[k][j] + i), s_ref = L::load(a.ref_s[k][j] + i);
+    const M has_ref = s_ref != zero;
+    const V ratio = L::select(has_ref, sk / L::select(has_ref, s_ref, one), one);
+    s[j] = L::select(counts, s[j] * (one + A * (ratio - one)), s[j]);
+  }
+  return counts;
+}
+
 // Every layer of a slot-lane vector in registers: loads of all layers, then layer 0's stores.
 template <class L>
 void blend(const BlendArgs& a) {
@@ -332,6 +374,8 @@ void blend(const BlendArgs& a) {
     V sum_t[3] = {zero, zero, zero}, sum_s[3] = {zero, zero, zero};
     V sum_q[4] = {zero, zero, zero, zero}, ref[4] = {zero, zero, zero, zero};
     V sum_w = zero;
+    V q0[4] = {zero, zero, zero,
+               zero};  // layer 0's quaternion: additive layers' base if none blends
     for (std::size_t k = 0; k < a.layers; ++k) {
       const V w = L::load(a.weight[k] + (a.weight_row[k] ? i % 16 : i));
       const M counts = w > zero;
@@ -340,6 +384,7 @@ void blend(const BlendArgs& a) {
       for (int j = 0; j < 9; ++j) r[j] = L::load(a.r[k][j] + i);
       V q[4];
       quaternion_of<L>(r, q);
+      if (k == 0) std::copy(q, q + 4, q0);
       for (int j = 0; j < 4; ++j) ref[j] = L::select(first, q[j], ref[j]);
       const M flip = (((q[0] * ref[0] + q[1] * ref[1]) + q[2] * ref[2]) + q[3] * ref[3]) < zero;
       for (int j = 0; j < 4; ++j) {
@@ -352,22 +397,26 @@ void blend(const BlendArgs& a) {
       }
       sum_w = L::select(counts, sum_w + w, sum_w);
     }
-    const M blended = sum_w > zero;
+    M changed = sum_w > zero;
     // One division for the six means (divisions bound this kernel; the product is within an ulp).
     const V inv_w = V(1.0f) / sum_w;
-    V t[3], s[3], r0[9];
+    V t[3], s[3], r0[9], Q[4];
     for (int j = 0; j < 3; ++j) {
-      t[j] = L::select(blended, sum_t[j] * inv_w, L::load(a.t[0][j] + i));
-      s[j] = L::select(blended, sum_s[j] * inv_w, L::load(a.s[0][j] + i));
+      t[j] = L::select(changed, sum_t[j] * inv_w, L::load(a.t[0][j] + i));
+      s[j] = L::select(changed, sum_s[j] * inv_w, L::load(a.s[0][j] + i));
     }
-    const V w = sum_q[0], x = sum_q[1], y = sum_q[2], z = sum_q[3];
+    for (int j = 0; j < 4; ++j) Q[j] = L::select(changed, sum_q[j], q0[j]);
+    for (std::size_t k = 0; k < a.layers; ++k)
+      if (a.add_weight[k] != nullptr)
+        changed = L::mask_or(changed, add_difference<L>(a, k, i, t, s, Q));
+    const V w = Q[0], x = Q[1], y = Q[2], z = Q[3];
     const V one(1.0f);
     const V f = V(2.0f) / (((w * w + x * x) + y * y) + z * z);
     const V r[9] = {
         one - f * (y * y + z * z), f * (x * y + w * z),       f * (x * z - w * y),
         f * (x * y - w * z),       one - f * (x * x + z * z), f * (y * z + w * x),
         f * (x * z + w * y),       f * (y * z - w * x),       one - f * (x * x + y * y)};
-    for (int j = 0; j < 9; ++j) r0[j] = L::select(blended, r[j], L::load(a.r[0][j] + i));
+    for (int j = 0; j < 9; ++j) r0[j] = L::select(changed, r[j], L::load(a.r[0][j] + i));
     for (int j = 0; j < 3; ++j) {
       L::store(a.out_t[j] + i, t[j]);
       L::store(a.out_s[j] + i, s[j]);

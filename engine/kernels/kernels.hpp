@@ -138,7 +138,11 @@ struct RotateAxisArgs {
 // and its weight W_k = w_k · m_k at the slot. Where some W_k > 0, layer 0's planes (in place)
 // become t = Σ W·t / Σ W, s likewise, and the rotation of Σ W·q, each layer's quaternion q
 // (Shepperd's method) turned into the hemisphere of the first layer that counts (2/|q|² in
-// place of a normalisation); elsewhere they are left as they are. Sums in layer order.
+// place of a normalisation); elsewhere they are left as they are. Sums in layer order. Then
+// each additive layer k (add_weight[k]) adds its difference from its reference values (rule 7):
+// t += A·(t_k − t°), s ⊙= 1 + A·(s_k ⊘ s° − 1) (1 where s° = 0), q ⊗= (1 − A)·1 + A·d with d
+// the quaternion of the rotation from R° to R_k, d_w ≥ 0; where some A_k > 0, the planes take
+// the result too.
 inline constexpr std::size_t kMaxBlendLayers = 4;
 struct BlendArgs {
   std::size_t n = 0;
@@ -150,6 +154,13 @@ struct BlendArgs {
   // lanes that every slot shares (slot-lane i at weight[k][i % 16]: no mask).
   const float* weight[kMaxBlendLayers] = {};
   bool weight_row[kMaxBlendLayers] = {};
+  // Additive layers: A_k as weight[k] is (W_k is then 0 where A_k is not), or nullptr where no
+  // lane adds layer k; its reference values t°, s°, R° (planes like t, s and r).
+  const float* add_weight[kMaxBlendLayers] = {};
+  bool add_weight_row[kMaxBlendLayers] = {};
+  const float* ref_t[kMaxBlendLayers][3] = {};
+  const float* ref_s[kMaxBlendLayers][3] = {};
+  const float* ref_r[kMaxBlendLayers][9] = {};
   // Layer 0's planes, written: the same arrays as t[0], s[0] and r[0].
   float* out_t[3] = {};
   float* out_s[3] = {};

@@ -169,17 +169,22 @@ class Evaluator {
   LocalTransform local_of(const SceneNode& n) const {
     if (layers_.size() <= 1) return sample_local(n.group, frame_of(n));
     const auto v = static_cast<NodeId>(&n - scene_.nodes().data());
-    std::vector<LocalTransform> locals;
+    std::vector<LocalTransform> locals, references;
     std::vector<WeightedLocal> weighted;
     locals.reserve(layers_.size());
+    references.reserve(layers_.size());
     for (const BlendLayer& layer : layers_) {
       const SceneNode& nk = layer.scene->node(v);
       locals.push_back(sample_local(nk.group, layer.file_frames[nk.ref.file]));
+      references.push_back(layer.reference_frames.empty()
+                               ? LocalTransform{}
+                               : sample_local(nk.group, layer.reference_frames[nk.ref.file]));
     }
     for (std::size_t k = 0; k < layers_.size(); ++k) {
       const BlendLayer& layer = layers_[k];
       const double m = layer.mask.empty() ? 1.0 : static_cast<double>(layer.mask[v]);
-      weighted.push_back({&locals[k], layer.weight * m});
+      weighted.push_back({&locals[k], layer.weight * m,
+                          layer.reference_frames.empty() ? nullptr : &references[k]});
     }
     return blend_locals(weighted);
   }
@@ -340,7 +345,7 @@ class Evaluator {
 }  // namespace
 
 std::vector<NodePose> evaluate(const Scene& scene, std::span<const double> file_frames) {
-  const BlendLayer layer{&scene, file_frames, 1, {}};
+  const BlendLayer layer{&scene, file_frames, 1, {}, {}};
   return Evaluator({&layer, 1}).run();
 }
 
@@ -355,7 +360,12 @@ std::vector<NodePose> evaluate_blend(std::span<const BlendLayer> layers) {
           "reference::evaluate_blend: layers of different rigs (node or file counts differ)");
     if (!layer.mask.empty() && layer.mask.size() != scene.nodes().size())
       throw std::invalid_argument("reference::evaluate_blend: a mask needs a weight per node");
+    if (!layer.reference_frames.empty() && layer.reference_frames.size() != scene.file_count())
+      throw std::invalid_argument(
+          "reference::evaluate_blend: an additive layer needs a reference frame per file");
   }
+  if (!layers.front().reference_frames.empty())
+    throw std::invalid_argument("reference::evaluate_blend: layer 0 cannot be additive");
   return Evaluator(layers).run();
 }
 

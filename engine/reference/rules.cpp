@@ -22,6 +22,13 @@ Mat3 Mat3::diagonal(const Vec3& d) {
   return r;
 }
 
+Mat3 Mat3::transposed() const {
+  Mat3 r;
+  for (int row = 0; row < 3; ++row)
+    for (int col = 0; col < 3; ++col) r(row, col) = (*this)(col, row);
+  return r;
+}
+
 Vec3 operator+(const Vec3& a, const Vec3& b) {
   return {a[0] + b[0], a[1] + b[1], a[2] + b[2]};
 }

@@ -30,6 +30,7 @@ struct Mat3 {
   static Mat3 from_columns(const Vec3& x, const Vec3& y, const Vec3& z);
   static Mat3 identity() { return {}; }
   static Mat3 diagonal(const Vec3& d);
+  Mat3 transposed() const;
 };
 
 Vec3 operator+(const Vec3& a, const Vec3& b);
@@ -156,11 +157,14 @@ Mat3 rotation_of(const Quat& q);
 struct WeightedLocal {
   const LocalTransform* local = nullptr;
   double weight = 0;
+  // An additive layer's values at its reference frames, or nullptr (the layer is blended).
+  const LocalTransform* reference = nullptr;
 };
 // The blend of docs/blending.md over the layers whose weight is positive: t, u and c the
 // weighted means, R the rotation of the weighted sum of their quaternions, each turned into the
-// hemisphere of the first of them. No positive weight: layer 0's values as they are. Everything
-// but t, R, u and c is layer 0's.
+// hemisphere of the first of them. No positive weight: layer 0's values as they are. Then each
+// additive layer with a positive weight, in layer order, adds its difference from its reference
+// (docs/blending.md rule 7). Everything but t, R, u and c is layer 0's.
 LocalTransform blend_locals(std::span<const WeightedLocal> layers);
 
 // A NIFF 1.0 record's tag and body layout fit the group's anim_type (§2.1, §8.7); an anim_type

@@ -48,13 +48,35 @@ Mat3 rotation_of(const Quat& q) {
   return r;
 }
 
+namespace {
+
+// Rule 7: the additive layer's difference from its reference, a fraction w of it, added to out.
+void add_difference(LocalTransform& out, const LocalTransform& local, const LocalTransform& ref,
+                    double w) {
+  const auto scaled = [w](double v, double v_ref) {
+    return 1 + w * ((v_ref != 0 ? v / v_ref : 1) - 1);
+  };
+  for (int i = 0; i < 3; ++i) {
+    out.t[i] += w * (local.t[i] - ref.t[i]);
+    out.u[i] *= scaled(local.u[i], ref.u[i]);
+    out.c[i] *= scaled(local.c[i], ref.c[i]);
+  }
+  Quat d = quaternion_of(ref.R.transposed() * local.R);  // the rotation from the reference
+  if (d[0] < 0)
+    for (double& v : d) v = -v;  // the short way from the identity
+  const Quat p{(1 - w) + w * d[0], w * d[1], w * d[2], w * d[3]};
+  out.R = out.R * rotation_of(p);
+}
+
+}  // namespace
+
 LocalTransform blend_locals(std::span<const WeightedLocal> layers) {
   LocalTransform out = *layers.front().local;  // S = 0: layer 0 as it is
   double sum = 0;
   Vec3 t{0, 0, 0}, u{0, 0, 0}, c{0, 0, 0};
   Quat q{0, 0, 0, 0}, ref{0, 0, 0, 0};
   for (const WeightedLocal& layer : layers) {
-    if (!(layer.weight > 0)) continue;
+    if (!(layer.weight > 0) || layer.reference != nullptr) continue;
     const double w = layer.weight;
     Quat qk = quaternion_of(layer.local->R);
     if (sum == 0) ref = qk;  // the hemisphere of the first layer that counts
@@ -69,13 +91,17 @@ LocalTransform blend_locals(std::span<const WeightedLocal> layers) {
     for (int i = 0; i < 4; ++i) q[i] += w * qk[i];
     sum += w;
   }
-  if (!(sum > 0)) return out;
-  for (int i = 0; i < 3; ++i) {
-    out.t[i] = t[i] / sum;
-    out.u[i] = u[i] / sum;
-    out.c[i] = c[i] / sum;
+  if (sum > 0) {
+    for (int i = 0; i < 3; ++i) {
+      out.t[i] = t[i] / sum;
+      out.u[i] = u[i] / sum;
+      out.c[i] = c[i] / sum;
+    }
+    out.R = rotation_of(q);
   }
-  out.R = rotation_of(q);
+  for (const WeightedLocal& layer : layers)
+    if (layer.weight > 0 && layer.reference != nullptr)
+      add_difference(out, *layer.local, *layer.reference, layer.weight);
   return out;
 }
 

@@ -313,6 +313,9 @@ inline constexpr std::size_t kMaxCrowdLayers = 4;
 // hemisphere, before the hierarchy, constraints and IK (which act on the blended values). Weights
 // are relative (a sum other than 1 is normalised); where no layer weighs more than 0, layer 0's
 // own values. An instance with one layer plays it unblended, whatever its weight.
+// An additive layer (any but layer 0) instead adds, at W_k, its difference from its own values
+// at reference_frame to the blend of the others: translation W·(t − t°), scale ⊙ 1 + W·(s ⊘ s° −
+// 1), rotation ⊗ the fraction W of the rotation from R° to R (docs/blending.md rule 7).
 struct NIFF2_API CrowdLayer {
   std::shared_ptr<const CompiledClip> clip;
   double start = 0;  // the layer's playback time now, frames
@@ -320,6 +323,10 @@ struct NIFF2_API CrowdLayer {
   LoopMode loop = LoopMode::kClamp;
   double weight = 1;        // finite, >= 0
   std::vector<float> mask;  // one weight in [0, 1] a node (Scene::nodes() order); empty: all 1
+  bool additive = false;
+  // An additive layer's reference: the clip time whose values it adds the difference from
+  // (wrapped into each file's clip range when the layer loops, as its time is). Finite.
+  double reference_frame = 0;
 };
 
 // Many instances. Each advance step moves every instance's time by dt·speed and writes every
@@ -354,7 +361,8 @@ class NIFF2_API Crowd {
   // Blending (docs/blending.md). An instance plays 1 to kMaxCrowdLayers layers; add() gives it
   // one. The calls below throw std::out_of_range for an instance or layer that does not exist and
   // std::invalid_argument for a bad value (a weight not finite and >= 0, a mask of the wrong size
-  // or outside [0, 1], a clip of another rig than the instance's other layers).
+  // or outside [0, 1], a clip of another rig than the instance's other layers, an additive layer
+  // 0 or crossfade target, a reference_frame not finite).
   //
   // Replaces every layer of the instance (and ends a crossfade). The new clips may be another rig
   // than before (Layouts differ): the instance then moves to that rig's blocks, and when the rig

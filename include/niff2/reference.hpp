@@ -43,18 +43,24 @@ NIFF2_API std::vector<NodePose> evaluate(const Scene& scene, std::span<const dou
 // m in [0, 1] per node in Scene::nodes() order (empty: 1 at every node). The layers' scenes must
 // be the same rig (the fast engine compares their compiled Layouts; here the node and file counts
 // are checked).
+// An additive layer (rule 7) also has its reference frame per file: the layer then adds, at
+// weight W, its difference from its own values there to the blend of the other layers. Layer 0
+// cannot be additive.
 struct NIFF2_API BlendLayer {
   const Scene* scene = nullptr;
   std::span<const double> file_frames;
   double weight = 1;
   std::span<const float> mask;
+  std::span<const double> reference_frames{};  // empty: blended (rules 3 to 6); else additive
 };
 // Every node with its local values blended over the layers (docs/blending.md): at node v, layer
 // k weighs W_k = w_k · m_k(v); t and both scales are the W-weighted means, the rotation that of
 // the W-weighted sum of the layers' quaternions in one hemisphere; where no W_k is positive, layer
-// 0's own values. Layer 0's scene gives the hierarchy, constraints and IK, which act on the
-// blended values. One layer: evaluate(*layers[0].scene, layers[0].file_frames) exactly. Throws
-// std::invalid_argument for no layer, differing node or file counts, or a mask of the wrong size.
+// 0's own values; then each additive layer's difference. Layer 0's scene gives the hierarchy,
+// constraints and IK, which act on the blended values. One layer:
+// evaluate(*layers[0].scene, layers[0].file_frames) exactly. Throws std::invalid_argument for no
+// layer, differing node or file counts, a mask of the wrong size, an additive layer 0 or
+// reference frames of the wrong count.
 NIFF2_API std::vector<NodePose> evaluate_blend(std::span<const BlendLayer> layers);
 // The frame of each file for looped playback of `frame` (wrap_time with the file's clip range).
 NIFF2_API std::vector<double> looped_frames(const Scene& scene, double frame);

@@ -45,7 +45,8 @@ File one_node(float tx, float angle, float scale) {
 std::vector<reference::NodePose> blend_two(const Scene& a, double wa, const Scene& b, double wb,
                                            std::vector<float> mask_b = {}) {
   static const std::vector<double> kFrames = {0.0};
-  const reference::BlendLayer layers[2] = {{&a, kFrames, wa, {}}, {&b, kFrames, wb, mask_b}};
+  const reference::BlendLayer layers[2] = {{&a, kFrames, wa, {}, {}},
+                                           {&b, kFrames, wb, mask_b, {}}};
   return reference::evaluate_blend(layers);
 }
 
@@ -109,7 +110,7 @@ TEST(BlendDefinition, OneLayerIsThePlainEvaluation) {
   const Scene scene(file, "rig.niff");
   for (double t : {0.0, 13.25, 59.0}) {
     const std::vector<double> frames(scene.file_count(), t);
-    const reference::BlendLayer layer{&scene, frames, 0.3, {}};
+    const reference::BlendLayer layer{&scene, frames, 0.3, {}, {}};
     const auto blended = reference::evaluate_blend({&layer, 1});
     const auto plain = reference::evaluate(scene, t);
     ASSERT_EQ(blended.size(), plain.size());
@@ -122,10 +123,10 @@ TEST(BlendDefinition, RejectsLayersOfDifferentRigs) {
   const File fb = crowd_rigs::make_plain_rig(1, 4, 20);
   const Scene a(fa, "a.niff"), b(fb, "b.niff");
   const std::vector<double> frames = {0.0};
-  const reference::BlendLayer layers[2] = {{&a, frames, 1, {}}, {&b, frames, 1, {}}};
+  const reference::BlendLayer layers[2] = {{&a, frames, 1, {}, {}}, {&b, frames, 1, {}, {}}};
   EXPECT_THROW(reference::evaluate_blend(layers), std::invalid_argument);
   const std::vector<float> bad_mask = {1, 1};
-  const reference::BlendLayer masked[2] = {{&a, frames, 1, {}}, {&a, frames, 1, bad_mask}};
+  const reference::BlendLayer masked[2] = {{&a, frames, 1, {}, {}}, {&a, frames, 1, bad_mask, {}}};
   EXPECT_THROW(reference::evaluate_blend(masked), std::invalid_argument);
   EXPECT_THROW(reference::evaluate_blend({}), std::invalid_argument);
 }
@@ -147,6 +148,96 @@ TEST(BlendDefinition, SubtreeMasks) {
   EXPECT_EQ(upper[44], 0.25f);
   EXPECT_EQ(count(subtree_mask(scene, 0), 1.0f), 64);
   EXPECT_THROW(subtree_mask(scene, 64), std::out_of_range);
+}
+
+// An additive clip: translation x from 1 to 5, rotation about Z from 0.2 to 0.2 + π/2 and
+// unique scale from 2 to 3 over frames 0 to 10 (linear keys).
+File additive_node() {
+  ModelBuilder b;
+  auto g = b.group();
+  g.translation_key(0, {1, 0, 0}).translation_key(10, {5, 0, 0});
+  g.rotate_z_key(0, 0.2f).rotate_z_key(10, static_cast<float>(0.2 + kPi / 2));
+  g.unique_scale_key(0, {2, 2, 2}).unique_scale_key(10, {3, 3, 3});
+  b.obj("Node").anim(g);
+  return b.build();
+}
+
+TEST(BlendDefinition, AdditiveLayersAddTheirDifferenceFromTheReference) {
+  const File fa = one_node(2, 0.5f, 2), fb = one_node(-6, -1.0f, 4), fd = additive_node();
+  const Scene a(fa, "a.niff"), b(fb, "b.niff"), d(fd, "d.niff");
+  const std::vector<double> zero = {0.0}, end = {10.0}, middle = {5.0};
+  // The rotation the clip makes from frame 0 to 10, as its float keys have it.
+  const double turn =
+      static_cast<double>(static_cast<float>(0.2 + kPi / 2)) - static_cast<double>(0.2f);
+  const auto add_d = [&](double w, std::span<const double> at, std::span<const double> ref,
+                         std::vector<float> mask = {}) {
+    const reference::BlendLayer layers[2] = {{&a, zero, 1, {}, {}}, {&d, at, w, mask, ref}};
+    return reference::evaluate_blend(layers)[0];
+  };
+  // Weight 1, frame 10 over reference 0: t 2 + (5 − 1), scale 2 · 3/2, rotation 0.5 + turn.
+  const auto full = add_d(1, end, zero);
+  EXPECT_NEAR(full.position[0], 6.0, 1e-12);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(full.unique_scale[i], 3.0, 1e-12);
+  expect_rotation_z(full, static_cast<double>(0.5f) + turn);
+  // Weight 1/2: half the translation, scale 2 · (1 + (3/2 − 1) / 2), and the normalised
+  // (1 − w)·1 + w·d of the identity and the quarter turn bisects it: half the angle.
+  const auto half = add_d(0.5, end, zero);
+  EXPECT_NEAR(half.position[0], 4.0, 1e-12);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(half.unique_scale[i], 2.5, 1e-12);
+  expect_rotation_z(half, static_cast<double>(0.5f) + turn / 2);
+  // At its reference frame the layer adds nothing; masked out or at weight 0 neither.
+  const auto alone = reference::evaluate(a, 0.0)[0];
+  for (const auto& pose : {add_d(1, middle, middle), add_d(0, end, zero), add_d(1, end, zero, {0})})
+    for (int i = 0; i < 16; ++i) EXPECT_NEAR(pose.world[i], alone.world[i], 1e-12) << i;
+  // The reference is any frame: frame 5 over reference 10 takes back half of the motion.
+  const auto back = add_d(1, middle, end);
+  EXPECT_NEAR(back.position[0], 2.0 - 2.0, 1e-6);  // linear keys: t(5) = 3 against t(10) = 5
+  expect_rotation_z(back, static_cast<double>(0.5f) - turn / 2);
+
+  // Over a blend: the difference goes onto the blended values (1 : 1 of a and b here), and
+  // onto layer 0's own where no blended layer counts.
+  const reference::BlendLayer three[3] = {
+      {&a, zero, 1, {}, {}}, {&b, zero, 1, {}, {}}, {&d, end, 1, {}, zero}};
+  const auto over = reference::evaluate_blend(three)[0];
+  EXPECT_NEAR(over.position[0], (2.0 - 6.0) / 2 + 4.0, 1e-12);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(over.unique_scale[i], (2.0 + 4.0) / 2 * 1.5, 1e-12);
+  expect_rotation_z(over, (static_cast<double>(0.5f) + static_cast<double>(-1.0f)) / 2 + turn);
+  const reference::BlendLayer unweighted[2] = {{&a, zero, 0, {}, {}}, {&d, end, 1, {}, zero}};
+  EXPECT_NEAR(reference::evaluate_blend(unweighted)[0].position[0], 6.0, 1e-12);
+
+  // Layer 0 cannot be additive; a reference needs a frame per file.
+  const reference::BlendLayer first[2] = {{&d, end, 1, {}, zero}, {&a, zero, 1, {}, {}}};
+  EXPECT_THROW(reference::evaluate_blend(first), std::invalid_argument);
+  const std::vector<double> two = {0.0, 0.0};
+  const reference::BlendLayer wrong[2] = {{&a, zero, 1, {}, {}}, {&d, end, 1, {}, two}};
+  EXPECT_THROW(reference::evaluate_blend(wrong), std::invalid_argument);
+}
+
+TEST(CrowdAdditive, TheCrowdAddsTheDifferenceAsTheReferenceDoes) {
+  const File fa = one_node(2, 0.5f, 2), fd = additive_node();
+  const Scene a(fa, "a.niff"), d(fd, "d.niff");
+  for (const std::string& isa : engine_test::isas()) {
+    SCOPED_TRACE(isa);
+    CrowdOptions o;
+    o.isa = isa;
+    Crowd crowd(o);
+    const auto ca = compile(a), cd = compile(d);
+    ASSERT_NO_THROW(crowd.add({ca, 0, 1, LoopMode::kClamp}));
+    CrowdLayer base{ca, 0, 1, LoopMode::kClamp, 1, {}};
+    CrowdLayer add{cd, 10, 0, LoopMode::kClamp, 0.5, {}};
+    add.additive = true;
+    add.reference_frame = 0;
+    const CrowdLayer layers[2] = {base, add};
+    crowd.set_layers(0, layers);
+    std::vector<float> world(crowd.world_floats());
+    crowd.advance(0, world);
+    const std::vector<double> zero = {0.0}, end = {10.0};
+    const reference::BlendLayer ref[2] = {{&a, zero, 1, {}, {}}, {&d, end, 0.5, {}, zero}};
+    engine_test::Worst w;
+    engine_test::compare(reference::evaluate_blend(ref), world, "additive", w);
+    EXPECT_LE(w.excess, 1.0);
+    EXPECT_NEAR(world[12], 4.0f, 1e-5f);  // the translation column
+  }
 }
 
 // ---- the crowd against the reference ------------------------------------------------------
@@ -215,18 +306,23 @@ std::vector<reference::NodePose> reference_blend(const RigFamily& f, const Crowd
                                                  const std::vector<std::size_t>& clip_of_layer,
                                                  const std::vector<LoopMode>& loops,
                                                  const std::vector<std::vector<float>>& masks,
+                                                 const std::vector<std::optional<double>>& refs,
                                                  double shift = 0) {
   const std::size_t layers = crowd.layer_count(i);
-  std::vector<std::vector<double>> frames(layers);
+  std::vector<std::vector<double>> frames(layers), reference_frames(layers);
+  const auto frames_at = [&](std::size_t k, double t) {
+    const Scene& scene = *f.scenes[clip_of_layer[k]];
+    return loops[k] == LoopMode::kLoop ? reference::looped_frames(scene, t)
+                                       : std::vector<double>(scene.file_count(), t);
+  };
   std::vector<reference::BlendLayer> bl;
   for (std::size_t k = 0; k < layers; ++k) {
-    const Scene& scene = *f.scenes[clip_of_layer[k]];
-    const double t = crowd.time(i, k) + shift;
-    frames[k] = loops[k] == LoopMode::kLoop ? reference::looped_frames(scene, t)
-                                            : std::vector<double>(scene.file_count(), t);
+    frames[k] = frames_at(k, crowd.time(i, k) + shift);
+    if (refs[k]) reference_frames[k] = frames_at(k, *refs[k]);
   }
   for (std::size_t k = 0; k < layers; ++k)
-    bl.push_back({f.scenes[clip_of_layer[k]].get(), frames[k], crowd.weight(i, k), masks[k]});
+    bl.push_back({f.scenes[clip_of_layer[k]].get(), frames[k], crowd.weight(i, k), masks[k],
+                  reference_frames[k]});
   return reference::evaluate_blend(bl);
 }
 
@@ -263,6 +359,7 @@ std::optional<engine_test::Worst> crowd_against_reference(const RigFamily& f,
     std::vector<std::size_t> clip;
     std::vector<LoopMode> loop;
     std::vector<std::vector<float>> mask;
+    std::vector<std::optional<double>> reference;  // an additive layer's reference frame
   };
   std::vector<Setup> setups;
   const ClipRange range = f.clips[0]->range(0);
@@ -286,8 +383,14 @@ std::optional<engine_test::Worst> crowd_against_reference(const RigFamily& f,
           m = r < 0.3 ? 0.0f : r < 0.6 ? 1.0f : static_cast<float>(uni(rng));
         }
       }
+      if (k > 0 && uni(rng) < 0.3) {  // additive (rule 7), at a frame of the clip or beyond it
+        l.additive = true;
+        l.reference_frame = range.start - 2 + (range.end - range.start + 4) * uni(rng);
+        l.weight = uni(rng) < 0.1 ? 0.0 : 1.5 * uni(rng);
+      }
       s.loop.push_back(l.loop);
       s.mask.push_back(l.mask);
+      s.reference.push_back(l.additive ? std::optional<double>(l.reference_frame) : std::nullopt);
       ls.push_back(std::move(l));
     }
     try {
@@ -302,10 +405,11 @@ std::optional<engine_test::Worst> crowd_against_reference(const RigFamily& f,
   for (int step = 0; step < steps; ++step) {
     crowd.advance(step == 2 ? 23.5 : 1.75, world);
     for (std::size_t i = 0; i < crowd.size(); ++i) {
-      const auto ref = reference_blend(f, crowd, i, setups[i].clip, setups[i].loop, setups[i].mask);
+      const Setup& s = setups[i];
+      const auto ref = reference_blend(f, crowd, i, s.clip, s.loop, s.mask, s.reference);
       ++compared;
-      if (!well_conditioned(ref, reference_blend(f, crowd, i, setups[i].clip, setups[i].loop,
-                                                 setups[i].mask, 1e-5))) {
+      if (!well_conditioned(
+              ref, reference_blend(f, crowd, i, s.clip, s.loop, s.mask, s.reference, 1e-5))) {
         ++ill_conditioned;
         continue;
       }
@@ -417,9 +521,15 @@ std::vector<float> blended_worlds(const std::string& isa, CrowdOptions::SegmentC
   for (int i = 0; i < 37; ++i) {
     const std::size_t index = crowd.add({clips[0], 0.5 * i, 1, LoopMode::kLoop});
     std::vector<CrowdLayer> ls;
-    for (int k = 0; k <= i % 4; ++k)
+    for (int k = 0; k <= i % 4; ++k) {
       ls.push_back({clips[static_cast<std::size_t>((i + k) % 4)], 3.0 * k + i, 1.0 + 0.25 * k,
                     LoopMode::kLoop, 0.5 + k, k == 1 ? mask : std::vector<float>{}});
+      if (k == 2 || (k == 1 && i % 3 == 0)) {  // additive layers, some of them masked
+        ls.back().additive = true;
+        ls.back().reference_frame = 7.5 * k + 0.1 * i;
+        ls.back().weight = 0.25 * k;
+      }
+    }
     crowd.set_layers(index, ls);
     if (i % 5 == 0) crowd.crossfade(index, {clips[3], 1.0, 1, LoopMode::kLoop, 1, {}}, 6);
   }
@@ -477,7 +587,7 @@ TEST(CrowdCrossfade, WeightsMoveLinearlyThenTheNewClipPlaysAlone) {
   EXPECT_DOUBLE_EQ(crowd.time(i, 1), 25.0);
   // The matrices are the reference blend at those (hand-derived) weights and times.
   const std::vector<double> fa = {12.5}, fb = {25.0};
-  const reference::BlendLayer layers[2] = {{&c.a, fa, 0.75, {}}, {&c.b, fb, 0.25, {}}};
+  const reference::BlendLayer layers[2] = {{&c.a, fa, 0.75, {}, {}}, {&c.b, fb, 0.25, {}, {}}};
   engine_test::Worst worst;
   engine_test::compare(reference::evaluate_blend(layers), world, "a quarter through", worst);
   EXPECT_LE(worst.excess, 1.0) << worst.where;
@@ -521,6 +631,30 @@ TEST(CrowdCrossfade, ACrossfadeDuringAnotherStartsFromTheWeightsOfTheMoment) {
   crowd.advance(3, world);
   EXPECT_EQ(crowd.layer_count(i), 1u);
   EXPECT_DOUBLE_EQ(crowd.time(i), 4.0);  // the last crossfade's clip, started at 1
+}
+
+TEST(CrowdCrossfade, AFullInstanceKeepsAnAdditiveLayerOffLayerZero) {
+  const TwoClips c;
+  Crowd crowd;
+  const std::size_t i = crowd.add({c.ca, 0, 1, LoopMode::kLoop});
+  CrowdLayer add{c.cb, 3, 1, LoopMode::kLoop, 0.5, {}};
+  add.additive = true;
+  const CrowdLayer layers[4] = {{c.ca, 0, 1, LoopMode::kLoop, 0.25, {}}, add, add, add};
+  crowd.set_layers(i, layers);
+  // Layer 0 weighs least and goes; the last layer, additive, would take its place: the target
+  // takes it instead, and the additive layer the target's.
+  crowd.crossfade(i, {c.cb, 7, 1, LoopMode::kLoop, 1, {}}, 4);
+  ASSERT_EQ(crowd.layer_count(i), 4u);
+  EXPECT_DOUBLE_EQ(crowd.time(i, 0), 7.0);
+  EXPECT_DOUBLE_EQ(crowd.weight(i, 0), 0.0);
+  EXPECT_DOUBLE_EQ(crowd.time(i, 3), 3.0);
+  std::vector<float> world(crowd.world_floats());
+  crowd.advance(1, world);
+  EXPECT_DOUBLE_EQ(crowd.weight(i, 0), 0.25);  // the target rises
+  EXPECT_DOUBLE_EQ(crowd.weight(i, 3), 0.375);
+  crowd.advance(3, world);
+  EXPECT_EQ(crowd.layer_count(i), 1u);
+  EXPECT_DOUBLE_EQ(crowd.time(i), 11.0);
 }
 
 TEST(CrowdLayers, ReplacingTheClipPlaysTheNewOneFromItsStart) {
@@ -587,6 +721,14 @@ TEST(CrowdLayers, BadCallsThrow) {
   EXPECT_THROW(crowd.set_weight(i, 1, 1), std::out_of_range);
   EXPECT_THROW(crowd.set_weight(i, 0, INFINITY), std::invalid_argument);
   EXPECT_THROW(crowd.time(i, 2), std::out_of_range);
+  // Additive: not layer 0, not a crossfade's target, a finite reference frame.
+  CrowdLayer additive = a;
+  additive.additive = true;
+  EXPECT_THROW(crowd.set_layers(i, {&additive, 1}), std::invalid_argument);
+  EXPECT_THROW(crowd.crossfade(i, additive, 3), std::invalid_argument);
+  additive.reference_frame = std::nan("");
+  const CrowdLayer nan_reference[2] = {a, additive};
+  EXPECT_THROW(crowd.set_layers(i, nan_reference), std::invalid_argument);
   // Nothing of the instance changed.
   EXPECT_EQ(crowd.layer_count(i), 1u);
   EXPECT_EQ(crowd.weight(i, 0), 1.0);
