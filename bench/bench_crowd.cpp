@@ -21,6 +21,8 @@
 //   crowd_shared_3x4/1/<isa>        matrices (CrowdOptions::world_layout, 48 bytes a node)
 //   crowd_blend2/1/<isa>            crowd_shared with every instance blending 2 (crowd_blend4:
 //   crowd_blend4/1/<isa>            4) of the 16 clips (docs/blending.md)
+//   crowd_additive/1/<isa>          crowd_blend2 with layer 1 additive (its difference from its
+//                                   frame 0 at weight 0.5, docs/blending.md rule 7)
 //   crowd_lod_<mode>/1/<isa>        2,048 instances of 16 clips of the LOD rig (crowd_rigs::
 //                                   make_lod_rig: 90 nodes, three LODs; docs/lod.md) with mode
 //                                   full (no distance), lod0 .. lod3 (every instance at a
@@ -187,7 +189,8 @@ void set_counters(benchmark::State& state, double ns, double cpu_ns, std::size_t
 void bm_crowd(benchmark::State& state, const ClipSet* set, std::size_t instances, int threads,
               std::string isa, bool jump, WorldLayout world_layout = WorldLayout::kColumnMajor4x4,
               CrowdOptions::SegmentCache cache = CrowdOptions::SegmentCache::kAuto,
-              std::size_t layers = 1, std::optional<double> palette_rest_frame = std::nullopt) {
+              std::size_t layers = 1, std::optional<double> palette_rest_frame = std::nullopt,
+              bool additive = false) {
   CrowdOptions options{isa, threads};
   options.world_layout = world_layout;
   options.segment_cache = cache;
@@ -201,13 +204,18 @@ void bm_crowd(benchmark::State& state, const ClipSet* set, std::size_t instances
     if (layers > 1) {
       static constexpr double kWeights[2][4] = {{0.7, 0.3, 0, 0}, {0.4, 0.3, 0.2, 0.1}};
       std::vector<CrowdLayer> ls;
-      for (std::size_t k = 0; k < layers; ++k)
+      for (std::size_t k = 0; k < layers; ++k) {
         ls.push_back({set->clips[(i + 5 * k) % set->clips.size()],
                       static_cast<double>(((i + 31 * k) * 7919) % 2400) * 0.1,
                       1.0,
                       LoopMode::kLoop,
                       kWeights[layers > 2 ? 1 : 0][k],
                       {}});
+        if (additive && k > 0) {  // the layer's difference from its frame 0, at weight 0.5
+          ls.back().additive = true;
+          ls.back().weight = 0.5;
+        }
+      }
       crowd.set_layers(i, ls);
     }
   }
@@ -548,6 +556,15 @@ int register_all() {
                                    })
           ->UseRealTime()
           ->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark(join({"crowd_additive", suffix}).c_str(),
+                                 [=](benchmark::State& s) {
+                                   bm_crowd(s, &shared_clips(), 10000, 1, isa, false,
+                                            WorldLayout::kColumnMajor4x4,
+                                            CrowdOptions::SegmentCache::kAuto, 2, std::nullopt,
+                                            true);
+                                 })
+        ->UseRealTime()
+        ->Unit(benchmark::kMillisecond);
     benchmark::RegisterBenchmark(join({"crowd_shared_3x4", suffix}).c_str(),
                                  [=](benchmark::State& s) {
                                    bm_crowd(s, &shared_clips(), 10000, 1, isa, false,

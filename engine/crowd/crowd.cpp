@@ -10,6 +10,8 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <map>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <unordered_map>
@@ -44,20 +46,51 @@ std::shared_ptr<const std::vector<float>> slot_mask(const Layout& layout,
   return slots;
 }
 
-// An additive layer's reference values (crowd/playback.hpp), or nullptr for a blended layer.
-std::shared_ptr<const kernels::FloatBuffer> layer_reference(const CrowdLayer& layer,
-                                                            const simd::Implementation& kernels,
-                                                            const char* call) {
-  if (!layer.additive) return nullptr;
-  if (!std::isfinite(layer.reference_frame))
-    throw std::invalid_argument(std::string(call) + ": a reference_frame is finite");
-  const ClipData& c = compiler::ClipAccess::data(*layer.clip);
-  std::vector<double> times(c.ranges.size(), layer.reference_frame);
-  if (layer.loop == LoopMode::kLoop)
-    for (std::size_t f = 0; f < times.size(); ++f) times[f] = wrap_time(times[f], c.ranges[f]);
-  return std::make_shared<const kernels::FloatBuffer>(
-      crowd::additive_reference(c, times.data(), kernels));
-}
+// Additive layers' reference values (crowd/playback.hpp), one table per clip and reference
+// times: the instances that add a clip from the same frame share it. A step reads the table of
+// every lane, and 10,000 tables of their own would be tens of megabytes a step.
+class AdditiveReferences {
+ public:
+  // Layer's table, or nullptr for a blended layer.
+  std::shared_ptr<const kernels::FloatBuffer> of(const CrowdLayer& layer,
+                                                 const simd::Implementation& kernels,
+                                                 const char* call) {
+    if (!layer.additive) return nullptr;
+    if (!std::isfinite(layer.reference_frame))
+      throw std::invalid_argument(std::string(call) + ": a reference_frame is finite");
+    const ClipData& c = compiler::ClipAccess::data(*layer.clip);
+    Key key{&c, std::vector<double>(c.ranges.size(), layer.reference_frame)};
+    if (layer.loop == LoopMode::kLoop)
+      for (std::size_t f = 0; f < key.times.size(); ++f)
+        key.times[f] = wrap_time(key.times[f], c.ranges[f]);
+    Entry& e = tables_[key];
+    // A live table's clip is alive (the layer holding the table holds its clip): its address is
+    // its own; the clip check covers an entry whose clip went and whose address came back.
+    if (auto table = e.table.lock(); table && e.clip.lock() == layer.clip) return table;
+    auto table = std::make_shared<const kernels::FloatBuffer>(
+        additive_reference(c, key.times.data(), kernels));
+    e = {layer.clip, table};
+    if (tables_.size() >= 2 * swept_) sweep();
+    return table;
+  }
+
+ private:
+  struct Key {
+    const ClipData* clip = nullptr;
+    std::vector<double> times;
+    auto operator<=>(const Key&) const = default;
+  };
+  struct Entry {
+    std::weak_ptr<const CompiledClip> clip;
+    std::weak_ptr<const kernels::FloatBuffer> table;
+  };
+  void sweep() {  // drops the tables no layer holds any more (amortised: at each doubling)
+    std::erase_if(tables_, [](const auto& kv) { return kv.second.table.expired(); });
+    swept_ = std::max<std::size_t>(16, tables_.size());
+  }
+  std::map<Key, Entry> tables_;
+  std::size_t swept_ = 16;
+};
 
 struct CrowdData {
   CrowdOptions options;
@@ -137,6 +170,7 @@ struct CrowdData {
   std::vector<ClipRange> ranges;
   std::size_t world_floats = 0;
   CrowdPalettes palettes;  // CrowdOptions::palette_rest_frame: each instance's W(rest)⁻¹
+  AdditiveReferences references;
 
   // Instances whose clips have equal layouts, by index (ascending). Members 16b .. 16b + 15
   // are block b: they are evaluated together, and the block keeps their current segments in
@@ -707,7 +741,7 @@ void Crowd::set_layers(std::size_t instance, std::span<const CrowdLayer> layers)
     masks.push_back(crowd::slot_mask(*c.layout, l.mask, "Crowd::set_layers"));
   }
   for (const CrowdLayer& l : layers)  // after every check: a layer's reference costs a block
-    additive.push_back(crowd::layer_reference(l, *d.kernels, "Crowd::set_layers"));
+    additive.push_back(d.references.of(l, *d.kernels, "Crowd::set_layers"));
   d.palettes.prepare(layers.front().clip, d.options.palette_rest_frame, *d.kernels,
                      "Crowd::set_layers");
   const CompiledClip& first = *layers.front().clip;

@@ -251,18 +251,21 @@ class Block {
     static constexpr float kNeutral[kReferenceValues] = {0, 0, 0, 1, 1, 1, 1, 0,
                                                          0, 0, 1, 0, 0, 0, 1};
     const std::size_t slots = layout_.slot_count;
-    for (std::uint32_t l = 0; l < kBlockLanes; ++l) {
-      const float* table =
-          l < lane_count_ && k < lanes_[l].layers ? lanes_[l].additive_ref[k] : nullptr;
-      for (int v = 0; v < kReferenceValues; ++v) {
-        float* dst = ref + static_cast<std::size_t>(v) * plane + l;
-        if (table == nullptr) {
-          for (std::size_t slot = 0; slot < slots; ++slot) dst[slot * kBlockLanes] = kNeutral[v];
-          continue;
-        }
-        const float* src = table + static_cast<std::size_t>(v) * slots;
-        for (std::size_t slot = 0; slot < slots; ++slot) dst[slot * kBlockLanes] = src[slot];
+    const float* table[kBlockLanes];
+    for (std::uint32_t l = 0; l < kBlockLanes; ++l)
+      table[l] = l < lane_count_ && k < lanes_[l].layers ? lanes_[l].additive_ref[k] : nullptr;
+    // Whole 16-lane rows, one after another: each line of the planes is written once.
+    for (int v = 0; v < kReferenceValues; ++v) {
+      const float* src[kBlockLanes];
+      std::size_t step[kBlockLanes];  // 0: the neutral value at every slot
+      for (std::uint32_t l = 0; l < kBlockLanes; ++l) {
+        src[l] =
+            table[l] != nullptr ? table[l] + static_cast<std::size_t>(v) * slots : &kNeutral[v];
+        step[l] = table[l] != nullptr ? 1 : 0;
       }
+      float* dst = ref + static_cast<std::size_t>(v) * plane;
+      for (std::size_t slot = 0; slot < slots; ++slot, dst += kBlockLanes)
+        for (std::uint32_t l = 0; l < kBlockLanes; ++l) dst[l] = src[l][slot * step[l]];
     }
   }
 
