@@ -556,13 +556,12 @@ int register_all() {
                                    })
           ->UseRealTime()
           ->Unit(benchmark::kMillisecond);
-    benchmark::RegisterBenchmark(join({"crowd_additive", suffix}).c_str(),
-                                 [=](benchmark::State& s) {
-                                   bm_crowd(s, &shared_clips(), 10000, 1, isa, false,
-                                            WorldLayout::kColumnMajor4x4,
-                                            CrowdOptions::SegmentCache::kAuto, 2, std::nullopt,
-                                            true);
-                                 })
+    benchmark::RegisterBenchmark(
+        join({"crowd_additive", suffix}).c_str(),
+        [=](benchmark::State& s) {
+          bm_crowd(s, &shared_clips(), 10000, 1, isa, false, WorldLayout::kColumnMajor4x4,
+                   CrowdOptions::SegmentCache::kAuto, 2, std::nullopt, true);
+        })
         ->UseRealTime()
         ->Unit(benchmark::kMillisecond);
     benchmark::RegisterBenchmark(join({"crowd_shared_3x4", suffix}).c_str(),
