@@ -73,6 +73,12 @@ class AdditiveReferences {
     if (tables_.size() >= 2 * swept_) sweep();
     return table;
   }
+  std::size_t bytes() const {  // of the tables some layer holds
+    std::size_t n = 0;
+    for (const auto& [key, e] : tables_)
+      if (auto table = e.table.lock()) n += table->size() * sizeof(float);
+    return n;
+  }
 
  private:
   struct Key {
@@ -838,6 +844,7 @@ std::size_t Crowd::state_bytes() const {
          data_->instances.size() * sizeof(crowd::CrowdData::Instance) +
          data_->blends.size() * sizeof(crowd::CrowdData::Blend) +
          data_->ranges.size() * sizeof(ClipRange) + cache + data_->palettes.bytes() +
+         data_->references.bytes() +
          data_->lods.size() * sizeof(crowd::InstanceLod);
 }
 
