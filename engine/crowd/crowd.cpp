@@ -844,8 +844,7 @@ std::size_t Crowd::state_bytes() const {
          data_->instances.size() * sizeof(crowd::CrowdData::Instance) +
          data_->blends.size() * sizeof(crowd::CrowdData::Blend) +
          data_->ranges.size() * sizeof(ClipRange) + cache + data_->palettes.bytes() +
-         data_->references.bytes() +
-         data_->lods.size() * sizeof(crowd::InstanceLod);
+         data_->references.bytes() + data_->lods.size() * sizeof(crowd::InstanceLod);
 }
 
 CrowdScratch Crowd::make_scratch() const {
