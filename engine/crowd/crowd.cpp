@@ -680,7 +680,9 @@ void Crowd::set_layers(std::size_t instance, std::span<const CrowdLayer> layers)
     if (k > 0) d.blend_of(in);
     d.assign(d.layer(in, kk), layers[k]);
   }
-  if (layers.size() > 1 || in.blend >= 0) {
+  // One layer's weight and mask are kept too (weight() and a later crossfade read them); an
+  // instance without a Blend has weight 1 and no mask, so that is all it may skip.
+  if (layers.size() > 1 || in.blend >= 0 || layers.front().weight != 1 || masks.front()) {
     crowd::CrowdData::Blend& b = d.blend_of(in);
     for (std::size_t k = 0; k < layers.size(); ++k) {
       b.weight[k] = b.fade_from[k] = layers[k].weight;

@@ -523,6 +523,45 @@ TEST(CrowdCrossfade, ACrossfadeDuringAnotherStartsFromTheWeightsOfTheMoment) {
   EXPECT_DOUBLE_EQ(crowd.time(i), 4.0);  // the last crossfade's clip, started at 1
 }
 
+// set_layers with one layer keeps its weight and mask (weight() reads it, a later crossfade
+// starts from it) whether or not the instance blended before. It used to keep them only on an
+// instance that already had blend state: a fresh one read weight 1, and its crossfade faded from
+// 1 and without the mask (fuzz_crowd_api, corpus/crowd_api/regress_single_layer_mask.niff).
+TEST(CrowdLayers, OneLayersWeightAndMaskDoNotDependOnTheInstancesPast) {
+  const TwoClips c;
+  Crowd crowd;
+  const std::size_t fresh = crowd.add({c.ca, 5, 1, LoopMode::kClamp});
+  const std::size_t blended = crowd.add({c.ca, 5, 1, LoopMode::kClamp});
+  const CrowdLayer two[2] = {{c.ca, 5, 1, LoopMode::kClamp, 1, {}},
+                             {c.cb, 5, 1, LoopMode::kClamp, 1, {}}};
+  crowd.set_layers(blended, two);
+  std::vector<float> mask(c.ca->node_count());
+  for (std::size_t n = 0; n < mask.size(); ++n) mask[n] = n % 2 ? 1.0f : 0.25f;
+  const CrowdLayer one{c.ca, 10, 1, LoopMode::kClamp, 0.5, mask};
+  const CrowdLayer to{c.cb, 20, 1, LoopMode::kClamp, 1, {}};
+  for (const std::size_t i : {fresh, blended}) {
+    crowd.set_layers(i, {&one, 1});
+    EXPECT_EQ(crowd.weight(i, 0), 0.5) << "instance " << i;
+    crowd.crossfade(i, to, 4);
+  }
+  std::vector<float> world(crowd.world_floats());
+  crowd.advance(1, world);  // a quarter of the way: 0.5 · 0.75 and 0.25
+  const std::size_t n = c.ca->node_count() * 16;
+  std::vector<std::vector<float>> got;
+  for (const std::size_t i : {fresh, blended}) {
+    EXPECT_DOUBLE_EQ(crowd.weight(i, 0), 0.375) << "instance " << i;
+    EXPECT_DOUBLE_EQ(crowd.weight(i, 1), 0.25) << "instance " << i;
+    const auto at = world.begin() + static_cast<std::ptrdiff_t>(crowd.world_offset(i));
+    got.emplace_back(at, at + static_cast<std::ptrdiff_t>(n));
+  }
+  EXPECT_TRUE(same_bits(got[0], got[1]));
+  const std::vector<double> fa = {11}, fb = {21};
+  const reference::BlendLayer layers[2] = {{&c.a, fa, 0.375, mask}, {&c.b, fb, 0.25, {}}};
+  engine_test::Worst worst;
+  engine_test::compare(reference::evaluate_blend(layers), got[0], "fresh instance", worst);
+  EXPECT_LE(worst.excess, 1.0) << worst.where;
+}
+
 TEST(CrowdLayers, ReplacingTheClipPlaysTheNewOneFromItsStart) {
   const TwoClips c;
   const File big = crowd_rigs::make_constrained_rig(53, 8, 60);
