@@ -31,6 +31,10 @@ foreach(src ${NIFF2_FUZZ_TARGETS})
       # The differentials must compare most of what they are given (issue 14's 80 %): of the
       # inputs, and of their node-frames (fast_vs_reference_check.hpp, print_tally).
       set_tests_properties(${name}_corpus PROPERTIES ENVIRONMENT "NIFF2_FUZZ_MIN_COMPARED=80")
+    elseif(name STREQUAL "fuzz_crowd_api")
+      # Of the inputs, blend node-steps and palette node-frames (crowd_api_check.hpp,
+      # print_api_tally), and some LOD step with inactive nodes and one skipped by an interval.
+      set_tests_properties(${name}_corpus PROPERTIES ENVIRONMENT "NIFF2_FUZZ_MIN_COMPARED=80")
     endif()
   endif()
   if(NIFF2_BUILD_FUZZ)

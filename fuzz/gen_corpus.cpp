@@ -5,6 +5,7 @@
 //   niff2_gen_corpus --gltf <out_dir>
 //   niff2_gen_corpus --files <out_dir> [count=8] [first_seed=1]
 //   niff2_gen_corpus --compiled <out_dir>
+//   niff2_gen_corpus --crowd <out_dir> [count=12] [first_seed=1]
 //
 // NIFF: valid files from testlib/generate.hpp (minimal NIFF2 and NIFF1, two demo scenes, `count`
 // random files for seeds first_seed, first_seed+1, ...) and malformed variants of the demo file
@@ -26,12 +27,17 @@
 // scenes in every record form: the minimal NIFF 2.0 and NIFF 1.0 files, a demo scene, a small
 // constrained rig (special nodes, an IK chain, record groups), a random file, the LOD rig
 // (Layout::lod: its bands, docs/lod.md).
+//
+// --crowd: inputs of fuzz_crowd_api, valid files only: the minimal NIFF 2.0 and NIFF 1.0 files,
+// two demo scenes, `count` random files and a small scene with three levels of detail
+// (small_lod_file), so that LOD bands have something to select.
 
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "crowd_rigs.hpp"
@@ -76,6 +82,37 @@ niff2::File library_file(std::uint64_t seed) {
   }
   niff2::finalize_sizes(file);
   return file;
+}
+
+// A small scene with levels of detail for fuzz_crowd_api (docs/lod.md): a root, a switch Obj
+// with three LOD children at 10, 40 and 100 (chains of three, two and one Objs), a prop
+// constrained to the first chain's end, every Obj with dense HERMITE channels
+// (crowd_rigs::add_dense_channels), four keys over 24 frames.
+niff2::File small_lod_file() {
+  niff2::crowd_rigs::RigRng rng(7);
+  niff2::content::ModelBuilder b;
+  auto animated = [&](niff2::content::ObjBuilder o) {
+    auto g = b.group();
+    niff2::crowd_rigs::add_dense_channels(g, rng, 4, 24, {0.0f, 0.3f, 0.0f});
+    o.anim(g);
+    return o;
+  };
+  const auto root = animated(b.obj("root"));
+  auto sw = animated(b.obj("switch"));
+  sw.parent(root);
+  auto chain = [&](std::size_t n) {
+    const niff2::u32 first = animated(b.obj()).parent(sw);
+    niff2::u32 last = first;
+    for (std::size_t i = 1; i < n; ++i) last = animated(b.obj()).parent(last);
+    return std::pair(first, last);
+  };
+  const auto lod0 = chain(3), lod1 = chain(2), lod2 = chain(1);
+  sw.lod(lod0.first, 10).lod(lod1.first, 40).lod(lod2.first, 100);
+  auto g = b.group();
+  g.constraint(niff2::Constraint::kPosition, niff2::NodeList::kObj, lod0.second);
+  g.rotate_y(0.5f);
+  b.obj("prop").anim(g).parent(root);
+  return b.build();
 }
 
 // The glTF seeds; `emit(name, bytes)` is called twice per document (.gltf and .glb).
@@ -280,6 +317,34 @@ int main(int argc, char** argv) {
         total += bytes.size();
       }
     std::printf("wrote %zu files, %zu bytes, to %s\n", written, total, dir.c_str());
+    return ok ? 0 : 1;
+  }
+  if (argc >= 3 && argc <= 5 && std::string(argv[1]) == "--crowd") {
+    const fs::path dir(argv[2]);
+    const unsigned long count = argc > 3 ? std::strtoul(argv[3], nullptr, 10) : 12;
+    const std::uint64_t first_seed = argc > 4 ? std::strtoull(argv[4], nullptr, 10) : 1;
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    using namespace niff2::content;
+    std::vector<std::pair<std::string, niff2::File>> files;
+    files.emplace_back("minimal_niff2.niff", make_minimal_niff2());
+    files.emplace_back("minimal_niff1.nif", make_minimal_niff1());
+    files.emplace_back("demo.niff", make_demo_file());
+    files.emplace_back("demo_8objs.niff", make_demo_file(8, 6));
+    for (std::uint64_t seed = first_seed; seed < first_seed + count; ++seed)
+      files.emplace_back("random_" + std::to_string(seed) + ".niff", make_random_file(seed));
+    files.emplace_back("lod.niff", small_lod_file());
+    bool ok = true;
+    std::size_t total = 0;
+    for (const auto& [name, file] : files) {
+      const Bytes bytes = niff2::write_file(file);
+      if (!niff2::testlib::write_bytes(dir / name, bytes)) {
+        std::fprintf(stderr, "gen_corpus: cannot write %s\n", (dir / name).c_str());
+        ok = false;
+      }
+      total += bytes.size();
+    }
+    std::printf("wrote %zu files, %zu bytes, to %s\n", files.size(), total, dir.c_str());
     return ok ? 0 : 1;
   }
   if (argc < 2 || argc > 4) {
