@@ -109,7 +109,8 @@ struct ApiTally {
   std::size_t inputs = 0, read = 0;
   std::size_t compared = 0;  // inputs with at least one blended node-step compared
   std::size_t blend_node_steps = 0, blend_node_steps_compared = 0;
-  std::size_t blended_instance_steps = 0;  // of those compared, instances of 2 or more layers
+  std::size_t blended_instance_steps = 0;   // of those compared, instances of 2 or more layers
+  std::size_t additive_instance_steps = 0;  // of those, with an additive layer
   std::size_t palette_node_frames = 0, palette_node_frames_compared = 0;
   std::size_t palettes_refused = 0;  // rest poses the engine refused (and the check accepted)
   std::size_t lod_instance_steps = 0, lod_partial_steps = 0, lod_skipped_steps = 0;
@@ -125,13 +126,14 @@ inline void print_api_tally(const char* target) {
   std::printf(
       "%s: %zu inputs, %zu read, %zu with blends compared with the reference (%.1f %% of the "
       "inputs); blend node-steps compared %zu of %zu (%.1f %%), %zu instance-steps of 2+ "
-      "layers; palette node-frames compared %zu of %zu (%.1f %%), %zu rest poses refused; LOD "
+      "layers (%zu with an additive layer); palette node-frames compared %zu of %zu (%.1f %%), %zu "
+      "rest poses refused; LOD "
       "instance-steps %zu (%zu with inactive nodes, %zu skipped by an interval); %zu calls "
       "refused as documented\n",
       target, t.inputs, t.read, t.compared, percent(t.compared, t.inputs),
       t.blend_node_steps_compared, t.blend_node_steps,
       percent(t.blend_node_steps_compared, t.blend_node_steps), t.blended_instance_steps,
-      t.palette_node_frames_compared, t.palette_node_frames,
+      t.additive_instance_steps, t.palette_node_frames_compared, t.palette_node_frames,
       percent(t.palette_node_frames_compared, t.palette_node_frames), t.palettes_refused,
       t.lod_instance_steps, t.lod_partial_steps, t.lod_skipped_steps, t.refused_calls);
   // NIFF2_FUZZ_MIN_COMPARED=P (the corpus ctest): fail when under P % of the inputs, of the
@@ -172,6 +174,13 @@ class Choices {
   }
   std::size_t below(std::size_t n) { return n == 0 ? 0 : static_cast<std::size_t>(next() % n); }
   bool chance(std::size_t num, std::size_t den) { return below(den) < num; }
+  // Another stream from this one's state, which stays where it is: draws added to a script later
+  // come from there, so that the committed inputs keep replaying the scripts they were found by.
+  Choices fork(std::uint64_t salt) const {
+    Choices other = *this;
+    other.state_ ^= salt;
+    return other;
+  }
   template <class T, std::size_t N>
   T pick(const T (&options)[N]) {
     return options[below(N)];
@@ -313,6 +322,8 @@ struct ModelLayer {
   LoopMode loop = LoopMode::kClamp;
   double weight = 1;
   std::vector<float> mask;
+  bool additive = false;  // docs/blending.md rule 7, from reference_frame
+  double reference_frame = 0;
 };
 
 struct ModelInstance {
@@ -330,7 +341,8 @@ struct Model {
   std::size_t world_floats = 0;
 
   static CrowdLayer to_layer(const Rigs& rigs, const ModelLayer& l) {
-    return {rigs.clip(l.clip), l.time, l.speed, l.loop, l.weight, l.mask};
+    return {rigs.clip(l.clip), l.time, l.speed,    l.loop,
+            l.weight,          l.mask, l.additive, l.reference_frame};
   }
   // add(): the lowest removed index whose room fits, else a new one.
   std::size_t add(const Rigs& rigs, int clip, double start, double speed, LoopMode loop) {
@@ -386,6 +398,12 @@ struct Model {
     in.fade_from.push_back(0);
     in.layers.push_back(std::move(to));
     in.fade_to = static_cast<int>(in.layers.size()) - 1;
+    if (in.layers.front()
+            .additive) {  // the drop left an additive layer first: the target goes there
+      std::swap(in.layers.front(), in.layers.back());
+      std::swap(in.fade_from.front(), in.fade_from.back());
+      in.fade_to = 0;
+    }
     in.fade_duration = duration;
     in.fade_elapsed = 0;
   }
@@ -488,26 +506,39 @@ inline std::vector<double> frames_of(const Scene& scene, double t, LoopMode loop
 
 // reference::evaluate_blend of model layers; `which` 0: the rigs' scenes, 1 and 2: their
 // perturbed scenes with each layer's weight moved by ±2^-22 (the sign by layer and pattern).
+// An additive layer's reference frames (empty for a blended layer).
+inline std::vector<std::vector<double>> reference_frames_of(const Rigs& rigs,
+                                                            const std::vector<ModelLayer>& ls) {
+  std::vector<std::vector<double>> out(ls.size());
+  for (std::size_t k = 0; k < ls.size(); ++k)
+    if (ls[k].additive)
+      out[k] = frames_of(*rigs.rig(ls[k].clip).scene, ls[k].reference_frame, ls[k].loop);
+  return out;
+}
+
 inline std::vector<NodePose> blend_reference(const Rigs& rigs, const std::vector<ModelLayer>& ls,
                                              const std::vector<std::vector<double>>& frames,
                                              int which) {
+  const std::vector<std::vector<double>> refs = reference_frames_of(rigs, ls);
   std::vector<reference::BlendLayer> layers;
   for (std::size_t k = 0; k < ls.size(); ++k) {
     const Rig& r = rigs.rig(ls[k].clip);
     const Scene* s = which == 0 ? r.scene.get() : which == 1 ? r.scene_a.get() : r.scene_b.get();
     double w = ls[k].weight;
     if (which != 0) w *= 1 + ((k + static_cast<std::size_t>(which)) % 2 ? 1 : -1) * kPerturbation;
-    layers.push_back({s, frames[k], w, ls[k].mask});
+    layers.push_back({s, frames[k], w, ls[k].mask, refs[k]});
   }
   return reference::evaluate_blend(layers);
 }
 
 // Condition f: clears ok[n] where a counting layer after the first has a quaternion within
-// kHemisphereMargin of orthogonal to the first's.
+// kHemisphereMargin of orthogonal to the first's, or a counting additive layer's difference from
+// its reference is within it of a half turn (d_w near 0: which way is short flips).
 inline void keep_hemispheres_clear(const Rigs& rigs, const std::vector<ModelLayer>& ls,
                                    const std::vector<std::vector<double>>& frames,
                                    std::vector<char>& ok) {
   if (ls.size() < 2) return;
+  const std::vector<std::vector<double>> refs = reference_frames_of(rigs, ls);
   for (std::size_t n = 0; n < ok.size(); ++n) {
     bool first = true;
     reference::Quat r{};
@@ -516,8 +547,14 @@ inline void keep_hemispheres_clear(const Rigs& rigs, const std::vector<ModelLaye
           ls[k].weight * (ls[k].mask.empty() ? 1.0 : static_cast<double>(ls[k].mask[n]));
       if (!(w > 0)) continue;
       const SceneNode& node = rigs.rig(ls[k].clip).scene->nodes()[n];
-      const reference::Quat q =
-          reference::quaternion_of(reference::sample_local(node.group, frames[k][node.ref.file]).R);
+      const reference::Mat3 R = reference::sample_local(node.group, frames[k][node.ref.file]).R;
+      if (ls[k].additive) {
+        const reference::Mat3 R0 = reference::sample_local(node.group, refs[k][node.ref.file]).R;
+        if (!(std::abs(reference::quaternion_of(R0.transposed() * R)[0]) >= kHemisphereMargin))
+          ok[n] = 0;
+        continue;
+      }
+      const reference::Quat q = reference::quaternion_of(R);
       if (first) {
         r = q;
         first = false;
@@ -535,11 +572,14 @@ inline std::vector<char> blend_in_range(const Rigs& rigs, const std::vector<Mode
                                         const std::vector<NodePose>& ref) {
   const Scene& scene = *rigs.input->scene;
   std::vector<char> ok(rigs.nodes, 1);
+  const std::vector<std::vector<double>> refs = reference_frames_of(rigs, ls);
   for (std::size_t k = 0; k < ls.size(); ++k) {
     if (!rigs.rig(ls[k].clip).conditioned) return std::vector<char>(rigs.nodes, 0);
-    const std::vector<char> in =
-        nodes_in_range(*rigs.rig(ls[k].clip).scene, *rigs.spreader, frames[k]);
-    for (std::size_t n = 0; n < ok.size(); ++n) ok[n] = ok[n] && in[n];
+    for (const auto* at : {&frames[k], &refs[k]}) {  // an additive layer's reference too
+      if (at->empty()) continue;
+      const std::vector<char> in = nodes_in_range(*rigs.rig(ls[k].clip).scene, *rigs.spreader, *at);
+      for (std::size_t n = 0; n < ok.size(); ++n) ok[n] = ok[n] && in[n];
+    }
   }
   keep_stable(ref, blend_reference(rigs, ls, frames, 1), ok);
   keep_stable(ref, blend_reference(rigs, ls, frames, 2), ok);
@@ -572,7 +612,10 @@ inline double pick_start(Choices& c, const ClipRange& r) {
   return r.start - 2 + static_cast<double>(c.below(static_cast<std::size_t>((len + 4) * 8))) / 8;
 }
 
-inline ModelLayer random_layer(Choices& c, const Rigs& rigs, bool variant_ok) {
+// `additive`: for a layer other than layer 0 and a crossfade's target, the stream that decides
+// whether it is additive (rule 7) and from which frame; nullptr: not additive.
+inline ModelLayer random_layer(Choices& c, const Rigs& rigs, bool variant_ok,
+                               Choices* additive = nullptr) {
   static constexpr double kSpeeds[] = {1, 1, 0.5, 2, -0.5, -1, 1.5, 0};
   static constexpr double kWeights[] = {0, 0.25, 0.5, 1, 1, 2, 3};
   static constexpr float kMaskValues[] = {0, 0.25f, 0.5f, 0.75f, 1};
@@ -590,11 +633,16 @@ inline ModelLayer random_layer(Choices& c, const Rigs& rigs, bool variant_ok) {
     l.mask.resize(rigs.nodes);
     for (float& m : l.mask) m = c.pick(kMaskValues);
   }
+  if (additive != nullptr && additive->chance(1, 4)) {
+    l.additive = true;
+    l.reference_frame = pick_start(*additive, rigs.clip(l.clip)->range(0));
+  }
   return l;
 }
 
 inline void check_blends(const char* target, const Rigs& rigs, Choices& c) {
   static constexpr double kDurations[] = {0, 1, 2.5, 4, 6};
+  Choices side = c.fork(0xadd1715e);  // additive layers
   const std::vector<std::string> names = isas();
   std::vector<BlendEngine> engines;
   engines.reserve(names.size());
@@ -662,7 +710,8 @@ inline void check_blends(const char* target, const Rigs& rigs, Choices& c) {
       }
     }
     std::vector<ModelLayer> ls;
-    for (std::size_t k = 0; k < layers; ++k) ls.push_back(random_layer(c, rigs, variant_ok));
+    for (std::size_t k = 0; k < layers; ++k)
+      ls.push_back(random_layer(c, rigs, variant_ok, k > 0 ? &side : nullptr));
     std::vector<CrowdLayer> cl;
     for (const ModelLayer& l : ls) cl.push_back(Model::to_layer(rigs, l));
     call("set_layers", i, false, [&](Crowd& crowd) { crowd.set_layers(i, cl); });
@@ -718,7 +767,8 @@ inline void check_blends(const char* target, const Rigs& rigs, Choices& c) {
       case 5: {  // new layers (of the input's rig: back from the other rig too)
         std::vector<ModelLayer> ls;
         const std::size_t n = 1 + c.below(kMaxCrowdLayers);
-        for (std::size_t j = 0; j < n; ++j) ls.push_back(random_layer(c, rigs, variant_ok));
+        for (std::size_t j = 0; j < n; ++j)
+          ls.push_back(random_layer(c, rigs, variant_ok, j > 0 ? &side : nullptr));
         std::vector<CrowdLayer> cl;
         for (const ModelLayer& l : ls) cl.push_back(Model::to_layer(rigs, l));
         call("set_layers", i, false, [&](Crowd& crowd) { crowd.set_layers(i, cl); });
@@ -757,6 +807,13 @@ inline void check_blends(const char* target, const Rigs& rigs, Choices& c) {
         });
         call("crossfade with a mask of the wrong size", i, true,
              [&](Crowd& crowd) { crowd.crossfade(i, bad, 3); });
+        CrowdLayer additive = Model::to_layer(rigs, m->layers.front());
+        additive.additive = true;
+        call("set_layers with an additive layer 0", i, true, [&](Crowd& crowd) {
+          crowd.set_layers(i, {&additive, 1});
+        });
+        call("crossfade to an additive layer", i, true,
+             [&](Crowd& crowd) { crowd.crossfade(i, additive, 3); });
         break;
       }
       case 9: {  // remove
@@ -804,9 +861,9 @@ inline void check_blends(const char* target, const Rigs& rigs, Choices& c) {
         std::fprintf(stderr, "  instance %zu%s at %zu:", j, mi.removed ? " (removed)" : "",
                      mi.offset);
         for (const ModelLayer& l : mi.layers)
-          std::fprintf(stderr, " [clip %d t %g speed %g %s w %g%s]", l.clip, l.time, l.speed,
+          std::fprintf(stderr, " [clip %d t %g speed %g %s w %g%s%s]", l.clip, l.time, l.speed,
                        l.loop == LoopMode::kLoop ? "loop" : "clamp", l.weight,
-                       l.mask.empty() ? "" : " mask");
+                       l.mask.empty() ? "" : " mask", l.additive ? " additive" : "");
         std::fprintf(stderr, mi.fade_to >= 0 ? " fading to %d\n" : "\n", mi.fade_to);
       }
     }
@@ -839,14 +896,18 @@ inline void check_blends(const char* target, const Rigs& rigs, Choices& c) {
       api_tally.blend_node_steps += rigs.nodes;
       api_tally.blend_node_steps_compared += compared;
       if (compared > 0 && mi.layers.size() > 1) ++api_tally.blended_instance_steps;
+      if (compared > 0 && std::any_of(mi.layers.begin(), mi.layers.end(),
+                                      [](const ModelLayer& l) { return l.additive; }))
+        ++api_tally.additive_instance_steps;
       compared_here += compared;
       if (w.excess > 1) {
         std::string layers;
         for (const ModelLayer& l : mi.layers) {
-          char buf[160];
-          std::snprintf(buf, sizeof buf, " [clip %d time %.17g %s weight %.17g%s]", l.clip, l.time,
-                        l.loop == LoopMode::kLoop ? "looped" : "clamped", l.weight,
-                        l.mask.empty() ? "" : " masked");
+          char buf[200];
+          std::snprintf(buf, sizeof buf, " [clip %d time %.17g %s weight %.17g%s%s%.17g]", l.clip,
+                        l.time, l.loop == LoopMode::kLoop ? "looped" : "clamped", l.weight,
+                        l.mask.empty() ? "" : " masked", l.additive ? " additive from " : "",
+                        l.additive ? l.reference_frame : 0.0);
           layers += buf;
         }
         char buf[256];
