@@ -17,9 +17,11 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <new>
 #include <utility>
 #include <vector>
 
+#include "compile/clip_arena.hpp"
 #include "kernels/huge_pages.hpp"
 #include "kernels/kernels.hpp"
 #include "niff2/engine.hpp"
@@ -28,6 +30,12 @@
 #include "reference/rule_bodies.hpp"
 
 namespace niff2::compiler {
+
+// Every array of a clip: from the heap (the record tables from the huge-page pool) when compile()
+// builds it, carved out of one arena when load_compiled() reads it (compile/clip_arena.hpp).
+template <class T>
+using ClipVector = std::vector<T, ClipAllocator<T>>;
+using RecordFloats = std::vector<float, ClipAllocator<float, ClipUpstream::kHugePages>>;
 
 // Instances evaluated together; also the lane count of every block plane.
 inline constexpr std::uint32_t kBlockLanes = 16;
@@ -279,9 +287,9 @@ struct Level {
 // NaN). Consecutive bands with the same set are merged. Empty (one band, every node) for a scene
 // without LOD links. Structure: clips whose tables differ are different rigs.
 struct LodTable {
-  std::vector<double> bounds;        // ascending
-  std::vector<std::uint8_t> active;  // band-major: active[band · node_count + node], 1: evaluated
-  std::vector<std::uint8_t> full;    // per band: every node active (the band is the whole rig)
+  ClipVector<double> bounds;        // ascending
+  ClipVector<std::uint8_t> active;  // band-major: active[band · node_count + node], 1: evaluated
+  ClipVector<std::uint8_t> full;    // per band: every node active (the band is the whole rig)
   std::size_t band_count() const { return bounds.size() + 1; }
   std::size_t band(double distance) const;  // NaN: the last band
   friend bool operator==(const LodTable&, const LodTable&) = default;
@@ -293,15 +301,15 @@ struct Layout {
   std::uint32_t padded_slots = 0;  // slot_count rounded up to kSlotPadding (at least one tile)
   std::uint32_t file_count = 0;
   std::array<std::uint32_t, kTrackClassCount> track_count{};
-  std::vector<Section> sections;
-  std::vector<RotationRun> rotations;
-  std::vector<BatchedNode> batched;
-  std::vector<SpecialNode> special;
-  std::vector<ChainLayout> chains;
-  std::vector<Level> levels;
+  ClipVector<Section> sections;
+  ClipVector<RotationRun> rotations;
+  ClipVector<BatchedNode> batched;
+  ClipVector<SpecialNode> special;
+  ClipVector<ChainLayout> chains;
+  ClipVector<Level> levels;
   // Per slot (and the root slot): L equals Q, so only Q is stored (StateFlags). No classical
   // scale, no ClassicalScaleConstraint on the node's path.
-  std::vector<std::uint8_t> slot_linear_is_q;
+  ClipVector<std::uint8_t> slot_linear_is_q;
   // Some node reads κ (an active ClassicalScaleConstraint); otherwise κ is not kept at all.
   bool needs_kappa = false;
   LodTable lod;  // camera-distance bands (compile/lod_layout.hpp)
@@ -349,32 +357,55 @@ struct TrackSpan {
 struct TrackTable {
   // AoS, class_stride floats a record, then the padding; on huge pages (kernels/huge_pages.hpp):
   // a crowd of distinct clips reads them scattered over the whole pool.
-  kernels::HugePageFloats records;
-  std::vector<TrackSpan> spans;  // per track
+  RecordFloats records;
+  ClipVector<TrackSpan> spans;  // per track
   // Per record group: its records' lo, in order, for the binary search of a jump (2 cache lines
   // for 32 keys where the records themselves would be 5 to 32).
-  std::vector<float> start;
+  ClipVector<float> start;
   // Key classes, per record group: record i's [lo, hi, k, w] at (times + i) · kKeyBoundFields,
   // shared by the group's tracks (a rig keyed on common frames stores them once a clip).
-  std::vector<float> key_bounds;
+  ClipVector<float> key_bounds;
   // Quantised key classes, per track (parallel to spans): its grids [base[m], step[m], dstep[m]].
-  std::vector<float> quant;
+  ClipVector<float> quant;
 };
 
 struct ClipData {
   std::shared_ptr<const Layout> layout;
   std::array<TrackTable, kTrackClassCount> tracks;
-  std::vector<ClipRange> ranges;  // per file
-  std::vector<ChainParams> chains;
+  ClipVector<ClipRange> ranges;  // per file
+  ClipVector<ChainParams> chains;
   ClipStats stats;
+
+  // A ClipData in `arena` (load_compiled: the arena of its arrays, which it keeps a reference
+  // to), or on the heap without one (compile() makes them with new).
+  static ClipData* make(ClipArena* arena);
+  // `delete` (CompiledClip's unique_ptr): the destructor, then the heap's memory freed or the
+  // arena's reference dropped.
+  static void operator delete(ClipData* p, std::destroying_delete_t) noexcept;
+
+ private:
+  // Where this object itself lives: never copied or moved with its arrays (a copy's arrays and
+  // the copy are the heap's).
+  struct Home {
+    ClipArena* arena = nullptr;
+    Home() = default;
+    Home(const Home&) noexcept {}
+    Home& operator=(const Home&) noexcept { return *this; }
+  };
+  Home home_;
 };
 
 // A CompiledClip's data, which the public class keeps private: the engine reads it from here.
 struct ClipAccess {
   static const ClipData& data(const CompiledClip& clip) { return *clip.data_; }
-  // A clip of data that is already whole (load_compiled: checked by compile/clip_file.cpp).
-  static std::shared_ptr<const CompiledClip> make(std::unique_ptr<ClipData> data) {
-    return std::shared_ptr<const CompiledClip>(new CompiledClip(std::move(data)));
+  // A clip of data that is already whole (load_compiled: checked by compile/clip_file.cpp), with
+  // its shared_ptr's control block in `arena` when there is one (then the heap).
+  static std::shared_ptr<const CompiledClip> make(std::unique_ptr<ClipData> data,
+                                                  ClipArena* arena = nullptr) {
+    struct Made : CompiledClip {
+      explicit Made(std::unique_ptr<ClipData> d) : CompiledClip(std::move(d)) {}
+    };
+    return std::allocate_shared<Made>(ClipAllocator<Made>(arena), std::move(data));
   }
 };
 

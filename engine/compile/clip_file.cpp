@@ -5,21 +5,31 @@
 // input's size before anything is allocated (an array's element count is its byte size over
 // its element size), and every pass is linear in the input (but for one sort of each class's
 // tracks by first record).
+//
+// Cost: a small clip's load is mostly fixed cost, so the success path builds no string (the
+// messages are built in cold functions, when a check fails), the directory's empty arrays take
+// one comparison each, and the clip is two allocations (compile/clip_arena.hpp: one arena for
+// the Layout and its arrays, one for the ClipData, its arrays and the CompiledClip), sized from
+// the directory before anything is filled; the checks' own arrays come from a buffer on the
+// stack (the heap beyond it).
 #include "compile/clip_file.hpp"
 
 #include <xxhash.h>
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
+#include <cstddef>
 #include <cstring>
 #include <limits>
+#include <memory_resource>
 #include <span>
-#include <stdexcept>
 #include <string>
 #include <type_traits>
 #include <utility>
 
+#include "compile/clip_arena.hpp"
 #include "compile/lod_layout.hpp"
 #include "niff2/engine.hpp"
 
@@ -175,7 +185,7 @@ struct Codec<ChainParams> {
 
 static_assert(sizeof(TrackSpan) == 16 && std::is_trivially_copyable_v<TrackSpan>);
 
-std::array<std::size_t, kArrayCount> make_element_bytes() {
+constexpr std::array<std::size_t, kArrayCount> make_element_bytes() {
   std::array<std::size_t, kArrayCount> e{};
   e[kArrayScalars] = kScalarWords * 4;
   e[kArraySections] = Codec<Section>::kBytes;
@@ -201,7 +211,7 @@ std::array<std::size_t, kArrayCount> make_element_bytes() {
   e[kArrayLodFull] = 1;
   return e;
 }
-const std::array<std::size_t, kArrayCount> kElementBytes = make_element_bytes();
+constexpr std::array<std::size_t, kArrayCount> kElementBytes = make_element_bytes();
 
 std::array<std::size_t, kStatsWords> stats_words(const ClipStats& s) {
   return {s.nodes,
@@ -240,8 +250,8 @@ struct ArrayOut {
   std::vector<std::uint8_t> encoded;
 };
 
-template <class T>
-ArrayOut encode(const std::vector<T>& items) {
+template <class T, class A>
+ArrayOut encode(const std::vector<T, A>& items) {
   ArrayOut out;
   out.bytes = items.size() * Codec<T>::kBytes;
   out.encoded.assign(out.bytes, 0);
@@ -346,24 +356,109 @@ struct Where {
   Kind kind = kElement;
 };
 
+std::string array_path(int a) {
+  static constexpr const char* kNames[kArrayTracks] = {"Layout",
+                                                       "Layout/sections",
+                                                       "Layout/rotations",
+                                                       "Layout/batched",
+                                                       "Layout/special",
+                                                       "Layout/chains",
+                                                       "Layout/levels",
+                                                       "Layout/slot_linear_is_q",
+                                                       "ranges",
+                                                       "chains",
+                                                       "stats"};
+  if (a < kArrayTracks) return kNames[a];
+  if (a == kArrayLodBounds) return "Layout/lod/bounds";
+  if (a == kArrayLodActive) return "Layout/lod/active";
+  if (a == kArrayLodFull) return "Layout/lod/full";
+  const int c = (a - kArrayTracks) / kTrackArrays, k = (a - kArrayTracks) % kTrackArrays;
+  return std::string("tracks/") + kClassNames[c] + "/" + kTrackArrayNames[k];
+}
+std::string element_path(int a, std::size_t i) {
+  return array_path(a) + "[" + std::to_string(i) + "]";
+}
+
+// Bytes [p, p + n) all zero (a few dozen: the header's reserved bytes, the gap before an array).
+bool all_zero(const std::uint8_t* p, std::size_t n) {
+  std::uint64_t any = 0;
+  std::size_t i = 0;
+  for (; i + 8 <= n; i += 8) any |= get<std::uint64_t>(p, i);
+  for (; i < n; ++i) any |= p[i];
+  return any == 0;
+}
+std::size_t first_nonzero(const std::uint8_t* p, std::size_t n) {
+  std::size_t i = 0;
+  while (i < n && p[i] == 0) ++i;
+  return i;
+}
+
+// `bytes` of array a as a count of whole elements (no division for the power-of-two sizes).
+bool whole_elements(int a, std::uint64_t bytes, std::size_t& count) {
+  const std::size_t e = kElementBytes[static_cast<std::size_t>(a)];
+  count = (e & (e - 1)) == 0 ? static_cast<std::size_t>(bytes >> std::countr_zero(e))
+                             : static_cast<std::size_t>(bytes / e);
+  return count * e == bytes;
+}
+
+// Bytes of one element of array a in memory (0: no array of its own, the scalars and stats), and
+// which of the clip's two arenas holds it: the Layout's arrays live as long as the Layout, which a
+// Crowd may keep after the clip is gone.
+constexpr std::array<std::size_t, kArrayCount> make_memory_bytes() {
+  std::array<std::size_t, kArrayCount> e{};
+  e[kArraySections] = sizeof(Section);
+  e[kArrayRotations] = sizeof(RotationRun);
+  e[kArrayBatched] = sizeof(BatchedNode);
+  e[kArraySpecial] = sizeof(SpecialNode);
+  e[kArrayChains] = sizeof(ChainLayout);
+  e[kArrayLevels] = sizeof(Level);
+  e[kArrayLinearIsQ] = 1;
+  e[kArrayRanges] = sizeof(ClipRange);
+  e[kArrayChainParams] = sizeof(ChainParams);
+  for (int c = 0; c < kTrackClassCount; ++c) {
+    const int a = kArrayTracks + c * kTrackArrays;
+    e[a + kTrackRecords] = sizeof(float);
+    e[a + kTrackSpans] = sizeof(TrackSpan);
+    e[a + kTrackStart] = sizeof(float);
+    e[a + kTrackKeyBounds] = sizeof(float);
+    e[a + kTrackQuant] = sizeof(float);
+  }
+  e[kArrayLodBounds] = sizeof(double);
+  e[kArrayLodActive] = 1;
+  e[kArrayLodFull] = 1;
+  return e;
+}
+constexpr std::array<std::size_t, kArrayCount> kMemoryBytes = make_memory_bytes();
+constexpr bool in_layout(int a) {
+  return (a >= kArraySections && a <= kArrayLinearIsQ) || a >= kArrayLodBounds;
+}
+// Room for an object and the shared_ptr control block that holds it (allocate_shared): a few
+// words of counts and the allocator. Should it ever need more, it comes from the heap.
+constexpr std::size_t kControlBlockRoom = 64;
+
+// The checked clip of a file's bytes. The success path builds no string and makes two
+// allocations (the arenas, sized from the directory before anything is filled); what it needs
+// for its checks comes from a buffer of its own (scratch_).
 class Loader {
  public:
   explicit Loader(std::span<const std::uint8_t> in) : in_(in) {}
 
-  Result<std::unique_ptr<ClipData>> run() {
-    if (!header() || !directory() || !scalars() || !structure() || !schedule() || !chains() ||
-        !inputs() || !tracks() || !lod())
+  Result<std::shared_ptr<const CompiledClip>> run() {
+    if (!header() || !directory()) return std::move(error_);
+    place();
+    if (!scalars() || !structure() || !schedule() || !chains() || !inputs() || !tracks() || !lod())
       return std::move(error_);
-    data_->layout = std::make_shared<const Layout>(std::move(layout_));
-    return std::move(data_);
+    data_->layout = std::move(layout_);
+    return ClipAccess::make(std::move(data_), data_arena_.get());
   }
 
  private:
-  // ---- errors --------------------------------------------------------------------------------
-  bool fail(std::string_view code, std::size_t offset, const Where& where, std::string message) {
+  // ---- errors (cold: a message is built only when a check fails) -----------------------------
+  [[gnu::cold, gnu::noinline]] bool fail(std::string_view code, std::size_t offset,
+                                         const Where& where, std::string message) {
     switch (where.kind) {
       case Where::kElement:
-        return fail(code, offset, path(where.array, where.index), std::move(message));
+        return fail(code, offset, element_path(where.array, where.index), std::move(message));
       case Where::kArray:
         return fail(code, offset, array_path(where.array), std::move(message));
       case Where::kDirectory:
@@ -374,7 +469,8 @@ class Loader {
             std::move(message));
     }
   }
-  bool fail(std::string_view code, std::size_t offset, std::string path, std::string message) {
+  [[gnu::cold, gnu::noinline]] bool fail(std::string_view code, std::size_t offset,
+                                         std::string path, std::string message) {
     error_.severity = Diagnostic::Severity::kError;
     error_.code = std::string(code);
     error_.offset = offset;
@@ -382,31 +478,9 @@ class Loader {
     error_.message = std::move(message);
     return false;
   }
-  // Element i of array a: its byte offset, and its path ("Layout/sections[3]").
+  // Element i of array a: its byte offset.
   std::size_t at(int a, std::size_t i, std::size_t delta = 0) const {
     return offset_[a] + i * kElementBytes[a] + delta;
-  }
-  static std::string array_path(int a) {
-    static constexpr const char* kNames[kArrayTracks] = {"Layout",
-                                                         "Layout/sections",
-                                                         "Layout/rotations",
-                                                         "Layout/batched",
-                                                         "Layout/special",
-                                                         "Layout/chains",
-                                                         "Layout/levels",
-                                                         "Layout/slot_linear_is_q",
-                                                         "ranges",
-                                                         "chains",
-                                                         "stats"};
-    if (a < kArrayTracks) return kNames[a];
-    if (a == kArrayLodBounds) return "Layout/lod/bounds";
-    if (a == kArrayLodActive) return "Layout/lod/active";
-    if (a == kArrayLodFull) return "Layout/lod/full";
-    const int c = (a - kArrayTracks) / kTrackArrays, k = (a - kArrayTracks) % kTrackArrays;
-    return std::string("tracks/") + kClassNames[c] + "/" + kTrackArrayNames[k];
-  }
-  static std::string path(int a, std::size_t i) {
-    return array_path(a) + "[" + std::to_string(i) + "]";
   }
   const std::uint8_t* element(int a, std::size_t i) const { return in_.data() + at(a, i); }
 
@@ -449,111 +523,206 @@ class Loader {
                       std::to_string(kArrayCount));
     if (get<std::uint32_t>(p, kAtHeaderBytes) != kHeaderBytes)
       return fail(clip_error::kBadLayout, kAtHeaderBytes, "Header", "header size is not 64");
-    for (std::size_t i = kAtHeaderBytes + 4; i < kHeaderBytes; ++i)
-      if (p[i] != 0) return fail(clip_error::kBadLayout, i, "Header", "reserved byte not zero");
+    constexpr std::size_t kReserved = kAtHeaderBytes + 4;
+    if (!all_zero(p + kReserved, kHeaderBytes - kReserved))
+      return fail(clip_error::kBadLayout,
+                  kReserved + first_nonzero(p + kReserved, kHeaderBytes - kReserved), "Header",
+                  "reserved byte not zero");
     return true;
   }
 
+  // Every array where the layout puts it (the next multiple of kArrayAlignment after the one
+  // before, zeros between), inside the input, a whole number of elements.
   bool directory() {
     const std::size_t dir_end = kHeaderBytes + kArrayCount * kDirectoryEntryBytes;
     if (in_.size() < dir_end)
       return fail(read_error::kTruncated, in_.size(), "Directory",
                   "the directory runs past the end");
+    const std::uint8_t* const p = in_.data();
+    const std::size_t size = in_.size();
     std::size_t expected = align_up(dir_end);
     std::size_t previous_end = dir_end;
     for (int a = 0; a < kArrayCount; ++a) {
       const std::size_t entry = kHeaderBytes + static_cast<std::size_t>(a) * kDirectoryEntryBytes;
-      const auto offset = get<std::uint64_t>(in_.data(), entry);
-      const auto bytes = get<std::uint64_t>(in_.data(), entry + 8);
-      const Where where{a, 0, Where::kDirectory};
-      if (offset > in_.size())
-        return fail(read_error::kTruncated, entry, where,
-                    "array at " + std::to_string(offset) + " past the end (" +
-                        std::to_string(in_.size()) + ")");
-      if (offset != expected)
-        return fail(
-            clip_error::kBadLayout, entry, where,
-            "array at " + std::to_string(offset) + ", expected at " + std::to_string(expected));
-      if (bytes > in_.size() - offset)
-        return fail(read_error::kTruncated, entry + 8, where,
-                    std::to_string(bytes) + " bytes at " + std::to_string(offset) +
-                        " run past the end (" + std::to_string(in_.size()) + ")");
-      if (bytes % kElementBytes[a] != 0)
-        return fail(read_error::kBadSize, entry + 8, where,
-                    std::to_string(bytes) + " bytes are not whole " +
-                        std::to_string(kElementBytes[a]) + "-byte elements");
-      for (std::size_t i = previous_end; i < offset; ++i)
-        if (in_[i] != 0) return fail(clip_error::kBadLayout, i, where, "padding byte not zero");
-      offset_[a] = static_cast<std::size_t>(offset);
-      count_[a] = static_cast<std::size_t>(bytes) / kElementBytes[a];
-      previous_end = offset + bytes;
+      const auto offset = get<std::uint64_t>(p, entry);
+      const auto bytes = get<std::uint64_t>(p, entry + 8);
+      offset_[a] = expected;
+      count_[a] = 0;
+      // Most arrays of a small clip are empty: right where the one before ended, on a boundary.
+      if (((offset ^ expected) | bytes | (previous_end ^ expected)) == 0) continue;
+      std::size_t count = 0;
+      if (offset != expected || offset > size || bytes > size - offset ||
+          !whole_elements(a, bytes, count) || !all_zero(p + previous_end, offset - previous_end))
+        return entry_error(a, previous_end, expected);
+      count_[a] = count;
+      previous_end = static_cast<std::size_t>(offset + bytes);
       expected = align_up(previous_end);
+      // Its room in the clip's arenas (place()).
+      if (const std::size_t n = count * kMemoryBytes[a]; n != 0)
+        (in_layout(a) ? layout_bytes_ : data_bytes_) += ClipArena::footprint(n);
     }
-    if (in_.size() != expected)
-      return fail(clip_error::kBadLayout, previous_end, "Directory",
-                  "the file ends at " + std::to_string(in_.size()) + ", expected at " +
-                      std::to_string(expected));
-    for (std::size_t i = previous_end; i < in_.size(); ++i)
-      if (in_[i] != 0) return fail(clip_error::kBadLayout, i, "Directory", "padding byte not zero");
+    if (size != expected)
+      return fail(
+          clip_error::kBadLayout, previous_end, "Directory",
+          "the file ends at " + std::to_string(size) + ", expected at " + std::to_string(expected));
+    if (!all_zero(p + previous_end, size - previous_end))
+      return fail(clip_error::kBadLayout,
+                  previous_end + first_nonzero(p + previous_end, size - previous_end), "Directory",
+                  "padding byte not zero");
     return true;
   }
-
-  bool one_element(int a) {
-    if (count_[a] == 1) return true;
-    return fail(read_error::kBadSize, at(a, 0), array_path(a),
-                std::to_string(count_[a]) + " elements, expected 1");
+  // Which of directory()'s checks entry a fails, in order.
+  [[gnu::cold, gnu::noinline]] bool entry_error(int a, std::size_t previous_end,
+                                                std::size_t expected) {
+    const std::size_t entry = kHeaderBytes + static_cast<std::size_t>(a) * kDirectoryEntryBytes;
+    const auto offset = get<std::uint64_t>(in_.data(), entry);
+    const auto bytes = get<std::uint64_t>(in_.data(), entry + 8);
+    const Where where{a, 0, Where::kDirectory};
+    if (offset > in_.size())
+      return fail(read_error::kTruncated, entry, where,
+                  "array at " + std::to_string(offset) + " past the end (" +
+                      std::to_string(in_.size()) + ")");
+    if (offset != expected)
+      return fail(
+          clip_error::kBadLayout, entry, where,
+          "array at " + std::to_string(offset) + ", expected at " + std::to_string(expected));
+    if (bytes > in_.size() - offset)
+      return fail(read_error::kTruncated, entry + 8, where,
+                  std::to_string(bytes) + " bytes at " + std::to_string(offset) +
+                      " run past the end (" + std::to_string(in_.size()) + ")");
+    if (bytes % kElementBytes[a] != 0)
+      return fail(read_error::kBadSize, entry + 8, where,
+                  std::to_string(bytes) + " bytes are not whole " +
+                      std::to_string(kElementBytes[a]) + "-byte elements");
+    return fail(clip_error::kBadLayout,
+                previous_end + first_nonzero(in_.data() + previous_end, offset - previous_end),
+                where, "padding byte not zero");
   }
+
+  // The clip's two arenas, sized from the directory (each array's count is its byte size over
+  // its element size, so that the memory is a small constant times the input), its ClipData in
+  // one, its Layout in the other, and every array's allocator the arena that will hold it.
+  void place() {
+    bool records = false;
+    for (int c = 0; c < kTrackClassCount; ++c)
+      records = records || count_[kArrayTracks + c * kTrackArrays + kTrackRecords] != 0;
+    // The records on huge pages, as compile() puts them (kernels/huge_pages.hpp).
+    layout_arena_.reset(ClipArena::create(
+        layout_bytes_ + ClipArena::footprint(sizeof(Layout) + kControlBlockRoom), false));
+    data_arena_.reset(
+        ClipArena::create(data_bytes_ + ClipArena::footprint(sizeof(ClipData)) +
+                              ClipArena::footprint(sizeof(CompiledClip) + kControlBlockRoom),
+                          records));
+    ClipArena* const la = layout_arena_.get();
+    ClipArena* const da = data_arena_.get();
+    data_.reset(ClipData::make(da));
+    layout_ = std::allocate_shared<Layout>(ClipAllocator<Layout>(la));
+    Layout& l = *layout_;
+    give(l.sections, kArraySections, la);
+    give(l.rotations, kArrayRotations, la);
+    give(l.batched, kArrayBatched, la);
+    give(l.special, kArraySpecial, la);
+    give(l.chains, kArrayChains, la);
+    give(l.levels, kArrayLevels, la);
+    give(l.slot_linear_is_q, kArrayLinearIsQ, la);
+    give(l.lod.bounds, kArrayLodBounds, la);
+    give(l.lod.active, kArrayLodActive, la);
+    give(l.lod.full, kArrayLodFull, la);
+    give(data_->ranges, kArrayRanges, da);
+    give(data_->chains, kArrayChainParams, da);
+    for (int c = 0; c < kTrackClassCount; ++c) {
+      TrackTable& t = data_->tracks[static_cast<std::size_t>(c)];
+      const int base = kArrayTracks + c * kTrackArrays;
+      give(t.records, base + kTrackRecords, da);
+      give(t.spans, base + kTrackSpans, da);
+      give(t.start, base + kTrackStart, da);
+      give(t.key_bounds, base + kTrackKeyBounds, da);
+      give(t.quant, base + kTrackQuant, da);
+    }
+  }
+  // Array a's vector, which will hold count_[a] elements, gets the arena's allocator (an empty
+  // one needs none).
+  template <class T, ClipUpstream U>
+  void give(std::vector<T, ClipAllocator<T, U>>& v, int a, ClipArena* arena) {
+    if (count_[a] != 0) v = std::vector<T, ClipAllocator<T, U>>(ClipAllocator<T, U>(arena));
+  }
+
+  // The small checks: inline, their errors out of line.
+  bool one_element(int a) { return count_[a] == 1 || count_error(a, 1, nullptr); }
   bool count_is(int a, std::size_t n, const char* what) {
-    if (count_[a] == n) return true;
-    return fail(
-        read_error::kBadSize, at(a, 0), array_path(a),
-        std::to_string(count_[a]) + " elements, expected " + std::to_string(n) + " (" + what + ")");
+    return count_[a] == n || count_error(a, n, what);
+  }
+  [[gnu::cold, gnu::noinline]] bool count_error(int a, std::size_t n, const char* what) {
+    return fail(read_error::kBadSize, at(a, 0), array_path(a),
+                std::to_string(count_[a]) + " elements, expected " + std::to_string(n) +
+                    (what != nullptr ? std::string(" (") + what + ")" : std::string()));
   }
   bool boolean(std::uint8_t v, std::size_t offset, const Where& where, const char* what) {
-    if (v <= 1) return true;
+    return v <= 1 || boolean_error(v, offset, where, what);
+  }
+  [[gnu::cold, gnu::noinline]] bool boolean_error(std::uint8_t v, std::size_t offset,
+                                                  const Where& where, const char* what) {
     return fail(clip_error::kBadValue, offset, where,
                 std::string(what) + " is " + std::to_string(v) + ", not 0 or 1");
   }
+  // Array a, one 0/1 byte an element, copied into `out`.
+  bool flags(int a, ClipVector<std::uint8_t>& out, const char* what) {
+    const std::uint8_t* p = element(a, 0);
+    const std::size_t n = count_[a];
+    out.resize(n);
+    if (n != 0) std::memcpy(out.data(), p, n);
+    std::uint64_t high = 0;  // any bit but the lowest of any byte
+    std::size_t i = 0;
+    for (; i + 8 <= n; i += 8) high |= get<std::uint64_t>(p, i) & 0xfefefefefefefefeull;
+    for (; i < n; ++i) high |= p[i] & 0xfeu;
+    if (high == 0) return true;
+    i = 0;
+    while (p[i] <= 1) ++i;
+    return boolean_error(p[i], at(a, i), Where{a, i}, what);
+  }
   bool zeros(const std::uint8_t* p, std::size_t from, std::size_t to, std::size_t offset,
              const Where& where) {
-    for (std::size_t i = from; i < to; ++i)
-      if (p[i] != 0) return fail(clip_error::kBadValue, offset + i, where, "padding byte not zero");
-    return true;
+    return all_zero(p + from, to - from) ||
+           fail(clip_error::kBadValue, offset + from + first_nonzero(p + from, to - from), where,
+                "padding byte not zero");
   }
   bool index_ok(std::uint64_t v, std::uint64_t limit, std::size_t offset, const Where& where,
                 const char* what, const char* limit_name) {
-    if (v < limit) return true;
+    return v < limit || index_error(v, limit, offset, where, what, limit_name);
+  }
+  [[gnu::cold, gnu::noinline]] bool index_error(std::uint64_t v, std::uint64_t limit,
+                                                std::size_t offset, const Where& where,
+                                                const char* what, const char* limit_name) {
     return fail(clip_error::kBadIndex, offset, where,
                 std::string(what) + " " + std::to_string(v) + " is not below " + limit_name + " " +
                     std::to_string(limit));
   }
-
   // ---- the layout's counts -------------------------------------------------------------------
   bool scalars() {
     if (!one_element(kArrayScalars) || !one_element(kArrayStats)) return false;
     const std::uint8_t* p = element(kArrayScalars, 0);
-    layout_.node_count = get<std::uint32_t>(p, 0);
-    layout_.slot_count = get<std::uint32_t>(p, 4);
-    layout_.padded_slots = get<std::uint32_t>(p, 8);
-    layout_.file_count = get<std::uint32_t>(p, 12);
+    layout_->node_count = get<std::uint32_t>(p, 0);
+    layout_->slot_count = get<std::uint32_t>(p, 4);
+    layout_->padded_slots = get<std::uint32_t>(p, 8);
+    layout_->file_count = get<std::uint32_t>(p, 12);
     std::uint64_t total = 0;
     for (int c = 0; c < kTrackClassCount; ++c) {
-      layout_.track_count[c] = get<std::uint32_t>(p, 16 + 4 * static_cast<std::size_t>(c));
-      total += layout_.track_count[c];
+      layout_->track_count[c] = get<std::uint32_t>(p, 16 + 4 * static_cast<std::size_t>(c));
+      total += layout_->track_count[c];
     }
     const std::size_t kappa_at = 16 + 4 * kTrackClassCount;
     const auto kappa = get<std::uint32_t>(p, kappa_at);
     if (kappa > 1)
       return fail(clip_error::kBadValue, at(kArrayScalars, 0, kappa_at), "Layout",
                   "needs_kappa is " + std::to_string(kappa) + ", not 0 or 1");
-    layout_.needs_kappa = kappa != 0;
+    layout_->needs_kappa = kappa != 0;
     // One slot per node (slots.cpp), whole 16-slot tiles, at least one.
-    const std::uint64_t n = layout_.node_count;
+    const std::uint64_t n = layout_->node_count;
     const std::uint64_t padded = std::max<std::uint64_t>(kSlotPadding, (n + 15) / 16 * 16);
-    if (layout_.slot_count != layout_.node_count || layout_.padded_slots != padded)
+    if (layout_->slot_count != layout_->node_count || layout_->padded_slots != padded)
       return fail(clip_error::kBadValue, at(kArrayScalars, 0, 4), "Layout",
-                  "slot_count " + std::to_string(layout_.slot_count) + " and padded_slots " +
-                      std::to_string(layout_.padded_slots) + " do not fit node_count " +
+                  "slot_count " + std::to_string(layout_->slot_count) + " and padded_slots " +
+                      std::to_string(layout_->padded_slots) + " do not fit node_count " +
                       std::to_string(n));
     // Every node is scheduled once, as a batched or a special node (bounds node_count by the
     // input's size before anything per node is allocated).
@@ -563,13 +732,13 @@ class Loader {
                       std::to_string(count_[kArraySpecial]) + " special nodes for " +
                       std::to_string(n) + " nodes");
     // A section's file indexes the lane's file times (file_count of them) and ranges.
-    if (!count_is(kArrayRanges, layout_.file_count, "one clip range a file")) return false;
+    if (!count_is(kArrayRanges, layout_->file_count, "one clip range a file")) return false;
     if (!count_is(kArrayLinearIsQ, static_cast<std::size_t>(padded) + 1,
                   "one a slot and the root slot"))
       return false;
     if (!count_is(kArrayChainParams, count_[kArrayChains], "one a chain")) return false;
     for (int c = 0; c < kTrackClassCount; ++c)
-      if (!count_is(kArrayTracks + c * kTrackArrays + kTrackSpans, layout_.track_count[c],
+      if (!count_is(kArrayTracks + c * kTrackArrays + kTrackSpans, layout_->track_count[c],
                     "one a track of the class"))
         return false;
     // Cursors are int32 and counted in uint32 (Layout::total_tracks()).
@@ -584,11 +753,11 @@ class Loader {
 
   // ---- the arrays of structure ---------------------------------------------------------------
   bool structure() {
-    const std::uint32_t slots = layout_.slot_count;
-    layout_.sections.resize(count_[kArraySections]);
-    for (std::size_t i = 0; i < layout_.sections.size(); ++i) {
+    const std::uint32_t slots = layout_->slot_count;
+    layout_->sections.resize(count_[kArraySections]);
+    for (std::size_t i = 0; i < layout_->sections.size(); ++i) {
       const std::uint8_t* p = element(kArraySections, i);
-      Section& s = layout_.sections[i];
+      Section& s = layout_->sections[i];
       const Where where{kArraySections, i};
       const auto cls = get<std::uint8_t>(p, 0);
       if (cls >= kTrackClassCount)
@@ -607,24 +776,24 @@ class Loader {
         return fail(clip_error::kBadIndex, at(kArraySections, i, 1), where,
                     "planes " + std::to_string(s.plane) + " + " + std::to_string(out) +
                         " past the " + std::to_string(kInputPlanes) + " input planes");
-      if (!index_ok(s.file, layout_.file_count, at(kArraySections, i, 2), where, "file",
+      if (!index_ok(s.file, layout_->file_count, at(kArraySections, i, 2), where, "file",
                     "file_count"))
         return false;
       // Tracks track_begin .. + count of the class (spans, cursors, quant grids), slots
       // slot_begin .. + count (never the constant slot padded_slots).
-      if (std::uint64_t{s.track_begin} + s.count > layout_.track_count[cls])
+      if (std::uint64_t{s.track_begin} + s.count > layout_->track_count[cls])
         return fail(clip_error::kBadIndex, at(kArraySections, i, 4), where,
                     "tracks " + std::to_string(s.track_begin) + " + " + std::to_string(s.count) +
-                        " past the class's " + std::to_string(layout_.track_count[cls]));
+                        " past the class's " + std::to_string(layout_->track_count[cls]));
       if (std::uint64_t{s.slot_begin} + s.count > slots)
         return fail(clip_error::kBadIndex, at(kArraySections, i, 12), where,
                     "slots " + std::to_string(s.slot_begin) + " + " + std::to_string(s.count) +
                         " past slot_count " + std::to_string(slots));
     }
-    layout_.rotations.resize(count_[kArrayRotations]);
-    for (std::size_t i = 0; i < layout_.rotations.size(); ++i) {
+    layout_->rotations.resize(count_[kArrayRotations]);
+    for (std::size_t i = 0; i < layout_->rotations.size(); ++i) {
       const std::uint8_t* p = element(kArrayRotations, i);
-      RotationRun& r = layout_.rotations[i];
+      RotationRun& r = layout_->rotations[i];
       const Where where{kArrayRotations, i};
       const auto kind = get<std::uint8_t>(p, 0);
       if (kind > static_cast<std::uint8_t>(RotationKind::kOxy))
@@ -643,18 +812,12 @@ class Loader {
                     "slots " + std::to_string(r.slot_begin) + " + " + std::to_string(r.count) +
                         " past slot_count " + std::to_string(slots));
     }
-    layout_.slot_linear_is_q.resize(count_[kArrayLinearIsQ]);
-    for (std::size_t i = 0; i < layout_.slot_linear_is_q.size(); ++i) {
-      const std::uint8_t v = *element(kArrayLinearIsQ, i);
-      if (!boolean(v, at(kArrayLinearIsQ, i), Where{kArrayLinearIsQ, i}, "slot_linear_is_q"))
-        return false;
-      layout_.slot_linear_is_q[i] = v;
-    }
-    layout_.levels.resize(count_[kArrayLevels]);
+    if (!flags(kArrayLinearIsQ, layout_->slot_linear_is_q, "slot_linear_is_q")) return false;
+    layout_->levels.resize(count_[kArrayLevels]);
     std::uint32_t batched_at = 0, special_at = 0;
-    for (std::size_t i = 0; i < layout_.levels.size(); ++i) {
+    for (std::size_t i = 0; i < layout_->levels.size(); ++i) {
       const std::uint8_t* p = element(kArrayLevels, i);
-      Level& l = layout_.levels[i];
+      Level& l = layout_->levels[i];
       l = {get<std::uint32_t>(p, 0), get<std::uint32_t>(p, 4), get<std::uint32_t>(p, 8),
            get<std::uint32_t>(p, 12)};
       // The levels cut the batched and the special nodes into consecutive runs: each node is
@@ -662,7 +825,7 @@ class Loader {
       if (l.batched_begin != batched_at || l.batched_end < l.batched_begin ||
           l.batched_end > count_[kArrayBatched] || l.special_begin != special_at ||
           l.special_end < l.special_begin || l.special_end > count_[kArraySpecial])
-        return fail(clip_error::kBadIndex, at(kArrayLevels, i), path(kArrayLevels, i),
+        return fail(clip_error::kBadIndex, at(kArrayLevels, i), element_path(kArrayLevels, i),
                     "level [" + std::to_string(l.batched_begin) + ", " +
                         std::to_string(l.batched_end) + ") [" + std::to_string(l.special_begin) +
                         ", " + std::to_string(l.special_end) +
@@ -678,9 +841,12 @@ class Loader {
 
   // A slot whose state is read: the root slot, or a slot written by a node evaluated before.
   bool state_ready(std::int64_t slot, std::size_t offset, const Where& where, const char* what) {
-    if (slot == layout_.root_slot() ||
-        (slot >= 0 && slot < layout_.slot_count && written_[static_cast<std::size_t>(slot)]))
-      return true;
+    return slot == layout_->root_slot() ||
+           (slot >= 0 && slot < layout_->slot_count && written_[static_cast<std::size_t>(slot)]) ||
+           state_error(slot, offset, where, what);
+  }
+  [[gnu::cold, gnu::noinline]] bool state_error(std::int64_t slot, std::size_t offset,
+                                                const Where& where, const char* what) {
     return fail(clip_error::kBadIndex, offset, where,
                 std::string(what) + " slot " + std::to_string(slot) +
                     " is neither the root slot nor a slot evaluated before");
@@ -689,14 +855,14 @@ class Loader {
     return slot == kNoSlot || state_ready(slot, offset, where, what);
   }
   bool claim(std::uint32_t node, std::uint32_t slot, std::size_t offset, const Where& where) {
-    if (!index_ok(node, layout_.node_count, offset, where, "node", "node_count") ||
-        !index_ok(slot, layout_.slot_count, offset + 4, where, "slot", "slot_count"))
+    if (!index_ok(node, layout_->node_count, offset, where, "node", "node_count") ||
+        !index_ok(slot, layout_->slot_count, offset + 4, where, "slot", "slot_count"))
       return false;
     if (node_seen_[node] || written_[slot])
       return fail(
           clip_error::kBadIndex, offset, where,
           "node " + std::to_string(node) + " or slot " + std::to_string(slot) + " scheduled twice");
-    node_seen_[node] = true;
+    node_seen_[node] = 1;
     return true;
   }
 
@@ -704,13 +870,13 @@ class Loader {
   // the root's or one evaluated before (so a block never reads another clip's leftovers), every
   // index is in range.
   bool schedule() {
-    node_seen_.assign(layout_.node_count, false);
-    written_.assign(layout_.slot_count, false);
-    solved_.assign(count_[kArrayChains], false);
-    layout_.batched.resize(count_[kArrayBatched]);
-    layout_.special.resize(count_[kArraySpecial]);
+    node_seen_.assign(layout_->node_count, 0);
+    written_.assign(layout_->slot_count, 0);
+    solved_.assign(count_[kArrayChains], 0);
+    layout_->batched.resize(count_[kArrayBatched]);
+    layout_->special.resize(count_[kArraySpecial]);
     decode_chains();
-    for (const Level& level : layout_.levels) {
+    for (const Level& level : layout_->levels) {
       for (std::uint32_t i = level.batched_begin; i < level.batched_end; ++i)
         if (!batched(i)) return false;
       for (std::uint32_t i = level.special_begin; i < level.special_end; ++i)
@@ -721,7 +887,7 @@ class Loader {
 
   bool batched(std::size_t i) {
     const std::uint8_t* p = element(kArrayBatched, i);
-    BatchedNode& b = layout_.batched[i];
+    BatchedNode& b = layout_->batched[i];
     const Where where{kArrayBatched, i};
     b.node = get<std::uint32_t>(p, 0);
     b.slot = get<std::uint32_t>(p, 4);
@@ -733,13 +899,13 @@ class Loader {
                   "flags " + std::to_string(b.flags));
     if (!state_ready(b.parent_slot, at(kArrayBatched, i, 8), where, "parent")) return false;
     if (!claim(b.node, b.slot, at(kArrayBatched, i), where)) return false;
-    written_[b.slot] = true;
+    written_[b.slot] = 1;
     return true;
   }
 
   bool special(std::size_t i) {
     const std::uint8_t* p = element(kArraySpecial, i);
-    SpecialNode& s = layout_.special[i];
+    SpecialNode& s = layout_->special[i];
     const Where where{kArraySpecial, i};
     using C = Codec<SpecialNode>;
     const auto kind = get<std::uint8_t>(p, 0);
@@ -780,7 +946,7 @@ class Loader {
                   "a chain index on a node outside chains");
     if (ordinary || s.kind == IkMode::kParentFrame)
       if (!state_ready(s.parent_slot, at(kArraySpecial, i, 12), where, "parent")) return false;
-    if (s.parent_slot != layout_.root_slot() && s.parent_slot >= layout_.slot_count)
+    if (s.parent_slot != layout_->root_slot() && s.parent_slot >= layout_->slot_count)
       return fail(clip_error::kBadIndex, at(kArraySpecial, i, 12), where,
                   "parent slot out of range");
     if (ordinary) {
@@ -793,10 +959,10 @@ class Loader {
         return false;
     }
     if (joint) {
-      if (!index_ok(s.chain, layout_.chains.size(), at(kArraySpecial, i, C::kAtChain), where,
+      if (!index_ok(s.chain, layout_->chains.size(), at(kArraySpecial, i, C::kAtChain), where,
                     "chain", "the chain count"))
         return false;
-      const ChainLayout& chain = layout_.chains[s.chain];
+      const ChainLayout& chain = layout_->chains[s.chain];
       if (s.kind == IkMode::kJoint0) {
         // joint0() reads the chain root's and the goal's and plane target's states.
         if (!state_ready(chain.root_slot, at(kArraySpecial, i, C::kAtChain), where, "chain root") ||
@@ -804,22 +970,22 @@ class Loader {
             (chain.plane != PlaneSource::kRootZ &&
              !state_ready(chain.plane_slot, at(kArraySpecial, i, C::kAtChain), where, "plane")))
           return false;
-        solved_[s.chain] = true;
+        solved_[s.chain] = 1;
       } else if (!solved_[s.chain]) {  // chain_tail() reads what Joint0 solved
         return fail(clip_error::kBadIndex, at(kArraySpecial, i, C::kAtChain), where,
                     "chain " + std::to_string(s.chain) + " is not solved before this node");
       }
     }
     if (!claim(s.node, s.slot, at(kArraySpecial, i, 4), where)) return false;
-    written_[s.slot] = true;
+    written_[s.slot] = 1;
     return true;
   }
 
   void decode_chains() {
-    layout_.chains.resize(count_[kArrayChains]);
-    for (std::size_t i = 0; i < layout_.chains.size(); ++i) {
+    layout_->chains.resize(count_[kArrayChains]);
+    for (std::size_t i = 0; i < layout_->chains.size(); ++i) {
       const std::uint8_t* p = element(kArrayChains, i);
-      ChainLayout& c = layout_.chains[i];
+      ChainLayout& c = layout_->chains[i];
       c.root_slot = get<std::uint32_t>(p, 0);
       c.joint0_slot = get<std::int32_t>(p, 4);
       c.joint1_slot = get<std::int32_t>(p, 8);
@@ -836,16 +1002,16 @@ class Loader {
   }
 
   bool slot_or_none(std::int32_t slot, std::size_t offset, const Where& where, const char* what) {
-    if (slot == kNoSlot || (slot >= 0 && slot < static_cast<std::int64_t>(layout_.slot_count)))
-      return true;
-    return fail(clip_error::kBadIndex, offset, where,
+    return slot == kNoSlot ||
+           (slot >= 0 && slot < static_cast<std::int64_t>(layout_->slot_count)) ||
+           fail(clip_error::kBadIndex, offset, where,
                 std::string(what) + " slot " + std::to_string(slot) + " out of range");
   }
 
   bool chains() {
-    for (std::size_t i = 0; i < layout_.chains.size(); ++i) {
+    for (std::size_t i = 0; i < layout_->chains.size(); ++i) {
       const std::uint8_t* p = element(kArrayChains, i);
-      ChainLayout& c = layout_.chains[i];
+      ChainLayout& c = layout_->chains[i];
       const Where where{kArrayChains, i};
       const std::size_t o = at(kArrayChains, i);
       if (p[25] > static_cast<std::uint8_t>(PlaneSource::kPreferredAxis))
@@ -857,7 +1023,7 @@ class Loader {
         return false;
       c.joint0_scaled = p[26] != 0;
       c.joint1_scaled = p[27] != 0;
-      if (c.root_slot != layout_.root_slot() && c.root_slot >= layout_.slot_count)
+      if (c.root_slot != layout_->root_slot() && c.root_slot >= layout_->slot_count)
         return fail(clip_error::kBadIndex, o, where, "chain root slot out of range");
       if (!slot_or_none(c.joint0_slot, o + 4, where, "joint0") ||
           !slot_or_none(c.joint1_slot, o + 8, where, "joint1") ||
@@ -898,9 +1064,9 @@ class Loader {
   // rotation run, whose own input planes are written): a block never reads planes left over from
   // another clip or an earlier call, so a loaded clip's matrices depend on its bytes alone.
   bool inputs() {
-    std::vector<std::uint16_t> planes(layout_.slot_count, 0);  // bit q: plane q written
-    std::vector<bool> rotated(layout_.slot_count, false);
-    for (const Section& sec : layout_.sections) {
+    std::pmr::vector<std::uint16_t> planes(layout_->slot_count, 0, &scratch_);  // bit q: plane q
+    std::pmr::vector<std::uint8_t> rotated(layout_->slot_count, 0, &scratch_);
+    for (const Section& sec : layout_->sections) {
       const int out = sec.cls == TrackClass::kAxis ? 7 : class_components(sec.cls);
       const auto bits = static_cast<std::uint16_t>(((1u << out) - 1u) << sec.plane);
       for (std::uint32_t k = 0; k < sec.count; ++k) planes[sec.slot_begin + k] |= bits;
@@ -908,8 +1074,8 @@ class Loader {
     constexpr std::uint16_t kTranslation = 0x7u << kPlaneT, kEuler = 0x7u << kPlaneEuler,
                             kScale = 0x7u << kPlaneScale, kAxisPlanes = 0x7fu << kPlaneAux,
                             kOxyPlanes = 0x3fu << kPlaneAux;
-    for (std::size_t i = 0; i < layout_.rotations.size(); ++i) {
-      const RotationRun& r = layout_.rotations[i];
+    for (std::size_t i = 0; i < layout_->rotations.size(); ++i) {
+      const RotationRun& r = layout_->rotations[i];
       const std::uint16_t need = r.kind == RotationKind::kEuler  ? kEuler
                                  : r.kind == RotationKind::kAxis ? kAxisPlanes
                                  : r.kind == RotationKind::kOxy  ? kOxyPlanes
@@ -919,25 +1085,25 @@ class Loader {
           return fail(clip_error::kBadIndex, at(kArrayRotations, i), Where{kArrayRotations, i},
                       "slot " + std::to_string(r.slot_begin + k) +
                           ": the rotation's input planes are not written by any section");
-        rotated[r.slot_begin + k] = rotated[r.slot_begin + k] || r.kind != RotationKind::kNone;
+        rotated[r.slot_begin + k] |= r.kind != RotationKind::kNone ? 1 : 0;
       }
     }
     auto has = [&](std::uint32_t slot, std::uint8_t flags) {
       return ((flags & kHasTranslation) == 0 || (planes[slot] & kTranslation) == kTranslation) &&
              ((flags & (kHasUniqueScale | kHasClassicalScale)) == 0 ||
               (planes[slot] & kScale) == kScale) &&
-             ((flags & kHasRotation) == 0 || rotated[slot]);
+             ((flags & kHasRotation) == 0 || rotated[slot] != 0);
     };
-    for (std::size_t i = 0; i < layout_.batched.size(); ++i)
-      if (!has(layout_.batched[i].slot, layout_.batched[i].flags))
+    for (std::size_t i = 0; i < layout_->batched.size(); ++i)
+      if (!has(layout_->batched[i].slot, layout_->batched[i].flags))
         return fail(clip_error::kBadIndex, at(kArrayBatched, i, 12), Where{kArrayBatched, i},
                     "an input the flags name is not written by any section or rotation run");
-    for (std::size_t i = 0; i < layout_.special.size(); ++i)
-      if (!has(layout_.special[i].slot, layout_.special[i].flags))
+    for (std::size_t i = 0; i < layout_->special.size(); ++i)
+      if (!has(layout_->special[i].slot, layout_->special[i].flags))
         return fail(clip_error::kBadIndex, at(kArraySpecial, i, 1), Where{kArraySpecial, i},
                     "an input the flags name is not written by any section or rotation run");
-    for (std::size_t i = 0; i < layout_.chains.size(); ++i) {
-      const ChainLayout& c = layout_.chains[i];
+    for (std::size_t i = 0; i < layout_->chains.size(); ++i) {
+      const ChainLayout& c = layout_->chains[i];
       const bool ok =
           (c.effector_slot == kNoSlot ||
            has(static_cast<std::uint32_t>(c.effector_slot),
@@ -960,8 +1126,13 @@ class Loader {
   }
 
   bool tracks() {
-    for (int c = 0; c < kTrackClassCount; ++c)
+    for (int c = 0; c < kTrackClassCount; ++c) {
+      const std::size_t* n = count_.data() + kArrayTracks + c * kTrackArrays;
+      if ((n[kTrackRecords] | n[kTrackSpans] | n[kTrackStart] | n[kTrackKeyBounds] |
+           n[kTrackQuant]) == 0)
+        continue;  // a class the clip does not use
       if (!table(c)) return false;
+    }
     return true;
   }
 
@@ -1023,8 +1194,9 @@ class Loader {
     struct Group {
       std::int32_t count = -1, step = 0;
     };
-    std::vector<Group> group(starts);
-    std::vector<std::int32_t> group_times;  // distinct groups' times, in first-seen order
+    std::pmr::vector<Group> group(starts, &scratch_);
+    std::pmr::vector<std::int32_t> group_times(&scratch_);  // distinct groups' times, first-seen
+    group_times.reserve(tracks);
     for (std::size_t j = 0; j < tracks; ++j) {
       const TrackSpan& s = t.spans[j];
       const Where where{base + kTrackSpans, j};
@@ -1072,7 +1244,7 @@ class Loader {
     // Tracks that share records share their span (group_records): the distinct tracks, by first
     // record, hold disjoint records, so that checking each distinct track's records reads each
     // record once.
-    std::vector<std::uint32_t> by_first(tracks);
+    std::pmr::vector<std::uint32_t> by_first(tracks, &scratch_);
     for (std::size_t j = 0; j < tracks; ++j) by_first[j] = static_cast<std::uint32_t>(j);
     std::sort(by_first.begin(), by_first.end(), [&](std::uint32_t x, std::uint32_t y) {
       return t.spans[x].first != t.spans[y].first ? t.spans[x].first < t.spans[y].first : x < y;
@@ -1140,9 +1312,10 @@ class Loader {
 
   // Layout::lod (docs/lod.md): ascending finite-or-infinite bounds (no NaN), a 0/1 flag a node a
   // band, `full` true exactly where a band has every node, and every band's set closed under
-  // what its nodes read (reduce_layout's check: a reduced block never reads a slot it skipped).
+  // what its nodes read (lod_gap, reduce_layout's check: a reduced block never reads a slot it
+  // skipped).
   bool lod() {
-    LodTable& t = layout_.lod;
+    LodTable& t = layout_->lod;
     const std::size_t bounds = count_[kArrayLodBounds];
     if (bounds == 0) {
       if (!count_is(kArrayLodActive, 0, "no bands without bounds") ||
@@ -1151,55 +1324,60 @@ class Loader {
       return true;
     }
     const std::size_t bands = bounds + 1;
-    if (layout_.node_count > 0 &&
-        bands > std::numeric_limits<std::size_t>::max() / layout_.node_count)
+    if (layout_->node_count > 0 &&
+        bands > std::numeric_limits<std::size_t>::max() / layout_->node_count)
       return fail(read_error::kBadSize, at(kArrayLodBounds, 0), "Layout/lod", "too many bands");
-    if (!count_is(kArrayLodActive, bands * layout_.node_count, "one a node a band") ||
+    if (!count_is(kArrayLodActive, bands * layout_->node_count, "one a node a band") ||
         !count_is(kArrayLodFull, bands, "one a band"))
       return false;
     t.bounds.resize(bounds);
     for (std::size_t i = 0; i < bounds; ++i) {
       t.bounds[i] = get<double>(element(kArrayLodBounds, i), 0);
       if (std::isnan(t.bounds[i]) || (i > 0 && !(t.bounds[i - 1] < t.bounds[i])))
-        return fail(clip_error::kBadValue, at(kArrayLodBounds, i), path(kArrayLodBounds, i),
+        return fail(clip_error::kBadValue, at(kArrayLodBounds, i), element_path(kArrayLodBounds, i),
                     "LOD bounds are ascending, without NaN");
     }
-    t.active.resize(bands * layout_.node_count);
-    for (std::size_t i = 0; i < t.active.size(); ++i) {
-      t.active[i] = *element(kArrayLodActive, i);
-      if (!boolean(t.active[i], at(kArrayLodActive, i), Where{kArrayLodActive, i}, "LOD flag"))
-        return false;
-    }
+    if (!flags(kArrayLodActive, t.active, "LOD flag")) return false;
     t.full.resize(bands);
+    std::pmr::vector<std::uint8_t> slot_on(std::size_t{layout_->padded_slots} + 1, 0, &scratch_);
     for (std::size_t b = 0; b < bands; ++b) {
       t.full[b] = *element(kArrayLodFull, b);
-      const auto* a = t.active.data() + b * layout_.node_count;
-      const bool all = std::all_of(a, a + layout_.node_count, [](std::uint8_t v) { return v; });
+      const auto* a = t.active.data() + b * layout_->node_count;
+      const bool all = std::all_of(a, a + layout_->node_count, [](std::uint8_t v) { return v; });
       if (t.full[b] != (all ? 1 : 0))
-        return fail(clip_error::kBadValue, at(kArrayLodFull, b), path(kArrayLodFull, b),
+        return fail(clip_error::kBadValue, at(kArrayLodFull, b), element_path(kArrayLodFull, b),
                     "full is 1 exactly where the band has every node");
-      try {
-        (void)reduce_layout(layout_, std::span<const std::uint8_t>(a, layout_.node_count));
-      } catch (const std::logic_error& e) {
-        return fail(clip_error::kBadIndex, at(kArrayLodActive, b * layout_.node_count),
-                    path(kArrayLodActive, b * layout_.node_count),
-                    "band " + std::to_string(b) + ": " + e.what());
-      }
+      // A band of every node is closed: every slot a node reads is some node's (schedule()).
+      if (all) continue;
+      if (const auto gap =
+              lod_gap(*layout_, std::span<const std::uint8_t>(a, layout_->node_count), slot_on))
+        return fail(clip_error::kBadIndex, at(kArrayLodActive, b * layout_->node_count),
+                    element_path(kArrayLodActive, b * layout_->node_count),
+                    "band " + std::to_string(b) + ": active node " + std::to_string(gap->node) +
+                        " reads " + gap->what + " of an inactive node");
     }
     return true;
   }
 
   std::span<const std::uint8_t> in_;
-  std::array<std::size_t, kArrayCount> offset_{}, count_{};
-  Layout layout_;
-  std::unique_ptr<ClipData> data_ = std::make_unique<ClipData>();
-  std::vector<bool> node_seen_, written_, solved_;
+  // Each array's offset and element count (directory() sets them all before anything reads
+  // them), and the room its arrays take in each arena.
+  std::array<std::size_t, kArrayCount> offset_, count_;
+  std::size_t layout_bytes_ = 0, data_bytes_ = 0;
+  ClipArenaRef layout_arena_, data_arena_;
+  std::shared_ptr<Layout> layout_;
+  std::unique_ptr<ClipData> data_;
+  // The checks' own memory (which nodes, slots and chains are done, the planes written, the
+  // record groups): a buffer that a small clip's checks fit in, then the heap.
+  alignas(64) std::byte scratch_buffer_[4096];
+  std::pmr::monotonic_buffer_resource scratch_{scratch_buffer_, sizeof scratch_buffer_};
+  std::pmr::vector<std::uint8_t> node_seen_{&scratch_}, written_{&scratch_}, solved_{&scratch_};
   ReadError error_;
 };
 
 }  // namespace
 
-Result<std::unique_ptr<ClipData>> load_clip(std::span<const std::uint8_t> bytes) {
+Result<std::shared_ptr<const CompiledClip>> load_clip(std::span<const std::uint8_t> bytes) {
   return Loader(bytes).run();
 }
 
@@ -1210,9 +1388,7 @@ std::vector<std::uint8_t> save_compiled(const CompiledClip& clip) {
 }
 
 Result<std::shared_ptr<const CompiledClip>> load_compiled(std::span<const std::uint8_t> bytes) {
-  auto data = compiler::load_clip(bytes);
-  if (!data) return data.error();
-  return compiler::ClipAccess::make(std::move(*data));
+  return compiler::load_clip(bytes);
 }
 
 Result<std::shared_ptr<const CompiledClip>> load_compiled(const std::filesystem::path& path,

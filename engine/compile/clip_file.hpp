@@ -65,7 +65,7 @@ inline constexpr int kArrayCount = kArrayLodBounds + 3;
 std::size_t element_bytes(int a);
 
 std::vector<std::uint8_t> save_clip(const ClipData& clip);
-// The checked ClipData of a file's bytes, or the first problem found.
-Result<std::unique_ptr<ClipData>> load_clip(std::span<const std::uint8_t> bytes);
+// The checked clip of a file's bytes, or the first problem found.
+Result<std::shared_ptr<const CompiledClip>> load_clip(std::span<const std::uint8_t> bytes);
 
 }  // namespace niff2::compiler

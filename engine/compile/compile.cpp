@@ -6,6 +6,7 @@
 // each run of slots with the same inputs is fed by one section of consecutive tracks (slots,
 // roles, sections); the hierarchy schedule and IK wiring follow the Scene's levels (schedule).
 #include <memory>
+#include <new>
 #include <utility>
 
 #include "compile/clip_data.hpp"
@@ -23,6 +24,24 @@ std::size_t Layout::bytes() const {
          special.size() * sizeof(SpecialNode) + chains.size() * sizeof(ChainLayout) +
          levels.size() * sizeof(Level) + slot_linear_is_q.size() +
          lod.bounds.size() * sizeof(double) + lod.active.size() + lod.full.size();
+}
+
+ClipData* ClipData::make(ClipArena* arena) {
+  void* const room = arena != nullptr ? arena->take(sizeof(ClipData)) : nullptr;
+  if (room == nullptr) return new ClipData();
+  auto* const data = ::new (room) ClipData();
+  data->home_.arena = arena;
+  arena->ref();
+  return data;
+}
+
+void ClipData::operator delete(ClipData* p, std::destroying_delete_t) noexcept {
+  ClipArena* const home = p->home_.arena;
+  p->~ClipData();
+  if (home != nullptr)
+    home->unref();  // the arena goes with its last reference (its arrays' are gone now)
+  else
+    ::operator delete(p);
 }
 
 namespace {

@@ -26,7 +26,7 @@ LodTable lod_table(const Scene& scene) {
     return std::vector<std::uint8_t>(a.begin(), a.end());
   };
   std::vector<std::uint8_t> previous = band_set(-std::numeric_limits<double>::infinity());
-  t.active = previous;
+  t.active.assign(previous.begin(), previous.end());
   for (double b : bounds) {
     std::vector<std::uint8_t> s = band_set(b);
     if (s == previous) continue;  // the same set on both sides: no bound here
@@ -42,22 +42,46 @@ LodTable lod_table(const Scene& scene) {
   return t;
 }
 
-namespace {
-
-[[noreturn]] void not_closed(std::uint32_t node, const char* what) {
-  throw std::logic_error("reduce_layout: active node " + std::to_string(node) + " reads " + what +
-                         " of an inactive node");
-}
-
-}  // namespace
-
-ReducedLayout reduce_layout(const Layout& full, std::span<const std::uint8_t> active) {
-  if (active.size() != full.node_count) throw std::logic_error("reduce_layout: one flag a node");
+std::optional<LodGap> lod_gap(const Layout& full, std::span<const std::uint8_t> active,
+                              std::span<std::uint8_t> slot_on) {
   // Per slot (and the root slot, always there): its node's flag.
-  std::vector<std::uint8_t> slot_on(static_cast<std::size_t>(full.padded_slots) + 1, 0);
+  std::fill(slot_on.begin(), slot_on.end(), std::uint8_t{0});
   slot_on[full.root_slot()] = 1;
   for (const BatchedNode& b : full.batched) slot_on[b.slot] = active[b.node];
   for (const SpecialNode& s : full.special) slot_on[s.slot] = active[s.node];
+  auto on = [&](std::int64_t slot) { return slot == kNoSlot || slot_on[slot] != 0; };
+  auto chain_closed = [&](const ChainLayout& c) {
+    return on(c.root_slot) && on(c.joint0_slot) && on(c.joint1_slot) && on(c.effector_slot) &&
+           on(c.goal_slot) && on(c.plane_slot);
+  };
+  for (const Level& lv : full.levels) {
+    for (std::uint32_t i = lv.batched_begin; i < lv.batched_end; ++i) {
+      const BatchedNode& b = full.batched[i];
+      if (active[b.node] && !on(b.parent_slot)) return LodGap{b.node, "the state"};
+    }
+    for (std::uint32_t i = lv.special_begin; i < lv.special_end; ++i) {
+      const SpecialNode& s = full.special[i];
+      if (!active[s.node]) continue;
+      if (!on(s.parent_slot)) return LodGap{s.node, "the parent state"};
+      for (std::int32_t t : s.target)
+        if (!on(t)) return LodGap{s.node, "a constraint target"};
+      if (!on(s.lookat_slot) || !on(s.upper_slot)) return LodGap{s.node, "a billboard link"};
+      const bool ik =
+          s.kind == IkMode::kJoint0 || s.kind == IkMode::kJoint1 || s.kind == IkMode::kEffector;
+      if (ik && (s.chain >= full.chains.size() || (full.chains[s.chain].joint0_slot != kNoSlot &&
+                                                   !chain_closed(full.chains[s.chain]))))
+        return LodGap{s.node, "the IK chain"};
+    }
+  }
+  return std::nullopt;
+}
+
+ReducedLayout reduce_layout(const Layout& full, std::span<const std::uint8_t> active) {
+  if (active.size() != full.node_count) throw std::logic_error("reduce_layout: one flag a node");
+  std::vector<std::uint8_t> slot_on(static_cast<std::size_t>(full.padded_slots) + 1, 0);
+  if (const auto gap = lod_gap(full, active, slot_on))
+    throw std::logic_error("reduce_layout: active node " + std::to_string(gap->node) + " reads " +
+                           gap->what + " of an inactive node");
   auto on = [&](std::int64_t slot) { return slot == kNoSlot || slot_on[slot] != 0; };
 
   auto layout = std::make_shared<Layout>(full);
@@ -96,34 +120,18 @@ ReducedLayout reduce_layout(const Layout& full, std::span<const std::uint8_t> ac
   r.batched.clear();
   r.special.clear();
   r.levels.clear();
-  auto chain_closed = [&](const ChainLayout& c) {
-    return on(c.root_slot) && on(c.joint0_slot) && on(c.joint1_slot) && on(c.effector_slot) &&
-           on(c.goal_slot) && on(c.plane_slot);
-  };
   for (const Level& lv : full.levels) {
     Level out;
     out.batched_begin = static_cast<std::uint32_t>(r.batched.size());
     for (std::uint32_t i = lv.batched_begin; i < lv.batched_end; ++i) {
       const BatchedNode& b = full.batched[i];
-      if (!active[b.node]) continue;
-      if (!on(b.parent_slot)) not_closed(b.node, "the state");
-      r.batched.push_back(b);
+      if (active[b.node]) r.batched.push_back(b);
     }
     out.batched_end = static_cast<std::uint32_t>(r.batched.size());
     out.special_begin = static_cast<std::uint32_t>(r.special.size());
     for (std::uint32_t i = lv.special_begin; i < lv.special_end; ++i) {
       const SpecialNode& s = full.special[i];
-      if (!active[s.node]) continue;
-      if (!on(s.parent_slot)) not_closed(s.node, "the parent state");
-      for (std::int32_t t : s.target)
-        if (!on(t)) not_closed(s.node, "a constraint target");
-      if (!on(s.lookat_slot) || !on(s.upper_slot)) not_closed(s.node, "a billboard link");
-      const bool ik =
-          s.kind == IkMode::kJoint0 || s.kind == IkMode::kJoint1 || s.kind == IkMode::kEffector;
-      if (ik && full.chains.at(s.chain).joint0_slot != kNoSlot &&
-          !chain_closed(full.chains[s.chain]))
-        not_closed(s.node, "the IK chain");
-      r.special.push_back(s);
+      if (active[s.node]) r.special.push_back(s);
     }
     out.special_end = static_cast<std::uint32_t>(r.special.size());
     if (out.batched_end > out.batched_begin || out.special_end > out.special_begin)

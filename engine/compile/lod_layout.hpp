@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -32,5 +33,16 @@ struct ReducedLayout {
 // sets are. Throws std::logic_error for a set that is not (an active node that reads an inactive
 // one) or of the wrong size.
 ReducedLayout reduce_layout(const Layout& full, std::span<const std::uint8_t> active);
+
+// The closure reduce_layout requires, checked without building the reduced layout (the loader's
+// check of a file's bands, compile/clip_file.cpp): the first active node, in evaluation order,
+// that reads an inactive one, or none. `active`: one flag a node; `slot_on`: room for
+// full.padded_slots + 1 flags. The layout's slots, targets and chain indices are in range.
+struct LodGap {
+  std::uint32_t node = 0;
+  const char* what = "";  // what it reads: "the state", "a constraint target", ...
+};
+std::optional<LodGap> lod_gap(const Layout& full, std::span<const std::uint8_t> active,
+                              std::span<std::uint8_t> slot_on);
 
 }  // namespace niff2::compiler

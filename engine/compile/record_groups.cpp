@@ -40,7 +40,7 @@ TrackTable group_records(TrackClass c, const std::vector<float>& records,
     if (written_at.try_emplace(t.first, written.size()).second) written.push_back(t);
   std::vector<TrackSpan> span_of(written.size());
   // Sized once: the records' memory is bump-allocated (kernels/huge_pages.hpp).
-  kernels::HugePageFloats& out = table.records;
+  RecordFloats& out = table.records;
   out.reserve(records.size() / stride * table_stride + kRecordPadding);
   for (std::size_t g = 0; g < written.size();) {
     std::size_t end = g + 1;

@@ -14,4 +14,5 @@ list(APPEND NIFF2_ENGINE_SOURCES
   ${CMAKE_CURRENT_LIST_DIR}/lod_layout.cpp
   ${CMAKE_CURRENT_LIST_DIR}/clip_stats.cpp
   ${CMAKE_CURRENT_LIST_DIR}/compile.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/clip_arena.cpp
   ${CMAKE_CURRENT_LIST_DIR}/clip_file.cpp)

@@ -46,12 +46,13 @@ TEST(CompileLodLayout, BandsOfTwoLods) {
   const File f = two_lod_file();
   const Scene s(f, "lod.niff");
   const LodTable t = lod_table(s);
-  EXPECT_EQ(t.bounds, (std::vector<double>{10, 20}));
+  EXPECT_EQ(std::vector<double>(t.bounds.begin(), t.bounds.end()), (std::vector<double>{10, 20}));
   ASSERT_EQ(t.band_count(), 3u);
   EXPECT_EQ(row(t, 0, 4), (std::vector<std::uint8_t>{1, 1, 0, 1}));
   EXPECT_EQ(row(t, 1, 4), (std::vector<std::uint8_t>{1, 0, 1, 0}));
   EXPECT_EQ(row(t, 2, 4), (std::vector<std::uint8_t>{1, 0, 0, 0}));
-  EXPECT_EQ(t.full, (std::vector<std::uint8_t>{0, 0, 0}));
+  EXPECT_EQ(std::vector<std::uint8_t>(t.full.begin(), t.full.end()),
+            (std::vector<std::uint8_t>{0, 0, 0}));
   EXPECT_EQ(t.band(-1e30), 0u);
   EXPECT_EQ(t.band(9.999), 0u);
   EXPECT_EQ(t.band(10), 1u);
@@ -77,7 +78,7 @@ TEST(CompileLodLayout, BoundsWhereTheSetDoesNotChangeAreMerged) {
   const File f = b.build();
   const Scene s(f, "nested.niff");
   const LodTable t = lod_table(s);
-  EXPECT_EQ(t.bounds, (std::vector<double>{5, 10}));
+  EXPECT_EQ(std::vector<double>(t.bounds.begin(), t.bounds.end()), (std::vector<double>{5, 10}));
   ASSERT_EQ(t.band_count(), 3u);
   EXPECT_EQ(row(t, 0, 4), (std::vector<std::uint8_t>{1, 1, 1, 0}));
   EXPECT_EQ(row(t, 1, 4), (std::vector<std::uint8_t>{1, 1, 0, 1}));

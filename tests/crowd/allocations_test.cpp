@@ -9,10 +9,14 @@
 #include <cerrno>
 #include <cstdlib>
 #include <memory>
+#include <span>
 #include <vector>
 
+#include "crowd_rigs.hpp"
 #include "crowd_test_util.hpp"
 #include "kernels/huge_pages.hpp"
+#include "model_builder.hpp"
+#include "niff2/engine.hpp"
 
 #if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
 #define NIFF2_COUNT_MALLOC 0
@@ -215,11 +219,49 @@ TEST(EngineAllocations, AdvanceRangeWithLodMakesNoHeapAllocation) {
     }
   }
 }
+
+// load_compiled (docs/compiled-files.md): a loaded clip's arrays, its Layout, ClipData and their
+// shared_ptrs are carved out of two arenas (compile/clip_arena.hpp), and a small clip's checks
+// fit the loader's own buffer: at most two heap allocations a load (one when the record tables'
+// arena comes from the huge-page pool, which this counter does not see), where a vector an array
+// would be a dozen or more.
+TEST(EngineAllocations, LoadCompiledMakesAtMostTwoHeapAllocations) {
+  const File rig = crowd_rigs::make_constrained_rig(2, 4, 24);  // IK, special nodes, 3 forms
+  content::ModelBuilder still;                                  // no track: no records
+  still.obj("root");
+  still.obj("child").parent(0);
+  const File still_file = still.build();
+  const File lod = crowd_rigs::make_lod_rig(2, 2, 8);  // LOD bands
+  std::vector<std::shared_ptr<const CompiledClip>> clips;
+  for (const RecordForm form : {RecordForm::kCubic, RecordForm::kKeys, RecordForm::kQuantisedKeys})
+    clips.push_back(compile(Scene(rig, "rig.niff"), CompileOptions{form}));
+  clips.push_back(compile(Scene(still_file, "still.niff")));
+  clips.push_back(compile(Scene(lod, "lod.niff")));
+  for (std::size_t c = 0; c < clips.size(); ++c) {
+    const std::vector<std::uint8_t> bytes = save_compiled(*clips[c]);
+    ASSERT_TRUE(load_compiled(std::span<const std::uint8_t>(bytes)).ok());  // the pool's slab
+    std::vector<std::shared_ptr<const CompiledClip>> kept;
+    kept.reserve(4);
+    for (int i = 0; i < 4; ++i) {
+      bool ok = false;
+      const std::size_t count = allocations_during([&] {
+        auto loaded = load_compiled(std::span<const std::uint8_t>(bytes));
+        ok = loaded.ok();
+        if (ok) kept.push_back(std::move(*loaded));
+      });
+      ASSERT_TRUE(ok) << "clip " << c;
+      EXPECT_LE(count, 2u) << "clip " << c << ", load " << i;
+    }
+  }
+}
 #else
 TEST(EngineAllocations, AdvanceRangeMakesNoHeapAllocation) {
   GTEST_SKIP() << "malloc is not interposable here (sanitizer or non-glibc build)";
 }
 TEST(EngineAllocations, AdvanceRangeWithLodMakesNoHeapAllocation) {
+  GTEST_SKIP() << "malloc is not interposable here (sanitizer or non-glibc build)";
+}
+TEST(EngineAllocations, LoadCompiledMakesAtMostTwoHeapAllocations) {
   GTEST_SKIP() << "malloc is not interposable here (sanitizer or non-glibc build)";
 }
 #endif
