@@ -41,6 +41,13 @@ find_package(TBB 2021 REQUIRED)
 # XXH3-64 (Debian libxxhash-dev): the checksum of compiled-clip files (engine/compile/clip_file.cpp).
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
+# Its x86 dispatcher (xxh_x86dispatch.h, in Debian's build): the same XXH3 on AVX2 or AVX-512.
+include(CheckSymbolExists)
+set(CMAKE_REQUIRED_INCLUDES ${XXHASH_INCLUDE_DIRS})
+set(CMAKE_REQUIRED_LIBRARIES ${XXHASH_LINK_LIBRARIES})
+check_symbol_exists(XXH3_64bits_dispatch "xxh_x86dispatch.h" NIFF2_HAVE_XXH3_DISPATCH)
+unset(CMAKE_REQUIRED_INCLUDES)
+unset(CMAKE_REQUIRED_LIBRARIES)
 
 if(NIFF2_SANITIZE OR NIFF2_BUILD_FUZZ)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
@@ -125,6 +132,9 @@ set_target_properties(niff2_engine PROPERTIES
   CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON
   DEFINE_SYMBOL NIFF2_ENGINE_EXPORTS)
 target_compile_definitions(niff2_engine PRIVATE NIFF2_ENGINE_EXPORTS)
+if(NIFF2_HAVE_XXH3_DISPATCH)
+  target_compile_definitions(niff2_engine PRIVATE NIFF2_XXH3_DISPATCH)  # compile/clip_file.cpp
+endif()
 generate_export_header(niff2_engine BASE_NAME niff2 EXPORT_MACRO_NAME NIFF2_API
   EXPORT_FILE_NAME ${CMAKE_CURRENT_BINARY_DIR}/include/niff2/export.hpp)
 target_include_directories(niff2_engine PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/engine)

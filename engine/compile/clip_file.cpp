@@ -15,6 +15,10 @@
 #include "compile/clip_file.hpp"
 
 #include <xxhash.h>
+#if defined(NIFF2_XXH3_DISPATCH)
+#define XXH_DISPATCH_DISABLE_REPLACE
+#include <xxh_x86dispatch.h>
+#endif
 
 #include <algorithm>
 #include <array>
@@ -61,8 +65,14 @@ constexpr const char* kClassNames[kTrackClassCount] = {"scalar",
 constexpr const char* kTrackArrayNames[kTrackArrays] = {"records", "spans", "start", "key_bounds",
                                                         "quant"};
 
+// XXH3-64, on the widest vectors the CPU has where libxxhash has its x86 dispatcher (the same
+// hash whichever runs it: the checksum is most of a small clip's load).
 std::uint64_t checksum(std::span<const std::uint8_t> bytes) {
+#if defined(NIFF2_XXH3_DISPATCH)
+  return static_cast<std::uint64_t>(XXH3_64bits_dispatch(bytes.data(), bytes.size()));
+#else
   return static_cast<std::uint64_t>(XXH3_64bits(bytes.data(), bytes.size()));
+#endif
 }
 
 std::string hex64(std::uint64_t v) {
