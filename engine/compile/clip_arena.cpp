@@ -5,15 +5,8 @@
 #include <cstdint>
 #include <new>
 
+#include "kernels/asan_poison.hpp"
 #include "kernels/huge_pages.hpp"
-
-#if __has_include(<sanitizer/asan_interface.h>)
-#include <sanitizer/asan_interface.h>
-#endif
-#ifndef ASAN_POISON_MEMORY_REGION
-#define ASAN_POISON_MEMORY_REGION(addr, size) ((void)(addr), (void)(size))
-#define ASAN_UNPOISON_MEMORY_REGION(addr, size) ((void)(addr), (void)(size))
-#endif
 
 namespace niff2::compiler {
 

@@ -14,13 +14,7 @@
 #endif
 // ASan sees tables in slabs as it sees heap blocks: slab space outside a live table is
 // poisoned, so a read past a table's end is still reported (no-ops without ASan).
-#if __has_include(<sanitizer/asan_interface.h>)
-#include <sanitizer/asan_interface.h>
-#endif
-#ifndef ASAN_POISON_MEMORY_REGION
-#define ASAN_POISON_MEMORY_REGION(addr, size) ((void)(addr), (void)(size))
-#define ASAN_UNPOISON_MEMORY_REGION(addr, size) ((void)(addr), (void)(size))
-#endif
+#include "kernels/asan_poison.hpp"
 
 namespace niff2::kernels {
 
