@@ -322,19 +322,19 @@ template <class L>
 }
 
 // Additive layer k at slot-lanes [i, i + W) (rule 7) on the blend so far (t, s and the
-// unnormalised quaternion Q), where its weight A is positive; returns where that is.
+// unnormalised quaternion Q), where its weight A is positive; q: R_k's quaternion (blend's first
+// pass made it). Returns where A is positive.
 template <class L>
 [[gnu::always_inline]] inline typename L::M add_difference(const BlendArgs& a, std::size_t k,
-                                                           std::size_t i, typename L::V* t,
-                                                           typename L::V* s, typename L::V* Q) {
+                                                           std::size_t i, const typename L::V* q,
+                                                           typename L::V* t, typename L::V* s,
+                                                           typename L::V* Q) {
   using V = typename L::V;
   using M = typename L::M;
   const V zero(0.0f), one(1.0f);
   const V A = L::load(a.add_weight[k] + (a.add_weight_row[k] ? i % 16 : i));
   const M counts = A > zero;
-  V r[9], q[4], c[4];  // R_k's quaternion, R°'s
-  for (int j = 0; j < 9; ++j) r[j] = L::load(a.r[k][j] + i);
-  quaternion_of<L>(r, q);
+  V r[9], c[4];  // R°'s quaternion
   for (int j = 0; j < 9; ++j) r[j] = L::load(a.ref_r[k][j] + i);
   quaternion_of<L>(r, c);
   // d = conj(c) ⊗ q, turned to d_w >= 0.
@@ -374,23 +374,21 @@ void blend(const BlendArgs& a) {
     V sum_t[3] = {zero, zero, zero}, sum_s[3] = {zero, zero, zero};
     V sum_q[4] = {zero, zero, zero, zero}, ref[4] = {zero, zero, zero, zero};
     V sum_w = zero;
-    V q0[4] = {zero, zero, zero,
-               zero};  // layer 0's quaternion: additive layers' base if none blends
+    // Each layer's quaternion before its hemisphere turn: layer 0's is additive layers' base
+    // where no layer blends, an additive layer's gives its difference.
+    V layer_q[kMaxBlendLayers][4];
     for (std::size_t k = 0; k < a.layers; ++k) {
       const V w = L::load(a.weight[k] + (a.weight_row[k] ? i % 16 : i));
       const M counts = w > zero;
       const M first = L::mask_and(counts, sum_w == zero);
       V r[9];
       for (int j = 0; j < 9; ++j) r[j] = L::load(a.r[k][j] + i);
-      V q[4];
+      V* q = layer_q[k];
       quaternion_of<L>(r, q);
-      if (k == 0) std::copy(q, q + 4, q0);
       for (int j = 0; j < 4; ++j) ref[j] = L::select(first, q[j], ref[j]);
       const M flip = (((q[0] * ref[0] + q[1] * ref[1]) + q[2] * ref[2]) + q[3] * ref[3]) < zero;
-      for (int j = 0; j < 4; ++j) {
-        q[j] = L::select(flip, L::neg(q[j]), q[j]);
-        sum_q[j] = L::select(counts, sum_q[j] + w * q[j], sum_q[j]);
-      }
+      for (int j = 0; j < 4; ++j)
+        sum_q[j] = L::select(counts, sum_q[j] + w * L::select(flip, L::neg(q[j]), q[j]), sum_q[j]);
       for (int j = 0; j < 3; ++j) {
         sum_t[j] = L::select(counts, sum_t[j] + w * L::load(a.t[k][j] + i), sum_t[j]);
         sum_s[j] = L::select(counts, sum_s[j] + w * L::load(a.s[k][j] + i), sum_s[j]);
@@ -405,10 +403,10 @@ void blend(const BlendArgs& a) {
       t[j] = L::select(changed, sum_t[j] * inv_w, L::load(a.t[0][j] + i));
       s[j] = L::select(changed, sum_s[j] * inv_w, L::load(a.s[0][j] + i));
     }
-    for (int j = 0; j < 4; ++j) Q[j] = L::select(changed, sum_q[j], q0[j]);
+    for (int j = 0; j < 4; ++j) Q[j] = L::select(changed, sum_q[j], layer_q[0][j]);
     for (std::size_t k = 0; k < a.layers; ++k)
       if (a.add_weight[k] != nullptr)
-        changed = L::mask_or(changed, add_difference<L>(a, k, i, t, s, Q));
+        changed = L::mask_or(changed, add_difference<L>(a, k, i, layer_q[k], t, s, Q));
     const V w = Q[0], x = Q[1], y = Q[2], z = Q[3];
     const V one(1.0f);
     const V f = V(2.0f) / (((w * w + x * x) + y * y) + z * z);
