@@ -566,10 +566,12 @@ inline void keep_hemispheres_clear(const Rigs& rigs, const std::vector<ModelLaye
   }
 }
 
-// The nodes of a blended instance in range (conditions a to f) at its layers' frames.
+// The nodes of a blended instance in range (conditions a to f) at its layers' frames; `fast`, the
+// instance's world floats, for condition e's aims of length 0.
 inline std::vector<char> blend_in_range(const Rigs& rigs, const std::vector<ModelLayer>& ls,
                                         const std::vector<std::vector<double>>& frames,
-                                        const std::vector<NodePose>& ref) {
+                                        const std::vector<NodePose>& ref,
+                                        std::span<const float> fast) {
   const Scene& scene = *rigs.input->scene;
   std::vector<char> ok(rigs.nodes, 1);
   const std::vector<std::vector<double>> refs = reference_frames_of(rigs, ls);
@@ -585,7 +587,7 @@ inline std::vector<char> blend_in_range(const Rigs& rigs, const std::vector<Mode
   keep_stable(ref, blend_reference(rigs, ls, frames, 2), ok);
   std::vector<char> normal(rigs.nodes, 1);
   keep_in_float_range(ref, normal);
-  keep_aims_resolvable(scene, ref, normal);
+  keep_zero_aims_coincident(keep_aims_resolvable(scene, ref, normal), fast, normal);
   keep_hemispheres_clear(rigs, ls, frames, normal);
   rigs.spreader->spread(normal);
   for (std::size_t n = 0; n < ok.size(); ++n) ok[n] = ok[n] && normal[n];
@@ -889,10 +891,10 @@ inline void check_blends(const char* target, const Rigs& rigs, Choices& c) {
       for (const ModelLayer& l : mi.layers)
         frames.push_back(frames_of(*rigs.rig(l.clip).scene, l.time, l.loop));
       const std::vector<NodePose> ref = blend_reference(rigs, mi.layers, frames, 0);
-      const std::vector<char> mask = blend_in_range(rigs, mi.layers, frames, ref);
+      const auto world = std::span<const float>(fast.world).subspan(mi.offset, rigs.nodes * 16);
+      const std::vector<char> mask = blend_in_range(rigs, mi.layers, frames, ref, world);
       Worst w;
-      const std::size_t compared = compare(
-          ref, std::span<const float>(fast.world).subspan(mi.offset, rigs.nodes * 16), mask, w);
+      const std::size_t compared = compare(ref, world, mask, w);
       api_tally.blend_node_steps += rigs.nodes;
       api_tally.blend_node_steps_compared += compared;
       if (compared > 0 && mi.layers.size() > 1) ++api_tally.blended_instance_steps;
@@ -1260,7 +1262,9 @@ inline void check_palettes(const char* target, const Rigs& rigs, Choices& c) {
   }
   const bool refused = engines[0].palettes_refused;
 
-  // The rest pose: in range (a to e at r, clamped) and conditioned (g).
+  // The rest pose: in range (a to e at r, clamped) and conditioned (g). Condition e's aims of
+  // length 0 on the world floats of W(r) as the engine makes it (EvaluatorOptions::
+  // palette_rest_frame: as Evaluator::evaluate(r)), of the ISA compared.
   const std::vector<double> rest_frames(scene.file_count(), rest);
   const auto rest_ref = reference::evaluate(scene, rest_frames);
   const auto rest_a = reference::evaluate(*rig.scene_a, rest_frames);
@@ -1272,7 +1276,10 @@ inline void check_palettes(const char* target, const Rigs& rigs, Choices& c) {
     keep_stable(rest_ref, rest_b, rest_ok);
     std::vector<char> normal(rigs.nodes, 1);
     keep_in_float_range(rest_ref, normal);
-    keep_aims_resolvable(scene, rest_ref, normal);
+    Evaluator evaluator(rig.clip, EvaluatorOptions{names.back()});
+    std::vector<float> rest_world(evaluator.world_floats());
+    evaluator.evaluate(rest, rest_world);
+    keep_zero_aims_coincident(keep_aims_resolvable(scene, rest_ref, normal), rest_world, normal);
     rigs.spreader->spread(normal);
     for (std::size_t n = 0; n < rigs.nodes; ++n)
       rest_ok[n] = rest_ok[n] && normal[n] && conditioning(rest_ref[n].world) > kRestConditioning;
@@ -1326,18 +1333,21 @@ inline void check_palettes(const char* target, const Rigs& rigs, Choices& c) {
       const auto now = reference::evaluate(scene, ft);
       const auto now_a = reference::evaluate(*rig.scene_a, ft);
       const auto now_b = reference::evaluate(*rig.scene_b, ft);
+      // Condition e's aims of length 0 on the world matrices' floats (those the palettes are
+      // made of: the same evaluation, another store).
+      const auto world =
+          std::span<const float>(fast.worlds[0]).subspan(fast.crowds[0]->world_offset(i));
       std::vector<char> ok = nodes_in_range(scene, *rigs.spreader, ft);
       std::vector<char> normal(rigs.nodes, 1);
       keep_in_float_range(now, normal);
-      keep_aims_resolvable(scene, now, normal);
+      keep_zero_aims_coincident(keep_aims_resolvable(scene, now, normal), world, normal);
       rigs.spreader->spread(normal);
       for (std::size_t n = 0; n < rigs.nodes; ++n) ok[n] = ok[n] && normal[n];
       std::vector<char> world_ok = ok;
       keep_stable(now, now_a, world_ok);
       keep_stable(now, now_b, world_ok);
       Worst w;
-      compare(now, std::span<const float>(fast.worlds[0]).subspan(fast.crowds[0]->world_offset(i)),
-              world_ok, w);
+      compare(now, world, world_ok, w);
       if (w.excess > 1) mismatch(target, "Crowd world matrices (palette check)", t, w);
       if (refused) continue;
       std::vector<char> p_ok = ok;

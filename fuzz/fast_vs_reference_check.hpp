@@ -50,7 +50,9 @@
 //   e. every aim of the node at that frame (its aim constraints, a billboard's look-at and upper
 //      Obj, a Joint0's goal and plane target) is a vector long enough to be taken from float
 //      world positions (keep_aims_resolvable below): the fast engine stores positions in float,
-//      and a vector much shorter than the positions it joins is mostly their rounding.
+//      and a vector much shorter than the positions it joins is mostly their rounding; an aim of
+//      length exactly 0 in the reference only where its two ends are the same floats in the
+//      output compared (keep_zero_aims_coincident, after each evaluation, on each output's own).
 // a, b, d and e pass to every node that depends on the node (Scene::dependencies(), and every node
 // of an IK chain on every other), since its result is computed from the node's; c is measured
 // on the node's own result, which already carries its inputs' sensitivity.
@@ -366,27 +368,46 @@ inline void keep_in_float_range(const std::vector<NodePose>& poses, std::vector<
 // from the same floats move together (corpus regress_short_billboard_aim.niff: a billboard whose
 // look-at Obj is 5e-4 from it at |p| ≈ 8, through a Joint of length 0.001; 6.9 times the
 // tolerance off on obj2 and 15.6 on its child). For the secondary the length is that of its
-// Gram–Schmidt residual against the primary. A vector of exactly zero stays in, and so does a
-// secondary equal to the primary: both engines take §4.2's degenerate branch there, since
-// positions equal in double come from the same operations on the same floats (a billboard at
-// t = 0 looking at its parent, an upper Obj that is also the look-at Obj).
+// Gram–Schmidt residual against the primary.
+//
+// An aim of exactly zero in the reference (a vector of length 0, a zero residual, a secondary
+// target where the primary's is) takes §4.2's or §6's degenerate branch there (ε = 1e-6), and is
+// compared only where the fast engine's own world positions of its two ends (the target and the
+// node, the two targets, the goal or plane target and the chain root) are the same floats too, a
+// zero of either sign. Equal doubles in the reference need not be equal floats: the fast engine
+// may compute the two along different float paths, a few ulps apart, and then aims at their
+// rounding (corpus regress_zero_aim_float_ends.niff: ChainRoot[0] aims its UpVector and
+// PreferredAxis at Obj[2], which sits at its own position, 15.57363411785042 in both of the
+// reference's; the fast engine's x are 15.573634147644043 and 15.57363510131836, and its rotation
+// was 7,110 times the tolerance off). That needs the output compared: keep_aims_resolvable
+// returns these aims (ZeroAim), and keep_zero_aims_coincident clears, after each evaluation and
+// on that output's own world floats, the nodes whose ends differ there; the caller spreads both.
+// Where the ends are the same floats, the fast engine's vector is 0 when it reads both from its
+// float world state (§6, two targets) or when the node's own position is a float already (a
+// PositionConstraint to the target, a billboard at t = 0 on its parent); otherwise it takes the
+// node's position in double before rounding (crowd/special_nodes.hpp), at most half an ulp from
+// the float: under ε wherever |p| < 16.
 inline constexpr double kAimShortest =
     2 * 1.7320508075688772 * kPerturbation / (kStableExcess * 1e-4);
 
-inline bool aim_resolvable(const NodePose& target, const NodePose& node) {
+// One aim vector of the reference, as condition e sees it.
+enum class AimLength { kZero, kShort, kLong };
+
+inline AimLength aim_length(const NodePose& target, const NodePose& node) {
   double d[3], largest = 0;
   for (int k = 0; k < 3; ++k) {
     d[k] = target.world[12 + k] - node.world[12 + k];
     largest = std::max({largest, std::fabs(target.world[12 + k]), std::fabs(node.world[12 + k])});
   }
   const double length = std::hypot(d[0], d[1], d[2]);
-  return length == 0 || length >= kAimShortest * largest;
+  if (length == 0) return AimLength::kZero;
+  return length >= kAimShortest * largest ? AimLength::kLong : AimLength::kShort;
 }
 
 // The secondary's residual d2 − (d2·a)a against the same bound, for the primary axis a (a unit
 // vector).
-inline bool residual_resolvable(const double a[3], const NodePose& secondary,
-                                const NodePose& node) {
+inline AimLength residual_length(const double a[3], const NodePose& secondary,
+                                 const NodePose& node) {
   double d2[3], largest = 0;
   for (int k = 0; k < 3; ++k) {
     d2[k] = secondary.world[12 + k] - node.world[12 + k];
@@ -397,27 +418,40 @@ inline bool residual_resolvable(const double a[3], const NodePose& secondary,
   double r[3];
   for (int k = 0; k < 3; ++k) r[k] = d2[k] - dot * a[k];
   const double residual = std::hypot(r[0], r[1], r[2]);
-  return residual == 0 || residual >= kAimShortest * largest;
+  if (residual == 0) return AimLength::kZero;
+  return residual >= kAimShortest * largest ? AimLength::kLong : AimLength::kShort;
 }
 
-// The same with a = n(p_primary − p_n). A zero primary vector is §4.2's degenerate primary,
+// Whether the secondary's vector is the primary's (one vector: a degenerate residual).
+inline bool one_vector(const NodePose& primary, const NodePose& secondary, const NodePose& node) {
+  for (int k = 0; k < 3; ++k)
+    if (primary.world[12 + k] - node.world[12 + k] != secondary.world[12 + k] - node.world[12 + k])
+      return false;
+  return true;
+}
+
+// The residual with a = n(p_primary − p_n). A zero primary vector is §4.2's degenerate primary,
 // a = Q_ref·(primary axis) (`degenerate`, the reference's own frame: exact in both engines).
-inline bool secondary_resolvable(const NodePose& primary, const NodePose& secondary,
-                                 const NodePose& node, const double degenerate[3]) {
-  double d1[3], d2[3];
-  for (int k = 0; k < 3; ++k) {
-    d1[k] = primary.world[12 + k] - node.world[12 + k];
-    d2[k] = secondary.world[12 + k] - node.world[12 + k];
-  }
-  if (d1[0] == d2[0] && d1[1] == d2[1] && d1[2] == d2[2]) return true;  // one vector: degenerate
+inline AimLength secondary_length(const NodePose& primary, const NodePose& secondary,
+                                  const NodePose& node, const double degenerate[3]) {
+  double d1[3];
+  for (int k = 0; k < 3; ++k) d1[k] = primary.world[12 + k] - node.world[12 + k];
   const double length = std::hypot(d1[0], d1[1], d1[2]);
-  if (!(length > 0)) return residual_resolvable(degenerate, secondary, node);
+  if (!(length > 0)) return residual_length(degenerate, secondary, node);
   const double a[3] = {d1[0] / length, d1[1] / length, d1[2] / length};
-  return residual_resolvable(a, secondary, node);
+  return residual_length(a, secondary, node);
 }
 
-inline void keep_aims_resolvable(const Scene& scene, const std::vector<NodePose>& poses,
-                                 std::vector<char>& ok) {
+// An aim of `node` of exactly zero in the reference, whose ends are the world positions of
+// `from` and `to`.
+struct ZeroAim {
+  NodeId node = kNoNode, from = kNoNode, to = kNoNode;
+};
+
+// Clears ok[n] for the short aims; returns the zero ones (keep_zero_aims_coincident).
+inline std::vector<ZeroAim> keep_aims_resolvable(const Scene& scene,
+                                                 const std::vector<NodePose>& poses,
+                                                 std::vector<char>& ok) {
   const auto& nodes = scene.nodes();
   const auto active = [](const SceneNode& n, Constraint c) {
     return n.constraints[static_cast<std::size_t>(c)].active();
@@ -425,8 +459,14 @@ inline void keep_aims_resolvable(const Scene& scene, const std::vector<NodePose>
   const auto target = [](const SceneNode& n, Constraint c) {
     return n.constraints[static_cast<std::size_t>(c)].target;
   };
+  std::vector<ZeroAim> zero;
+  const auto take = [&](std::size_t n, AimLength length, NodeId from, NodeId to) {
+    if (length == AimLength::kShort) ok[n] = 0;
+    if (length == AimLength::kZero) zero.push_back({static_cast<NodeId>(n), from, to});
+  };
   for (std::size_t n = 0; n < nodes.size() && n < poses.size(); ++n) {
     const SceneNode& node = nodes[n];
+    const auto self = static_cast<NodeId>(n);
     NodeId primary = kNoNode, secondary = kNoNode;
     int axis = 0;  // the primary's axis: X for Direction, Y for UpVector, Z otherwise
     bool billboard = false;
@@ -453,15 +493,19 @@ inline void keep_aims_resolvable(const Scene& scene, const std::vector<NodePose>
     degenerate[axis] = 1;
     if (node.parent < poses.size())
       for (int k = 0; k < 3; ++k) degenerate[k] = poses[node.parent].rotation[axis * 3 + k];
-    bool bad = primary < poses.size() && !aim_resolvable(poses[primary], poses[n]);
+    if (primary < poses.size()) take(n, aim_length(poses[primary], poses[n]), primary, self);
     if (secondary < poses.size()) {
-      if (primary < poses.size())
-        bad = bad || !secondary_resolvable(poses[primary], poses[secondary], poses[n], degenerate);
-      else if (billboard)  // look-at Obj out of range: the degenerate primary, upper Obj kept
-                           // (§2.1)
-        bad = bad || !residual_resolvable(degenerate, poses[secondary], poses[n]);
+      if (primary < poses.size()) {
+        if (one_vector(poses[primary], poses[secondary], poses[n]))
+          take(n, AimLength::kZero, primary, secondary);
+        else
+          take(n, secondary_length(poses[primary], poses[secondary], poses[n], degenerate),
+               secondary, self);
+      } else if (billboard) {  // look-at Obj out of range: the degenerate primary, upper Obj kept
+                               // (§2.1)
+        take(n, residual_length(degenerate, poses[secondary], poses[n]), secondary, self);
+      }
     }
-    if (bad) ok[n] = 0;
   }
   // §6: the goal and the plane target, seen from the chain root, for the chain's Joint0 (the
   // Spreader passes it to the rest of the chain).
@@ -471,8 +515,18 @@ inline void keep_aims_resolvable(const Scene& scene, const std::vector<NodePose>
         nodes[d.to].chain >= scene.chains().size())
       continue;
     const NodeId root = scene.chains()[nodes[d.to].chain].chain_root;
-    if (root < poses.size() && !aim_resolvable(poses[d.from], poses[root])) ok[d.to] = 0;
+    if (root < poses.size()) take(d.to, aim_length(poses[d.from], poses[root]), d.from, root);
   }
+  return zero;
+}
+
+// After the evaluation: clears ok[n] where a zero aim of node n has ends that are not the same
+// floats (a zero of either sign) in `fast`, the world floats (4×4) of the output compared.
+inline void keep_zero_aims_coincident(std::span<const ZeroAim> zero, std::span<const float> fast,
+                                      std::vector<char>& ok) {
+  for (const ZeroAim& z : zero)
+    for (std::size_t k = 12; k < 15; ++k)
+      if (!(fast[z.from * std::size_t{16} + k] == fast[z.to * std::size_t{16} + k])) ok[z.node] = 0;
 }
 
 // ---- comparisons -------------------------------------------------------------------------
@@ -666,6 +720,8 @@ inline void check_fast_vs_reference(const char* target, std::span<const NamedFil
     std::vector<char> plain_mask(node_count, 0), looped_mask(node_count, 0),
         staggered_mask(node_count, 0);
     std::vector<NodePose> staggered_ref;
+    // Condition e's aims of length 0 in each reference, for the outputs compared with it.
+    std::vector<ZeroAim> plain_zero, looped_zero, second_zero, staggered_zero;
     if (clip_in_range) {
       const std::vector<double> plain_frames(files.size(), t);
       plain_mask = nodes_in_range(scene, spreader, plain_frames);
@@ -677,17 +733,18 @@ inline void check_fast_vs_reference(const char* target, std::span<const NamedFil
       keep_stable(looped_ref, reference::evaluate(scene_b, reference::looped_frames(scene_b, t)),
                   looped_mask);
       std::vector<char> normal(node_count, 1);
-      for (const auto* poses : {&plain_ref, &looped_ref, &plain_a}) {
+      for (const auto* poses : {&plain_ref, &looped_ref, &plain_a})
         keep_in_float_range(*poses, normal);
-        keep_aims_resolvable(scene, *poses, normal);
-      }
+      plain_zero = keep_aims_resolvable(scene, plain_ref, normal);
+      looped_zero = keep_aims_resolvable(scene, looped_ref, normal);
+      second_zero = keep_aims_resolvable(scene, plain_a, normal);
       if (several_files) {
         staggered_ref = reference::evaluate(scene, staggered);
         staggered_mask = nodes_in_range(scene, spreader, staggered);
         keep_stable(staggered_ref, reference::evaluate(scene_a, staggered), staggered_mask);
         keep_stable(staggered_ref, reference::evaluate(scene_b, staggered), staggered_mask);
         keep_in_float_range(staggered_ref, normal);
-        keep_aims_resolvable(scene, staggered_ref, normal);
+        staggered_zero = keep_aims_resolvable(scene, staggered_ref, normal);
       }
       spreader.spread(normal);
       for (std::size_t n = 0; n < node_count; ++n) {
@@ -697,25 +754,39 @@ inline void check_fast_vs_reference(const char* target, std::span<const NamedFil
       }
     }
 
+    // The mask of one output: without the nodes whose zero aims have ends that are not the same
+    // floats in it (condition e), spread to their dependents.
+    const auto matched = [&](const std::vector<char>& mask, const std::vector<ZeroAim>& zero,
+                             std::span<const float> output) {
+      if (zero.empty()) return mask;
+      std::vector<char> coincident(node_count, 1);
+      keep_zero_aims_coincident(zero, output, coincident);
+      spreader.spread(coincident);
+      std::vector<char> out = mask;
+      for (std::size_t n = 0; n < node_count; ++n) out[n] = out[n] && coincident[n];
+      return out;
+    };
+
     Worst w;
     std::size_t compared = 0;
     IsaEngine& fast = engines.back();  // the best ISA; the others are bitwise identical to it
     run_all([&](IsaEngine& e) { e.evaluator.evaluate(t, e.world); }, "Evaluator::evaluate", t,
             world_of);
-    compared += compare(plain_ref, fast.world, plain_mask, w);
+    compared += compare(plain_ref, fast.world, matched(plain_mask, plain_zero, fast.world), w);
     if (w.excess > 1) mismatch(target, "Evaluator::evaluate", t, w);
 
     run_all([&](IsaEngine& e) { e.evaluator.evaluate_looped(t, e.world); },
             "Evaluator::evaluate_looped", t, world_of);
     w = {};
-    compared += compare(looped_ref, fast.world, looped_mask, w);
+    compared += compare(looped_ref, fast.world, matched(looped_mask, looped_zero, fast.world), w);
     if (w.excess > 1) mismatch(target, "Evaluator::evaluate_looped", t, w);
 
     if (several_files) {
       run_all([&](IsaEngine& e) { e.evaluator.evaluate(staggered, e.world); },
               "Evaluator::evaluate, a frame per file", t, world_of);
       w = {};
-      compared += compare(staggered_ref, fast.world, staggered_mask, w);
+      compared += compare(staggered_ref, fast.world,
+                          matched(staggered_mask, staggered_zero, fast.world), w);
       if (w.excess > 1) mismatch(target, "Evaluator::evaluate, a frame per file", t, w);
     }
 
@@ -725,14 +796,14 @@ inline void check_fast_vs_reference(const char* target, std::span<const NamedFil
         check_same_bits(target, engines[i].isa, "Crowd", engines[i].instance(k),
                         engines[0].instance(k), t);
     w = {};
-    compare(plain_ref, fast.instance(0), plain_mask, w);
+    compare(plain_ref, fast.instance(0), matched(plain_mask, plain_zero, fast.instance(0)), w);
     if (w.excess > 1) mismatch(target, "Crowd, clamped instance", t, w);
     w = {};
-    compare(looped_ref, fast.instance(1), looped_mask, w);
+    compare(looped_ref, fast.instance(1), matched(looped_mask, looped_zero, fast.instance(1)), w);
     if (w.excess > 1) mismatch(target, "Crowd, looped instance", t, w);
     if (second_in_range) {
       w = {};
-      compare(plain_a, fast.instance(2), plain_mask, w);
+      compare(plain_a, fast.instance(2), matched(plain_mask, second_zero, fast.instance(2)), w);
       if (w.excess > 1) mismatch(target, "Crowd, instance of the second clip", t, w);
     }
     compared_here += compared;

@@ -1,7 +1,8 @@
 // The "in range" conditions of fuzz_fast_vs_reference (fuzz/fast_vs_reference_check.hpp) that
-// are pure functions: condition e (aims too short for float world positions) and the key window
-// of conditions a and b. The Scene wiring is checked by the corpus replays
-// (regress_short_billboard_aim.niff fails without condition e).
+// are pure functions: condition e (aims too short for float world positions, and aims of length
+// 0 whose ends are not the same floats in the fast engine) and the key window of conditions a
+// and b. The Scene wiring is checked by the corpus replays (regress_short_billboard_aim.niff and
+// regress_zero_aim_float_ends.niff fail without condition e).
 #include <gtest/gtest.h>
 
 #include <vector>
@@ -24,25 +25,51 @@ NodePose at(double x, double y, double z) {
 TEST(FuzzConditions, AnAimMuchShorterThanItsPositionsIsOutOfRange) {
   const NodePose node = at(-2.0779357711778244, 8.1524755163599476, 6.6375168217476164);
   const NodePose lookat = at(-2.078033447265625, 8.1528587341308594, 6.6378288269042969);
-  EXPECT_FALSE(aim_resolvable(lookat, node));
-  EXPECT_TRUE(aim_resolvable(at(-1.0, 8.0, 6.0), node));     // 1.3 away
-  EXPECT_TRUE(aim_resolvable(node, node));                   // exactly zero: degenerate in both
-  EXPECT_TRUE(aim_resolvable(at(1e-3, 0, 0), at(0, 0, 0)));  // short, but near the origin
+  EXPECT_EQ(aim_length(lookat, node), AimLength::kShort);
+  EXPECT_EQ(aim_length(at(-1.0, 8.0, 6.0), node), AimLength::kLong);  // 1.3 away
+  EXPECT_EQ(aim_length(node, node), AimLength::kZero);                // keep_zero_aims_coincident
+  EXPECT_EQ(aim_length(at(1e-3, 0, 0), at(0, 0, 0)), AimLength::kLong);  // near the origin
   // The bound scales with the positions: 0.0165 of the largest component.
-  EXPECT_TRUE(aim_resolvable(at(100 + 1.7, 0, 0), at(100, 0, 0)));
-  EXPECT_FALSE(aim_resolvable(at(100 + 1.6, 0, 0), at(100, 0, 0)));
+  EXPECT_EQ(aim_length(at(100 + 1.7, 0, 0), at(100, 0, 0)), AimLength::kLong);
+  EXPECT_EQ(aim_length(at(100 + 1.6, 0, 0), at(100, 0, 0)), AimLength::kShort);
 }
 
 TEST(FuzzConditions, TheSecondaryIsJudgedByItsResidual) {
   const NodePose node = at(0, 0, 0), primary = at(1, 0, 0);
   const double z[3] = {0, 0, 1};
-  EXPECT_TRUE(secondary_resolvable(primary, at(0, 1, 0), node, z));
-  EXPECT_FALSE(secondary_resolvable(primary, at(1, 1e-3, 0), node, z));  // nearly along the primary
-  EXPECT_TRUE(
-      secondary_resolvable(primary, primary, node, z));  // the same vector: degenerate in both
+  EXPECT_EQ(secondary_length(primary, at(0, 1, 0), node, z), AimLength::kLong);
+  // Nearly along the primary, and exactly along it.
+  EXPECT_EQ(secondary_length(primary, at(1, 1e-3, 0), node, z), AimLength::kShort);
+  EXPECT_EQ(secondary_length(primary, at(2, 0, 0), node, z), AimLength::kZero);
+  // The same vector as the primary's: one vector (a zero aim between the two targets).
+  EXPECT_TRUE(one_vector(primary, primary, node));
+  EXPECT_FALSE(one_vector(primary, at(1, 1e-3, 0), node));
   // A zero primary is §4.2's degenerate one: the residual is taken against Q_ref·(its axis).
-  EXPECT_TRUE(secondary_resolvable(node, at(1, 0, 0), node, z));
-  EXPECT_FALSE(secondary_resolvable(node, at(1e-3, 0, 1), node, z));
+  EXPECT_EQ(secondary_length(node, at(1, 0, 0), node, z), AimLength::kLong);
+  EXPECT_EQ(secondary_length(node, at(1e-3, 0, 1), node, z), AimLength::kShort);
+}
+
+// The finding (fuzz/corpus/fast_vs_reference/regress_zero_aim_float_ends.niff): ChainRoot[0]
+// (node 6 there) aims at Obj[2], at the same doubles in the reference, whose x the fast engine
+// makes 15.573634147644043 and 15.57363510131836: the aim is out of range. An aim whose ends
+// are the same floats, a zero of either sign too, is kept.
+TEST(FuzzConditions, AZeroAimIsKeptOnlyWhereItsEndsAreTheSameFloats) {
+  std::vector<float> fast(3 * 16, 0.0f);
+  const auto position = [&](std::size_t n, float x, float y, float z) {
+    fast[n * 16 + 12] = x;
+    fast[n * 16 + 13] = y;
+    fast[n * 16 + 14] = z;
+  };
+  position(0, 15.573634147644043f, 2.0f, -0.0f);
+  position(1, 15.57363510131836f, 2.0f, 0.0f);
+  position(2, 15.573634147644043f, 2.0f, 0.0f);
+  const std::vector<ZeroAim> apart = {{2, 0, 1}}, same = {{1, 0, 2}};
+  std::vector<char> ok(3, 1);
+  keep_zero_aims_coincident(apart, fast, ok);
+  EXPECT_EQ(ok, (std::vector<char>{1, 1, 0}));  // the aim's node, only
+  ok.assign(3, 1);
+  keep_zero_aims_coincident(same, fast, ok);
+  EXPECT_EQ(ok, (std::vector<char>{1, 1, 1}));
 }
 
 // The finding (fuzz/corpus/fast_vs_reference/regress_billboard_degenerate_lookat.niff): a
@@ -53,8 +80,8 @@ TEST(FuzzConditions, ABillboardsUpperObjIsJudgedAgainstTheDegeneratePrimary) {
   const NodePose node = at(2.0372806689191450, 0.47148258048606306, 3.0120611389792113);
   const NodePose upper = at(2.0382928252220154, 0.47171682119369507, 3.013557583093643);
   const double z[3] = {0, 0, 1};
-  EXPECT_FALSE(residual_resolvable(z, upper, node));
-  EXPECT_TRUE(residual_resolvable(z, at(3.0, 0.47, 3.0), node));  // 1 off the axis
+  EXPECT_EQ(residual_length(z, upper, node), AimLength::kShort);
+  EXPECT_EQ(residual_length(z, at(3.0, 0.47, 3.0), node), AimLength::kLong);  // 1 off the axis
 }
 
 struct Key {
