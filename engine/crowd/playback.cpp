@@ -276,20 +276,37 @@ class Block {
     kernels::BlendArgs a;
     for (std::uint32_t k = 0; k < layers; ++k) {
       a.weight_row[k] = fill_weights(k, false, weights + k * plane);
-      bool adds = false;
-      for (std::uint32_t l = 0; l < lane_count_; ++l)
-        adds = adds || (k < lanes_[l].layers && lanes_[l].additive_ref[k] != nullptr);
+      // The one reference table every lane that adds layer k reads (a crowd's instances that
+      // add the same clip from the same frame share it), or nullptr: none, or several.
+      const float* shared = nullptr;
+      bool adds = false, one_table = true;
+      for (std::uint32_t l = 0; l < lane_count_; ++l) {
+        const float* t = k < lanes_[l].layers ? lanes_[l].additive_ref[k] : nullptr;
+        if (t == nullptr) continue;
+        one_table = one_table && (!adds || t == shared);
+        shared = t;
+        adds = true;
+      }
       if (!adds) continue;
       float* add_weight = weights + (kMaxLayers + k) * plane;
       a.add_weight_row[k] = fill_weights(k, true, add_weight);
       a.add_weight[k] = add_weight;
-      float* ref = scratch_.references.data() + (k - 1) * kReferenceValues * plane;
-      fill_references(k, ref, plane);
-      for (int i = 0; i < 3; ++i) {
-        a.ref_t[k][i] = ref + static_cast<std::size_t>(i) * plane;
-        a.ref_s[k][i] = ref + static_cast<std::size_t>(3 + i) * plane;
+      // A shared table is read as it is, one value a slot for every lane (the other lanes'
+      // weight is 0); several are copied into planes, a column each.
+      a.ref_row[k] = one_table;
+      const float* ref = shared;
+      std::size_t pitch_k = layout_.slot_count;
+      if (!one_table) {
+        float* planes = scratch_.references.data() + (k - 1) * kReferenceValues * plane;
+        fill_references(k, planes, plane);
+        ref = planes;
+        pitch_k = plane;
       }
-      for (int i = 0; i < 9; ++i) a.ref_r[k][i] = ref + static_cast<std::size_t>(6 + i) * plane;
+      for (int i = 0; i < 3; ++i) {
+        a.ref_t[k][i] = ref + static_cast<std::size_t>(i) * pitch_k;
+        a.ref_s[k][i] = ref + static_cast<std::size_t>(3 + i) * pitch_k;
+      }
+      for (int i = 0; i < 9; ++i) a.ref_r[k][i] = ref + static_cast<std::size_t>(6 + i) * pitch_k;
     }
     a.n = static_cast<std::size_t>(layout_.slot_count) * kBlockLanes;
     a.layers = layers;

@@ -334,8 +334,11 @@ template <class L>
   const V zero(0.0f), one(1.0f);
   const V A = L::load(a.add_weight[k] + (a.add_weight_row[k] ? i % 16 : i));
   const M counts = A > zero;
+  // A vector's lanes are one slot's (W divides 16): a shared reference is one value for all.
+  const bool row = a.ref_row[k];
+  const auto ref = [&](const float* p) { return row ? V(p[i / 16]) : L::load(p + i); };
   V r[9], c[4];  // R°'s quaternion
-  for (int j = 0; j < 9; ++j) r[j] = L::load(a.ref_r[k][j] + i);
+  for (int j = 0; j < 9; ++j) r[j] = ref(a.ref_r[k][j]);
   quaternion_of<L>(r, c);
   // d = conj(c) ⊗ q, turned to d_w >= 0.
   V d[4];
@@ -353,9 +356,9 @@ template <class L>
                   ((Q[0] * p[3] + p[0] * Q[3]) + Q[1] * p[2]) - Q[2] * p[1]};
   for (int j = 0; j < 4; ++j) Q[j] = L::select(counts, n[j], Q[j]);
   for (int j = 0; j < 3; ++j) {
-    const V tk = L::load(a.t[k][j] + i), t_ref = L::load(a.ref_t[k][j] + i);
+    const V tk = L::load(a.t[k][j] + i), t_ref = ref(a.ref_t[k][j]);
     t[j] = L::select(counts, t[j] + A * (tk - t_ref), t[j]);
-    const V sk = L::load(a.s[k][j] + i), s_ref = L::load(a.ref_s[k][j] + i);
+    const V sk = L::load(a.s[k][j] + i), s_ref = ref(a.ref_s[k][j]);
     const M has_ref = s_ref != zero;
     const V ratio = L::select(has_ref, sk / L::select(has_ref, s_ref, one), one);
     s[j] = L::select(counts, s[j] * (one + A * (ratio - one)), s[j]);
