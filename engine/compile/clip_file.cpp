@@ -389,12 +389,16 @@ std::string element_path(int a, std::size_t i) {
   return array_path(a) + "[" + std::to_string(i) + "]";
 }
 
-// Bytes [p, p + n) all zero (a few dozen: the header's reserved bytes, the gap before an array).
+// Bytes [p, p + n) all zero (a few dozen: the header's reserved bytes, the gap before an array),
+// in words: the last one overlaps the one before it rather than a loop over the tail's bytes.
 bool all_zero(const std::uint8_t* p, std::size_t n) {
-  std::uint64_t any = 0;
-  std::size_t i = 0;
-  for (; i + 8 <= n; i += 8) any |= get<std::uint64_t>(p, i);
-  for (; i < n; ++i) any |= p[i];
+  if (n >= 8) {
+    std::uint64_t any = get<std::uint64_t>(p, n - 8);
+    for (std::size_t i = 0; i + 8 < n; i += 8) any |= get<std::uint64_t>(p, i);
+    return any == 0;
+  }
+  std::uint8_t any = 0;
+  for (std::size_t i = 0; i < n; ++i) any |= p[i];
   return any == 0;
 }
 std::size_t first_nonzero(const std::uint8_t* p, std::size_t n) {
@@ -553,12 +557,29 @@ class Loader {
     std::size_t expected = align_up(dir_end);
     std::size_t previous_end = dir_end;
     for (int a = 0; a < kArrayCount; ++a) {
+      // Most arrays of a small clip are empty: right where the one before ended, on a boundary.
+      // Runs of them four entries a comparison, then one entry (the one that ends the run).
+      constexpr int kRun = 4;
+      while (previous_end == expected && a + kRun <= kArrayCount) {
+        const std::uint8_t* e =
+            p + kHeaderBytes + static_cast<std::size_t>(a) * kDirectoryEntryBytes;
+        std::uint64_t differ = 0;
+        for (int j = 0; j < kRun; ++j)
+          differ |= (get<std::uint64_t>(e, j * kDirectoryEntryBytes) ^ expected) |
+                    get<std::uint64_t>(e, j * kDirectoryEntryBytes + 8);
+        if (differ != 0) break;
+        for (int j = 0; j < kRun; ++j) {
+          offset_[a + j] = expected;
+          count_[a + j] = 0;
+        }
+        a += kRun;
+      }
+      if (a == kArrayCount) break;
       const std::size_t entry = kHeaderBytes + static_cast<std::size_t>(a) * kDirectoryEntryBytes;
       const auto offset = get<std::uint64_t>(p, entry);
       const auto bytes = get<std::uint64_t>(p, entry + 8);
       offset_[a] = expected;
       count_[a] = 0;
-      // Most arrays of a small clip are empty: right where the one before ended, on a boundary.
       if (((offset ^ expected) | bytes | (previous_end ^ expected)) == 0) continue;
       std::size_t count = 0;
       if (offset != expected || offset > size || bytes > size - offset ||
@@ -1349,7 +1370,6 @@ class Loader {
     }
     if (!flags(kArrayLodActive, t.active, "LOD flag")) return false;
     t.full.resize(bands);
-    std::pmr::vector<std::uint8_t> slot_on(std::size_t{layout_->padded_slots} + 1, 0, &scratch_);
     for (std::size_t b = 0; b < bands; ++b) {
       t.full[b] = *element(kArrayLodFull, b);
       const auto* a = t.active.data() + b * layout_->node_count;
@@ -1357,8 +1377,21 @@ class Loader {
       if (t.full[b] != (all ? 1 : 0))
         return fail(clip_error::kBadValue, at(kArrayLodFull, b), element_path(kArrayLodFull, b),
                     "full is 1 exactly where the band has every node");
-      // A band of every node is closed: every slot a node reads is some node's (schedule()).
-      if (all) continue;
+    }
+    // Every band at once (a band of every node is closed anyway: every slot a node reads is some
+    // node's, schedule()); only when one is not, band by band for the first that fails.
+    const std::size_t slots = std::size_t{layout_->padded_slots} + 1;
+    std::pmr::vector<std::uint64_t> node_bits(layout_->node_count, &scratch_);
+    std::pmr::vector<std::uint64_t> slot_bits(slots, &scratch_);
+    if (lod_bands_closed(*layout_, t.active, bands, node_bits, slot_bits)) return true;
+    return band_gap_error();
+  }
+  [[gnu::cold, gnu::noinline]] bool band_gap_error() {
+    const LodTable& t = layout_->lod;
+    std::pmr::vector<std::uint8_t> slot_on(std::size_t{layout_->padded_slots} + 1, 0, &scratch_);
+    for (std::size_t b = 0; b < t.full.size(); ++b) {
+      if (t.full[b] != 0) continue;
+      const auto* a = t.active.data() + b * layout_->node_count;
       if (const auto gap =
               lod_gap(*layout_, std::span<const std::uint8_t>(a, layout_->node_count), slot_on))
         return fail(clip_error::kBadIndex, at(kArrayLodActive, b * layout_->node_count),
@@ -1366,7 +1399,8 @@ class Loader {
                     "band " + std::to_string(b) + ": active node " + std::to_string(gap->node) +
                         " reads " + gap->what + " of an inactive node");
     }
-    return true;
+    return fail(clip_error::kBadIndex, at(kArrayLodActive, 0), "Layout/lod/active",
+                "a band's active nodes read an inactive node");  // lod_gap agrees: unreachable
   }
 
   std::span<const std::uint8_t> in_;

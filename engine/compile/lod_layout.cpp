@@ -76,6 +76,45 @@ std::optional<LodGap> lod_gap(const Layout& full, std::span<const std::uint8_t> 
   return std::nullopt;
 }
 
+bool lod_bands_closed(const Layout& full, std::span<const std::uint8_t> active, std::size_t bands,
+                      std::span<std::uint64_t> node_bits, std::span<std::uint64_t> slot_bits) {
+  constexpr std::size_t kWord = 64;
+  constexpr std::uint64_t kAll = ~std::uint64_t{0};
+  const std::size_t n = full.node_count;
+  auto on = [&](std::int64_t slot) { return slot == kNoSlot ? kAll : slot_bits[slot]; };
+  for (std::size_t first = 0; first < bands; first += kWord) {
+    const std::size_t count = std::min(kWord, bands - first);
+    std::fill_n(node_bits.begin(), n, std::uint64_t{0});
+    for (std::size_t b = 0; b < count; ++b) {
+      const std::uint8_t* a = active.data() + (first + b) * n;
+      for (std::size_t v = 0; v < n; ++v)
+        node_bits[v] |= static_cast<std::uint64_t>(a[v] != 0) << b;
+    }
+    std::fill(slot_bits.begin(), slot_bits.end(), std::uint64_t{0});
+    slot_bits[full.root_slot()] = kAll;
+    for (const BatchedNode& b : full.batched) slot_bits[b.slot] = node_bits[b.node];
+    for (const SpecialNode& s : full.special) slot_bits[s.slot] = node_bits[s.node];
+    // The bands in which an active node reads an inactive slot (lod_gap's checks, in any order).
+    std::uint64_t open = 0;
+    for (const BatchedNode& b : full.batched) open |= node_bits[b.node] & ~on(b.parent_slot);
+    for (const SpecialNode& s : full.special) {
+      std::uint64_t read = on(s.parent_slot) & on(s.lookat_slot) & on(s.upper_slot);
+      for (std::int32_t t : s.target) read &= on(t);
+      if (s.kind == IkMode::kJoint0 || s.kind == IkMode::kJoint1 || s.kind == IkMode::kEffector) {
+        if (s.chain >= full.chains.size()) {
+          read = 0;
+        } else if (const ChainLayout& c = full.chains[s.chain]; c.joint0_slot != kNoSlot) {
+          read &= on(c.root_slot) & on(c.joint0_slot) & on(c.joint1_slot) & on(c.effector_slot) &
+                  on(c.goal_slot) & on(c.plane_slot);
+        }
+      }
+      open |= node_bits[s.node] & ~read;
+    }
+    if (open != 0) return false;
+  }
+  return true;
+}
+
 ReducedLayout reduce_layout(const Layout& full, std::span<const std::uint8_t> active) {
   if (active.size() != full.node_count) throw std::logic_error("reduce_layout: one flag a node");
   std::vector<std::uint8_t> slot_on(static_cast<std::size_t>(full.padded_slots) + 1, 0);

@@ -45,4 +45,11 @@ struct LodGap {
 std::optional<LodGap> lod_gap(const Layout& full, std::span<const std::uint8_t> active,
                               std::span<std::uint8_t> slot_on);
 
+// Whether lod_gap finds nothing in any of `bands` sets of flags (`active`: bands × node_count,
+// band after band), all in one pass over the layout: each node's and slot's flags of 64 bands
+// as the bits of a word (`node_bits`: room for node_count words, `slot_bits`: padded_slots + 1).
+// The loader's success path; where it fails, lod_gap band by band says which node and why.
+bool lod_bands_closed(const Layout& full, std::span<const std::uint8_t> active, std::size_t bands,
+                      std::span<std::uint64_t> node_bits, std::span<std::uint64_t> slot_bits);
+
 }  // namespace niff2::compiler

@@ -7,6 +7,7 @@
 #include <unistd.h>
 #include <xxhash.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -226,6 +227,60 @@ TEST(CompileClipFile, EveryBitFlipIsAnError) {
   }
   // Every byte from the array count onwards is under the checksum, and the checksum's own 8.
   EXPECT_EQ(checksum_errors, full.size() - 32 + 8);
+}
+
+// Every byte outside the header's fields, the directory and the arrays (the header's reserved
+// bytes, the gaps that put each array on its 64-byte boundary, the tail) must be zero: each one
+// set, the file resealed, is a bad-layout error. Gaps of every length from 1 to 63 at every
+// position the clips' arrays leave.
+TEST(CompileClipFile, EveryPaddingByteIsChecked) {
+  const File lod = crowd_rigs::make_lod_rig(2, 2, 8);
+  const File rig = crowd_rigs::make_constrained_rig(2, 4, 24);
+  std::vector<Bytes> files = {small_file(), save(compile(Scene(lod, "lod.niff")))};
+  for (const RecordForm form : {RecordForm::kKeys, RecordForm::kQuantisedKeys})
+    files.push_back(save(compile(Scene(rig, "rig.niff"), CompileOptions{form})));
+  for (std::uint64_t seed = 0; seed < 24; ++seed) {
+    const File random = content::make_random_file(seed);
+    files.push_back(save(compile(Scene(random, "random.niff"))));
+  }
+  std::vector<bool> gap_lengths(64, false);
+  for (const Bytes& full : files) {
+    ASSERT_EQ(load_error(full), "");
+    std::vector<bool> used(full.size(), false);
+    const std::size_t fields_end = compiler::kAtHeaderBytes + 4;
+    const std::size_t directory_end =
+        compiler::kHeaderBytes + compiler::kArrayCount * compiler::kDirectoryEntryBytes;
+    for (std::size_t i = 0; i < fields_end; ++i) used[i] = true;
+    for (std::size_t i = compiler::kHeaderBytes; i < directory_end; ++i) used[i] = true;
+    for (int a = 0; a < compiler::kArrayCount; ++a)
+      for (std::size_t i = array_at(full, a); i < array_at(full, a) + array_bytes(full, a); ++i)
+        used[i] = true;
+    std::size_t padding = 0, run = 0;
+    for (std::size_t i = 0; i <= full.size(); ++i) {
+      if (i < full.size() && !used[i]) {
+        ++run;
+        Bytes b = full;
+        b[i] = static_cast<std::uint8_t>(1u << (i % 8));
+        reseal(b);
+        ASSERT_EQ(load_error(b), clip_error::kBadLayout) << "byte " << i << " of " << full.size();
+        ++padding;
+        continue;
+      }
+      if (run > 0 && run < gap_lengths.size()) gap_lengths[run] = true;
+      run = 0;
+    }
+    EXPECT_GT(padding, 0u);
+  }
+  std::size_t lengths = 0;
+  for (bool seen : gap_lengths) lengths += seen ? 1 : 0;
+  std::string seen;
+  for (std::size_t n = 1; n < gap_lengths.size(); ++n)
+    if (gap_lengths[n]) seen.append(" ").append(std::to_string(n));
+  // Measured: 19 lengths, 4 to 62 (the check's word loop and its loop over fewer than 8 bytes).
+  EXPECT_GE(lengths, 16u) << "the clips leave gaps of too few different lengths:" << seen;
+  EXPECT_TRUE(std::find(gap_lengths.begin(), gap_lengths.begin() + 8, true) !=
+              gap_lengths.begin() + 8)
+      << "no gap shorter than 8 bytes:" << seen;
 }
 
 TEST(CompileClipFile, HeaderFields) {
@@ -466,11 +521,12 @@ TEST(CompileClipFile, LodBands) {
   const std::size_t bounds = array_at(full, compiler::kArrayLodBounds);
   const std::size_t active = array_at(full, compiler::kArrayLodActive);
   const std::size_t flags = array_at(full, compiler::kArrayLodFull);
+  std::string path;
   auto corrupt = [&](auto change) {
     Bytes x = full;
     change(x);
     reseal(x);
-    return load_error(x);
+    return load_error(x, &path);
   };
   const std::string bad_value(clip_error::kBadValue), bad_index(clip_error::kBadIndex);
   EXPECT_EQ(corrupt([&](Bytes& x) { write<double>(x, bounds, 100.0); }), bad_value);  // > 60
@@ -479,6 +535,10 @@ TEST(CompileClipFile, LodBands) {
   EXPECT_EQ(corrupt([&](Bytes& x) { x[flags] = 1; }), bad_value);       // band 0 is not full
   // Band 1 (20 <= d < 60) keeps LOD 0's hand path but not the head: a face bone on reads it.
   EXPECT_EQ(corrupt([&](Bytes& x) { x[active + 90 + 64] = 1; }), bad_index);
+  EXPECT_EQ(path, "Layout/lod/active[90]");  // the band's first flag
+  // The same in band 2 (60 <= d < 150) only: the error names that band.
+  EXPECT_EQ(corrupt([&](Bytes& x) { x[active + 2 * 90 + 64] = 1; }), bad_index);
+  EXPECT_EQ(path, "Layout/lod/active[180]");
 }
 
 }  // namespace
