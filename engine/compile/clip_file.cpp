@@ -1412,8 +1412,10 @@ class Loader {
   std::shared_ptr<Layout> layout_;
   std::unique_ptr<ClipData> data_;
   // The checks' own memory (which nodes, slots and chains are done, the planes written, the
-  // record groups): a buffer that a small clip's checks fit in, then the heap.
-  alignas(64) std::byte scratch_buffer_[4096];
+  // record groups, the LOD bits): a buffer on the stack that the samples' and benchmark rigs'
+  // checks fit in (OyajiGirl's, the largest, took two heap blocks more from a 4 KiB one), then
+  // the heap.
+  alignas(64) std::byte scratch_buffer_[16384];
   std::pmr::monotonic_buffer_resource scratch_{scratch_buffer_, sizeof scratch_buffer_};
   std::pmr::vector<std::uint8_t> node_seen_{&scratch_}, written_{&scratch_}, solved_{&scratch_};
   ReadError error_;

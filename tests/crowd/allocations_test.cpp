@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <cstdlib>
 #include <memory>
 #include <span>
@@ -17,6 +18,8 @@
 #include "kernels/huge_pages.hpp"
 #include "model_builder.hpp"
 #include "niff2/engine.hpp"
+#include "niff2/io.hpp"
+#include "samples.hpp"
 
 #if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
 #define NIFF2_COUNT_MALLOC 0
@@ -232,11 +235,25 @@ TEST(EngineAllocations, LoadCompiledMakesAtMostTwoHeapAllocations) {
   still.obj("child").parent(0);
   const File still_file = still.build();
   const File lod = crowd_rigs::make_lod_rig(2, 2, 8);  // LOD bands
+  // The benchmark rigs (bench_clip_file.cpp) and the samples: their checks fit the loader's
+  // buffer too (OyajiGirl's, the largest, needed two heap blocks more from a 4 KiB one).
+  const File plain = crowd_rigs::make_plain_rig(1),
+             constrained = crowd_rigs::make_constrained_rig(1);
   std::vector<std::shared_ptr<const CompiledClip>> clips;
   for (const RecordForm form : {RecordForm::kCubic, RecordForm::kKeys, RecordForm::kQuantisedKeys})
     clips.push_back(compile(Scene(rig, "rig.niff"), CompileOptions{form}));
   clips.push_back(compile(Scene(still_file, "still.niff")));
   clips.push_back(compile(Scene(lod, "lod.niff")));
+  clips.push_back(compile(Scene(plain, "plain.niff")));
+  clips.push_back(compile(Scene(constrained, "constrained.niff")));
+  const auto samples = testlib::shared_files("samples");
+  if (samples.empty()) std::printf("no samples folder: the samples' loads are not counted\n");
+  for (const auto& path : samples) {
+    auto bytes = read_bytes(path);
+    auto file = bytes ? read_file(*bytes) : Result<File>(ReadError{});
+    ASSERT_TRUE(file.ok()) << path;
+    clips.push_back(compile(Scene(*file, path.filename().string())));
+  }
   for (std::size_t c = 0; c < clips.size(); ++c) {
     const std::vector<std::uint8_t> bytes = save_compiled(*clips[c]);
     ASSERT_TRUE(load_compiled(std::span<const std::uint8_t>(bytes)).ok());  // the pool's slab
