@@ -293,7 +293,7 @@ class Block {
       a.add_weight[k] = add_weight;
       // A shared table is read as it is, one value a slot for every lane (the other lanes'
       // weight is 0); several are copied into planes, a column each.
-      a.ref_row[k] = one_table;
+      a.ref_shared[k] = one_table;
       const float* ref = shared;
       std::size_t pitch_k = layout_.slot_count;
       if (!one_table) {

@@ -335,8 +335,8 @@ template <class L>
   const V A = L::load(a.add_weight[k] + (a.add_weight_row[k] ? i % 16 : i));
   const M counts = A > zero;
   // A vector's lanes are one slot's (W divides 16): a shared reference is one value for all.
-  const bool row = a.ref_row[k];
-  const auto ref = [&](const float* p) { return row ? V(p[i / 16]) : L::load(p + i); };
+  const bool shared = a.ref_shared[k];
+  const auto ref = [&](const float* p) { return shared ? V(p[i / 16]) : L::load(p + i); };
   V r[9], c[4];  // R°'s quaternion
   for (int j = 0; j < 9; ++j) r[j] = ref(a.ref_r[k][j]);
   quaternion_of<L>(r, c);

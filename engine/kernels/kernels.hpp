@@ -156,10 +156,10 @@ struct BlendArgs {
   bool weight_row[kMaxBlendLayers] = {};
   // Additive layers: A_k as weight[k] is (W_k is then 0 where A_k is not), or nullptr where no
   // lane adds layer k; its reference values t°, s°, R° (planes like t, s and r), or, where
-  // ref_row[k], one value a slot that every lane shares (slot-lane i at ref_t[k][j][i / 16]).
+  // ref_shared[k], one value a slot that every lane shares (slot-lane i at ref_t[k][j][i / 16]).
   const float* add_weight[kMaxBlendLayers] = {};
   bool add_weight_row[kMaxBlendLayers] = {};
-  bool ref_row[kMaxBlendLayers] = {};
+  bool ref_shared[kMaxBlendLayers] = {};
   const float* ref_t[kMaxBlendLayers][3] = {};
   const float* ref_s[kMaxBlendLayers][3] = {};
   const float* ref_r[kMaxBlendLayers][9] = {};
