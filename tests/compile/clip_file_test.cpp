@@ -533,6 +533,15 @@ TEST(CompileClipFile, LodBands) {
   EXPECT_EQ(corrupt([&](Bytes& x) { write<double>(x, bounds + 8, std::nan("")); }), bad_value);
   EXPECT_EQ(corrupt([&](Bytes& x) { x[active + 3] = 2; }), bad_value);  // a flag is 0 or 1
   EXPECT_EQ(corrupt([&](Bytes& x) { x[flags] = 1; }), bad_value);       // band 0 is not full
+  // A band of every node but its first or its last, marked full: not full.
+  for (const std::size_t off : {std::size_t{0}, std::size_t{89}})
+    EXPECT_EQ(corrupt([&](Bytes& x) {
+                std::fill_n(x.begin() + static_cast<std::ptrdiff_t>(active), 90, std::uint8_t{1});
+                x[active + off] = 0;
+                x[flags] = 1;
+              }),
+              bad_value)
+        << "node " << off << " off";
   // Band 1 (20 <= d < 60) keeps LOD 0's hand path but not the head: a face bone on reads it.
   EXPECT_EQ(corrupt([&](Bytes& x) { x[active + 90 + 64] = 1; }), bad_index);
   EXPECT_EQ(path, "Layout/lod/active[90]");  // the band's first flag
