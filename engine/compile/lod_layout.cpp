@@ -42,6 +42,35 @@ LodTable lod_table(const Scene& scene) {
   return t;
 }
 
+namespace {
+
+// A slot no node can be on for: what an IK node reads when its chain index is out of range.
+constexpr std::int64_t kUnreadable = -2;
+
+// The closure rule of a band, one home for lod_gap and lod_bands_closed: every slot a special
+// node reads, in lod_gap's order, with what it is (a batched node reads its parent slot only,
+// "the state"). kNoSlot reads nothing.
+template <class F>
+void special_reads(const Layout& full, const SpecialNode& s, F&& read) {
+  read(s.parent_slot, "the parent state");
+  for (std::int32_t t : s.target) read(t, "a constraint target");
+  read(s.lookat_slot, "a billboard link");
+  read(s.upper_slot, "a billboard link");
+  if (s.kind != IkMode::kJoint0 && s.kind != IkMode::kJoint1 && s.kind != IkMode::kEffector) return;
+  if (s.chain >= full.chains.size()) {
+    read(kUnreadable, "the IK chain");
+    return;
+  }
+  const ChainLayout& c = full.chains[s.chain];
+  if (c.joint0_slot == kNoSlot) return;
+  for (std::int64_t slot :
+       {std::int64_t{c.root_slot}, std::int64_t{c.joint0_slot}, std::int64_t{c.joint1_slot},
+        std::int64_t{c.effector_slot}, std::int64_t{c.goal_slot}, std::int64_t{c.plane_slot}})
+    read(slot, "the IK chain");
+}
+
+}  // namespace
+
 std::optional<LodGap> lod_gap(const Layout& full, std::span<const std::uint8_t> active,
                               std::span<std::uint8_t> slot_on) {
   // Per slot (and the root slot, always there): its node's flag.
@@ -49,10 +78,8 @@ std::optional<LodGap> lod_gap(const Layout& full, std::span<const std::uint8_t> 
   slot_on[full.root_slot()] = 1;
   for (const BatchedNode& b : full.batched) slot_on[b.slot] = active[b.node];
   for (const SpecialNode& s : full.special) slot_on[s.slot] = active[s.node];
-  auto on = [&](std::int64_t slot) { return slot == kNoSlot || slot_on[slot] != 0; };
-  auto chain_closed = [&](const ChainLayout& c) {
-    return on(c.root_slot) && on(c.joint0_slot) && on(c.joint1_slot) && on(c.effector_slot) &&
-           on(c.goal_slot) && on(c.plane_slot);
+  auto on = [&](std::int64_t slot) {
+    return slot == kNoSlot || (slot != kUnreadable && slot_on[slot] != 0);
   };
   for (const Level& lv : full.levels) {
     for (std::uint32_t i = lv.batched_begin; i < lv.batched_end; ++i) {
@@ -62,15 +89,11 @@ std::optional<LodGap> lod_gap(const Layout& full, std::span<const std::uint8_t> 
     for (std::uint32_t i = lv.special_begin; i < lv.special_end; ++i) {
       const SpecialNode& s = full.special[i];
       if (!active[s.node]) continue;
-      if (!on(s.parent_slot)) return LodGap{s.node, "the parent state"};
-      for (std::int32_t t : s.target)
-        if (!on(t)) return LodGap{s.node, "a constraint target"};
-      if (!on(s.lookat_slot) || !on(s.upper_slot)) return LodGap{s.node, "a billboard link"};
-      const bool ik =
-          s.kind == IkMode::kJoint0 || s.kind == IkMode::kJoint1 || s.kind == IkMode::kEffector;
-      if (ik && (s.chain >= full.chains.size() || (full.chains[s.chain].joint0_slot != kNoSlot &&
-                                                   !chain_closed(full.chains[s.chain]))))
-        return LodGap{s.node, "the IK chain"};
+      const char* gap = nullptr;  // the first read that is off
+      special_reads(full, s, [&](std::int64_t slot, const char* what) {
+        if (gap == nullptr && !on(slot)) gap = what;
+      });
+      if (gap != nullptr) return LodGap{s.node, gap};
     }
   }
   return std::nullopt;
@@ -81,7 +104,9 @@ bool lod_bands_closed(const Layout& full, std::span<const std::uint8_t> active, 
   constexpr std::size_t kWord = 64;
   constexpr std::uint64_t kAll = ~std::uint64_t{0};
   const std::size_t n = full.node_count;
-  auto on = [&](std::int64_t slot) { return slot == kNoSlot ? kAll : slot_bits[slot]; };
+  auto on = [&](std::int64_t slot) {
+    return slot == kNoSlot ? kAll : slot == kUnreadable ? 0 : slot_bits[slot];
+  };
   for (std::size_t first = 0; first < bands; first += kWord) {
     const std::size_t count = std::min(kWord, bands - first);
     std::fill_n(node_bits.begin(), n, std::uint64_t{0});
@@ -94,20 +119,12 @@ bool lod_bands_closed(const Layout& full, std::span<const std::uint8_t> active, 
     slot_bits[full.root_slot()] = kAll;
     for (const BatchedNode& b : full.batched) slot_bits[b.slot] = node_bits[b.node];
     for (const SpecialNode& s : full.special) slot_bits[s.slot] = node_bits[s.node];
-    // The bands in which an active node reads an inactive slot (lod_gap's checks, in any order).
+    // The bands in which an active node reads an inactive slot (lod_gap's rule, in any order).
     std::uint64_t open = 0;
     for (const BatchedNode& b : full.batched) open |= node_bits[b.node] & ~on(b.parent_slot);
     for (const SpecialNode& s : full.special) {
-      std::uint64_t read = on(s.parent_slot) & on(s.lookat_slot) & on(s.upper_slot);
-      for (std::int32_t t : s.target) read &= on(t);
-      if (s.kind == IkMode::kJoint0 || s.kind == IkMode::kJoint1 || s.kind == IkMode::kEffector) {
-        if (s.chain >= full.chains.size()) {
-          read = 0;
-        } else if (const ChainLayout& c = full.chains[s.chain]; c.joint0_slot != kNoSlot) {
-          read &= on(c.root_slot) & on(c.joint0_slot) & on(c.joint1_slot) & on(c.effector_slot) &
-                  on(c.goal_slot) & on(c.plane_slot);
-        }
-      }
+      std::uint64_t read = kAll;
+      special_reads(full, s, [&](std::int64_t slot, const char*) { read &= on(slot); });
       open |= node_bits[s.node] & ~read;
     }
     if (open != 0) return false;
