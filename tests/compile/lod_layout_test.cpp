@@ -183,5 +183,42 @@ TEST(CompileLodLayout, ASetThatIsNotClosedIsRefused) {
   EXPECT_NO_THROW(reduce_layout(full, std::vector<std::uint8_t>{1, 1, 0, 1}));
 }
 
+// lod_gap names what an active node reads of an inactive one, and lod_bands_closed agrees with it
+// band by band and for all bands at once. Objs 0 root, 1 target, 2 constrained to 1 (a special
+// node), 3 child of 2.
+TEST(CompileLodLayout, GapsNameWhatIsRead) {
+  ModelBuilder b;
+  b.obj("root").anim(b.group().translation_key(0, {0, 0, 0}).translation_key(10, {1, 2, 3}));
+  b.obj("target").anim(b.group().translation_key(0, {1, 0, 0}).translation_key(10, {0, 1, 0}));
+  auto constrained = b.obj("constrained")
+                         .anim(b.group().rotate_z_key(0, 0).rotate_z_key(10, 1).constraint(
+                             Constraint::kOrientation, NodeList::kObj, 1));
+  b.obj("child").anim(b.group().rotate_x_key(0, 0.5f).rotate_x_key(10, -1));
+  constrained.child(3);
+  const File f = b.build();
+  const Scene s(f, "gaps.niff");
+  const auto clip = compile(s);
+  const Layout& full = *ClipAccess::data(*clip).layout;
+  ASSERT_EQ(full.node_count, 4u);
+  ASSERT_EQ(full.special.size(), 1u);
+  std::vector<std::uint8_t> slot_on(std::size_t{full.padded_slots} + 1);
+  std::vector<std::uint64_t> node_bits(full.node_count),
+      slot_bits(std::size_t{full.padded_slots} + 1);
+  const auto gap = [&](std::vector<std::uint8_t> active) {
+    const auto g = lod_gap(full, active, slot_on);
+    EXPECT_EQ(lod_bands_closed(full, active, 1, node_bits, slot_bits), !g.has_value());
+    return g ? std::to_string(g->node) + " " + g->what : std::string("none");
+  };
+  EXPECT_EQ(gap({1, 1, 1, 1}), "none");
+  EXPECT_EQ(gap({1, 0, 1, 1}), "2 a constraint target");
+  EXPECT_EQ(gap({1, 1, 0, 1}), "3 the state");
+  EXPECT_EQ(gap({1, 1, 0, 0}), "none");
+  // Two bands at once: closed only when both are.
+  std::vector<std::uint8_t> two = {1, 1, 1, 1, 1, 0, 1, 1};
+  EXPECT_FALSE(lod_bands_closed(full, two, 2, node_bits, slot_bits));
+  two[5] = 1;
+  EXPECT_TRUE(lod_bands_closed(full, two, 2, node_bits, slot_bits));
+}
+
 }  // namespace
 }  // namespace niff2::compiler
