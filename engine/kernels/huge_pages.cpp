@@ -69,17 +69,38 @@ struct Mapping {
   bool slab = false;
   // A slab's live tables on each of its huge pages (a table counts on every page it touches). A
   // page that loses its last one is released at once, so a slab kept by one small table holds
-  // one or two pages of memory, not 16 MiB.
+  // one or two pages of memory, not 16 MiB; except the page the current slab's next table goes
+  // into (`kept`), which the next tables would fault in again, zeroed: clips loaded and freed
+  // over and over (a level's clips, streamed) reuse it. At most one such page a pool, the
+  // current slab's.
   std::array<std::uint32_t, kSlabPages> page_tables{};
+  static constexpr std::size_t kNone = kSlabPages;
+  std::size_t kept = kNone;  // a page without live tables left resident
 
-  void count_pages(std::size_t offset, std::size_t n, char* base, bool add) {
+  std::size_t frontier() const { return used / kHugePageBytes; }
+  void release_page(std::size_t page, char* base) {
+    release(base + page * kHugePageBytes, kHugePageBytes);
+  }
+  // `current`: this slab is where the next table goes.
+  void count_pages(std::size_t offset, std::size_t n, char* base, bool add, bool current) {
     for (std::size_t page = offset / kHugePageBytes; page <= (offset + n - 1) / kHugePageBytes;
          ++page) {
-      if (add)
+      if (add) {
         ++page_tables[page];
-      else if (--page_tables[page] == 0)
-        release(base + page * kHugePageBytes, kHugePageBytes);
+        if (page == kept) kept = kNone;  // in use again
+      } else if (--page_tables[page] == 0) {
+        if (current && page == frontier())
+          kept = page;
+        else
+          release_page(page, base);
+      }
     }
+  }
+  // The kept page back to the system: the slab is no longer where tables go.
+  void drop_kept(char* base) {
+    if (kept == kNone) return;
+    release_page(kept, base);
+    kept = kNone;
   }
 };
 
@@ -103,12 +124,13 @@ class Pool {
     // empty slab, so a full slab is the only reason for a new one; the old one is unmapped when
     // its last table is freed.
     if (current_ == nullptr || maps_[current_].used + bytes > kSlabBytes) {
+      if (current_ != nullptr) maps_[current_].drop_kept(current_);
       current_ = add_mapping(kSlabBytes);
       maps_[current_].slab = true;
     }
     Mapping& m = maps_[current_];
     char* const p = current_ + m.used;
-    m.count_pages(m.used, bytes, current_, true);
+    m.count_pages(m.used, bytes, current_, true, true);
     m.used += bytes;
     ++m.live;
     live_bytes_ += bytes;
@@ -124,12 +146,15 @@ class Pool {
     --it;                         // the mapping that holds p: the last one starting at or before it
     live_bytes_ -= bytes;
     ASAN_POISON_MEMORY_REGION(p, bytes);
+    const bool current = it->first == current_;
     if (it->second.slab)
       it->second.count_pages(static_cast<std::size_t>(static_cast<char*>(p) - it->first), bytes,
-                             it->first, false);
+                             it->first, false, current);
     if (--it->second.live != 0) return;
-    if (it->first == current_) {
-      it->second.used = 0;  // the slab is empty: fill it again from its start
+    if (current) {
+      // The slab is empty: fill it again from its start (its kept page, if any, stays until a
+      // table reaches it or the slab stops being current).
+      it->second.used = 0;
       return;
     }
     ASAN_UNPOISON_MEMORY_REGION(it->first, it->second.bytes);  // the address range is reused

@@ -178,6 +178,25 @@ TEST(HugePages, AFreedTablesWholePagesGoBackWhileItsSlabLives) {
   EXPECT_FALSE(resident(own_page + kHugePageBytes - 1));
   huge_page_free(keeper, 64);
 }
+
+// The page the next table goes into stays when its last table is freed (a clip loaded and freed
+// in turn reuses it instead of the kernel zeroing a fresh one), and goes back once the next
+// tables go elsewhere.
+TEST(HugePages, ThePageTheNextTableGoesIntoStays) {
+  // More than a page: its last page holds nothing else (earlier tables end on earlier pages, and
+  // the next table goes after it).
+  const std::size_t n = kHugePageBytes + 3000;
+  auto* t = static_cast<char*>(huge_page_allocate(n));
+  std::memset(t, 1, n);
+  huge_page_free(t, n);
+  EXPECT_TRUE(resident(t + n - 1));
+  // A quarter-slab table starts on that page (or, not fitting, in a new slab): freed, the next
+  // table goes past the page, which goes back.
+  auto* far = static_cast<char*>(huge_page_allocate(kOwnMappingBytes));
+  std::memset(far, 1, kOwnMappingBytes);
+  huge_page_free(far, kOwnMappingBytes);
+  EXPECT_FALSE(resident(t + n - 1));
+}
 #endif
 
 #if defined(__SANITIZE_ADDRESS__)
