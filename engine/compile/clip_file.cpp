@@ -326,9 +326,18 @@ std::vector<std::uint8_t> save_clip(const ClipData& clip) {
   arrays[kArrayLodBounds] = raw(layout.lod.bounds);
   arrays[kArrayLodActive] = raw(layout.lod.active);
   arrays[kArrayLodFull] = raw(layout.lod.full);
+  // Only the arrays with bytes have a directory entry and a place in the file.
+  std::array<std::uint64_t, kPresentWords> present{};
+  std::size_t entries = 0;
+  for (int a = 0; a < kArrayCount; ++a)
+    if (arrays[a].bytes != 0) {
+      present[static_cast<std::size_t>(a) / 64] |= std::uint64_t{1} << (a % 64);
+      ++entries;
+    }
   std::array<std::size_t, kArrayCount> offset{};
-  std::size_t at = align_up(kHeaderBytes + kArrayCount * kDirectoryEntryBytes);
+  std::size_t at = align_up(kHeaderBytes + entries * kDirectoryEntryBytes);
   for (int a = 0; a < kArrayCount; ++a) {
+    if (arrays[a].bytes == 0) continue;
     offset[a] = at;
     at = align_up(at + arrays[a].bytes);
   }
@@ -340,11 +349,14 @@ std::vector<std::uint8_t> save_clip(const ClipData& clip) {
   put<std::uint64_t>(p, kAtFileSize, out.size());
   put<std::uint32_t>(p, kAtArrayCount, kArrayCount);
   put<std::uint32_t>(p, kAtHeaderBytes, kHeaderBytes);
+  for (std::size_t w = 0; w < kPresentWords; ++w)
+    put<std::uint64_t>(p, kAtPresent + 8 * w, present[w]);
+  std::size_t entry = kHeaderBytes;
   for (int a = 0; a < kArrayCount; ++a) {
-    const std::size_t entry = kHeaderBytes + static_cast<std::size_t>(a) * kDirectoryEntryBytes;
+    if (arrays[a].bytes == 0) continue;
     put<std::uint64_t>(p, entry, offset[a]);
     put<std::uint64_t>(p, entry + 8, arrays[a].bytes);
-    if (arrays[a].bytes == 0) continue;
+    entry += kDirectoryEntryBytes;
     std::memcpy(p + offset[a], arrays[a].raw ? arrays[a].raw : arrays[a].encoded.data(),
                 arrays[a].bytes);
   }
@@ -443,6 +455,12 @@ constexpr std::array<std::size_t, kArrayCount> make_memory_bytes() {
   return e;
 }
 constexpr std::array<std::size_t, kArrayCount> kMemoryBytes = make_memory_bytes();
+constexpr std::array<std::size_t, kArrayCount> make_absent_offsets() {
+  std::array<std::size_t, kArrayCount> e{};
+  for (int a = 0; a < kArrayCount; ++a) e[a] = kAtPresent + static_cast<std::size_t>(a) / 8;
+  return e;
+}
+constexpr std::array<std::size_t, kArrayCount> kAbsentOffsets = make_absent_offsets();
 constexpr bool in_layout(int a) {
   return (a >= kArraySections && a <= kArrayLinearIsQ) || a >= kArrayLodBounds;
 }
@@ -479,7 +497,7 @@ class Loader {
       default:
         return fail(
             code, offset,
-            "Directory[" + std::to_string(where.array) + "] (" + array_path(where.array) + ")",
+            "Directory[" + std::to_string(where.index) + "] (" + array_path(where.array) + ")",
             std::move(message));
     }
   }
@@ -537,7 +555,7 @@ class Loader {
                       std::to_string(kArrayCount));
     if (get<std::uint32_t>(p, kAtHeaderBytes) != kHeaderBytes)
       return fail(clip_error::kBadLayout, kAtHeaderBytes, "Header", "header size is not 64");
-    constexpr std::size_t kReserved = kAtHeaderBytes + 4;
+    constexpr std::size_t kReserved = kAtPresent + 8 * kPresentWords;
     if (!all_zero(p + kReserved, kHeaderBytes - kReserved))
       return fail(clip_error::kBadLayout,
                   kReserved + first_nonzero(p + kReserved, kHeaderBytes - kReserved), "Header",
@@ -545,53 +563,51 @@ class Loader {
     return true;
   }
 
-  // Every array where the layout puts it (the next multiple of kArrayAlignment after the one
-  // before, zeros between), inside the input, a whole number of elements.
+  // Every array the header marks present has an entry: where the layout puts it (the next
+  // multiple of kArrayAlignment after the one before, zeros between), inside the input, a whole
+  // number of elements, at least one. An absent array is empty; its offset, which only an error
+  // about it uses, is the header byte holding its bit.
   bool directory() {
-    const std::size_t dir_end = kHeaderBytes + kArrayCount * kDirectoryEntryBytes;
-    if (in_.size() < dir_end)
-      return fail(read_error::kTruncated, in_.size(), "Directory",
-                  "the directory runs past the end");
     const std::uint8_t* const p = in_.data();
     const std::size_t size = in_.size();
+    std::array<std::uint64_t, kPresentWords> present;
+    std::size_t entries = 0;
+    for (std::size_t w = 0; w < kPresentWords; ++w) {
+      present[w] = get<std::uint64_t>(p, kAtPresent + 8 * w);
+      entries += static_cast<std::size_t>(std::popcount(present[w]));
+    }
+    constexpr int kSpare = 64 * static_cast<int>(kPresentWords) - kArrayCount;
+    constexpr std::uint64_t kBeyond = kSpare == 0 ? 0 : ~std::uint64_t{0} << (64 - kSpare);
+    if ((present[kPresentWords - 1] & kBeyond) != 0)
+      return fail(clip_error::kBadLayout, kAtPresent + 8 * (kPresentWords - 1), "Header",
+                  "an array beyond the " + std::to_string(kArrayCount) + " of version " +
+                      std::to_string(kCompiledClipVersion) + " is marked present");
+    const std::size_t dir_end = kHeaderBytes + entries * kDirectoryEntryBytes;
+    if (size < dir_end)
+      return fail(read_error::kTruncated, size, "Directory", "the directory runs past the end");
     std::size_t expected = align_up(dir_end);
     std::size_t previous_end = dir_end;
-    for (int a = 0; a < kArrayCount; ++a) {
-      // Most arrays of a small clip are empty: right where the one before ended, on a boundary.
-      // Runs of them four entries a comparison, then one entry (the one that ends the run).
-      constexpr int kRun = 4;
-      while (previous_end == expected && a + kRun <= kArrayCount) {
-        const std::uint8_t* e =
-            p + kHeaderBytes + static_cast<std::size_t>(a) * kDirectoryEntryBytes;
-        std::uint64_t differ = 0;
-        for (int j = 0; j < kRun; ++j)
-          differ |= (get<std::uint64_t>(e, j * kDirectoryEntryBytes) ^ expected) |
-                    get<std::uint64_t>(e, j * kDirectoryEntryBytes + 8);
-        if (differ != 0) break;
-        for (int j = 0; j < kRun; ++j) {
-          offset_[a + j] = expected;
-          count_[a + j] = 0;
-        }
-        a += kRun;
+    std::size_t entry = kHeaderBytes;
+    count_.fill(0);
+    offset_ = kAbsentOffsets;
+    for (std::size_t w = 0; w < kPresentWords; ++w)
+      for (std::uint64_t bits = present[w]; bits != 0; bits &= bits - 1) {
+        const int a = 64 * static_cast<int>(w) + std::countr_zero(bits);
+        const auto offset = get<std::uint64_t>(p, entry);
+        const auto bytes = get<std::uint64_t>(p, entry + 8);
+        std::size_t count = 0;
+        if (offset != expected || offset > size || bytes == 0 || bytes > size - offset ||
+            !whole_elements(a, bytes, count) || !all_zero(p + previous_end, offset - previous_end))
+          return entry_error(a, entry, previous_end, expected);
+        offset_[a] = expected;
+        count_[a] = count;
+        previous_end = static_cast<std::size_t>(offset + bytes);
+        expected = align_up(previous_end);
+        entry += kDirectoryEntryBytes;
+        // Its room in the clip's arenas (place()).
+        if (const std::size_t n = count * kMemoryBytes[a]; n != 0)
+          (in_layout(a) ? layout_bytes_ : data_bytes_) += ClipArena::footprint(n);
       }
-      if (a == kArrayCount) break;
-      const std::size_t entry = kHeaderBytes + static_cast<std::size_t>(a) * kDirectoryEntryBytes;
-      const auto offset = get<std::uint64_t>(p, entry);
-      const auto bytes = get<std::uint64_t>(p, entry + 8);
-      offset_[a] = expected;
-      count_[a] = 0;
-      if (((offset ^ expected) | bytes | (previous_end ^ expected)) == 0) continue;
-      std::size_t count = 0;
-      if (offset != expected || offset > size || bytes > size - offset ||
-          !whole_elements(a, bytes, count) || !all_zero(p + previous_end, offset - previous_end))
-        return entry_error(a, previous_end, expected);
-      count_[a] = count;
-      previous_end = static_cast<std::size_t>(offset + bytes);
-      expected = align_up(previous_end);
-      // Its room in the clip's arenas (place()).
-      if (const std::size_t n = count * kMemoryBytes[a]; n != 0)
-        (in_layout(a) ? layout_bytes_ : data_bytes_) += ClipArena::footprint(n);
-    }
     if (size != expected)
       return fail(
           clip_error::kBadLayout, previous_end, "Directory",
@@ -602,13 +618,12 @@ class Loader {
                   "padding byte not zero");
     return true;
   }
-  // Which of directory()'s checks entry a fails, in order.
-  [[gnu::cold, gnu::noinline]] bool entry_error(int a, std::size_t previous_end,
+  // Which of directory()'s checks array a's entry (at byte `entry`) fails, in order.
+  [[gnu::cold, gnu::noinline]] bool entry_error(int a, std::size_t entry, std::size_t previous_end,
                                                 std::size_t expected) {
-    const std::size_t entry = kHeaderBytes + static_cast<std::size_t>(a) * kDirectoryEntryBytes;
     const auto offset = get<std::uint64_t>(in_.data(), entry);
     const auto bytes = get<std::uint64_t>(in_.data(), entry + 8);
-    const Where where{a, 0, Where::kDirectory};
+    const Where where{a, (entry - kHeaderBytes) / kDirectoryEntryBytes, Where::kDirectory};
     if (offset > in_.size())
       return fail(read_error::kTruncated, entry, where,
                   "array at " + std::to_string(offset) + " past the end (" +
@@ -617,6 +632,9 @@ class Loader {
       return fail(
           clip_error::kBadLayout, entry, where,
           "array at " + std::to_string(offset) + ", expected at " + std::to_string(expected));
+    if (bytes == 0)
+      return fail(clip_error::kBadLayout, entry + 8, where,
+                  "0 bytes: an empty array has no entry (its bit in the header is clear)");
     if (bytes > in_.size() - offset)
       return fail(read_error::kTruncated, entry + 8, where,
                   std::to_string(bytes) + " bytes at " + std::to_string(offset) +

@@ -6,11 +6,13 @@
 // Layout of a file (native byte order, checked by kEndianMark):
 //   header, kHeaderBytes:  magic[8] "NIFF2CLP" | u32 version | u32 kEndianMark | u64 file_size |
 //                          u64 XXH3-64 of bytes [kChecksumFrom, file_size) | u32 kArrayCount |
-//                          u32 kHeaderBytes | zeros
-//   directory:             kArrayCount × {u64 offset, u64 bytes}
-//   arrays:                in ClipArray order, each at the next multiple of kArrayAlignment
-//                          after the one before (zero bytes between), the file's end the next
-//                          multiple after the last
+//                          u32 kHeaderBytes | u64 present[2] (bit a: array a is not empty) |
+//                          zeros
+//   directory:             one {u64 offset, u64 bytes} per array present, in ClipArray order
+//                          (bytes > 0; a small clip fills about 14 of the 79 arrays)
+//   arrays:                the present ones in ClipArray order, each at the next multiple of
+//                          kArrayAlignment after the one before (zero bytes between), the file's
+//                          end the next multiple after the last
 // Structure arrays (sections, nodes, chains, ...) are fixed-size little records of explicit fields
 // (kElementBytes); the track tables (records, spans, start, key_bounds, quant) are the engine's
 // own arrays, byte for byte.
@@ -36,7 +38,8 @@ inline constexpr std::size_t kDirectoryEntryBytes = 16;
 
 // Header fields' offsets.
 inline constexpr std::size_t kAtVersion = 8, kAtEndian = 12, kAtFileSize = 16, kAtChecksum = 24,
-                             kAtArrayCount = 32, kAtHeaderBytes = 36;
+                             kAtArrayCount = 32, kAtHeaderBytes = 36, kAtPresent = 40;
+inline constexpr std::size_t kPresentWords = 2;  // bits of kArrayCount arrays
 
 enum ClipArray : int {
   kArrayScalars = 0,  // Layout's counts and flags: one element
@@ -60,6 +63,7 @@ inline constexpr int kArrayLodBounds = kArrayTracks + kTrackArrays * kTrackClass
 inline constexpr int kArrayLodActive = kArrayLodBounds + 1;
 inline constexpr int kArrayLodFull = kArrayLodBounds + 2;
 inline constexpr int kArrayCount = kArrayLodBounds + 3;
+static_assert(kArrayCount <= 64 * static_cast<int>(kPresentWords));
 
 // Bytes of one element of array `a`.
 std::size_t element_bytes(int a);

@@ -173,7 +173,8 @@ inline constexpr std::string_view kBadValue = "bad-value";  // an enum, flag, bo
 }  // namespace clip_error
 
 // The compiled-clip file of a clip (format version kCompiledClipVersion).
-inline constexpr std::uint32_t kCompiledClipVersion = 2;  // 2: level of detail (docs/lod.md)
+// 2: level of detail (docs/lod.md); 3: a directory of the arrays present only.
+inline constexpr std::uint32_t kCompiledClipVersion = 3;
 NIFF2_API std::vector<std::uint8_t> save_compiled(const CompiledClip& clip);
 // The clip of a compiled-clip file's bytes, or why not. save_compiled(*load_compiled(b)) == b.
 NIFF2_API Result<std::shared_ptr<const CompiledClip>> load_compiled(

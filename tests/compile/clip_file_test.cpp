@@ -8,6 +8,7 @@
 #include <xxhash.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -102,6 +103,44 @@ TEST_P(CompileClipFileForm, SamplesRoundTripBitwise) {
 
 // A crowd of loaded clips (both segment-cache modes, partial blocks, mixed rigs) writes the same
 // bits as one of the compiled clips, on every ISA.
+// The directory (docs/compiled-files.md): after the 64-byte header, one 16-byte entry
+// {offset, bytes} per array whose bit is set in the header's two words at byte 40, in order.
+constexpr std::size_t kAbsent = ~std::size_t{0};
+std::uint64_t present_word(const Bytes& b, std::size_t w) {
+  std::uint64_t v;
+  std::memcpy(&v, b.data() + 40 + 8 * w, 8);
+  return v;
+}
+std::size_t entry_count(const Bytes& b) {
+  return static_cast<std::size_t>(std::popcount(present_word(b, 0)) +
+                                  std::popcount(present_word(b, 1)));
+}
+// Array a's entry, or kAbsent for an array without bytes.
+std::size_t array_entry(const Bytes& b, int a) {
+  const auto w = static_cast<std::size_t>(a) / 64;
+  const std::uint64_t bit = std::uint64_t{1} << (a % 64);
+  if ((present_word(b, w) & bit) == 0) return kAbsent;
+  std::size_t before = static_cast<std::size_t>(std::popcount(present_word(b, w) & (bit - 1)));
+  if (w == 1) before += static_cast<std::size_t>(std::popcount(present_word(b, 0)));
+  return 64 + 16 * before;
+}
+// Array a's offset and byte size (0 for an absent one, which a test must not need the offset of).
+std::size_t array_at(const Bytes& b, int a) {
+  const std::size_t e = array_entry(b, a);
+  EXPECT_NE(e, kAbsent) << "array " << a << " is empty";
+  if (e == kAbsent) return 0;
+  std::uint64_t v;
+  std::memcpy(&v, b.data() + e, 8);
+  return static_cast<std::size_t>(v);
+}
+std::size_t array_bytes(const Bytes& b, int a) {
+  const std::size_t e = array_entry(b, a);
+  if (e == kAbsent) return 0;
+  std::uint64_t v;
+  std::memcpy(&v, b.data() + e + 8, 8);
+  return static_cast<std::size_t>(v);
+}
+
 TEST(CompileClipFile, CrowdOfLoadedClipsBitwise) {
   const crowd_test::CrowdFixture fixture;
   crowd_test::CrowdFixture loaded_fixture;
@@ -128,9 +167,13 @@ TEST(CompileClipFile, BytesOnDiskCloseToMemory) {
   const auto clip = compile(Scene(rig, "rig.niff"));
   const Bytes bytes = save(clip);
   const std::size_t memory = clip->stats().compiled_bytes();
-  // The arrays themselves, a 64-byte header, a 16-byte directory entry and up to 63 bytes of
-  // alignment per array (76 arrays).
-  EXPECT_LE(bytes.size(), memory + 64 + 76 * (16 + 63)) << memory;
+  // The arrays themselves, a 64-byte header, and for each array with bytes a 16-byte directory
+  // entry and up to 63 bytes of alignment (none for the empty ones).
+  std::size_t present = 0;
+  for (int a = 0; a < compiler::kArrayCount; ++a)
+    present += array_entry(bytes, a) != kAbsent ? 1 : 0;
+  EXPECT_LT(present, static_cast<std::size_t>(compiler::kArrayCount));
+  EXPECT_LE(bytes.size(), memory + 64 + present * (16 + 63)) << memory;
   EXPECT_GE(bytes.size() + 4096, clip->stats().segment_bytes);
 }
 
@@ -170,17 +213,6 @@ void write(Bytes& b, std::size_t at, T v) {
 void reseal(Bytes& b) {
   write<std::uint64_t>(b, 24,
                        static_cast<std::uint64_t>(XXH3_64bits(b.data() + 32, b.size() - 32)));
-}
-// Array a's offset and byte size (the directory after the 64-byte header).
-std::size_t array_at(const Bytes& b, int a) {
-  std::uint64_t v;
-  std::memcpy(&v, b.data() + 64 + 16 * static_cast<std::size_t>(a), 8);
-  return static_cast<std::size_t>(v);
-}
-std::size_t array_bytes(const Bytes& b, int a) {
-  std::uint64_t v;
-  std::memcpy(&v, b.data() + 64 + 16 * static_cast<std::size_t>(a) + 8, 8);
-  return static_cast<std::size_t>(v);
 }
 int track_array(compiler::TrackClass c, int k) {
   return compiler::kArrayTracks + static_cast<int>(c) * compiler::kTrackArrays + k;
@@ -247,14 +279,16 @@ TEST(CompileClipFile, EveryPaddingByteIsChecked) {
   for (const Bytes& full : files) {
     ASSERT_EQ(load_error(full), "");
     std::vector<bool> used(full.size(), false);
-    const std::size_t fields_end = compiler::kAtHeaderBytes + 4;
+    const std::size_t fields_end = compiler::kAtPresent + 8 * compiler::kPresentWords;
     const std::size_t directory_end =
-        compiler::kHeaderBytes + compiler::kArrayCount * compiler::kDirectoryEntryBytes;
+        compiler::kHeaderBytes + entry_count(full) * compiler::kDirectoryEntryBytes;
     for (std::size_t i = 0; i < fields_end; ++i) used[i] = true;
     for (std::size_t i = compiler::kHeaderBytes; i < directory_end; ++i) used[i] = true;
-    for (int a = 0; a < compiler::kArrayCount; ++a)
+    for (int a = 0; a < compiler::kArrayCount; ++a) {
+      if (array_entry(full, a) == kAbsent) continue;
       for (std::size_t i = array_at(full, a); i < array_at(full, a) + array_bytes(full, a); ++i)
         used[i] = true;
+    }
     std::size_t padding = 0, run = 0;
     for (std::size_t i = 0; i <= full.size(); ++i) {
       if (i < full.size() && !used[i]) {
@@ -307,17 +341,56 @@ TEST(CompileClipFile, HeaderFields) {
   write<std::uint32_t>(b, 28, read_u32(b, 28) + 1);
   EXPECT_EQ(load_error(b), clip_error::kBadChecksum);
   b = full;
-  write<std::uint64_t>(b, 64 + 16 * 3, array_at(b, 3) + 64);  // an array moved
+  write<std::uint64_t>(b, array_entry(b, 3), array_at(b, 3) + 64);  // an array moved
   reseal(b);
   EXPECT_EQ(load_error(b), clip_error::kBadLayout);
   b = full;
-  write<std::uint64_t>(b, 64 + 16 * 1 + 8, array_bytes(b, 1) + 3);  // sections: 16-byte elements
+  write<std::uint64_t>(b, array_entry(b, 1) + 8, array_bytes(b, 1) + 3);  // 16-byte elements
   reseal(b);
   EXPECT_EQ(load_error(b), read_error::kBadSize);
   b = full;
-  write<std::uint64_t>(b, 64 + 16 * (compiler::kArrayCount - 1), full.size() + 64);  // past end
+  const std::size_t last_entry = 64 + 16 * (entry_count(full) - 1);
+  write<std::uint64_t>(b, last_entry, full.size() + 64);  // past the end
   reseal(b);
   EXPECT_EQ(load_error(b), read_error::kTruncated);
+}
+
+// The header's bits say which arrays have an entry: each way of getting them wrong is an error
+// at the place it shows, never a misread directory.
+TEST(CompileClipFile, PresentBits) {
+  const Bytes full = small_file();
+  const std::size_t entries = entry_count(full);
+  ASSERT_GT(entries, 10u);
+  ASSERT_LT(entries, static_cast<std::size_t>(compiler::kArrayCount));
+  auto with_bits = [&](std::uint64_t w0, std::uint64_t w1) {
+    Bytes b = full;
+    write<std::uint64_t>(b, 40, w0);
+    write<std::uint64_t>(b, 48, w1);
+    reseal(b);
+    return b;
+  };
+  std::string path;
+  // A bit beyond the last array.
+  EXPECT_EQ(
+      load_error(with_bits(present_word(full, 0), present_word(full, 1) | std::uint64_t{1} << 63),
+                 &path),
+      clip_error::kBadLayout);
+  EXPECT_EQ(path, "Header");
+  // Every array's bit flipped, one at a time: a present array dropped (its entry read as the
+  // next array's), an empty one added (an entry read from the arrays' bytes).
+  for (int a = 0; a < compiler::kArrayCount; ++a) {
+    const std::uint64_t bit = std::uint64_t{1} << (a % 64);
+    const Bytes b = a < 64 ? with_bits(present_word(full, 0) ^ bit, present_word(full, 1))
+                           : with_bits(present_word(full, 0), present_word(full, 1) ^ bit);
+    const std::string code = load_error(b, &path);
+    EXPECT_NE(code, "") << "array " << a << "'s bit flipped loaded";
+  }
+  // A present array's entry of 0 bytes: the empty array would have no entry.
+  Bytes b = full;
+  write<std::uint64_t>(b, array_entry(b, compiler::kArrayLevels) + 8, 0);
+  reseal(b);
+  EXPECT_EQ(load_error(b, &path), clip_error::kBadLayout);
+  EXPECT_EQ(path, "Directory[6] (Layout/levels)");
 }
 
 // One field changed, the checksum made good: the loader's own checks catch it.
