@@ -393,6 +393,68 @@ TEST(CompileClipFile, PresentBits) {
   EXPECT_EQ(path, "Directory[6] (Layout/levels)");
 }
 
+// `full` laid out again without array `drop` (its bit cleared, the arrays after it moved up, as
+// the writer would place them), resealed: a well-formed file that lacks the array.
+Bytes without_array(const Bytes& full, int drop) {
+  Bytes out(64, 0);
+  std::copy(full.begin(), full.begin() + 64, out.begin());
+  std::vector<int> kept;
+  for (int a = 0; a < compiler::kArrayCount; ++a)
+    if (a != drop && array_entry(full, a) != kAbsent) kept.push_back(a);
+  out.resize(64 + 16 * kept.size(), 0);
+  std::uint64_t words[2] = {0, 0};
+  std::size_t at = (out.size() + 63) / 64 * 64;
+  for (std::size_t e = 0; e < kept.size(); ++e) {
+    const int a = kept[e];
+    words[a / 64] |= std::uint64_t{1} << (a % 64);
+    const std::size_t bytes = array_bytes(full, a);
+    write<std::uint64_t>(out, 64 + 16 * e, at);
+    write<std::uint64_t>(out, 64 + 16 * e + 8, bytes);
+    out.resize(at + bytes, 0);
+    std::copy(full.begin() + static_cast<std::ptrdiff_t>(array_at(full, a)),
+              full.begin() + static_cast<std::ptrdiff_t>(array_at(full, a) + bytes),
+              out.begin() + static_cast<std::ptrdiff_t>(at));
+    at = (at + bytes + 63) / 64 * 64;
+  }
+  out.resize(at, 0);
+  write<std::uint64_t>(out, 40, words[0]);
+  write<std::uint64_t>(out, 48, words[1]);
+  write<std::uint64_t>(out, 16, out.size());
+  reseal(out);
+  return out;
+}
+
+// An array the clip needs, left out of a well-formed file: an error at the header byte that holds
+// its (clear) bit, named by the array's path, unless a check of another array that needed it
+// comes first (then in that array's bytes).
+TEST(CompileClipFile, AMissingArrayIsAnErrorAtItsBit) {
+  const Bytes full = small_file();
+  ASSERT_EQ(load_error(without_array(full, -1)), "");  // the re-layout itself is the writer's
+  EXPECT_EQ(without_array(full, -1), full);
+  int at_bit = 0;
+  for (int a = 0; a < compiler::kArrayCount; ++a) {
+    if (array_entry(full, a) == kAbsent) continue;
+    const Bytes b = without_array(full, a);
+    auto r = load_compiled(std::span<const std::uint8_t>(b));
+    ASSERT_FALSE(r.ok()) << "array " << a << " dropped loaded";
+    // Either the dropped array's own check, at its bit, or a check of a present array that
+    // needed it, in that array's bytes.
+    const std::size_t bit_byte = compiler::kAtPresent + static_cast<std::size_t>(a) / 8;
+    const std::size_t directory_end = 64 + 16 * entry_count(b);
+    EXPECT_TRUE(r.error().offset == bit_byte || r.error().offset >= directory_end)
+        << "array " << a << ": " << r.error().path << " at " << r.error().offset << ": "
+        << r.error().message;
+    at_bit += r.error().offset == bit_byte ? 1 : 0;
+  }
+  // Measured: 15 of the 22 arrays' own checks are the first to fail.
+  EXPECT_GE(at_bit, 12);
+  const Bytes no_levels = without_array(full, compiler::kArrayLevels);
+  auto r = load_compiled(std::span<const std::uint8_t>(no_levels));
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.error().path, "Layout/levels") << r.error().message;
+  EXPECT_EQ(r.error().offset, compiler::kAtPresent);
+}
+
 // One field changed, the checksum made good: the loader's own checks catch it.
 struct Corruption {
   const char* what;
