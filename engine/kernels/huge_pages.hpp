@@ -14,10 +14,10 @@
 // pages that no live table touches goes back to the system (madvise(MADV_DONTNEED)), so dead
 // space costs address space, and memory only on pages shared with live tables; one page is kept,
 // the one the next table goes into (else clips loaded and freed in turn would have the kernel
-// zero a fresh 2 MiB page each time). Size a table
-// once (reserve) where possible: a table grown step by step (a crowd's segment cache as
-// instances are added) leaves its old copies' space behind until its slab empties. Memory is
-// mapped lazily: a slab's untouched part costs address space only.
+// zero a fresh 2 MiB page each time). Size a table once (reserve) where possible: a table grown
+// step by step (a crowd's segment cache as instances are added) leaves its old copies' space
+// behind until its slab empties. Memory is mapped lazily: a slab's untouched part costs address
+// space only.
 // Thread-safe. Elsewhere than Linux: aligned operator new.
 #pragma once
 
