@@ -33,7 +33,9 @@
 //      one-frame piece's float cubic is 1.23 times the tolerance off where the reference is
 //      stable); a second clip with such pieces only loses the Crowd instance that plays it;
 //   c. the reference is stable at that node and frame: with every nonzero input float x moved
-//      by ±2^-22·|x| (two sign patterns; 2 to 4 float ulps of x whatever its size), each of the
+//      by ±2^-22·|x| (two sign patterns; 2 to 4 float ulps of x whatever its size; a key's
+//      value by 2^-22 of the largest |value| of its component among it and its neighbours,
+//      perturbed() says why), each of the
 //      node's reference entries moves by at most half the tolerance (kPerturbation,
 //      kStableExcess) and stays finite. This rules out where float and double legitimately part
 //      (cancellation between large translations, IK at full extension, aim vectors of nearly
@@ -184,18 +186,6 @@ void for_each_joint_float(Joint& j, F&& f) {
   for (auto& x : j.resplane_axis) f(x);
 }
 
-// Calls f(Float32&) on every float the evaluator may read in a file (condition c moves them).
-template <class F>
-void for_each_float(File& file, F&& f) {
-  for (auto& list : file.lists) {
-    if (auto* anims = std::get_if<AnimList>(&list)) {
-      for (auto& g : anims->elements) for_each_group_float(g, f);
-    } else if (auto* joints = std::get_if<JointList>(&list)) {
-      for (auto& j : joints->elements) for_each_joint_float(j, f);
-    }
-  }
-}
-
 // The keys of one array (indices [first, last)) an evaluation at `frame` may read: the segment
 // that holds the frame, clamped into the array's range (before the first key and after the last
 // the engine may evaluate the end segment's cubic), and one key either side, since at a key's
@@ -314,17 +304,54 @@ inline std::vector<char> nodes_in_range(const Scene& scene, const Spreader& spre
 
 // ---- c and d, per node and frame ---------------------------------------------------------
 
-// Every nonzero float moved by ±kPerturbation·|x|, the sign from a hash of its position.
+// Every nonzero float the evaluator may read in a file moved by ±kPerturbation·|x|, the sign
+// from a hash of its position (in file order). A key's value moves by kPerturbation times the
+// largest |value| of that component among it and the keys beside it: the fast engine's float cubic
+// of a segment errs in proportion to the segment's magnitude, not to each end's own, so a value
+// near 0 next to one near 2 is known only to about 2^-23 absolute (the finding
+// regress_small_key_next_to_ large.niff: a ClassicalScale falling from 1.78 to 4e-39 over 47,166
+// frames, within §7 on its own node, and a chain root that divides by it, 10% off near the end).
 inline File perturbed(const File& file, std::uint64_t pattern) {
   File out = file;
   std::uint64_t i = 0;
-  for_each_float(out, [&](Float32& x) {
+  auto move = [&](Float32& x, double size) {
     std::uint64_t h = (++i + pattern * 0x9e3779b97f4a7c15ull) * 0xbf58476d1ce4e5b9ull;
     h ^= h >> 31;
     const double sign = (h & 1) ? 1.0 : -1.0;
     const double v = static_cast<float>(x);
-    x = Float32(static_cast<float>(v + sign * kPerturbation * std::fabs(v)));
-  });
+    if (v != 0.0) x = Float32(static_cast<float>(v + sign * kPerturbation * size));
+  };
+  auto relative = [&](Float32& x) { move(x, std::fabs(static_cast<float>(x))); };
+  for (auto& list : out.lists) {
+    if (auto* anims = std::get_if<AnimList>(&list)) {
+      for (auto& g : anims->elements) {
+        auto transform = [&](auto& t) {
+          for (auto* v : {&t.translate, &t.rotate, &t.scale})
+            for (auto& x : *v) relative(x);
+        };
+        for (auto& r : g.records) {
+          if (auto* t = std::get_if<AnimTransform>(&r.body)) transform(*t);
+          if (auto* k = std::get_if<AnimKeyBody>(&r.body)) transform(k->transform);
+        }
+        if (!g.channels) continue;
+        for_each_key_array(*g.channels, [&](auto& keys) {
+          const auto before = keys;  // the sizes from the unmoved values
+          for (std::size_t k = 0; k < keys.size(); ++k) {
+            for (std::size_t q = 0; q < keys[k].value.size(); ++q) {
+              double size = 0;
+              for (std::size_t n = k == 0 ? 0 : k - 1; n < std::min(keys.size(), k + 2); ++n)
+                size = std::max(
+                    size, std::fabs(static_cast<double>(static_cast<float>(before[n].value[q]))));
+              move(keys[k].value[q], size);
+            }
+            for (auto& d : keys[k].differential) relative(d);
+          }
+        });
+      }
+    } else if (auto* joints = std::get_if<JointList>(&list)) {
+      for (auto& j : joints->elements) for_each_joint_float(j, relative);
+    }
+  }
   return out;
 }
 
