@@ -1,13 +1,15 @@
 // The "in range" conditions of fuzz_fast_vs_reference (fuzz/fast_vs_reference_check.hpp) that
 // are pure functions: condition e (aims too short for float world positions, and aims of length
-// 0 whose ends are not the same floats in the fast engine) and the key window of conditions a
-// and b. The Scene wiring is checked by the corpus replays (regress_short_billboard_aim.niff and
-// regress_zero_aim_float_ends.niff fail without condition e).
+// 0 whose ends are not the same floats in the fast engine), the key window of conditions a
+// and b, and condition c's moved floats. The Scene wiring is checked by the corpus replays
+// (regress_short_billboard_aim.niff and regress_zero_aim_float_ends.niff fail without condition e).
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <vector>
 
 #include "fuzz/fast_vs_reference_check.hpp"
+#include "crowd_rigs.hpp"
 
 namespace niff2::fuzz {
 namespace {
@@ -87,6 +89,36 @@ TEST(FuzzConditions, ABillboardsUpperObjIsJudgedAgainstTheDegeneratePrimary) {
 struct Key {
   u32 key;
 };
+
+// Condition c moves a key's value by 2^-22 of the largest |value| of its component among it and
+// its neighbours (the finding regress_small_key_next_to_large.niff: a value of 4e-39 beside
+// 1.78), other floats by 2^-22 of their own size, and leaves zeros as they are.
+TEST(FuzzConditions, AKeyMovesWithTheSizeOfItsSegment) {
+  File file = crowd_rigs::make_plain_rig(1);
+  auto translation_of = [](File& f) -> std::vector<Vec3Key>* {
+    for (auto& list : f.lists)
+      if (auto* anims = std::get_if<AnimList>(&list))
+        for (auto& g : anims->elements)
+          if (g.channels && g.channels->translation.size() >= 4) return &g.channels->translation;
+    return nullptr;
+  };
+  std::vector<Vec3Key>* keys = translation_of(file);
+  ASSERT_NE(keys, nullptr);
+  (*keys)[0].value[0] = 1.78f;
+  (*keys)[1].value[0] = 4.4e-39f;
+  (*keys)[2].value[0] = 0.5f;
+  (*keys)[3].value[0] = 0.0f;
+  File moved = perturbed(file, 1);
+  const std::vector<Vec3Key>& m = *translation_of(moved);
+  auto moved_by = [&](std::size_t k, float from) {
+    return std::fabs(static_cast<double>(static_cast<float>(m[k].value[0])) - from);
+  };
+  // Each to the float nearest: within half an ulp of what it moved to.
+  EXPECT_NEAR(moved_by(0, 1.78f), 0x1p-22 * 1.78, 0x1p-24);   // its own size, the largest
+  EXPECT_NEAR(moved_by(1, 4.4e-39f), 0x1p-22 * 1.78, 1e-13);  // its neighbour's
+  EXPECT_NEAR(moved_by(2, 0.5f), 0x1p-22 * 0.5, 1e-13);       // beside 4e-39 and 0: its own
+  EXPECT_EQ(static_cast<float>(m[3].value[0]), 0.0f);
+}
 
 TEST(FuzzConditions, KeyWindowIsTheFramesSegmentAndOneKeyEitherSide) {
   const std::vector<Key> keys = {{0}, {10}, {20}, {30}, {40}};
