@@ -160,9 +160,10 @@ void for_each_key_array(Channels& c, F&& f) {
   f(c.classical_scale);
 }
 
-// Calls f(Float32&) on every float of one AnimGroup the evaluator reads.
-template <class Group, class F>
-void for_each_group_float(Group& g, F&& f) {
+// Calls f(Float32&) on every float of one AnimGroup the evaluator reads, in file order, but
+// value(keys, k, q) for component q of key k's value (keys: its array).
+template <class Group, class F, class Value>
+void for_each_group_float(Group& g, F&& f, Value&& value) {
   auto transform = [&](auto& t) {
     for (auto* v : {&t.translate, &t.rotate, &t.scale})
       for (auto& x : *v) f(x);
@@ -173,11 +174,16 @@ void for_each_group_float(Group& g, F&& f) {
   }
   if (!g.channels) return;
   for_each_key_array(*g.channels, [&](auto& keys) {
-    for (auto& k : keys) {
-      for (auto& v : k.value) f(v);
-      for (auto& d : k.differential) f(d);
+    for (std::size_t k = 0; k < keys.size(); ++k) {
+      for (std::size_t q = 0; q < keys[k].value.size(); ++q) value(keys, k, q);
+      for (auto& d : keys[k].differential) f(d);
     }
   });
+}
+template <class Group, class F>
+void for_each_group_float(Group& g, F&& f) {
+  for_each_group_float(g, f,
+                       [&](auto& keys, std::size_t k, std::size_t q) { f(keys[k].value[q]); });
 }
 
 template <class Joint, class F>
@@ -306,11 +312,11 @@ inline std::vector<char> nodes_in_range(const Scene& scene, const Spreader& spre
 
 // Every nonzero float the evaluator may read in a file moved by ±kPerturbation·|x|, the sign
 // from a hash of its position (in file order). A key's value moves by kPerturbation times the
-// largest |value| of that component among it and the keys beside it: the fast engine's float cubic
-// of a segment errs in proportion to the segment's magnitude, not to each end's own, so a value
-// near 0 next to one near 2 is known only to about 2^-23 absolute (the finding
-// regress_small_key_next_to_ large.niff: a ClassicalScale falling from 1.78 to 4e-39 over 47,166
-// frames, within §7 on its own node, and a chain root that divides by it, 10% off near the end).
+// largest |value| of that component among it and the keys beside it: the fast engine's float
+// cubic of a segment errs in proportion to the segment's size, not to each end's own, so a value
+// near 0 beside one near 2 is known only to about 2^-23 absolute. The finding
+// regress_small_key_next_to_large.niff: a ClassicalScale falling from 1.78 to 4e-39 over 47,166
+// frames, within §7 on its own node, and a chain root dividing by it, 10% off near the end.
 inline File perturbed(const File& file, std::uint64_t pattern) {
   File out = file;
   std::uint64_t i = 0;
@@ -322,32 +328,21 @@ inline File perturbed(const File& file, std::uint64_t pattern) {
     if (v != 0.0) x = Float32(static_cast<float>(v + sign * kPerturbation * size));
   };
   auto relative = [&](Float32& x) { move(x, std::fabs(static_cast<float>(x))); };
+  // A key's size: the largest |value| of component q among key k and its neighbours, before
+  // any of them moved (keys move in array order: key k − 1's is kept in `previous`).
+  double previous[8] = {};
+  auto key_value = [&](auto& keys, std::size_t k, std::size_t q) {
+    double size = std::fabs(static_cast<double>(static_cast<float>(keys[k].value[q])));
+    if (k + 1 < keys.size())
+      size =
+          std::max(size, std::fabs(static_cast<double>(static_cast<float>(keys[k + 1].value[q]))));
+    if (k > 0) size = std::max(size, previous[q]);
+    previous[q] = std::fabs(static_cast<double>(static_cast<float>(keys[k].value[q])));
+    move(keys[k].value[q], size);
+  };
   for (auto& list : out.lists) {
     if (auto* anims = std::get_if<AnimList>(&list)) {
-      for (auto& g : anims->elements) {
-        auto transform = [&](auto& t) {
-          for (auto* v : {&t.translate, &t.rotate, &t.scale})
-            for (auto& x : *v) relative(x);
-        };
-        for (auto& r : g.records) {
-          if (auto* t = std::get_if<AnimTransform>(&r.body)) transform(*t);
-          if (auto* k = std::get_if<AnimKeyBody>(&r.body)) transform(k->transform);
-        }
-        if (!g.channels) continue;
-        for_each_key_array(*g.channels, [&](auto& keys) {
-          const auto before = keys;  // the sizes from the unmoved values
-          for (std::size_t k = 0; k < keys.size(); ++k) {
-            for (std::size_t q = 0; q < keys[k].value.size(); ++q) {
-              double size = 0;
-              for (std::size_t n = k == 0 ? 0 : k - 1; n < std::min(keys.size(), k + 2); ++n)
-                size = std::max(
-                    size, std::fabs(static_cast<double>(static_cast<float>(before[n].value[q]))));
-              move(keys[k].value[q], size);
-            }
-            for (auto& d : keys[k].differential) relative(d);
-          }
-        });
-      }
+      for (auto& g : anims->elements) for_each_group_float(g, relative, key_value);
     } else if (auto* joints = std::get_if<JointList>(&list)) {
       for (auto& j : joints->elements) for_each_joint_float(j, relative);
     }
