@@ -8,8 +8,8 @@
 #include <cmath>
 #include <vector>
 
-#include "fuzz/fast_vs_reference_check.hpp"
 #include "crowd_rigs.hpp"
+#include "fuzz/fast_vs_reference_check.hpp"
 
 namespace niff2::fuzz {
 namespace {
