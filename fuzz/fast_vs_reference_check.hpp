@@ -180,6 +180,11 @@ void for_each_group_float(Group& g, F&& f, Value&& value) {
     }
   });
 }
+template <class Group, class F>
+void for_each_group_float(Group& g, F&& f) {
+  for_each_group_float(g, f,
+                       [&](auto& keys, std::size_t k, std::size_t q) { f(keys[k].value[q]); });
+}
 
 template <class Joint, class F>
 void for_each_joint_float(Joint& j, F&& f) {
@@ -322,19 +327,17 @@ inline File perturbed(const File& file, std::uint64_t pattern) {
     const double v = static_cast<float>(x);
     if (v != 0.0) x = Float32(static_cast<float>(v + sign * kPerturbation * size));
   };
-  auto magnitude = [](const Float32& x) {
-    return std::fabs(static_cast<double>(static_cast<float>(x)));
-  };
-  auto relative = [&](Float32& x) { move(x, magnitude(x)); };
+  auto relative = [&](Float32& x) { move(x, std::fabs(static_cast<float>(x))); };
   // A key's size: the largest |value| of component q among key k and its neighbours, before
   // any of them moved (keys move in array order: key k − 1's is kept in `previous`).
-  double previous[8] = {};  // a key has at most 6 components (OrientationXY)
+  double previous[8] = {};
   auto key_value = [&](auto& keys, std::size_t k, std::size_t q) {
-    const double own = magnitude(keys[k].value[q]);
-    double size = own;
-    if (k + 1 < keys.size()) size = std::max(size, magnitude(keys[k + 1].value[q]));
+    double size = std::fabs(static_cast<double>(static_cast<float>(keys[k].value[q])));
+    if (k + 1 < keys.size())
+      size =
+          std::max(size, std::fabs(static_cast<double>(static_cast<float>(keys[k + 1].value[q]))));
     if (k > 0) size = std::max(size, previous[q]);
-    previous[q] = own;
+    previous[q] = std::fabs(static_cast<double>(static_cast<float>(keys[k].value[q])));
     move(keys[k].value[q], size);
   };
   for (auto& list : out.lists) {

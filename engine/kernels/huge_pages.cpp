@@ -81,23 +81,19 @@ struct Mapping {
   void release_page(std::size_t page, char* base) {
     release(base + page * kHugePageBytes, kHugePageBytes);
   }
-  // A new table on pages [offset, offset + n) of this, the current, slab.
-  void add_table(std::size_t offset, std::size_t n) {
+  // `current`: this slab is where the next table goes.
+  void count_pages(std::size_t offset, std::size_t n, char* base, bool add, bool current) {
     for (std::size_t page = offset / kHugePageBytes; page <= (offset + n - 1) / kHugePageBytes;
          ++page) {
-      ++page_tables[page];
-      if (page == kept) kept = kNone;  // in use again
-    }
-  }
-  // A table freed; `current`: this slab is where the next table goes.
-  void remove_table(std::size_t offset, std::size_t n, char* base, bool current) {
-    for (std::size_t page = offset / kHugePageBytes; page <= (offset + n - 1) / kHugePageBytes;
-         ++page) {
-      if (--page_tables[page] != 0) continue;
-      if (current && page == frontier())
-        kept = page;
-      else
-        release_page(page, base);
+      if (add) {
+        ++page_tables[page];
+        if (page == kept) kept = kNone;  // in use again
+      } else if (--page_tables[page] == 0) {
+        if (current && page == frontier())
+          kept = page;
+        else
+          release_page(page, base);
+      }
     }
   }
   // The kept page back to the system: the slab is no longer where tables go.
@@ -134,7 +130,7 @@ class Pool {
     }
     Mapping& m = maps_[current_];
     char* const p = current_ + m.used;
-    m.add_table(m.used, bytes);
+    m.count_pages(m.used, bytes, current_, true, true);
     m.used += bytes;
     ++m.live;
     live_bytes_ += bytes;
@@ -152,8 +148,8 @@ class Pool {
     ASAN_POISON_MEMORY_REGION(p, bytes);
     const bool current = it->first == current_;
     if (it->second.slab)
-      it->second.remove_table(static_cast<std::size_t>(static_cast<char*>(p) - it->first), bytes,
-                              it->first, current);
+      it->second.count_pages(static_cast<std::size_t>(static_cast<char*>(p) - it->first), bytes,
+                             it->first, false, current);
     if (--it->second.live != 0) return;
     if (current) {
       // The slab is empty: fill it again from its start (its kept page, if any, stays until a
