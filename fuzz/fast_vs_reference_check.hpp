@@ -404,11 +404,10 @@ inline void keep_in_float_range(const std::vector<NodePose>& poses, std::vector<
 // was 7,110 times the tolerance off). That needs the output compared: keep_aims_resolvable
 // returns these aims (ZeroAim), and keep_zero_aims_coincident clears, after each evaluation and
 // on that output's own world floats, the nodes whose ends differ there; the caller spreads both.
-// Where the ends are the same floats, the fast engine's vector is 0 when it reads both from its
-// float world state (§6, two targets) or when the node's own position is a float already (a
-// PositionConstraint to the target, a billboard at t = 0 on its parent); otherwise it takes the
-// node's position in double before rounding (crowd/special_nodes.hpp), at most half an ulp from
-// the float: under ε wherever |p| < 16.
+// Where the ends are the same floats, the fast engine's vector is 0: it reads the targets from
+// its float world state and aims from the node's own position rounded to float (N::kept in
+// reference/rule_bodies.hpp; corpus regress_zero_aim_large_position.niff: aiming from the double
+// position, a chain root at 13,953 from the origin aimed at the half ulp, 5e-4, between the two).
 inline constexpr double kAimShortest =
     2 * 1.7320508075688772 * kPerturbation / (kStableExcess * 1e-4);
 

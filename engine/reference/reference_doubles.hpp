@@ -24,6 +24,7 @@ struct ReferenceDoubles {
   static bool mask_not(bool a) { return !a; }
   static double max(double lo, double v) { return std::max(lo, v); }
   static double clamp1(double v) { return std::clamp(v, -1.0, 1.0); }
+  static double kept(double v) { return v; }  // the state is double
 };
 
 using ReferenceVec = detail::Vec<ReferenceDoubles>;

@@ -141,6 +141,10 @@ NodeState<N> constrained_state(const NodeState<N>& parent, const LocalInputs<N>&
   // Position.
   s.p = add(mul(parent.L, hadamard(parent.sigma, local.t)), parent.p);
   if (targets.has_position) s.p = targets.position;
+  // The node aims from its position as it is kept (N::kept), where its targets' positions come
+  // from: an aim at a target the engine keeps at the node's own position is then exactly 0 and
+  // takes §4.2's degenerate branch, as in the reference, not the direction of a rounding.
+  for (auto& x : s.p.v) x = N::kept(x);
 
   // Rotation (§4.2): a constraint frame R_cns gives Q = R_cns·R_loc, L = Q·diag(c).
   bool constrained = true;

@@ -9,7 +9,9 @@
 //   select(m, a, b)  a where m, else b;
 //   mask_or, mask_andnot (a and not b), mask_not;
 //   max(lo, v)       std::max(lo, v) exactly (lo < v ? v : lo); clamp1(v): std::clamp(v, -1, 1);
-//   kAngles          how the §6 angles are taken (Angles in rule_bodies.hpp).
+//   kAngles          how the §6 angles are taken (Angles in rule_bodies.hpp);
+//   kept(v)          v as the evaluator keeps a node's state between nodes: v itself in the
+//                    reference, v rounded to float in the engine (its state is float).
 // The reference instantiates it with ReferenceDoubles (reference_doubles.hpp), the engine with
 // its double lanes (DoubleLanes<Arch> in simd/lanes.hpp, ScalarDoubles in
 // simd/scalar/implementation.cpp).

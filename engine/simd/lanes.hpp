@@ -319,6 +319,15 @@ struct DoubleLanes {
   static D clamp1(const D& v) {
     return xsimd::select(v < D(-1.0), D(-1.0), xsimd::select(D(1.0) < v, D(1.0), v));
   }
+  // v rounded to float and back, as the block's state keeps it.
+  static D kept(const D& v) {
+    if constexpr (kAvx512)
+      return D(_mm512_cvtps_pd(_mm512_cvtpd_ps(v)));
+    else if constexpr (kAvx2)
+      return D(_mm256_cvtps_pd(_mm256_cvtpd_ps(v)));
+    else
+      return D(_mm_cvtps_pd(_mm_cvtpd_ps(v)));
+  }
 };
 
 }  // namespace niff2::simd

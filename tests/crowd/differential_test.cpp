@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <functional>
 #include <string>
 #include <vector>
@@ -612,6 +613,44 @@ TEST_P(EngineCoverage, HandBuiltScenesMatchReference) {
       EXPECT_TRUE(differs) << "scene is not animated between frames 4.5 and 17.25";
     }
   }
+}
+
+// An aim at a target at the node's own position, far from the origin (the fuzz finding
+// regress_zero_aim_large_position.niff: a chain root aiming at an Obj of its own AnimGroup at
+// (13953, 142, −5318)). Both are equal doubles in the reference, a vector of length 0 and §4.2's
+// degenerate frame. The engine keeps the target's position in float; the node aims from its own
+// position as kept (rule_bodies.hpp, N::kept), so it takes the degenerate frame too. Aiming from
+// its double position, it aimed at the half ulp (up to 5e-4 here) between the two.
+TEST_P(EngineCoverage, AnAimAtItsOwnPositionFarFromTheOriginIsDegenerate) {
+  ModelBuilder b;
+  auto pg = b.group();
+  pg.translation(13948.7f, 6438.5f, -5312.5f)
+      .rotate_z_key(0, 0.3f, interp::kLinear)
+      .rotate_z_key(30, 1.4f, interp::kLinear);
+  const u32 parent = b.obj("parent").anim(pg);
+  const u32 lead = b.obj("lead").anim(b.group().rotate_x(0.4f));
+  // The target: an OrientationConstraint leaves its position as the node's, along the same
+  // double path.
+  auto tg = b.group();
+  tg.translation(4.545f, -6296.3984f, -5.3030529f)
+      .constraint(Constraint::kOrientation, NodeList::kObj, lead);
+  const u32 target = b.obj("target").parent(parent).anim(tg);
+  auto ng = b.group();
+  ng.translation(4.545f, -6296.3984f, -5.3030529f)
+      .rotate_y(0.3f)
+      .constraint(Constraint::kUpVector, NodeList::kObj, target)
+      .constraint(Constraint::kPreferredAxis, NodeList::kObj, target);
+  b.obj("node").parent(parent).anim(ng);
+  const File file = b.build();
+  const Scene scene(file, "far.niff");
+  const auto frames = engine_test::probe_frames(scene);
+  for (double f : frames) {  // not vacuous: the reference takes the degenerate branch
+    const auto ref = reference::evaluate(scene, f);
+    for (int k = 12; k < 15; ++k) ASSERT_EQ(ref[3].world[k], ref[2].world[k]) << f;
+    ASSERT_GT(std::fabs(ref[3].world[12]), 1e3) << f;
+  }
+  const auto worst = engine_test::differential(scene, frames, GetParam().isa, GetParam().options());
+  EXPECT_LE(worst.excess, 1.0) << worst.where;
 }
 
 // Constraint targets resolved across files (§4.3): a scene of two files.

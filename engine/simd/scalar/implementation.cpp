@@ -117,6 +117,12 @@ struct ScalarDoubles {
   static double max0(double v) { return 0.0 < v ? v : 0.0; }
   static double max(double lo, double v) { return lo < v ? v : lo; }
   static double clamp1(double v) { return v < -1.0 ? -1.0 : (1.0 < v ? 1.0 : v); }
+  // v rounded to float and back. Through a volatile float: GCC 12.2 at -O2 and -O3 folds the
+  // round trip of an SLP-vectorised pair (p.x and p.y of rule_bodies.hpp) to nothing.
+  static double kept(double v) {
+    const volatile float f = static_cast<float>(v);
+    return static_cast<double>(f);
+  }
 };
 
 }  // namespace
