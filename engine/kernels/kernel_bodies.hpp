@@ -359,8 +359,10 @@ template <class L>
     const V tk = L::load(a.t[k][j] + i), t_ref = ref(a.ref_t[k][j]);
     t[j] = L::select(counts, t[j] + A * (tk - t_ref), t[j]);
     const V sk = L::load(a.s[k][j] + i), s_ref = ref(a.ref_s[k][j]);
-    const M has_ref = s_ref != zero;
-    const V ratio = L::select(has_ref, sk / L::select(has_ref, s_ref, one), one);
+    // == and a swapped select, not !=: xsimd 8.1's AVX and AVX-512 != is ordered (false for a
+    // NaN s°), SSE2's and scalar's is not, so a NaN reference would be 1 on some ISAs only.
+    const M no_ref = s_ref == zero;
+    const V ratio = L::select(no_ref, one, sk / L::select(no_ref, one, s_ref));
     s[j] = L::select(counts, s[j] * (one + A * (ratio - one)), s[j]);
   }
   return counts;

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <memory>
 #include <numbers>
 #include <optional>
@@ -558,6 +559,44 @@ TEST(CrowdBlendIsa, BitwiseIdenticalOnEveryIsaAndCacheMode) {
             << isa << (cache == CrowdOptions::SegmentCache::kOn ? " cache" : " records")
             << ": first difference at " << crowd_test::first_difference(got, expected);
       }
+  }
+}
+
+// The fuzz finding of 2026-12-25 (session 16, fuzz_crowd_api at seed 1 past 3,900 runs): an
+// additive layer whose reference unique scale is NaN (a key with a NaN value, a validation error,
+// SEMANTICS §8.26). Its ratio s ⊘ s° is NaN on every ISA as in scalar, so the node's scale
+// column is NaN everywhere; it was finite on AVX2 and AVX-512, whose xsimd `!=` is ordered (false
+// for NaN) where SSE2's and scalar's is not, so the kernel took s° for 0 (the ratio 1).
+TEST(CrowdBlendIsa, ANanReferenceScaleIsNanOnEveryIsa) {
+  const File fa = one_node(2, 0.5f, 2);
+  ModelBuilder b;
+  auto g = b.group();
+  g.translation_key(0, {1, 0, 0}).translation_key(10, {5, 0, 0});
+  g.rotate_z_key(0, 0.2f).rotate_z_key(10, 0.7f);  // additive_node()'s channels: one rig
+  g.unique_scale_key(0, {std::numeric_limits<float>::quiet_NaN(), 2, 2})
+      .unique_scale_key(10, {3, 3, 3});
+  b.obj("Node").anim(g);
+  const File fd = b.build();
+  const auto ca = compile(Scene(fa, "a.niff")), cd = compile(Scene(fd, "d.niff"));
+  std::vector<float> expected;
+  for (const std::string& isa : engine_test::isas()) {
+    SCOPED_TRACE(isa);
+    CrowdOptions o;
+    o.isa = isa;
+    Crowd crowd(o);
+    crowd.add({ca, 0, 1, LoopMode::kClamp});
+    CrowdLayer add{cd, 5, 0, LoopMode::kClamp, 0.5, {}};
+    add.additive = true;
+    add.reference_frame = 0;
+    const CrowdLayer layers[2] = {{ca, 0, 1, LoopMode::kClamp, 1, {}}, add};
+    crowd.set_layers(0, layers);
+    std::vector<float> world(crowd.world_floats());
+    crowd.advance(0, world);
+    for (int k = 0; k < 3; ++k) EXPECT_TRUE(std::isnan(world[k])) << k;  // the x column
+    EXPECT_TRUE(std::isfinite(world[5]) && std::isfinite(world[12]));    // the rest is not
+    if (expected.empty()) expected = world;
+    EXPECT_TRUE(same_bits(world, expected))
+        << "first difference at " << crowd_test::first_difference(world, expected);
   }
 }
 
