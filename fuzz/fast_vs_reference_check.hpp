@@ -66,7 +66,7 @@
 //
 // fuzz_crowd_api.cpp (crowd_api_check.hpp) drives the rest of the Crowd's API (layers and
 // crossfades against reference::evaluate_blend, remove and add, level of detail, update intervals,
-// palettes, the 3×4 layout) with these conditions and three of its own.
+// palettes, the 3×4 layout) with these conditions and four of its own.
 //
 // Checks 1 and 2 run on every input, in range or not. The counters (Tally) say how much of a
 // corpus was compared; the replay prints them, and with NIFF2_FUZZ_VERBOSE set each input
