@@ -180,11 +180,6 @@ void for_each_group_float(Group& g, F&& f, Value&& value) {
     }
   });
 }
-template <class Group, class F>
-void for_each_group_float(Group& g, F&& f) {
-  for_each_group_float(g, f,
-                       [&](auto& keys, std::size_t k, std::size_t q) { f(keys[k].value[q]); });
-}
 
 template <class Joint, class F>
 void for_each_joint_float(Joint& j, F&& f) {
